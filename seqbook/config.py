@@ -1,0 +1,87 @@
+"""Run-time configuration: the scale of every experiment and seeding helpers.
+
+The scale decides how long a chapter's cells run:
+
+``quick``
+    for CI and a first look: every code path executes, in about a minute per chapter;
+``book``
+    what a reader runs: at most about 15 minutes per chapter on two cores, the chapter's
+    claims hold;
+``paper``
+    the published protocol (hours; run it from the command line).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import TypeVar
+
+import numpy as np
+
+SCALES = ("quick", "book", "paper")
+DEFAULT_SCALE = "book"
+ENV_VAR = "SEQBOOK_SCALE"
+
+T = TypeVar("T")
+
+
+def check_scale(value: str) -> str:
+    """Return ``value`` if it names a scale, else raise ``ValueError`` naming the allowed ones."""
+    if value not in SCALES:
+        raise ValueError(
+            f"unknown scale {value!r}: expected one of {', '.join(repr(s) for s in SCALES)}"
+        )
+    return value
+
+
+def scale() -> str:
+    """The current scale, read from the environment variable ``SEQBOOK_SCALE``.
+
+    Returns
+    -------
+    str
+        ``"quick"``, ``"book"`` or ``"paper"``; ``"book"`` when the variable is unset or empty.
+
+    Raises
+    ------
+    ValueError
+        If the variable holds anything else.
+    """
+    value = os.environ.get(ENV_VAR, "").strip()
+    if not value:
+        return DEFAULT_SCALE
+    try:
+        return check_scale(value)
+    except ValueError:
+        raise ValueError(
+            f"{ENV_VAR}={value!r} is not a scale: expected one of "
+            f"{', '.join(repr(s) for s in SCALES)}"
+        ) from None
+
+
+def by_scale(quick: T, book: T, paper: T, scale_name: str | None = None) -> T:
+    """Pick the value for the current (or the given) scale.
+
+    >>> by_scale(50, 3000, 50000, "quick")
+    50
+    """
+    s = check_scale(scale_name) if scale_name is not None else scale()
+    return {"quick": quick, "book": book, "paper": paper}[s]
+
+
+def rng(seed: int | np.random.Generator | None = 0) -> np.random.Generator:
+    """A numpy random generator.
+
+    Parameters
+    ----------
+    seed : int, numpy.random.Generator or None
+        An integer seed (the same seed gives the same numbers), an existing generator (returned
+        as is, so functions can accept either) or ``None`` for fresh entropy.
+    """
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+        raise TypeError(f"seed must be an int, a numpy Generator or None, got {type(seed).__name__}")
+    if seed is not None and seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed}")
+    return np.random.default_rng(seed)
