@@ -48,8 +48,14 @@ class Outcome:
         return self.ok
 
     def __str__(self) -> str:
-        mark = {"correct": "✓ correct", "incorrect": "✗ not yet", "not attempted": "… not attempted"}
-        return f"Exercise {self.id}: {mark[self.status]}" + (f" — {self.message}" if self.message else "")
+        mark = {
+            "correct": "✓ correct",
+            "incorrect": "✗ not yet",
+            "not attempted": "… not attempted",
+        }
+        return f"Exercise {self.id}: {mark[self.status]}" + (
+            f" — {self.message}" if self.message else ""
+        )
 
     __repr__ = __str__
 

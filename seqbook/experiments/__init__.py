@@ -96,9 +96,7 @@ def jsonable(x: Any) -> Any:
 def get(name: str):
     """Import and return the experiment module ``name``; unknown names raise ``ValueError``."""
     if name not in EXPERIMENTS:
-        raise ValueError(
-            f"unknown experiment {name!r}: expected one of {', '.join(EXPERIMENTS)}"
-        )
+        raise ValueError(f"unknown experiment {name!r}: expected one of {', '.join(EXPERIMENTS)}")
     return importlib.import_module(f"seqbook.experiments.{name}")
 
 
