@@ -1,0 +1,193 @@
+"""Checkpoints: ``.npz`` files with a JSON header, never pickle.
+
+A checkpoint holds named float/int/bool arrays (a model's ``params``) and a JSON header under the
+reserved name ``__header__`` (a uint8 array of UTF-8 bytes)::
+
+    {"format": "seqbook-checkpoint", "format_version": 1, "library_version": "0.1.0",
+     "model_class": "CTRNN", "seed": 0, "arrays": {"W": {"shape": [20, 20], "dtype": "float64"}},
+     "meta": {...}}
+
+``load`` reads with ``allow_pickle=False`` and checks the header against the arrays, so a
+truncated, foreign or tampered file is refused with a ``ValueError`` that says what is wrong.
+``save`` writes to a temporary file in the same folder and renames it, so a failed save leaves
+no file (and never a half-written one) behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMAT = "seqbook-checkpoint"
+FORMAT_VERSION = 1
+HEADER_KEY = "__header__"
+_ALLOWED_KINDS = "biuf"  # bool, signed/unsigned int, float
+
+
+def _check_params(params: dict) -> dict[str, np.ndarray]:
+    if not isinstance(params, dict):
+        raise TypeError(f"params must be a dict of arrays, got {type(params).__name__}")
+    out = {}
+    for name, value in params.items():
+        if not isinstance(name, str) or not name or name == HEADER_KEY or "/" in name:
+            raise ValueError(
+                f"array names must be non-empty strings without '/' and not {HEADER_KEY!r}, "
+                f"got {name!r}"
+            )
+        arr = np.asarray(value)
+        if arr.dtype.kind not in _ALLOWED_KINDS:
+            raise ValueError(
+                f"params[{name!r}] has dtype {arr.dtype} ({type(value).__name__}); checkpoints hold "
+                f"only bool, integer and float arrays (no objects, strings or pickles)"
+            )
+        out[name] = arr
+    return out
+
+
+def save(path: str | os.PathLike, params: dict, meta: dict | None = None) -> Path:
+    """Save ``params`` (arrays) and ``meta`` (JSON-serialisable) to ``path`` (``.npz``).
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination; ``.npz`` is appended if missing.
+    params : dict[str, ndarray]
+        Named numeric arrays.
+    meta : dict, optional
+        JSON-serialisable metadata. The keys ``"model_class"`` and ``"seed"`` are copied to the
+        top of the header.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_name(path.name + ".npz")
+    arrays = _check_params(params)
+    meta = dict(meta or {})
+    from seqbook import __version__
+
+    header = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "library_version": __version__,
+        "model_class": meta.get("model_class"),
+        "seed": meta.get("seed"),
+        "arrays": {k: {"shape": list(a.shape), "dtype": str(a.dtype)} for k, a in arrays.items()},
+        "meta": meta,
+    }
+    try:
+        text = json.dumps(header, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"meta must be JSON-serialisable (finite numbers only): {exc}") from None
+    blob = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
+    if not path.parent.exists():
+        raise ValueError(f"cannot save {path}: the folder {path.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=".seqbook-", suffix=".npz.tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **{HEADER_KEY: blob}, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_header(path: str | os.PathLike) -> dict:
+    """The JSON header of checkpoint ``path`` (validated), without loading the arrays."""
+    with _open(path) as npz:
+        return _header(npz, path)
+
+
+def _open(path):
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"no checkpoint at {path}")
+    try:
+        return np.load(path, allow_pickle=False)
+    except (zipfile.BadZipFile, OSError, EOFError) as exc:
+        raise ValueError(
+            f"{path} is not a readable .npz checkpoint (truncated or not an npz file: {exc})"
+        ) from None
+
+
+def _header(npz, path) -> dict:
+    if HEADER_KEY not in npz.files:
+        raise ValueError(
+            f"{path} is a plain .npz without a seqbook header ({HEADER_KEY!r} missing); "
+            f"save checkpoints with seqbook.io.save"
+        )
+    try:
+        raw = npz[HEADER_KEY]
+        header = json.loads(raw.tobytes().decode("utf-8"))
+    except (ValueError, UnicodeDecodeError, zipfile.BadZipFile, OSError, EOFError) as exc:
+        raise ValueError(f"{path}: the checkpoint header is unreadable ({exc})") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        raise ValueError(f"{path}: not a seqbook checkpoint (format {header.get('format')!r})")
+    version = header.get("format_version")
+    if version != FORMAT_VERSION:
+        raise ValueError(
+            f"{path}: checkpoint format version {version!r}, this library reads version "
+            f"{FORMAT_VERSION}"
+        )
+    return header
+
+
+def load(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Load a checkpoint written by :func:`save`.
+
+    Returns
+    -------
+    params : dict[str, ndarray]
+    meta : dict
+        The ``meta`` given to :func:`save`, plus ``"library_version"`` and ``"format_version"``
+        of the file.
+
+    Raises
+    ------
+    ValueError
+        Missing, truncated or foreign file; wrong format version; arrays that disagree with the
+        header; an object (pickled) array.
+    """
+    with _open(path) as npz:
+        header = _header(npz, path)
+        expected = header.get("arrays", {})
+        names = [f for f in npz.files if f != HEADER_KEY]
+        if sorted(names) != sorted(expected):
+            raise ValueError(
+                f"{path}: arrays {sorted(names)} do not match the header's {sorted(expected)}"
+            )
+        params = {}
+        for name in names:
+            try:
+                arr = npz[name]
+            except ValueError as exc:  # object arrays need pickle, which is refused
+                raise ValueError(
+                    f"{path}: array {name!r} cannot be read without pickle ({exc}); "
+                    f"checkpoints never hold object arrays"
+                ) from None
+            except (zipfile.BadZipFile, OSError, EOFError) as exc:
+                raise ValueError(
+                    f"{path}: array {name!r} is truncated or corrupt ({exc})"
+                ) from None
+            spec = expected[name]
+            if list(arr.shape) != spec["shape"] or str(arr.dtype) != spec["dtype"]:
+                raise ValueError(
+                    f"{path}: array {name!r} has shape {arr.shape} dtype {arr.dtype}, the header "
+                    f"says shape {tuple(spec['shape'])} dtype {spec['dtype']}"
+                )
+            params[name] = arr
+    meta = dict(header.get("meta", {}))
+    meta["library_version"] = header.get("library_version")
+    meta["format_version"] = header.get("format_version")
+    return params, meta

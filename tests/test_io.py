@@ -1,0 +1,118 @@
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from seqbook import __version__, io
+
+
+@pytest.fixture
+def params():
+    rng = np.random.default_rng(0)
+    return {
+        "W": rng.normal(size=(4, 3)),
+        "b": np.arange(3, dtype=np.float32),
+        "mask": np.array([True, False, True]),
+    }
+
+
+def test_round_trip(tmp_path, params):
+    path = io.save(tmp_path / "model", params, {"model_class": "CTRNN", "seed": 3, "tau": [1, 5]})
+    assert path.suffix == ".npz" and path.exists()
+    loaded, meta = io.load(path)
+    assert sorted(loaded) == sorted(params)
+    for k in params:
+        np.testing.assert_array_equal(loaded[k], params[k])
+        assert loaded[k].dtype == params[k].dtype
+    assert meta["model_class"] == "CTRNN" and meta["seed"] == 3 and meta["tau"] == [1, 5]
+    assert meta["library_version"] == __version__ and meta["format_version"] == io.FORMAT_VERSION
+    header = io.read_header(path)
+    assert header["arrays"]["W"] == {"shape": [4, 3], "dtype": "float64"}
+
+
+def test_truncated_file(tmp_path, params):
+    path = io.save(tmp_path / "m.npz", params, {})
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match="truncated|not a readable|corrupt"):
+        io.load(path)
+
+
+def test_wrong_format_version(tmp_path, params):
+    path = io.save(tmp_path / "m.npz", params, {})
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    header = json.loads(arrays["__header__"].tobytes())
+    header["format_version"] = 99
+    arrays["__header__"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+    np.savez(path, **arrays)
+    with pytest.raises(ValueError, match="format version 99"):
+        io.load(path)
+
+
+def test_plain_npz_without_header(tmp_path, params):
+    path = tmp_path / "plain.npz"
+    np.savez(path, **params)
+    with pytest.raises(ValueError, match="without a seqbook header"):
+        io.load(path)
+
+
+def test_object_array_in_file_is_refused(tmp_path, params):
+    path = io.save(tmp_path / "m.npz", params, {})
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    header = json.loads(arrays["__header__"].tobytes())
+    header["arrays"]["evil"] = {"shape": [2], "dtype": "object"}
+    arrays["__header__"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+    arrays["evil"] = np.array([{"a": 1}, None], dtype=object)
+    np.savez(path, **arrays)  # numpy pickles the object array on write
+    with pytest.raises(ValueError, match="pickle"):
+        io.load(path)
+
+
+def test_save_refuses_object_arrays_and_writes_nothing(tmp_path):
+    target = tmp_path / "bad.npz"
+    with pytest.raises(ValueError, match="dtype object"):
+        io.save(target, {"x": np.array([None, 1], dtype=object)}, {})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failed_save_leaves_no_file(tmp_path, params):
+    target = tmp_path / "m.npz"
+    with pytest.raises(ValueError, match="JSON"):
+        io.save(target, params, {"not_json": object()})
+    assert list(tmp_path.iterdir()) == []
+    # an existing checkpoint survives a failed overwrite unchanged
+    io.save(target, params, {"v": 1})
+    with pytest.raises(ValueError):
+        io.save(target, params, {"nan": float("nan")})
+    assert io.load(target)[1]["v"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.npz"]
+
+
+def test_header_and_arrays_must_agree(tmp_path, params):
+    path = io.save(tmp_path / "m.npz", params, {})
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    arrays["W"] = arrays["W"][:2]
+    np.savez(path, **arrays)
+    with pytest.raises(ValueError, match="header says shape"):
+        io.load(path)
+
+
+def test_missing_and_foreign_files(tmp_path):
+    with pytest.raises(ValueError, match="no checkpoint"):
+        io.load(tmp_path / "nothing.npz")
+    foreign = tmp_path / "foreign.npz"
+    with zipfile.ZipFile(foreign, "w") as z:
+        z.writestr("hello.txt", "not numpy")
+    with pytest.raises(ValueError):
+        io.load(foreign)
+
+
+def test_bad_names(tmp_path):
+    with pytest.raises(ValueError, match="array names"):
+        io.save(tmp_path / "m", {"__header__": np.zeros(1)}, {})
+    with pytest.raises(TypeError, match="dict of arrays"):
+        io.save(tmp_path / "m", [np.zeros(1)], {})
