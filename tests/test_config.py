@@ -39,3 +39,10 @@ def test_rng_is_deterministic_and_passes_generators_through():
 def test_rng_rejects_bad_seeds(bad):
     with pytest.raises((TypeError, ValueError)):
         config.rng(bad)
+
+
+def test_deprecation_warnings_from_seqbook_are_errors():
+    import warnings
+
+    with pytest.raises(DeprecationWarning):
+        warnings.warn_explicit("old API", DeprecationWarning, "seqbook/x.py", 1, module="seqbook.x")
