@@ -1,0 +1,471 @@
+"""The context-based self-organising sequence memory of Araújo & Barreto (2002), Sec. II.
+
+A competitive layer of ``N`` neurons stores the items of one or more sequences in its
+feedforward weights (one-shot) and their order in lateral weights ``M`` (a time-delayed Hebbian
+rule). Each item is presented together with two kinds of context: a *fixed* context ``c_f``
+(one item of the sequence, held for the whole sequence) and a *time-varying* context ``c_v(t)``
+(a tapped delay line of the last ``D`` items). Recall (``seqbook.selforg.recall``) uses the
+contexts to choose between the successors of a repeated or shared item.
+
+The extracted text of the paper lost its equations. Where this module follows a reconstruction
+rather than the text (see ``/shared/reference/araujo_barreto_2002.md``) the docstring says so
+and the choice is a constructor option with the reconstruction as its default:
+
+- per-component scaling of the states to [0, 1] (``scaling="minmax"``);
+- the form of the choice function (Eq. 2) and of the responsibility update (Eq. 5);
+- linearly decaying activations over the ``K`` winners (Eq. 4);
+- the lateral rule learned once per link (Eq. 9) and the cyclic treatment of closed
+  trajectories (``closed=True``);
+- the fixed context of an open sequence (``fixed_context="auto"``: the last item, the target;
+  the first item of a closed one).
+
+Shapes: ``d`` is the size of a sensory state ``s`` (15 for the PUMA 560: position 3, joint
+angles 6, torques 6), ``d_c`` the number of components kept in the delay line, ``D`` the
+memory depth.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from seqbook import config
+
+FIXED_CONTEXTS = ("auto", "first", "last", "none")
+SCALINGS = ("minmax", "none")
+
+
+def _as_index(values, n: int, name: str) -> np.ndarray:
+    """Integer indices into ``range(n)`` from indices or a boolean mask."""
+    arr = np.asarray(values)
+    if arr.dtype == bool:
+        if arr.shape != (n,):
+            raise ValueError(f"{name}: a boolean mask must have shape ({n},), got {arr.shape}")
+        return np.flatnonzero(arr)
+    if arr.ndim != 1 or (arr.size and not np.issubdtype(arr.dtype, np.integer)):
+        raise TypeError(f"{name}: expected a 1-D array of integer indices or a mask, got {arr!r}")
+    if arr.size and (arr.min() < 0 or arr.max() >= n):
+        raise ValueError(f"{name}: indices must lie in [0, {n}), got {arr.tolist()}")
+    return np.unique(arr.astype(int))
+
+
+class SequenceMemory:
+    """Self-organising memory of temporal sequences with fixed and time-varying context.
+
+    Parameters
+    ----------
+    n_neurons : int
+        ``N``, the number of output neurons. It must hold every stored item ``K`` times:
+        ``N >= K * sum_j N_j`` in the worst case (Sec. IV-3); reused items need fewer.
+    dim : int
+        ``d``, the size of one sensory state.
+    K : int
+        Redundancy: the number of winners that store each item (Eq. 3).
+    depth : int
+        ``D``, the memory depth of the tapped delay line (0 disables the time-varying context).
+    a_max, a_min : float
+        Activation of the first and of the K-th winner (Eq. 4, linear decay [recon]).
+    eta : float
+        Feedforward learning rate (Eqs. 6-8). With ``eta * a_max = 1`` the first winner copies
+        the input exactly (one-shot learning, Sec. II-C).
+    beta : float
+        Exclusion parameter of the responsibility update ``f_i <- f_i + beta a_i`` (Eq. 5,
+        form [recon]); ``beta >> 1`` excludes a neuron that has stored an item.
+    lam : float
+        Gain of the lateral rule (Eq. 9).
+    eps : float
+        Similarity radius of the choice function during training (Eq. 2), in scaled units.
+        Pick it a little above the numerical noise of the data, so that an item that repeats
+        reuses the neuron that stored it.
+    fixed_context : {"auto", "first", "last", "none"}
+        Which item serves as the fixed context ``c_f``. ``"auto"`` [recon]: the last item
+        (the target) of an open sequence, the first item of a closed one.
+    context_components : array_like of int or bool mask, optional
+        The components of ``s`` kept in the delay line (default: all; e.g. ``[0, 1, 2]`` keeps
+        positions only).
+    scaling : {"minmax", "none"}
+        ``"minmax"`` [recon]: every component is mapped to [0, 1] with the minimum and range of
+        the first data learned (a component with zero range is only shifted). The scaling is
+        stored with the network and applied to every later input.
+    g : callable, optional
+        The decreasing context factor of the recall output (Eq. 10) with ``g(0) = 1``; default
+        ``g(d) = exp(-d)`` [recon].
+    W0 : ndarray, shape (n_neurons, d + d_f + D * d_c), optional
+        Initial feedforward weights ``[w^s, w^f, w^v]`` (default: uniform in [0, 1] from ``rng``).
+    on_overwrite : {"error", "warn"}
+        What to do when a winner is a neuron that already stores a different item (the network
+        is too small or ``beta`` too weak): raise ``RuntimeError`` (default) or warn.
+    rng : numpy.random.Generator or int, optional
+        Draws the initial weights.
+
+    Attributes
+    ----------
+    W_s : ndarray, shape (N, d)
+        Sensory part of the feedforward weights (scaled units).
+    W_f : ndarray, shape (N, d_f)
+        Fixed-context part (``d_f = d``, or 0 with ``fixed_context="none"``).
+    W_v : ndarray, shape (N, D * d_c)
+        Time-varying-context part: ``[s(t-1); ...; s(t-D)]`` restricted to the context
+        components.
+    M : ndarray, shape (N, N)
+        Lateral weights, ``M[r, i]`` from neuron ``i`` to neuron ``r``.
+    f : ndarray, shape (N,)
+        Responsibility of each neuron (1 = free).
+    alive : ndarray of bool, shape (N,)
+        False for disabled (faulty) neurons.
+    winners : list of ndarray, shape (L_j, K)
+        The winners, by rank, of every item of every learned sequence.
+    sequences : list of ndarray, shape (L_j, d)
+        The learned sequences (original units), for reference and error measures.
+    closed : list of bool
+        Whether each learned sequence was treated as closed.
+    """
+
+    def __init__(
+        self,
+        n_neurons: int,
+        dim: int,
+        *,
+        K: int = 1,
+        depth: int = 2,
+        a_max: float = 1.0,
+        a_min: float = 0.9,
+        eta: float = 1.0,
+        beta: float = 1e3,
+        lam: float = 1.0,
+        eps: float = 1e-6,
+        fixed_context: str = "auto",
+        context_components=None,
+        scaling: str = "minmax",
+        g: Callable[[np.ndarray], np.ndarray] | None = None,
+        W0: np.ndarray | None = None,
+        on_overwrite: str = "error",
+        rng: np.random.Generator | int | None = 0,
+    ):
+        for name, v in (("n_neurons", n_neurons), ("dim", dim), ("K", K), ("depth", depth)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise TypeError(f"{name} must be an integer, got {type(v).__name__}")
+        if n_neurons < 1 or dim < 1:
+            raise ValueError(f"n_neurons and dim must be >= 1, got {n_neurons} and {dim}")
+        if not 1 <= K <= n_neurons:
+            raise ValueError(f"K must lie in [1, n_neurons={n_neurons}], got {K}")
+        if depth < 0:
+            raise ValueError(f"depth must be >= 0, got {depth}")
+        for name, v in (("a_max", a_max), ("eta", eta), ("lam", lam)):
+            if not np.isfinite(v) or v <= 0:
+                raise ValueError(f"{name} must be a positive finite number, got {v}")
+        if not (0 < a_min <= a_max):
+            raise ValueError(f"a_min must lie in (0, a_max={a_max}], got {a_min}")
+        if not np.isfinite(beta) or beta < 0:
+            raise ValueError(f"beta must be a non-negative finite number, got {beta}")
+        if not eps >= 0:
+            raise ValueError(f"eps must be >= 0, got {eps}")
+        if fixed_context not in FIXED_CONTEXTS:
+            raise ValueError(
+                f"fixed_context must be one of {FIXED_CONTEXTS}, got {fixed_context!r}"
+            )
+        if scaling not in SCALINGS:
+            raise ValueError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
+        if on_overwrite not in ("error", "warn"):
+            raise ValueError(f"on_overwrite must be 'error' or 'warn', got {on_overwrite!r}")
+        self.N, self.d, self.K, self.D = int(n_neurons), int(dim), int(K), int(depth)
+        self.a_max, self.a_min, self.eta = float(a_max), float(a_min), float(eta)
+        self.beta, self.lam, self.eps = float(beta), float(lam), float(eps)
+        self.fixed_context, self.scaling, self.on_overwrite = fixed_context, scaling, on_overwrite
+        self.g = g if g is not None else _exp_neg
+        if context_components is None:
+            self.ctx = np.arange(self.d)
+        else:
+            self.ctx = _as_index(context_components, self.d, "context_components")
+        self.d_f = 0 if fixed_context == "none" else self.d
+        self.d_v = self.D * len(self.ctx)
+        n_in = self.d + self.d_f + self.d_v
+        if W0 is None:
+            W0 = config.rng(rng).uniform(0.0, 1.0, size=(self.N, n_in))
+        W0 = np.array(W0, dtype=float)
+        if W0.shape != (self.N, n_in):
+            raise ValueError(
+                f"W0 must have shape (n_neurons, d + d_f + D*d_c) = {(self.N, n_in)}, got {W0.shape}"
+            )
+        self.W_s = W0[:, : self.d].copy()
+        self.W_f = W0[:, self.d : self.d + self.d_f].copy()
+        self.W_v = W0[:, self.d + self.d_f :].copy()
+        self.M = np.zeros((self.N, self.N))
+        self.f = np.ones(self.N)
+        self.alive = np.ones(self.N, dtype=bool)
+        self.lo: np.ndarray | None = None
+        self.span: np.ndarray | None = None
+        self.winners: list[np.ndarray] = []
+        self.sequences: list[np.ndarray] = []
+        self.closed: list[bool] = []
+        self.n_overwrites = 0
+
+    # ------------------------------------------------------------------ activations, scaling
+    @property
+    def activations(self) -> np.ndarray:
+        """Activations of the winners by rank, shape (K,) (Eq. 4, linear decay [recon])."""
+        if self.K == 1:
+            return np.array([self.a_max])
+        k = np.arange(self.K)
+        # Eq. (4): a_k = a_max - (k - 1)(a_max - a_min)/(K - 1), k = 1..K
+        return self.a_max - k * (self.a_max - self.a_min) / (self.K - 1)
+
+    def fit_scaling(self, states: np.ndarray) -> None:
+        """Set the per-component scaling from ``states``, shape (n, d) [recon]."""
+        states = self._check_states(states, "states")
+        if self.scaling == "none":
+            self.lo, self.span = np.zeros(self.d), np.ones(self.d)
+            return
+        lo, hi = states.min(axis=0), states.max(axis=0)
+        span = hi - lo
+        self.lo, self.span = lo, np.where(span > 0, span, 1.0)
+
+    def scale(self, x: np.ndarray) -> np.ndarray:
+        """Original units → network units, shape (..., d)."""
+        if self.lo is None:
+            raise RuntimeError("the scaling is not set: learn a sequence or call fit_scaling first")
+        return (np.asarray(x, dtype=float) - self.lo) / self.span
+
+    def unscale(self, z: np.ndarray) -> np.ndarray:
+        """Network units → original units, shape (..., d)."""
+        if self.lo is None:
+            raise RuntimeError("the scaling is not set: learn a sequence or call fit_scaling first")
+        return np.asarray(z, dtype=float) * self.span + self.lo
+
+    # ------------------------------------------------------------------ learning
+    def learn(self, sequences, closed: bool | Sequence[bool] = False) -> list[np.ndarray]:
+        """Store sequences in one pass (one-shot learning), one after the other.
+
+        Parameters
+        ----------
+        sequences : ndarray, shape (L, d), or list of such arrays
+            The states of each sequence in original units.
+        closed : bool or list of bool
+            Whether each sequence is closed (its last item equals its first). A closed sequence
+            is treated as a cycle [recon]: its delay line wraps around and the winners of the
+            last item are linked to the winners of the second item.
+
+        Returns
+        -------
+        list of ndarray, shape (L_j, K)
+            The winners, by rank, of every item (also appended to ``self.winners``).
+        """
+        if isinstance(sequences, np.ndarray) and sequences.ndim == 2:
+            sequences = [sequences]
+        if not isinstance(sequences, (list, tuple)) or not sequences:
+            raise TypeError(
+                "sequences must be an array of shape (L, d) or a non-empty list of such arrays, "
+                f"got {type(sequences).__name__}"
+            )
+        seqs = [self._check_states(s, f"sequences[{j}]") for j, s in enumerate(sequences)]
+        if isinstance(closed, (bool, np.bool_)):
+            closed = [bool(closed)] * len(seqs)
+        closed = list(closed)
+        if len(closed) != len(seqs):
+            raise ValueError(
+                f"closed must have one flag per sequence ({len(seqs)}), got {len(closed)}"
+            )
+        if self.lo is None:
+            self.fit_scaling(np.concatenate(seqs))
+        out = []
+        for j, (seq, cl) in enumerate(zip(seqs, closed)):
+            if len(seq) < (3 if cl else 2):
+                raise ValueError(
+                    f"sequences[{j}] must have at least {3 if cl else 2} states, got {len(seq)}"
+                )
+            z = self.scale(seq)
+            if cl and np.linalg.norm(z[-1] - z[0]) > self.eps:
+                raise ValueError(
+                    f"sequences[{j}] is marked closed, but its last state differs from its first "
+                    f"by {np.linalg.norm(z[-1] - z[0]):.3g} (scaled units) > eps = {self.eps}"
+                )
+            out.append(self._learn_one(z, bool(cl)))
+            self.sequences.append(seq.copy())
+            self.closed.append(bool(cl))
+        self.winners.extend(out)
+        return out
+
+    def _fixed_context(self, z: np.ndarray, closed: bool) -> np.ndarray:
+        if self.fixed_context == "none":
+            return np.zeros(0)
+        if self.fixed_context == "first" or (self.fixed_context == "auto" and closed):
+            return z[0].copy()
+        return z[-1].copy()
+
+    def _delay_line(self, z: np.ndarray, t: int, closed: bool) -> np.ndarray:
+        """c_v(t) = [s(t-1); ...; s(t-D)] on the context components, shape (D * d_c,)."""
+        L = len(z)
+        rows = []
+        for k in range(1, self.D + 1):
+            if closed:
+                rows.append(z[(t - k) % (L - 1), self.ctx])  # the cycle wraps round [recon]
+            elif t - k >= 0:
+                rows.append(z[t - k, self.ctx])
+            else:
+                rows.append(np.zeros(len(self.ctx)))  # zero padding before the start
+        return np.concatenate(rows) if rows else np.zeros(0)
+
+    def _learn_one(self, z: np.ndarray, closed: bool) -> np.ndarray:
+        a_rank = self.activations
+        c_f = self._fixed_context(z, closed)
+        L = len(z)
+        winners = np.empty((L, self.K), dtype=int)
+        a_prev = None
+        for t in range(L):
+            c_v = self._delay_line(z, t, closed)
+            # Eq. (1): sensory distance to every neuron
+            D_s = np.linalg.norm(self.W_s - z[t], axis=1)
+            # Eq. (2): choice function with responsibility f and similarity radius eps
+            C = np.where(D_s <= self.eps, D_s, self.f * D_s)
+            C[~self.alive] = np.inf
+            # Eq. (3): rank, the first K win
+            win = np.argsort(C, kind="stable")[: self.K]
+            if not np.all(np.isfinite(C[win])):
+                raise RuntimeError(
+                    f"fewer than K = {self.K} working neurons are left (N = {self.N})"
+                )
+            taken = (self.f[win] > 1.0) & (D_s[win] > self.eps)
+            if taken.any():
+                self.n_overwrites += int(taken.sum())
+                msg = (
+                    f"item {t} overwrote neuron(s) {win[taken].tolist()} that already stored "
+                    f"another item: n_neurons = {self.N} is too small for K = {self.K} (need up to "
+                    "K * total number of items) or beta is too weak"
+                )
+                if self.on_overwrite == "error":
+                    raise RuntimeError(msg)
+                import warnings
+
+                warnings.warn(msg, RuntimeWarning, stacklevel=3)
+            a = np.zeros(self.N)
+            a[win] = a_rank  # Eq. (4)
+            # Eq. (5): responsibility  f_i <- f_i + beta a_i  [recon form]
+            self.f += self.beta * a
+            # Eqs. (6)-(8): w_i <- w_i + eta a_i (x(t) - w_i), for the three parts of w
+            step = (self.eta * a[win])[:, None]
+            self.W_s[win] += step * (z[t] - self.W_s[win])
+            if self.d_f:
+                self.W_f[win] += step * (c_f - self.W_f[win])
+            if self.d_v:
+                self.W_v[win] += step * (c_v - self.W_v[win])
+            # Eq. (9): M[r, i] <- lam a_r(t) a_i(t-1), each link learned once
+            if a_prev is not None:
+                self._link(win, a_rank, winners[t - 1], a_rank)
+            winners[t] = win
+            a_prev = a
+        if closed:
+            # close the cycle: the last item's winners precede the second item's [recon]
+            self._link(winners[1], a_rank, winners[L - 1], a_rank)
+        return winners
+
+    def _link(self, to: np.ndarray, a_to: np.ndarray, frm: np.ndarray, a_frm: np.ndarray):
+        """Eq. (9) on the block ``M[to, frm]``: set ``lam a_r a_i`` where no link exists yet."""
+        block = self.M[np.ix_(to, frm)]
+        new = self.lam * np.outer(a_to, a_frm)
+        self.M[np.ix_(to, frm)] = np.where(block == 0.0, new, block)
+
+    # ------------------------------------------------------------------ faults, bookkeeping
+    def disable(self, neurons) -> None:
+        """Disable (fail) the given neurons: they no longer win or output anything."""
+        self.alive[_as_index(neurons, self.N, "neurons")] = False
+
+    def enable(self, neurons=None) -> None:
+        """Re-enable the given neurons (default: all)."""
+        if neurons is None:
+            self.alive[:] = True
+        else:
+            self.alive[_as_index(neurons, self.N, "neurons")] = True
+
+    @property
+    def n_used(self) -> int:
+        """The number of neurons that store at least one item."""
+        return int(np.count_nonzero(self.f > 1.0))
+
+    def copy(self) -> SequenceMemory:
+        """A deep copy (e.g. to disable neurons without touching the original)."""
+        return copy.deepcopy(self)
+
+    def _check_states(self, x, name: str) -> np.ndarray:
+        if not isinstance(x, np.ndarray) and not isinstance(x, (list, tuple)):
+            raise TypeError(
+                f"{name} must be an array of shape (L, {self.d}), got {type(x).__name__}"
+            )
+        x = np.asarray(x, dtype=float)
+        if x.ndim != 2 or x.shape[1] != self.d:
+            raise ValueError(f"{name} must have shape (L, {self.d}), got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"{name} contains NaN or inf")
+        return x
+
+    # ------------------------------------------------------------------ save / load
+    def to_params(self) -> tuple[dict[str, np.ndarray], dict]:
+        """The state as ``(params, meta)`` for ``seqbook.io.save`` (no custom ``g``)."""
+        if self.g is not _exp_neg:
+            raise ValueError("only networks with the default context factor g can be saved")
+        params = {
+            "W_s": self.W_s, "W_f": self.W_f, "W_v": self.W_v, "M": self.M, "f": self.f,
+            "alive": self.alive.astype(np.int8), "ctx": self.ctx,
+            "lo": self.lo if self.lo is not None else np.zeros(0),
+            "span": self.span if self.span is not None else np.zeros(0),
+        }  # fmt: skip
+        for j, (w, s) in enumerate(zip(self.winners, self.sequences)):
+            params[f"winners_{j}"] = w
+            params[f"sequence_{j}"] = s
+        meta = {
+            "model": "SequenceMemory",
+            "n_neurons": self.N, "dim": self.d, "K": self.K, "depth": self.D,
+            "a_max": self.a_max, "a_min": self.a_min, "eta": self.eta, "beta": self.beta,
+            "lam": self.lam, "eps": self.eps, "fixed_context": self.fixed_context,
+            "scaling": self.scaling, "on_overwrite": self.on_overwrite,
+            "closed": list(self.closed), "n_overwrites": self.n_overwrites,
+        }  # fmt: skip
+        return params, meta
+
+    @classmethod
+    def from_params(cls, params: dict, meta: dict) -> SequenceMemory:
+        """Rebuild a network from ``to_params()`` output."""
+        if meta.get("model") != "SequenceMemory":
+            raise ValueError(
+                f"expected a SequenceMemory checkpoint, got model {meta.get('model')!r}"
+            )
+        net = cls(
+            meta["n_neurons"], meta["dim"], K=meta["K"], depth=meta["depth"],
+            a_max=meta["a_max"], a_min=meta["a_min"], eta=meta["eta"], beta=meta["beta"],
+            lam=meta["lam"], eps=meta["eps"], fixed_context=meta["fixed_context"],
+            context_components=np.asarray(params["ctx"], dtype=int), scaling=meta["scaling"],
+            on_overwrite=meta["on_overwrite"],
+            W0=np.concatenate([params["W_s"], params["W_f"], params["W_v"]], axis=1),
+        )  # fmt: skip
+        net.M = np.array(params["M"], dtype=float)
+        net.f = np.array(params["f"], dtype=float)
+        net.alive = np.asarray(params["alive"]).astype(bool)
+        if np.size(params["lo"]):
+            net.lo, net.span = np.array(params["lo"]), np.array(params["span"])
+        n_seq = len(meta["closed"])
+        net.winners = [np.asarray(params[f"winners_{j}"], dtype=int) for j in range(n_seq)]
+        net.sequences = [np.asarray(params[f"sequence_{j}"], dtype=float) for j in range(n_seq)]
+        net.closed = [bool(c) for c in meta["closed"]]
+        net.n_overwrites = int(meta["n_overwrites"])
+        return net
+
+    def save(self, path) -> None:
+        """Save to ``path`` with ``seqbook.io.save`` (npz + JSON header, no pickle)."""
+        from seqbook import io
+
+        params, meta = self.to_params()
+        io.save(path, params, meta)
+
+    @classmethod
+    def load(cls, path) -> SequenceMemory:
+        """Load a network saved with :meth:`save`."""
+        from seqbook import io
+
+        params, meta = io.load(path)
+        return cls.from_params(params, meta)
+
+
+def _exp_neg(d: np.ndarray) -> np.ndarray:
+    """The default context factor g(d) = exp(-d) [recon]."""
+    return np.exp(-d)
