@@ -41,6 +41,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 __all__ = [
+    "rne",
+    "inertia",
+    "ik_position",
+    "ik",
+    "gravload",
+    "friction",
+    "coriolis",
     "GRAVITY",
     "HAND_LENGTH",
     "IKResult",
@@ -218,6 +225,15 @@ def _skew_axis_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
     R_e = R_d @ np.swapaxes(R, -1, -2)
     flat = R_e.reshape(-1, 3, 3)
     return Rotation.from_matrix(flat).as_rotvec().reshape(R_e.shape[:-2] + (3,))
+
+
+def _dls_step(J: np.ndarray, e: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """Damped least-squares step Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e for a batch, shape (N, 6)."""
+    Jt = np.swapaxes(J, 1, 2)
+    JJt = J @ Jt
+    k = JJt.shape[-1]
+    JJt[:, np.arange(k), np.arange(k)] += lam[:, None] ** 2
+    return (Jt @ np.linalg.solve(JJt, e[..., None]))[..., 0]
 
 
 @dataclass(frozen=True)
@@ -431,6 +447,319 @@ class Puma560:
             ad = ad + np.cross(wd, r) + np.cross(w, np.cross(w, r))
         return np.concatenate([ad, wd], axis=-1)
 
+    # ---- inverse kinematics ---------------------------------------------------------------
+    def _dls(self, target, q0, mode: str, tol, max_iter, restarts, rng, lam0) -> IKResult:
+        """Damped least squares (Levenberg–Marquardt damping) over a flat batch."""
+        lo, hi = self.qlim[:, 0], self.qlim[:, 1]
+        N = target[0].shape[0]
+        q = np.array(q0, dtype=float)
+        iters = np.zeros(N, dtype=int)
+
+        def error(qq, idx):
+            T = self.fkine(qq)
+            e_p = target[0][idx] - T[:, :3, 3]
+            if mode == "position":
+                return e_p
+            return np.concatenate([e_p, _skew_axis_error(target[1][idx], T[:, :3, :3])], axis=1)
+
+        all_idx = np.arange(N)
+        e = error(q, all_idx)
+        E = np.linalg.norm(e, axis=1)
+        rows = slice(0, 3) if mode == "position" else slice(0, 6)
+        for attempt in range(restarts + 1):
+            if attempt > 0:
+                # a fresh random seed for every target still unsolved
+                idx = np.flatnonzero(E > tol)
+                if idx.size == 0:
+                    break
+                q_try = lo + (hi - lo) * rng.random((idx.size, DOF))
+                e_try = error(q_try, idx)
+                E_try = np.linalg.norm(e_try, axis=1)
+                keep_q, keep_e, keep_E = q[idx].copy(), e[idx].copy(), E[idx].copy()
+                q[idx], e[idx], E[idx] = q_try, e_try, E_try
+            else:
+                keep_q = None
+            lam = np.full(N, lam0)
+            for _ in range(max_iter):
+                act = np.flatnonzero((E > tol) & (lam < 1e8))
+                if act.size == 0:
+                    break
+                iters[act] += 1
+                J = self.jacobian(q[act])[:, rows, :]
+                dq = _dls_step(J, e[act], lam[act])
+                # a joint resting on a limit and pushed further is frozen for this step
+                # (active set), so the others can slide along the limit
+                qa = q[act]
+                blocked = ((qa <= lo) & (dq < 0)) | ((qa >= hi) & (dq > 0))
+                rb = np.flatnonzero(blocked.any(axis=1))
+                if rb.size:
+                    Jb = J[rb] * ~blocked[rb, None, :]
+                    dq[rb] = _dls_step(Jb, e[act][rb], lam[act][rb])
+                q_new = np.clip(qa + dq, lo, hi)
+                e_new = error(q_new, act)
+                E_new = np.linalg.norm(e_new, axis=1)
+                better = E_new < E[act]
+                ok = act[better]
+                q[ok], e[ok], E[ok] = q_new[better], e_new[better], E_new[better]
+                lam[ok] = np.maximum(lam[ok] * 0.3, 1e-9)
+                lam[act[~better]] *= 10.0
+            if keep_q is not None:
+                # keep the better of the previous attempt and this restart
+                worse = E[idx] > keep_E
+                w = idx[worse]
+                q[w], e[w], E[w] = keep_q[worse], keep_e[worse], keep_E[worse]
+        return IKResult(q=q, residual=E, converged=E <= tol, iterations=iters)
+
+    def _ik_common(self, target, q0, mode, tol, max_iter, restarts, rng, lam0) -> IKResult:
+        batch = target[0].shape[:-1]
+        N = int(np.prod(batch, dtype=int))
+        if q0 is None:
+            q0 = qn
+        q0 = check_joints(q0, "q0")
+        try:
+            q0 = np.broadcast_to(q0, batch + (DOF,)).reshape(N, DOF)
+        except ValueError:
+            raise ValueError(
+                f"q0 must have shape (6,) or broadcast to {batch + (DOF,)}, got {q0.shape}"
+            ) from None
+        if not (np.isfinite(tol) and tol > 0):
+            raise ValueError(f"tol must be a positive number, got {tol}")
+        if (
+            isinstance(restarts, bool)
+            or not isinstance(restarts, (int, np.integer))
+            or restarts < 0
+        ):
+            raise ValueError(f"restarts must be a non-negative integer, got {restarts!r}")
+        if restarts > 0 and not isinstance(rng, np.random.Generator):
+            raise TypeError(
+                f"rng must be a numpy Generator when restarts > 0, got {type(rng).__name__}"
+            )
+        flat = tuple(t.reshape((N,) + t.shape[len(batch) :]) for t in target)
+        res = self._dls(flat, q0, mode, tol, int(max_iter), int(restarts), rng, lam0)
+        return IKResult(
+            q=res.q.reshape(batch + (DOF,)),
+            residual=res.residual.reshape(batch),
+            converged=res.converged.reshape(batch),
+            iterations=res.iterations.reshape(batch),
+        )
+
+    def ik(
+        self,
+        T,
+        q0=None,
+        *,
+        tol: float = 1e-10,
+        max_iter: int = 200,
+        restarts: int = 0,
+        rng: np.random.Generator | None = None,
+        lam0: float = 1e-2,
+    ) -> IKResult:
+        """Full-pose inverse kinematics by damped least squares within the joint limits.
+
+        Iterates ``Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e`` with ``e = [p_d − p; log(R_d Rᵀ)]`` (position
+        error in metres, rotation-vector error in radians, world frame), projecting each step
+        onto ``QLIM``. The damping λ adapts per target (Levenberg–Marquardt: a step that lowers
+        ``||e||`` is taken and λ shrinks; otherwise λ grows). A target that the arm cannot
+        reach within its limits ends with ``converged == False`` and its residual.
+
+        Parameters
+        ----------
+        T : array_like, shape (..., 4, 4)
+            Target poses of frame 6 (the wrist centre), world frame.
+        q0 : array_like, shape (6,) or (..., 6), optional
+            Seeds (checked against ``QLIM``); default ``qn``.
+        tol : float
+            Convergence threshold on ``||e||``.
+        max_iter : int
+            Iterations per attempt.
+        restarts : int
+            For targets not solved from ``q0``, retry up to this many times from seeds drawn
+            uniformly within the limits (requires ``rng``); the best attempt is kept.
+        rng : numpy.random.Generator, optional
+            Random source for the restarts.
+        lam0 : float
+            Initial damping.
+
+        Returns
+        -------
+        IKResult
+            ``q`` (..., 6), ``residual`` (...), ``converged`` (...), ``iterations`` (...).
+        """
+        T = np.asarray(T, dtype=float)
+        if T.ndim < 2 or T.shape[-2:] != (4, 4):
+            raise ValueError(f"T must have shape (..., 4, 4), got {T.shape}")
+        if not np.all(np.isfinite(T)):
+            raise ValueError("T (target pose) contains NaN or inf")
+        R = T[..., :3, :3]
+        orth = np.abs(R @ np.swapaxes(R, -1, -2) - np.eye(3)).max(initial=0.0)
+        if orth > 1e-6 or np.any(np.linalg.det(R) < 0):
+            raise ValueError(
+                f"T[..., :3, :3] must be rotation matrices (|R Rᵀ − I| = {orth:.2g} found)"
+            )
+        return self._ik_common((T[..., :3, 3], R), q0, "pose", tol, max_iter, restarts, rng, lam0)
+
+    def ik_position(
+        self,
+        p,
+        q0=None,
+        *,
+        tol: float = 1e-10,
+        max_iter: int = 200,
+        restarts: int = 0,
+        rng: np.random.Generator | None = None,
+        lam0: float = 1e-2,
+    ) -> IKResult:
+        """Position-only inverse kinematics of the wrist centre (damped least squares).
+
+        As ``ik`` with the three position rows of the Jacobian only; the arm is redundant for
+        this task, and the damped step picks the smallest joint motion, so the solution
+        depends on the seed.
+
+        Parameters
+        ----------
+        p : array_like, shape (..., 3)
+            Target positions [m], world frame.
+        q0, tol, max_iter, restarts, rng, lam0
+            As in ``ik``.
+
+        Returns
+        -------
+        IKResult
+        """
+        p = np.asarray(p, dtype=float)
+        if p.ndim == 0 or p.shape[-1] != 3:
+            raise ValueError(f"p must have shape (..., 3), got {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise ValueError("p (target position) contains NaN or inf")
+        return self._ik_common((p,), q0, "position", tol, max_iter, restarts, rng, lam0)
+
+    # ---- dynamics -------------------------------------------------------------------------
+    def rne(
+        self,
+        q,
+        qd,
+        qdd,
+        *,
+        gravity=None,
+        motor: bool = True,
+        friction: bool = True,
+    ) -> np.ndarray:
+        """Inverse dynamics by the recursive Newton–Euler algorithm (standard DH).
+
+        The forward pass propagates the angular velocity and acceleration and the linear
+        acceleration of each link frame (gravity enters as an upward acceleration of the
+        base); the backward pass sums forces and moments from the hand to the base
+        (Luh, Walker & Paul 1980, in the link-frame form of Corke's ``rne``).
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (..., 6)
+            Joint positions [rad], velocities [rad/s], accelerations [rad/s²] (broadcast).
+        gravity : array_like, shape (3,), optional
+            World-frame gravity; default the model's (0, 0, −9.81). Pass zeros for none.
+        motor : bool
+            Add the reflected rotor inertia ``G² Jm q̈`` (default True, as the toolbox).
+        friction : bool
+            Add the joint friction ``G² B q̇ + |G| Tc(sign q̇)`` (default True, as the toolbox;
+            Coulomb friction is 0 at q̇ = 0).
+
+        Returns
+        -------
+        tau : ndarray, shape (..., 6)
+            Joint torques [N m].
+        """
+        q, qd, qdd = np.broadcast_arrays(
+            _as_config(q), _as_config(qd, "qd"), _as_config(qdd, "qdd")
+        )
+        g = self.gravity if gravity is None else np.asarray(gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be a finite vector of shape (3,), got {gravity!r}")
+        shape = q.shape
+        q, qd, qdd = (x.reshape(-1, DOF) for x in (q, qd, qdd))
+        N = q.shape[0]
+        Rs = [A[:, :3, :3] for A in self._link_transforms(q)]
+        w = np.zeros((N, 3))
+        wd = np.zeros((N, 3))
+        vd = np.broadcast_to(-g, (N, 3))
+        F, Nm = [], []
+        for i in range(DOF):
+            Rt = np.swapaxes(Rs[i], 1, 2)
+            ps, r = self._pstar[i], self.r[i]
+            # joint axis z0 = (0, 0, 1) in frame i-1: z0 q̇ and ω × (z0 q̇) = (ω_y q̇, −ω_x q̇, 0)
+            zqd = np.zeros((N, 3))
+            zqd[:, 2] = qd[:, i]
+            zqdd = np.zeros((N, 3))
+            zqdd[:, 2] = qdd[:, i]
+            wxz = np.stack([w[:, 1] * qd[:, i], -w[:, 0] * qd[:, i], np.zeros(N)], axis=1)
+            wd = np.einsum("nij,nj->ni", Rt, wd + zqdd + wxz)
+            w = np.einsum("nij,nj->ni", Rt, w + zqd)
+            vd = np.cross(wd, ps) + np.cross(w, np.cross(w, ps)) + np.einsum("nij,nj->ni", Rt, vd)
+            # acceleration of the centre of mass, then Newton and Euler
+            vc = np.cross(wd, r) + np.cross(w, np.cross(w, r)) + vd
+            F.append(self.m[i] * vc)
+            Iw = w @ self.I[i].T
+            Nm.append(wd @ self.I[i].T + np.cross(w, Iw))
+        f = np.zeros((N, 3))
+        n = np.zeros((N, 3))
+        tau = np.empty((N, DOF))
+        for i in range(DOF - 1, -1, -1):
+            ps, r = self._pstar[i], self.r[i]
+            if i < DOF - 1:
+                R = Rs[i + 1]
+                n = np.einsum("nij,nj->ni", R, n + np.cross(np.einsum("nji,j->ni", R, ps), f))
+                f = np.einsum("nij,nj->ni", R, f)
+            n = n + np.cross(ps + r, F[i]) + Nm[i]
+            f = f + F[i]
+            # τ_i = n_i · (R_iᵀ z0): the joint axis seen in frame i is row 2 of R_i
+            tau[:, i] = np.einsum("ni,ni->n", n, Rs[i][:, 2, :])
+        if motor:
+            tau = tau + self.G**2 * self.Jm * qdd
+        if friction:
+            tau = tau + self.friction(qd)
+        return tau.reshape(shape)
+
+    def friction(self, qd) -> np.ndarray:
+        """Joint friction torque ``G² B q̇ + |G| Tc`` (Tc by the sign of q̇; 0 at rest).
+
+        The torque the motors must supply to overcome friction (it has the sign of q̇).
+
+        Parameters
+        ----------
+        qd : array_like, shape (..., 6)
+
+        Returns
+        -------
+        ndarray, shape (..., 6)
+        """
+        qd = _as_config(qd, "qd")
+        tc = np.where(qd > 0, self.Tc[:, 0], np.where(qd < 0, self.Tc[:, 1], 0.0))
+        return self.G**2 * self.B * qd + np.abs(self.G) * tc
+
+    def gravload(self, q, gravity=None) -> np.ndarray:
+        """Joint torques that hold the arm still against gravity, shape (..., 6)."""
+        q = _as_config(q)
+        z = np.zeros_like(q)
+        return self.rne(q, z, z, gravity=gravity, motor=False, friction=False)
+
+    def inertia(self, q, motor: bool = True) -> np.ndarray:
+        """Joint-space inertia matrix M(q), shape (..., 6, 6).
+
+        Column j is the RNE torque for q̈ = e_j with no gravity and no velocity; with
+        ``motor=True`` the reflected rotor inertias ``G² Jm`` are on the diagonal.
+        """
+        q = _as_config(q)
+        qq = np.broadcast_to(q[..., None, :], q.shape[:-1] + (DOF, DOF))
+        eye = np.broadcast_to(np.eye(DOF), qq.shape)
+        cols = self.rne(
+            qq, np.zeros_like(qq), eye, gravity=np.zeros(3), motor=motor, friction=False
+        )
+        return np.swapaxes(cols, -1, -2)
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """Coriolis and centripetal torques c(q, q̇) (no gravity, no friction), shape (..., 6)."""
+        q, qd = np.broadcast_arrays(_as_config(q), _as_config(qd, "qd"))
+        return self.rne(q, qd, np.zeros_like(q), gravity=np.zeros(3), motor=False, friction=False)
+
 
 #: The default model (with the pedestal, d1 = 0.67183 m).
 PUMA560 = Puma560()
@@ -440,3 +769,10 @@ fkine = PUMA560.fkine
 segments = PUMA560.segments
 jacobian = PUMA560.jacobian
 jacobian_dot_qd = PUMA560.jacobian_dot_qd
+ik = PUMA560.ik
+ik_position = PUMA560.ik_position
+rne = PUMA560.rne
+friction = PUMA560.friction
+gravload = PUMA560.gravload
+inertia = PUMA560.inertia
+coriolis = PUMA560.coriolis
