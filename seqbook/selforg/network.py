@@ -87,8 +87,11 @@ class SequenceMemory:
         positions only).
     scaling : {"minmax", "none"}
         ``"minmax"`` [recon]: every component is mapped to [0, 1] with the minimum and range of
-        the first data learned (a component with zero range is only shifted). The scaling is
-        stored with the network and applied to every later input.
+        the first data learned (a component whose range is below ``min_span`` is only shifted,
+        so that round-off in a constant component is not blown up). The scaling is stored with
+        the network and applied to every later input.
+    min_span : float
+        Smallest range (original units) that is scaled; default 1e-9.
     g : callable, optional
         The decreasing context factor of the recall output (Eq. 10) with ``g(0) = 1``; default
         ``g(d) = exp(-d)`` [recon].
@@ -139,6 +142,7 @@ class SequenceMemory:
         fixed_context: str = "auto",
         context_components=None,
         scaling: str = "minmax",
+        min_span: float = 1e-9,
         g: Callable[[np.ndarray], np.ndarray] | None = None,
         W0: np.ndarray | None = None,
         on_overwrite: str = "error",
@@ -168,12 +172,15 @@ class SequenceMemory:
             )
         if scaling not in SCALINGS:
             raise ValueError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
+        if not (np.isfinite(min_span) and min_span >= 0):
+            raise ValueError(f"min_span must be a non-negative number, got {min_span}")
         if on_overwrite not in ("error", "warn"):
             raise ValueError(f"on_overwrite must be 'error' or 'warn', got {on_overwrite!r}")
         self.N, self.d, self.K, self.D = int(n_neurons), int(dim), int(K), int(depth)
         self.a_max, self.a_min, self.eta = float(a_max), float(a_min), float(eta)
         self.beta, self.lam, self.eps = float(beta), float(lam), float(eps)
         self.fixed_context, self.scaling, self.on_overwrite = fixed_context, scaling, on_overwrite
+        self.min_span = float(min_span)
         self.g = g if g is not None else _exp_neg
         if context_components is None:
             self.ctx = np.arange(self.d)
@@ -220,7 +227,7 @@ class SequenceMemory:
             return
         lo, hi = states.min(axis=0), states.max(axis=0)
         span = hi - lo
-        self.lo, self.span = lo, np.where(span > 0, span, 1.0)
+        self.lo, self.span = lo, np.where(span > self.min_span, span, 1.0)
 
     def scale(self, x: np.ndarray) -> np.ndarray:
         """Original units → network units, shape (..., d)."""
@@ -418,7 +425,7 @@ class SequenceMemory:
             "n_neurons": self.N, "dim": self.d, "K": self.K, "depth": self.D,
             "a_max": self.a_max, "a_min": self.a_min, "eta": self.eta, "beta": self.beta,
             "lam": self.lam, "eps": self.eps, "fixed_context": self.fixed_context,
-            "scaling": self.scaling, "on_overwrite": self.on_overwrite,
+            "scaling": self.scaling, "min_span": self.min_span, "on_overwrite": self.on_overwrite,
             "closed": list(self.closed), "n_overwrites": self.n_overwrites,
         }  # fmt: skip
         return params, meta
@@ -435,6 +442,7 @@ class SequenceMemory:
             a_max=meta["a_max"], a_min=meta["a_min"], eta=meta["eta"], beta=meta["beta"],
             lam=meta["lam"], eps=meta["eps"], fixed_context=meta["fixed_context"],
             context_components=np.asarray(params["ctx"], dtype=int), scaling=meta["scaling"],
+            min_span=meta["min_span"],
             on_overwrite=meta["on_overwrite"],
             W0=np.concatenate([params["W_s"], params["W_f"], params["W_v"]], axis=1),
         )  # fmt: skip
