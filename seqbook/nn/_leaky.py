@@ -1,0 +1,521 @@
+"""The leaky-integrator engine behind :class:`CTRNN` and :class:`MTRNN`.
+
+Units ``i = 0..N-1`` with time constants ``τ_i >= 1`` integrate (Euler, Δt = 1)::
+
+    x~_t = (1 - β) x_t + β y_{t-1}              (x~_0 = x_0; β = 0: open loop)
+    u_t  = (1 - 1/τ) u_{t-1} + (1/τ) (W a_{t-1} + W_in x~_t + b)      (Tani 2014, Eq. 3)
+    a_t  = f(u_t)                               (per unit group: sigmoid / tanh / linear / softmax)
+    y_t  = g(z_t)                               (dense readout z = W_out a + b_out, or the
+                                                 potentials of the output units, z = u[io])
+
+with the initial potential ``u_{-1}``: learned per sequence (``c0``) on chosen units, fixed
+elsewhere. BPTT (Tani 2014, Eq. 6-8) runs one Python loop over time with preallocated (T, B, N)
+arrays; the weight gradients are single tensordots over all (t, b) after the loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from seqbook.nn import activations as act
+from seqbook.nn._base import ModelBase, observed_batch
+from seqbook.nn._checks import check_finite_array, check_int, check_mix
+from seqbook.nn.batch import Batch
+from seqbook.nn.closed_loop import ClosedLoop
+from seqbook.nn.losses import output_loss
+from seqbook.nn.optim import make_optimizer
+
+FEEDBACK_GRADS = ("exact", "paper")
+
+
+class LeakyNet(ModelBase):
+    """Engine; use :class:`seqbook.nn.CTRNN` or :class:`seqbook.nn.MTRNN`.
+
+    Subclasses define: ``N, n_in, n_out, tau (N,), segments [(slice, kind)]`` covering the units,
+    ``readout`` (``"dense"`` or ``"units"``; for ``"units"`` the outputs are units ``0..n_out-1``),
+    ``out_groups [(name, size, kind)]``, ``W_mask``/``W_in_mask`` (or None), ``c0_units``,
+    ``u0`` (N,) and ``params`` with ``W, W_in, b`` (+ ``W_out, b_out`` for dense, ``c0``).
+    """
+
+    # ------------------------------------------------------------------ set-up helpers
+    def _setup_engine(self):
+        self.inv_tau = (1.0 / self.tau).astype(self.dtype)
+        self.decay = (1.0 - 1.0 / self.tau).astype(self.dtype)
+        self.elementwise = all(k != "softmax" for _, k in self.segments)
+        self.io = slice(0, self.n_out)
+        self._out_sls = act._slices([g[1] for g in self.out_groups])
+
+    # ------------------------------------------------------------------ pieces
+    def _act(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Unit activations ``a = f(u)`` per segment."""
+        if out is None:
+            out = np.empty_like(u)
+        if len(self.segments) == 1 and self.segments[0][1] != "softmax":
+            return act.apply(self.segments[0][1], u, out)
+        for sl, kind in self.segments:
+            if kind == "softmax":
+                act.softmax_groups(u[..., sl], [sl.stop - sl.start], out[..., sl])
+            else:
+                act.apply(kind, u[..., sl], out[..., sl])
+        return out
+
+    def _fprime(self, a: np.ndarray) -> np.ndarray:
+        """Elementwise derivative from activations (entries of softmax units unused)."""
+        fp = np.empty_like(a)
+        for sl, kind in self.segments:
+            if kind != "softmax":
+                act.grad_from_a(kind, a[..., sl], fp[..., sl])
+        return fp
+
+    def _act_backward(self, da, a, fp, out):
+        if self.elementwise:
+            return np.multiply(da, fp, out=out)
+        for sl, kind in self.segments:
+            if kind == "softmax":
+                act.softmax_groups_backward(
+                    a[..., sl], da[..., sl], [sl.stop - sl.start], out[..., sl]
+                )
+            else:
+                np.multiply(da[..., sl], fp[..., sl], out=out[..., sl])
+        return out
+
+    def _act_jacobian(self, u: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """``da/du``, shape (B, N, N)."""
+        B, N = u.shape
+        J = np.zeros((B, N, N), dtype=u.dtype)
+        fp = self._fprime(a)
+        for sl, kind in self.segments:
+            if kind == "softmax":
+                J[:, sl, sl] = act.softmax_groups_jacobian(a[:, sl], [sl.stop - sl.start])
+            else:
+                idx = np.arange(sl.start, sl.stop)
+                J[:, idx, idx] = fp[:, sl]
+        return J
+
+    def _out(self, z: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Dense readout output function ``y = g(z)`` per output group."""
+        if out is None:
+            out = np.empty_like(z)
+        for sl, (_, size, kind) in zip(self._out_sls, self.out_groups):
+            if kind == "softmax":
+                act.softmax_groups(z[..., sl], [size], out[..., sl])
+            else:
+                act.apply(kind, z[..., sl], out[..., sl])
+        return out
+
+    def _out_backward(self, y: np.ndarray, dy: np.ndarray) -> np.ndarray:
+        dz = np.empty_like(dy)
+        for sl, (_, size, kind) in zip(self._out_sls, self.out_groups):
+            if kind == "softmax":
+                act.softmax_groups_backward(y[..., sl], dy[..., sl], [size], dz[..., sl])
+            elif kind == "sigmoid":
+                dz[..., sl] = dy[..., sl] * y[..., sl] * (1.0 - y[..., sl])
+            else:
+                dz[..., sl] = dy[..., sl]
+        return dz
+
+    def _out_jacobian(self, y: np.ndarray) -> np.ndarray:
+        B, n = y.shape
+        J = np.zeros((B, n, n), dtype=y.dtype)
+        for sl, (_, size, kind) in zip(self._out_sls, self.out_groups):
+            idx = np.arange(sl.start, sl.stop)
+            if kind == "softmax":
+                J[:, sl, sl] = act.softmax_groups_jacobian(y[:, sl], [size])
+            elif kind == "sigmoid":
+                J[:, idx, idx] = y[:, sl] * (1.0 - y[:, sl])
+            else:
+                J[:, idx, idx] = 1.0
+        return J
+
+    def _weights(self):
+        p = self.params
+        W = p["W"] if self.W_mask is None else p["W"] * self.W_mask
+        W_in = p["W_in"] if self.W_in_mask is None else p["W_in"] * self.W_in_mask
+        it = self.inv_tau[:, None]
+        return W * it, W_in * it, p["b"] * self.inv_tau
+
+    def initial_state(self, index=None, B: int | None = None) -> np.ndarray:
+        """Initial potentials ``u_{-1}`` of the sequences ``index``, shape (B, N).
+
+        Units in ``c0_units`` take the learned ``params["c0"][index]``; the others ``u0``.
+        """
+        if index is None:
+            B = self.n_seq if B is None else B
+        idx = self._check_index(index, B if B is not None else np.size(index))
+        u = np.repeat(self.u0[None, :].astype(self.dtype), idx.size, axis=0)
+        if self.c0_units.size:
+            u[:, self.c0_units] = self.params["c0"][idx]
+        return u
+
+    def _check_u_init(self, u_init, B: int) -> np.ndarray:
+        return check_finite_array("u_init", u_init, ndim=2, shape=(B, self.N), dtype=self.dtype)
+
+    # ------------------------------------------------------------------ forward / backward
+    def _forward(self, X: np.ndarray, u_init: np.ndarray, beta: np.ndarray | None) -> dict:
+        """Run the network on X (T, B, n_in); returns the cache (all (T, B, ·))."""
+        T, B, _ = X.shape
+        N, dt = self.N, self.dtype
+        Ws, Wins, bs = self._weights()
+        WsT, WinsT = Ws.T, Wins.T
+        decay = self.decay
+        U = np.empty((T, B, N), dt)
+        A = np.empty((T, B, N), dt)
+        a_init = self._act(u_init)
+        dense = self.readout == "dense"
+        fb = beta is not None
+        if not fb:
+            np.matmul(X, WinsT, out=U)
+            U += bs
+            Xt = X
+        else:
+            Xt = np.empty_like(X)
+            Z = np.empty((T, B, self.n_out), dt) if dense else None
+            Y = np.empty((T, B, self.n_out), dt) if dense else None
+            one_m_beta = 1.0 - beta
+        tmp = np.empty((B, N), dt)
+        u_prev, a_prev = u_init, a_init
+        for t in range(T):
+            Ut = U[t]
+            if fb:
+                if t == 0:
+                    Xt[0] = X[0]
+                else:
+                    y_prev = Y[t - 1] if dense else A[t - 1, :, : self.n_out]
+                    np.multiply(X[t], one_m_beta, out=Xt[t])
+                    Xt[t] += beta * y_prev
+                np.matmul(Xt[t], WinsT, out=Ut)
+                Ut += bs
+            # Tani 2014, Eq. 3 (Euler, Δt = 1): u_t = (1 - 1/τ) u_{t-1} + (W a_{t-1} + W_in x_t + b)/τ
+            np.matmul(a_prev, WsT, out=tmp)
+            Ut += tmp
+            np.multiply(u_prev, decay, out=tmp)
+            Ut += tmp
+            self._act(Ut, A[t])
+            if fb and dense:
+                np.matmul(A[t], self.params["W_out"].T, out=Z[t])
+                Z[t] += self.params["b_out"]
+                self._out(Z[t], Y[t])
+            u_prev, a_prev = Ut, A[t]
+        if dense and not fb:
+            Z = np.matmul(A, self.params["W_out"].T)
+            Z += self.params["b_out"]
+            Y = self._out(Z)
+        if not dense:
+            Z = U[:, :, : self.n_out]
+            Y = A[:, :, : self.n_out]
+        return {"U": U, "A": A, "Z": Z, "Y": Y, "Xt": Xt, "u_init": u_init, "a_init": a_init}
+
+    def _backward(self, c: dict, dZ: np.ndarray, beta, feedback_grad: str, need_weights=True):
+        """BPTT (Tani 2014, Eq. 6-8). ``dZ`` (T, B, n_out) = dE/dz from the loss."""
+        U, A, Y, Xt = c["U"], c["A"], c["Y"], c["Xt"]
+        T, B, N = U.shape
+        no = self.n_out
+        Ws, Wins, _ = self._weights()
+        decay = self.decay
+        dense = self.readout == "dense"
+        exact = beta is not None and feedback_grad == "exact"
+        FP = self._fprime(A)
+        dU = np.empty_like(U)
+        if dense:
+            W_out = self.params["W_out"]
+            if exact:
+                DZ = dZ.copy()
+            else:
+                DZ = dZ
+                dA_out = np.matmul(dZ, W_out)
+        delta = np.zeros((B, N), self.dtype)
+        da = np.empty((B, N), self.dtype)
+        tmp = np.empty((B, N), self.dtype)
+        dy_fb = None
+        for t in range(T - 1, -1, -1):
+            # Tani 2014, Eq. 7: error from step t+1 through W (with the 1/τ_k of the receiver)
+            np.matmul(delta, Ws, out=da)
+            if dense:
+                if exact:
+                    if dy_fb is not None:
+                        DZ[t] += self._out_backward(Y[t], dy_fb)
+                    da += DZ[t] @ W_out
+                else:
+                    da += dA_out[t]
+            elif dy_fb is not None:
+                da[:, :no] += dy_fb
+            dUt = dU[t]
+            self._act_backward(da, A[t], FP[t], dUt)
+            if not dense:
+                dUt[:, :no] += dZ[t]
+            # Tani 2014, Eq. 7: (1 - 1/τ_i) of the unit's own error at t+1
+            np.multiply(delta, decay, out=tmp)
+            dUt += tmp
+            delta = dUt
+            # the path through the fed-back prediction: x~_t = (1-β) x_t + β y_{t-1}
+            dy_fb = (delta @ Wins) * beta if (exact and t > 0) else None
+        # Tani 2014, Eq. 8: error at the initial state u_{-1}
+        np.matmul(delta, Ws, out=da)
+        a0 = c["a_init"]
+        du_init = self._act_backward(da, a0, self._fprime(a0), np.empty_like(da))
+        du_init += decay * delta
+        grads = {}
+        if need_weights:
+            dS = dU * self.inv_tau  # dE/d(W a + W_in x + b), the 1/τ_i of Eq. 6
+            # Tani 2014, Eq. 6: dE/dw_ij = sum_t (1/τ_i) dE/du_{i,t} a_{j,t-1}
+            dW = dS[0].T @ c["a_init"]
+            if T > 1:
+                dW += np.tensordot(dS[1:], A[:-1], axes=([0, 1], [0, 1]))
+            dW_in = np.tensordot(dS, Xt, axes=([0, 1], [0, 1]))
+            if self.W_mask is not None:
+                dW *= self.W_mask
+            if self.W_in_mask is not None:
+                dW_in *= self.W_in_mask
+            grads = {"W": dW, "W_in": dW_in, "b": dS.sum(axis=(0, 1))}
+            if dense:
+                grads["W_out"] = np.tensordot(DZ, A, axes=([0, 1], [0, 1]))
+                grads["b_out"] = DZ.sum(axis=(0, 1))
+        return grads, du_init
+
+    # ------------------------------------------------------------------ public API
+    def _prep_mix(self, mix, feedback_grad):
+        if feedback_grad not in FEEDBACK_GRADS:
+            raise ValueError(
+                f"feedback_grad must be one of {list(FEEDBACK_GRADS)}, got {feedback_grad!r}"
+            )
+        return check_mix(mix, self.n_in, self.n_out, self.dtype)
+
+    def forward(self, inputs, index=None, u_init=None, mix=0.0) -> dict:
+        """Run the network on given inputs.
+
+        Parameters
+        ----------
+        inputs : ndarray, shape (B, T, n_in)
+        index : int or array (B,), optional
+            Training sequence of each row (selects ``c0``); default ``0..B-1``.
+        u_init : ndarray, shape (B, N), optional
+            Initial potentials ``u_{-1}`` (overrides ``index``).
+        mix : float or ndarray (n_in,)
+            β: fraction of the own previous prediction in the input (0 open loop, 1 closed loop).
+
+        Returns
+        -------
+        dict
+            ``"u"``, ``"a"`` (B, T, N); ``"z"``, ``"y"`` (B, T, n_out); ``"x"`` the inputs used.
+        """
+        X = check_finite_array("inputs", inputs, ndim=3, shape=(None, None, self.n_in))
+        B = X.shape[0]
+        beta = self._prep_mix(mix, "exact")
+        u0 = self.initial_state(index, B) if u_init is None else self._check_u_init(u_init, B)
+        c = self._forward(self._tb(X), u0, beta)
+        return {
+            "u": self._bt(c["U"]),
+            "a": self._bt(c["A"]),
+            "z": self._bt(c["Z"]),
+            "y": self._bt(c["Y"]),
+            "x": self._bt(c["Xt"]),
+        }
+
+    def _loss_core(self, X, Tg, step_w, dim_w, u_init, beta, feedback_grad, need_weights=True):
+        c = self._forward(X, u_init, beta)
+        loss, dZ = output_loss(c["Z"], c["Y"], Tg, self.out_groups, step_w, dim_w)
+        grads, du_init = self._backward(c, dZ.astype(self.dtype), beta, feedback_grad, need_weights)
+        return loss, grads, du_init
+
+    def _check_targets(self, batch: Batch):
+        for sl, (name, _size, kind) in zip(self._out_sls, self.out_groups):
+            if kind == "softmax":
+                tg = batch.targets[..., sl]
+                counted = batch.mask > 0
+                if np.any(tg < 0) or np.any(np.abs(tg.sum(-1)[counted] - 1.0) > 1e-4):
+                    raise ValueError(
+                        f"targets of softmax group {name!r} must be distributions (>= 0, summing "
+                        f"to 1 at counted steps)"
+                    )
+
+    def loss_and_grad(
+        self, batch: Batch, mix=0.0, feedback_grad: str = "exact"
+    ) -> tuple[float, dict[str, np.ndarray]]:
+        """Loss on ``batch`` and its gradient for every parameter (BPTT).
+
+        Parameters
+        ----------
+        batch : Batch
+        mix : float or ndarray (n_in,)
+            Closed-loop mix β (needs n_in == n_out). With ``feedback_grad="exact"`` the gradient
+            includes the path through the fed-back prediction (equals finite differences);
+            ``"paper"`` treats the fed-back input as a constant (an approximation).
+        feedback_grad : {"exact", "paper"}
+
+        Returns
+        -------
+        loss : float
+        grads : dict
+            Same keys and shapes as ``params``.
+        """
+        batch = self._check_batch(batch, self.n_in, self.n_out)
+        self._check_targets(batch)
+        beta = self._prep_mix(mix, feedback_grad)
+        idx = self._check_index(batch.index, batch.B)
+        u0 = self.initial_state(idx)
+        loss, grads, du_init = self._loss_core(
+            self._tb(batch.inputs),
+            self._tb(batch.targets),
+            batch.mask.T.astype(self.dtype),
+            None,
+            u0,
+            beta,
+            feedback_grad,
+        )
+        if self.c0_units.size:
+            g = np.zeros_like(self.params["c0"])
+            np.add.at(g, idx, du_init[:, self.c0_units])
+            grads["c0"] = g
+        return loss, {k: grads[k] for k in self.params}
+
+    def loss(self, batch: Batch, mix=0.0) -> float:
+        """Loss only (same definition as :meth:`loss_and_grad`)."""
+        batch = self._check_batch(batch, self.n_in, self.n_out)
+        beta = self._prep_mix(mix, "exact")
+        c = self._forward(self._tb(batch.inputs), self.initial_state(batch.index), beta)
+        loss, _ = output_loss(
+            c["Z"], c["Y"], self._tb(batch.targets), self.out_groups, batch.mask.T, None
+        )
+        return loss
+
+    def generate(self, x0, steps: int, index=None, u_init=None) -> dict:
+        """Closed-loop generation: the prediction ``y_t`` is the next input (needs n_in == n_out).
+
+        Parameters
+        ----------
+        x0 : ndarray, shape (B, n_in)
+            First input.
+        steps : int
+        index, u_init : see :meth:`forward`
+
+        Returns
+        -------
+        dict
+            ``"u"``, ``"a"`` (B, steps, N), ``"y"`` (B, steps, n_out). ``u[:, t]`` equals
+            ``closed_loop_map().step(u[:, t-1])`` for t >= 1.
+        """
+        steps = check_int("steps", steps)
+        x0 = check_finite_array("x0", x0, ndim=2, shape=(None, self.n_in))
+        X = np.zeros((x0.shape[0], steps, self.n_in))
+        X[:, 0] = x0
+        out = self.forward(X, index=index, u_init=u_init, mix=1.0)
+        return {"u": out["u"], "a": out["a"], "y": out["y"]}
+
+    def infer_initial_state(
+        self,
+        observed,
+        mask=None,
+        iterations: int = 200,
+        lr: float = 0.05,
+        closed_loop: bool = False,
+        optimizer: str = "adam",
+        c0_init=None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Recognition: fit ``c0`` of each observed sequence with the weights frozen (Eq. 8).
+
+        Parameters
+        ----------
+        observed : Batch or ndarray (B, T, n_out)
+            Observed sequences (an array gives the next-step batch ``s[:-1] -> s[1:]``).
+        mask : ndarray (n_out,) or (B, T), optional
+            Observed output dims (1 = counts) or counted time steps. With a dims mask and
+            ``closed_loop=False``, unobserved input dims are fed from the network's own
+            prediction (β = 1 there), observed ones from the data.
+        iterations : int
+        lr : float
+        closed_loop : bool
+            Feed the own prediction back on every dim (pure generation from ``c0``).
+        optimizer : "adam" or "sgd"
+        c0_init : ndarray (B, n_c0), optional
+            Start (default: the fixed ``u0`` of those units, i.e. the neutral state).
+
+        Returns
+        -------
+        c0 : ndarray, shape (B, n_c0)
+        history : ndarray, shape (iterations,)
+            Loss before each update.
+        """
+        if not self.c0_units.size:
+            raise ValueError("this model has no learned initial-state units (c0_units is empty)")
+        iterations = check_int("iterations", iterations)
+        batch, dim_w, step_w = observed_batch(observed, self.n_in, self.n_out, mask)
+        B = batch.B
+        mix = 0.0
+        if self.n_in == self.n_out:
+            if closed_loop:
+                mix = 1.0
+            elif dim_w is not None:
+                mix = 1.0 - dim_w
+        beta = self._prep_mix(mix, "exact")
+        c0 = (
+            np.repeat(self.u0[None, self.c0_units], B, axis=0).astype(self.dtype)
+            if c0_init is None
+            else check_finite_array("c0_init", c0_init, ndim=2, shape=(B, self.c0_units.size))
+        ).astype(self.dtype)
+        state = {"c0": c0}
+        opt = make_optimizer(optimizer, lr)
+        X, Tg, sw = self._tb(batch.inputs), self._tb(batch.targets), step_w.T.astype(self.dtype)
+        dw = None if dim_w is None else dim_w.astype(self.dtype)
+        u0 = np.repeat(self.u0[None, :], B, axis=0).astype(self.dtype)
+        hist = np.empty(iterations)
+        for it in range(iterations):
+            u0[:, self.c0_units] = state["c0"]
+            loss, _, du = self._loss_core(X, Tg, sw, dw, u0, beta, "exact", need_weights=False)
+            hist[it] = loss
+            opt.step(state, {"c0": du[:, self.c0_units]})
+        return state["c0"], hist
+
+    def _closed_loop(self, x_const, groups: dict, names: str) -> ClosedLoop:
+        Ws, Wins, bs = self._weights()
+        decay = self.decay
+        dense = self.readout == "dense"
+        feedback = x_const is None
+        if feedback and self.n_in != self.n_out:
+            raise ValueError(
+                f"closed_loop_map without x needs n_in == n_out (own prediction fed back); got "
+                f"n_in={self.n_in}, n_out={self.n_out}: pass a constant input x of shape ({self.n_in},)"
+            )
+        if not feedback:
+            x = check_finite_array("x", x_const, ndim=1, shape=(self.n_in,), dtype=self.dtype)
+            drive = x @ Wins.T + bs
+        N = self.N
+        params = self.params
+
+        def _y(u, a):
+            if dense:
+                z = a @ params["W_out"].T + params["b_out"]
+                return self._out(z)
+            return a[:, : self.n_out]
+
+        def step(u):
+            u = np.asarray(u, dtype=self.dtype)
+            a = self._act(u)
+            nxt = decay * u + a @ Ws.T
+            nxt += (_y(u, a) @ Wins.T + bs) if feedback else drive
+            return nxt
+
+        def jacobian(u):
+            u = np.asarray(u, dtype=self.dtype)
+            a = self._act(u)
+            Ja = self._act_jacobian(u, a)
+            J = np.matmul(Ws, Ja)
+            if feedback:
+                if dense:
+                    y = _y(u, a)
+                    Jy = np.matmul(self._out_jacobian(y), params["W_out"]) @ Ja
+                else:
+                    Jy = Ja[:, : self.n_out, :]
+                J += np.matmul(Wins, Jy)
+            J[:, np.arange(N), np.arange(N)] += decay
+            return J
+
+        u_ref = self.initial_state(np.arange(self.n_seq))
+
+        def sample_state(n, rng):
+            """Learned initial states (random sequence) plus N(0, 1) noise on every unit."""
+            rows = rng.integers(0, self.n_seq, size=n)
+            return u_ref[rows] + rng.standard_normal((n, N)).astype(self.dtype)
+
+        return ClosedLoop(
+            step=step, n=N, groups=groups, jacobian=jacobian, sample_state=sample_state, names=names
+        )

@@ -1,0 +1,179 @@
+"""Activation functions and their derivatives.
+
+Every function works elementwise on arrays of any shape (softmax: over groups of the last axis) and
+accepts ``out=`` so hot loops can write into preallocated buffers. Derivatives are written in terms
+of the *activation* ``a`` where that is cheaper (``sigmoid'(u) = a (1 - a)``, ``tanh'(u) = 1 - a^2``),
+which is how BPTT uses them.
+
+Public names
+------------
+``sigmoid, sigmoid_grad_from_a, tanh, tanh_grad_from_a, linear, softmax_groups,
+log_softmax_groups, softmax_groups_backward, ACTIVATIONS, check_activation, apply, grad_from_a``
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.special import expit
+
+#: Elementwise activations understood by the models (``softmax`` is handled by groups).
+ACTIVATIONS = ("sigmoid", "tanh", "linear")
+
+
+def check_activation(name: str, argument: str = "activation", allowed=ACTIVATIONS) -> str:
+    """Return ``name`` if it is one of ``allowed``, else raise ``ValueError`` naming the argument."""
+    if not isinstance(name, str) or name not in allowed:
+        raise ValueError(f"{argument} must be one of {list(allowed)}, got {name!r}")
+    return name
+
+
+def sigmoid(u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Logistic function ``1 / (1 + exp(-u))`` (overflow-free, via ``scipy.special.expit``)."""
+    return expit(u, out=out) if out is not None else expit(u)
+
+
+def sigmoid_grad_from_a(a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``d sigmoid / du`` written with the activation: ``a (1 - a)``."""
+    if out is None:
+        return a * (1.0 - a)
+    np.subtract(1.0, a, out=out)
+    out *= a
+    return out
+
+
+def tanh(u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Hyperbolic tangent."""
+    return np.tanh(u, out=out) if out is not None else np.tanh(u)
+
+
+def tanh_grad_from_a(a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``d tanh / du`` written with the activation: ``1 - a^2``."""
+    if out is None:
+        return 1.0 - a * a
+    np.multiply(a, a, out=out)
+    np.subtract(1.0, out, out=out)
+    return out
+
+
+def linear(u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Identity."""
+    if out is None:
+        return np.array(u, copy=True)
+    out[...] = u
+    return out
+
+
+def apply(name: str, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Apply the elementwise activation ``name`` (``"sigmoid"``, ``"tanh"``, ``"linear"``)."""
+    if name == "sigmoid":
+        return sigmoid(u, out)
+    if name == "tanh":
+        return tanh(u, out)
+    if name == "linear":
+        return linear(u, out)
+    check_activation(name)
+    raise AssertionError  # pragma: no cover
+
+
+def grad_from_a(name: str, a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Derivative of the elementwise activation ``name`` at the point whose activation is ``a``."""
+    if name == "sigmoid":
+        return sigmoid_grad_from_a(a, out)
+    if name == "tanh":
+        return tanh_grad_from_a(a, out)
+    if name == "linear":
+        if out is None:
+            return np.ones_like(a)
+        out[...] = 1.0
+        return out
+    check_activation(name)
+    raise AssertionError  # pragma: no cover
+
+
+def _slices(sizes: Sequence[int]) -> list[slice]:
+    edges = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+    return [slice(int(edges[i]), int(edges[i + 1])) for i in range(len(sizes))]
+
+
+def softmax_groups(
+    z: np.ndarray, sizes: Sequence[int], out: np.ndarray | None = None
+) -> np.ndarray:
+    """Softmax over consecutive groups of the last axis.
+
+    Parameters
+    ----------
+    z : ndarray, shape (..., sum(sizes))
+        Logits (for the MTRNN: the membrane potentials of the output units).
+    sizes : sequence of int
+        Group sizes; each group is normalised separately (e.g. ``(36, 64)`` for vision and
+        proprioception maps).
+    out : ndarray, optional
+        Buffer of the same shape.
+
+    Returns
+    -------
+    ndarray, same shape as ``z``
+        Non-negative, summing to 1 over each group.
+    """
+    if out is None:
+        out = np.empty_like(z)
+    for sl in _slices(sizes):
+        zg = z[..., sl]
+        og = out[..., sl]
+        np.subtract(zg, zg.max(axis=-1, keepdims=True), out=og)
+        np.exp(og, out=og)
+        og /= og.sum(axis=-1, keepdims=True)
+    return out
+
+
+def log_softmax_groups(z: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
+    """``log softmax`` over consecutive groups of the last axis (stable: no ``log(0)``)."""
+    out = np.empty_like(z)
+    for sl in _slices(sizes):
+        zg = z[..., sl]
+        shifted = zg - zg.max(axis=-1, keepdims=True)
+        out[..., sl] = shifted - np.log(np.exp(shifted).sum(axis=-1, keepdims=True))
+    return out
+
+
+def softmax_groups_backward(
+    y: np.ndarray, dy: np.ndarray, sizes: Sequence[int], out: np.ndarray | None = None
+) -> np.ndarray:
+    """Vector-Jacobian product of the grouped softmax: ``dz = y * (dy - sum_group(dy * y))``.
+
+    Parameters
+    ----------
+    y : ndarray, shape (..., sum(sizes))
+        Softmax outputs.
+    dy : ndarray, same shape
+        ``dE/dy``.
+    sizes : sequence of int
+        Group sizes.
+
+    Returns
+    -------
+    ndarray
+        ``dE/dz``, same shape.
+    """
+    if out is None:
+        out = np.empty_like(dy)
+    for sl in _slices(sizes):
+        yg = y[..., sl]
+        s = np.einsum("...i,...i->...", dy[..., sl], yg)[..., None]
+        np.subtract(dy[..., sl], s, out=out[..., sl])
+        out[..., sl] *= yg
+    return out
+
+
+def softmax_groups_jacobian(y: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
+    """Jacobian ``dy/dz`` of the grouped softmax, block diagonal: shape (..., n, n)."""
+    n = y.shape[-1]
+    J = np.zeros(y.shape[:-1] + (n, n), dtype=y.dtype)
+    for sl in _slices(sizes):
+        yg = y[..., sl]
+        J[..., sl, sl] = -yg[..., :, None] * yg[..., None, :]
+        idx = np.arange(sl.start, sl.stop)
+        J[..., idx, idx] += yg
+    return J

@@ -1,0 +1,82 @@
+"""Hand-written BPTT against central differences (float64, relative error < 1e-6)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _nn_helpers import random_batch
+
+import seqbook.nn as nn
+
+TOL = 1e-6
+
+
+def check(model, batch, rng, **kw):
+    rep = nn.gradcheck(lambda p: model.loss_and_grad(batch, **kw), model.params, rng, n_entries=12)
+    assert set(rep) == set(model.params)
+    assert nn.worst(rep) < TOL, nn.format_report(rep)
+    # the check must see real gradients, not zeros
+    assert all(r["grad_norm"] > 0 for r in rep.values()), nn.format_report(rep)
+    return rep
+
+
+CTRNN_CASES = [
+    dict(tau=1.0, activation="tanh", readout="linear"),
+    dict(tau=3.0, activation="sigmoid", readout="sigmoid"),
+    dict(tau="per-unit", activation="tanh", readout="softmax"),
+    dict(tau=2.5, activation="tanh", readout="linear", W_mask=True, W_in_mask=True),
+]
+
+
+@pytest.mark.parametrize("case", range(len(CTRNN_CASES)))
+@pytest.mark.parametrize("mix", [0.0, 0.5, 1.0])
+def test_ctrnn_gradients(case, mix):
+    rng = np.random.default_rng(10 + case)
+    kw = dict(CTRNN_CASES[case])
+    N, n_io = 7, 3
+    if kw["tau"] == "per-unit":
+        kw["tau"] = rng.uniform(1.0, 6.0, N)
+    if kw.pop("W_mask", False):
+        kw["W_mask"] = (rng.random((N, N)) < 0.6).astype(float)
+    if kw.pop("W_in_mask", False):
+        kw["W_in_mask"] = (rng.random((N, n_io)) < 0.7).astype(float)
+    m = nn.CTRNN(n_io, N, n_io, n_seq=3, c0_units=[0, 2, 5], rng=rng, **kw)
+    batch = random_batch(rng, 3, 6, n_io, n_io, kind=kw["readout"], n_seq=3)
+    check(m, batch, rng, mix=mix)
+
+
+def test_ctrnn_gradients_per_dim_mix_and_inputs_differ_from_outputs():
+    rng = np.random.default_rng(3)
+    m = nn.CTRNN(2, 5, 2, tau=[1, 2, 3, 4, 5], n_seq=2, c0_units=[1], rng=rng)
+    check(m, random_batch(rng, 2, 5, 2, 2, n_seq=2), rng, mix=np.array([0.0, 0.7]))
+    m2 = nn.CTRNN(4, 5, 2, tau=2.0, rng=rng)  # no c0, n_in != n_out
+    check(m2, random_batch(rng, 3, 5, 4, 2, n_seq=1), rng)
+
+
+def test_ctrnn_paper_feedback_gradient_is_an_approximation():
+    """ "paper" drops the path through the fed-back prediction: it differs from FD, 'exact' does not."""
+    rng = np.random.default_rng(4)
+    m = nn.CTRNN(3, 6, 3, tau=2.0, n_seq=3, c0_units=[0], rng=rng)
+    batch = random_batch(rng, 3, 6, 3, 3, n_seq=3)
+    _, g_exact = m.loss_and_grad(batch, mix=0.8)
+    _, g_paper = m.loss_and_grad(batch, mix=0.8, feedback_grad="paper")
+    rel = np.linalg.norm(g_exact["W"] - g_paper["W"]) / np.linalg.norm(g_exact["W"])
+    assert rel > 1e-3
+    _, g0 = m.loss_and_grad(batch, mix=0.0)
+    _, g0p = m.loss_and_grad(batch, mix=0.0, feedback_grad="paper")
+    assert np.allclose(g0["W"], g0p["W"], rtol=1e-12, atol=0)
+
+
+def test_masked_steps_do_not_change_loss_or_gradient():
+    rng = np.random.default_rng(5)
+    m = nn.CTRNN(2, 5, 2, tau=2.0, rng=rng)
+    batch = random_batch(rng, 2, 8, 2, 2, n_seq=1)
+    l1, g1 = m.loss_and_grad(batch)
+    tg = batch.targets.copy()
+    tg[1, 4:] += 100.0  # padded part of row 1
+    inp = batch.inputs.copy()
+    inp[1, 4:] = 5.0
+    l2, g2 = m.loss_and_grad(nn.Batch(inp, tg, batch.mask, batch.index))
+    assert l1 == pytest.approx(l2, rel=1e-12)
+    for k in g1:
+        assert np.allclose(g1[k], g2[k], rtol=1e-10, atol=1e-14)
