@@ -265,3 +265,17 @@ def test_ik_bad_input():
         P.ik(P.fkine(P.qn), q0=bad_seed)
     with pytest.raises(TypeError, match="rng"):
         P.ik(P.fkine(P.qn), restarts=2)
+
+
+def test_ik_batch_equals_single():
+    rng = np.random.default_rng(12)
+    q = _random_q(rng, 6).reshape(2, 3, 6)
+    T = P.fkine(q)
+    seed = np.clip(q + 0.1 * rng.normal(size=q.shape), P.QLIM[:, 0], P.QLIM[:, 1])
+    batch = P.ik(T, seed)
+    assert batch.q.shape == (2, 3, 6) and batch.converged.shape == (2, 3)
+    for a in range(2):
+        for b in range(3):
+            single = P.ik(T[a, b], seed[a, b])
+            np.testing.assert_allclose(batch.q[a, b], single.q, atol=1e-12)
+            assert batch.converged[a, b] == single.converged

@@ -220,7 +220,7 @@ def _dh(theta: np.ndarray, d: float, a: float, alpha: float) -> np.ndarray:
     return A
 
 
-def _skew_axis_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
+def _rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Rotation vector (world frame) that turns R into R_d: log(R_d Rᵀ), shape (..., 3)."""
     R_e = R_d @ np.swapaxes(R, -1, -2)
     flat = R_e.reshape(-1, 3, 3)
@@ -460,7 +460,7 @@ class Puma560:
             e_p = target[0][idx] - T[:, :3, 3]
             if mode == "position":
                 return e_p
-            return np.concatenate([e_p, _skew_axis_error(target[1][idx], T[:, :3, :3])], axis=1)
+            return np.concatenate([e_p, _rotation_error(target[1][idx], T[:, :3, :3])], axis=1)
 
         all_idx = np.arange(N)
         e = error(q, all_idx)
