@@ -1,0 +1,92 @@
+"""The numpy twin (mobile_batch) against the pymunk world (mobile).
+
+Set-up of the closed-loop check: the default maze (corridors 0.3 m wide, three levels of
+T-junctions), 200 random CTRNN navigators (8 sensors -> 5 neurons -> 2 wheels) started at home,
+400 steps of 0.1 s (40 s, enough for about half of them to reach one of the 8 goals). The two
+simulations use the same formulas; they differ only where the robot presses into a corner
+against two walls at once, where pymunk's iterative contact solver (warm-started, in its own
+contact order) and the twin's converge to slightly different velocities (below 1 mm per
+event). Such small differences can grow through the closed loop, so we bound them statistically.
+"""
+
+import collections
+
+import numpy as np
+import pytest
+
+from seqbook.robots.controllers import random_navigators
+from seqbook.robots.mobile import MazeWorld, make_maze, run_maze, segment_point_distance
+from seqbook.robots.mobile_batch import BatchMaze
+
+MAZE = make_maze()
+
+
+def random_floor_poses(n, rng, margin):
+    """Poses on the maze floor with the disc at least ``margin`` from every wall."""
+    out = []
+    while len(out) < n:
+        r = MAZE.free[rng.integers(len(MAZE.free), size=4 * n)]
+        xy = rng.uniform(r[:, :2], r[:, 2:])
+        ok = segment_point_distance(MAZE.walls, xy).min(axis=1) >= margin
+        th = rng.uniform(-np.pi, np.pi, ok.sum())
+        out.extend(np.column_stack([xy[ok], th]))
+    return np.asarray(out[:n])
+
+
+def test_sensor_readings_identical_at_the_same_poses():
+    rng = np.random.default_rng(0)
+    poses = random_floor_poses(500, rng, margin=0.0501)
+    s_pymunk = MazeWorld(MAZE, poses).sensors()
+    s_twin = BatchMaze(MAZE).sensors(poses)
+    assert np.abs(s_pymunk - s_twin).max() < 1e-6
+    assert (s_twin > 0).mean() > 0.2  # many rays do see a wall
+
+
+def test_free_motion_is_identical():
+    # constant wheel speeds: an arc in open floor, away from the walls for 20 steps
+    pose = np.array([[0.0, 0.6, 0.0], [-1.2, 0.6, np.pi / 2]])
+
+    def ctrl(s):
+        return np.array([[0.1, 0.12], [0.12, 0.1]])
+
+    a = run_maze(ctrl, 20, pose, MAZE)
+    b = BatchMaze(MAZE).run(ctrl, 20, pose)
+    assert not a["in_contact"].any()
+    assert np.abs(a["poses"] - b["poses"]).max() < 1e-12
+
+
+@pytest.fixture(scope="module")
+def closed_loop():
+    B, T = 200, 400
+    poses = np.tile(MAZE.home, (B, 1))
+    twin = BatchMaze(MAZE).run(random_navigators(B, np.random.default_rng(1), drive=2.5), T, poses)
+    ref = run_maze(random_navigators(B, np.random.default_rng(1), drive=2.5), T, poses, MAZE)
+    return twin, ref
+
+
+def test_closed_loop_runs_exercise_turns_goals_and_collisions(closed_loop):
+    twin, ref = closed_loop
+    goals = MAZE.goals_reached(ref["poses"])
+    counts = collections.Counter(g for g in goals if g is not None)
+    assert sum(counts.values()) >= 60  # at least 30 % reach a goal after three turns
+    assert len(counts) >= 6  # and they spread over the goals
+    assert ref["in_contact"].mean() > 0.1  # contacts are common, so the collision code runs
+    assert (ref["collisions"] > 0).mean() > 0.5
+
+
+def test_closed_loop_goal_agreement(closed_loop):
+    twin, ref = closed_loop
+    g_twin, g_ref = MAZE.goals_reached(twin["poses"]), MAZE.goals_reached(ref["poses"])
+    agree = np.mean([a == b for a, b in zip(g_twin, g_ref)])
+    assert agree >= 0.95
+
+
+def test_closed_loop_paths_stay_close(closed_loop):
+    twin, ref = closed_loop
+    d = np.linalg.norm(twin["poses"][..., :2] - ref["poses"][..., :2], axis=-1)  # (T + 1, B)
+    worst = d.max(axis=0)
+    # most paths are the same to rounding; nearly all stay within one robot radius (5 cm)
+    assert np.mean(worst < 1e-3) >= 0.75
+    assert np.mean(worst < 0.05) >= 0.90
+    assert np.mean(d) < 0.05  # mean distance over robots and time
+    assert np.mean(twin["collisions"] == ref["collisions"]) >= 0.9
