@@ -10,7 +10,8 @@ Units ``i = 0..N-1`` with time constants ``τ_i >= 1`` integrate (Euler, Δt = 1
 
 with the initial potential ``u_{-1}``: learned per sequence (``c0``) on chosen units, fixed
 elsewhere. BPTT (Tani 2014, Eq. 6-8) runs one Python loop over time with preallocated (T, B, N)
-arrays; the weight gradients are single tensordots over all (t, b) after the loop.
+arrays (kept in a per-model workspace and reused across calls); the weight gradients are single
+(T·B)-long matrix products after the loop.
 """
 
 from __future__ import annotations
@@ -59,9 +60,9 @@ class LeakyNet(ModelBase):
                 act.apply(kind, u[..., sl], out[..., sl])
         return out
 
-    def _fprime(self, a: np.ndarray) -> np.ndarray:
+    def _fprime(self, a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Elementwise derivative from activations (entries of softmax units unused)."""
-        fp = np.empty_like(a)
+        fp = np.empty_like(a) if out is None else out
         for sl, kind in self.segments:
             if kind != "softmax":
                 act.grad_from_a(kind, a[..., sl], fp[..., sl])
@@ -127,6 +128,16 @@ class LeakyNet(ModelBase):
                 J[:, idx, idx] = 1.0
         return J
 
+    def _buf(self, name: str, shape, dtype=None) -> np.ndarray:
+        """A reusable work array (fresh large arrays cost page faults; reuse them across calls)."""
+        dtype = self.dtype if dtype is None else dtype
+        ws = self.__dict__.setdefault("_ws", {})
+        arr = ws.get(name)
+        if arr is None or arr.shape != tuple(shape) or arr.dtype != dtype:
+            arr = np.empty(shape, dtype)
+            ws[name] = arr
+        return arr
+
     def _weights(self):
         p = self.params
         W = p["W"] if self.W_mask is None else p["W"] * self.W_mask
@@ -156,21 +167,21 @@ class LeakyNet(ModelBase):
         T, B, _ = X.shape
         N, dt = self.N, self.dtype
         Ws, Wins, bs = self._weights()
-        WsT, WinsT = Ws.T, Wins.T
+        WsT, WinsT = np.ascontiguousarray(Ws.T), np.ascontiguousarray(Wins.T)
         decay = self.decay
-        U = np.empty((T, B, N), dt)
-        A = np.empty((T, B, N), dt)
+        U = self._buf("U", (T, B, N))
+        A = self._buf("A", (T, B, N))
         a_init = self._act(u_init)
         dense = self.readout == "dense"
         fb = beta is not None
         if not fb:
-            np.matmul(X, WinsT, out=U)
+            np.matmul(X.reshape(T * B, -1), WinsT, out=U.reshape(T * B, N))
             U += bs
             Xt = X
         else:
-            Xt = np.empty_like(X)
-            Z = np.empty((T, B, self.n_out), dt) if dense else None
-            Y = np.empty((T, B, self.n_out), dt) if dense else None
+            Xt = self._buf("Xt", X.shape)
+            Z = self._buf("Z", (T, B, self.n_out)) if dense else None
+            Y = self._buf("Y", (T, B, self.n_out)) if dense else None
             one_m_beta = 1.0 - beta
         tmp = np.empty((B, N), dt)
         u_prev, a_prev = u_init, a_init
@@ -197,7 +208,8 @@ class LeakyNet(ModelBase):
                 self._out(Z[t], Y[t])
             u_prev, a_prev = Ut, A[t]
         if dense and not fb:
-            Z = np.matmul(A, self.params["W_out"].T)
+            Z = self._buf("Z", (T, B, self.n_out))
+            np.matmul(A.reshape(T * B, N), self.params["W_out"].T, out=Z.reshape(T * B, -1))
             Z += self.params["b_out"]
             Y = self._out(Z)
         if not dense:
@@ -214,15 +226,16 @@ class LeakyNet(ModelBase):
         decay = self.decay
         dense = self.readout == "dense"
         exact = beta is not None and feedback_grad == "exact"
-        FP = self._fprime(A)
-        dU = np.empty_like(U)
+        FP = self._fprime(A, self._buf("FP", A.shape))
+        dU = self._buf("dU", U.shape)
         if dense:
             W_out = self.params["W_out"]
             if exact:
                 DZ = dZ.copy()
             else:
                 DZ = dZ
-                dA_out = np.matmul(dZ, W_out)
+                dA_out = self._buf("dA_out", U.shape)
+                np.matmul(dZ.reshape(T * B, -1), W_out, out=dA_out.reshape(T * B, N))
         delta = np.zeros((B, N), self.dtype)
         da = np.empty((B, N), self.dtype)
         tmp = np.empty((B, N), self.dtype)
@@ -256,19 +269,21 @@ class LeakyNet(ModelBase):
         du_init += decay * delta
         grads = {}
         if need_weights:
-            dS = dU * self.inv_tau  # dE/d(W a + W_in x + b), the 1/τ_i of Eq. 6
+            dS = dU
+            dS *= self.inv_tau  # dE/d(W a + W_in x + b), the 1/τ_i of Eq. 6 (dU is reused)
+            TB = T * B
             # Tani 2014, Eq. 6: dE/dw_ij = sum_t (1/τ_i) dE/du_{i,t} a_{j,t-1}
             dW = dS[0].T @ c["a_init"]
             if T > 1:
-                dW += np.tensordot(dS[1:], A[:-1], axes=([0, 1], [0, 1]))
-            dW_in = np.tensordot(dS, Xt, axes=([0, 1], [0, 1]))
+                dW += dS[1:].reshape(TB - B, N).T @ A[:-1].reshape(TB - B, N)
+            dW_in = dS.reshape(TB, N).T @ Xt.reshape(TB, -1)
             if self.W_mask is not None:
                 dW *= self.W_mask
             if self.W_in_mask is not None:
                 dW_in *= self.W_in_mask
             grads = {"W": dW, "W_in": dW_in, "b": dS.sum(axis=(0, 1))}
             if dense:
-                grads["W_out"] = np.tensordot(DZ, A, axes=([0, 1], [0, 1]))
+                grads["W_out"] = DZ.reshape(TB, -1).T @ A.reshape(TB, N)
                 grads["b_out"] = DZ.sum(axis=(0, 1))
         return grads, du_init
 
