@@ -25,6 +25,7 @@ import numpy as np
 from seqbook.selforg.network import SequenceMemory, _as_index
 
 WINDOWS = ("successor", "literal")
+RECOGNISE = ("sensory", "context")
 
 
 @dataclass
@@ -50,6 +51,10 @@ class Recall:
     tie : ndarray of bool, shape (B, T)
         True where two candidates storing different states got the same output ``y`` (the
         choice between them was arbitrary: an ambiguity that context did not resolve).
+    runner_up : ndarray of int, shape (B, T)
+        The candidate with the second-highest output (-1 if none or ended).
+    y : ndarray, shape (B, T, 2)
+        The outputs ``y`` of ``output`` and ``runner_up`` (Eq. 10).
     """
 
     states: np.ndarray
@@ -59,6 +64,8 @@ class Recall:
     output: np.ndarray
     ended: np.ndarray
     tie: np.ndarray
+    runner_up: np.ndarray
+    y: np.ndarray
 
     def squeeze(self) -> Recall:
         """The same recall without the batch axis (for a batch of one)."""
@@ -93,6 +100,8 @@ def recall(
     search=None,
     eps: float = np.inf,
     window: str = "successor",
+    recognise: str = "sensory",
+    context_radius: float = 0.1,
 ) -> Recall:
     """Recall the continuation of ``start`` in a closed loop.
 
@@ -128,6 +137,15 @@ def recall(
         Which delay-line window is compared with a candidate's stored context [recon].
         ``"successor"``: ``[s(t); ...; s(t-D+1)]``, the window the successor saw when it was
         stored; ``"literal"``: ``c_v(t) = [s(t-1); ...; s(t-D)]``.
+    recognise : {"sensory", "context"}
+        How the winner ``i*`` is found (``context_radius``, scaled units, only for
+        ``"context"``). ``"sensory"`` (the paper's text): the smallest choice
+        function, i.e. sensory distance only. ``"context"`` (our extension, not in the paper):
+        the largest ``g(C_i) g(D_v,i)``, where ``D_v,i`` compares the present delay line
+        ``c_v(t)`` with the neuron's own stored context, so that of several copies of a repeated
+        state the one stored in the present context wins. It matters when the first winner of a
+        repeated state has failed: its redundant copies are different neurons for each
+        occurrence, and only the copy of the right occurrence links to the right successor.
 
     Returns
     -------
@@ -139,10 +157,14 @@ def recall(
         raise ValueError("net has learned nothing yet: call net.learn(...) first")
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
         raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
+    if recognise not in RECOGNISE:
+        raise ValueError(f"recognise must be one of {RECOGNISE}, got {recognise!r}")
     if window not in WINDOWS:
         raise ValueError(f"window must be one of {WINDOWS}, got {window!r}")
     if not eps >= 0:
         raise ValueError(f"eps must be >= 0, got {eps}")
+    if not context_radius >= 0:
+        raise ValueError(f"context_radius must be >= 0, got {context_radius}")
     start = np.asarray(start, dtype=float)
     single = start.ndim == 1
     x = start[None] if single else start
@@ -157,13 +179,20 @@ def recall(
     W_s, W_f, W_v = net.W_s, net.W_f, net.W_v
     dead = ~net.alive
 
-    def winners_of(z):
+    if np.all(dead):
+        raise RuntimeError("every neuron is disabled")
+
+    def winners_of(z, hist=None):
         D_s = _distances(z, W_s, P)  # Eq. (15): distance on the projected components
         C = np.where(D_s <= eps, D_s, net.f[None] * D_s)  # Eq. (2) at recall
         C[:, dead] = np.inf
-        if np.all(dead):
-            raise RuntimeError("every neuron is disabled")
-        return np.argmin(C, axis=1)
+        if hist is None or recognise == "sensory" or D == 0:
+            return np.argmin(C, axis=1)
+        # our extension: of the neurons (about) as near as the nearest, the one whose own
+        # stored context matches the present delay line c_v(t)
+        near = C <= C.min(axis=1, keepdims=True) + context_radius
+        D_own = _distances(hist.reshape(len(z), D * n_c), W_v, P_v)
+        return np.argmin(np.where(near, D_own, np.inf), axis=1)
 
     states = np.empty((B, T + 1, d))
     sensed = np.empty((B, T + 1, d))
@@ -171,6 +200,8 @@ def recall(
     winner = np.full((B, T), -1)
     output = np.full((B, T), -1)
     tie = np.zeros((B, T), dtype=bool)
+    runner_up = np.full((B, T), -1)
+    y_top = np.zeros((B, T, 2))
     ended = np.full(B, T)
     states[:, 0] = x
     sensed[:, 0] = x
@@ -200,7 +231,7 @@ def recall(
     rows = np.arange(B)
     a_star = net.a_max
     for t in range(T):
-        i_star = winners_of(z)
+        i_star = winners_of(z, hist)
         if window == "successor":
             win = np.concatenate([z[:, None, net.ctx], hist[:, : D - 1]], axis=1)
         else:
@@ -219,6 +250,10 @@ def recall(
             r2 = np.argmax(y2, axis=1)
             same = np.linalg.norm(W_s[r2] - W_s[r_star], axis=1) <= net.eps
             tie[:, t] = (~done) & (y2[rows, r2] >= y_best * (1 - 1e-9)) & ~same
+            has2 = (~done) & (y2[rows, r2] > 0)
+            runner_up[:, t] = np.where(has2, r2, -1)
+            y_top[:, t, 1] = np.where(has2, y2[rows, r2], 0.0)
+        y_top[:, t, 0] = np.where(done, 0.0, y_best)
         winner[:, t] = np.where(done, -1, i_star)
         output[:, t] = np.where(done, -1, r_star)
         cmd = np.where(done[:, None], states[:, t], net.unscale(W_s[r_star]))
@@ -232,7 +267,7 @@ def recall(
         if D:
             hist = np.concatenate([z[:, None, net.ctx], hist[:, :-1]], axis=1)
         z = net.scale(seen)
-    out = Recall(states, sensed, commands, winner, output, ended, tie)
+    out = Recall(states, sensed, commands, winner, output, ended, tie, runner_up, y_top)
     return out.squeeze() if single else out
 
 
