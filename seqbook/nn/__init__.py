@@ -4,6 +4,12 @@ Models (each: ``params`` dict, ``forward``, ``loss_and_grad(batch) -> (loss, gra
 ``generate``, recognition, ``closed_loop_map() -> ClosedLoop``, ``save``/``load``):
 
 * :class:`CTRNN` — leaky-integrator units, per-unit τ (τ = 1: Elman), learned initial states.
+* :class:`JordanCTRNN` — Tani, Nishimoto & Paine (2008) §3.1: integrated bottom layer, learned
+  initial context per sequence, recognition by initial-context search.
+* :class:`MTRNN` — multiple timescales (io / fast / slow), softmax output groups with KL, level
+  connectivity, closed-loop mix ratio, learned intention states.
+* :class:`RNNPB` — parametric-bias RNN (Tani & Ito 2003), PB regression, :class:`OnlinePBRegressor`,
+  binding of two RNNPBs through PB.
 
 Building blocks: :class:`Batch`, :func:`pad_batch`, :func:`next_step_batch`; :class:`SGD`
 (the papers' momentum rule), :class:`Adam`; :func:`fit`; :func:`gradcheck`; ``activations``,
@@ -15,11 +21,18 @@ from seqbook.nn.batch import Batch, next_step_batch, pad_batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.ctrnn import CTRNN
 from seqbook.nn.gradcheck import format_report, gradcheck, worst
+from seqbook.nn.jordan_ctrnn import JordanCTRNN
+from seqbook.nn.mtrnn import MTRNN
 from seqbook.nn.optim import SGD, Adam
+from seqbook.nn.rnnpb import RNNPB, OnlinePBRegressor
 from seqbook.nn.train import fit
 
 __all__ = [
     "CTRNN",
+    "JordanCTRNN",
+    "MTRNN",
+    "OnlinePBRegressor",
+    "RNNPB",
     "SGD",
     "Adam",
     "Batch",

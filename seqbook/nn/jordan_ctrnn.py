@@ -1,0 +1,114 @@
+"""Jordan-type CTRNN with initial-context goal encoding (Tani, Nishimoto & Paine 2008, §3.1).
+
+See :mod:`seqbook.nn._jordan` for the equations. The bottom layer (sensory prediction a_Bx and
+context a_Bc) integrates the upper layer's output with time constant τ and input coefficient α
+(Eq. 2-3); each training sequence has its own initial context on ``c0_units`` (the paper adapts 2
+context units and fixes the others at 0.5), learned by the error back-propagated to step 0 (Eq. 5).
+
+Parameters (``model.params``)
+-----------------------------
+``W_H`` (n_hidden, n_x + n_context), ``b_H`` (n_hidden,), ``W_U`` (n_x + n_context, n_hidden),
+``b_U`` (n_x + n_context,), ``c0`` (n_seq, len(c0_units)) — the initial *potentials* (logits)
+of the adapted context units; 0 is the neutral activation 0.5.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from seqbook.nn._jordan import JordanNet
+from seqbook.nn.closed_loop import ClosedLoop
+from seqbook.nn.optim import make_optimizer
+
+
+class JordanCTRNN(JordanNet):
+    """Jordan-type CTRNN (Tani et al. 2008, §3.1).
+
+    Parameters
+    ----------
+    n_x : int
+        Sensory units (input = prediction), e.g. 10 (2 head + 8 arm angles), values in (0, 1).
+    n_hidden : int
+        Hidden units (paper: 20).
+    n_context : int
+        Context units (paper: 20).
+    tau : float or array (n_x + n_context,)
+        Time constants of the bottom units, >= 1 (not given in the paper).
+    alpha : float
+        Input force coefficient α > 0 of Eq. 2.
+    n_seq : int
+        Training sequences (rows of ``c0``).
+    c0_units : None, bool mask (n_context,) or indices into the context units
+        Context units with a learned initial state (paper: 2).
+    weight_scale : float
+        Gain of the Glorot-uniform initial weights.
+    dtype : float32 or float64
+    rng : numpy.random.Generator, optional
+    """
+
+    def __init__(
+        self,
+        n_x: int,
+        n_hidden: int,
+        n_context: int,
+        tau=2.0,
+        alpha: float = 1.0,
+        n_seq: int = 1,
+        c0_units=(0, 1),
+        weight_scale: float = 1.0,
+        dtype=np.float64,
+        rng: np.random.Generator | None = None,
+    ):
+        super().__init__(
+            n_x, n_hidden, n_context, 0, True, tau, alpha, n_seq, c0_units, weight_scale, dtype, rng
+        )
+        self.config = {k: v for k, v in self._cfg.items() if k != "n_pb"}
+
+    def infer_initial_state(
+        self,
+        observed,
+        mask=None,
+        iterations: int = 200,
+        lr: float = 0.05,
+        closed_loop: bool = False,
+        optimizer: str = "adam",
+        c0_init=None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Recognition: search the initial context with the weights frozen (Eq. 5).
+
+        Parameters
+        ----------
+        observed : Batch or ndarray (B, T, n_x)
+            Observed sequences (an array gives the next-step batch ``s[:-1] -> s[1:]``).
+        mask : ndarray (n_x,) or (B, T), optional
+            Observed dims (e.g. vision only) or counted steps. With a dims mask and
+            ``closed_loop=False`` the unobserved dims are fed from the own prediction.
+        iterations : int
+        lr : float
+        closed_loop : bool
+            Feed the own prediction back on every dim (generation from the initial context).
+        optimizer : "adam" or "sgd" (momentum 0.9, Eq. 5)
+        c0_init : ndarray (B, len(c0_units)), optional
+            Start; default 0 (activation 0.5, the paper's neutral (0.5, 0.5)).
+
+        Returns
+        -------
+        c0 : ndarray (B, len(c0_units))
+            Context logits; ``scipy.special.expit(c0)`` are the activations.
+        history : ndarray (iterations,)
+        """
+        if not self.c0_units.size:
+            raise ValueError("this model has no learned initial context (c0_units is empty)")
+        opt = make_optimizer(optimizer, lr, **({"momentum": 0.9} if optimizer == "sgd" else {}))
+        state, hist = self._recognise(
+            observed, mask, iterations, closed_loop, True, False,
+            lambda st, g: opt.step(st, g), c0_init=c0_init,
+        )  # fmt: skip
+        return state["c0"], hist
+
+    def closed_loop_map(self) -> ClosedLoop:
+        """The autonomous map on the bottom potentials ``u_B = [u_Bx; u_Bc]`` (closed loop).
+
+        Groups: ``"io"`` (sensory units), ``"context"``, ``"c0"`` (adapted context units).
+        """
+        return self._closed_loop(None, None)

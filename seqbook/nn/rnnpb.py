@@ -1,0 +1,313 @@
+"""RNN with parametric bias (Tani & Ito 2003; Tani 2014, §II-A and §III-A-B).
+
+A Jordan-type network (see :mod:`seqbook.nn._jordan`) whose hidden layer also receives a
+parametric-bias vector ``pb = σ(ρ)``, one per training sequence, learned with the weights by BPTT.
+By default the context is discrete (``a_Bc(t+1) = a_Uc(t)``, ``integrate=False``) and starts
+neutral (0.5); pass ``tau``/``integrate=True`` for the leaky bottom layer of the 2008 CTRNN.
+
+Recognition (:meth:`RNNPB.regress_pb`) updates ρ from the prediction error with the weights
+frozen. :class:`OnlinePBRegressor` does it online over a sliding window of the recent past
+(Tani 2014: 50 forward/backward passes over the last 30 steps at every step). Two RNNPBs can be
+bound through their PB (Sugita & Tani 2005; Tani 2014, §III-B): ``regress_pb(..., pb_target=p_other,
+k_b=...)`` and :meth:`RNNPB.bind_pb` apply ``Δρ = -ε ∂E/∂ρ + k_b (p_other - p)``.
+
+Parameters (``model.params``)
+-----------------------------
+``W_H`` (n_hidden, n_x + n_context + n_pb), ``b_H``, ``W_U`` (n_x + n_context, n_hidden), ``b_U``,
+``rho`` (n_seq, n_pb); ``c0`` (n_seq, len(c0_units)) only if ``c0_units`` is given.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+from scipy.special import expit
+
+from seqbook.nn._checks import check_finite_array, check_int
+from seqbook.nn._jordan import JordanNet
+from seqbook.nn.closed_loop import ClosedLoop
+from seqbook.nn.optim import make_optimizer
+
+
+class RNNPB(JordanNet):
+    """Jordan-type RNN with parametric bias.
+
+    Parameters
+    ----------
+    n_x : int
+        Input/output units (ball play: 11), values in (0, 1).
+    n_hidden : int
+        Hidden units (ball play: 50).
+    n_context : int
+        Context units (ball play: 70).
+    n_pb : int
+        PB units (ball play: 2).
+    n_seq : int
+        Training sequences (rows of ``rho``).
+    integrate : bool
+        Leaky bottom layer (Eq. 2 of Tani et al. 2008) instead of the discrete copy.
+    tau, alpha : see :class:`JordanCTRNN` (used only with ``integrate=True``).
+    c0_units : optional
+        Context units with a learned initial state (default none: neutral 0.5).
+    weight_scale : float
+    dtype : float32 or float64
+    rng : numpy.random.Generator, optional
+    """
+
+    def __init__(
+        self,
+        n_x: int,
+        n_hidden: int,
+        n_context: int,
+        n_pb: int,
+        n_seq: int = 1,
+        integrate: bool = False,
+        tau=1.0,
+        alpha: float = 1.0,
+        c0_units=None,
+        weight_scale: float = 1.0,
+        dtype=np.float64,
+        rng: np.random.Generator | None = None,
+    ):
+        check_int("n_pb", n_pb, 1)
+        super().__init__(
+            n_x, n_hidden, n_context, n_pb, integrate, tau, alpha, n_seq, c0_units, weight_scale,
+            dtype, rng,
+        )  # fmt: skip
+        self.config = dict(self._cfg, integrate=self.integrate)
+
+    @property
+    def pb(self) -> np.ndarray:
+        """The learned PB values ``σ(ρ)``, shape (n_seq, n_pb)."""
+        return expit(self.params["rho"])
+
+    def regress_pb(
+        self,
+        observed,
+        mask=None,
+        iterations: int = 200,
+        lr: float = 0.1,
+        closed_loop: bool = False,
+        optimizer: str = "sgd",
+        momentum: float = 0.0,
+        pb_target=None,
+        k_b: float = 0.0,
+        rho_init=None,
+        index=None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Recognition by PB regression: fit ρ of each observed sequence, weights frozen.
+
+        Each iteration: ``Δρ = -lr ∂E/∂ρ (+ m Δρ_prev) + k_b (pb_target - σ(ρ))`` (with
+        ``optimizer="adam"`` the first term is an Adam step).
+
+        Parameters
+        ----------
+        observed : Batch or ndarray (B, T, n_x)
+            Observed sequences (an array gives the next-step batch ``s[:-1] -> s[1:]``).
+        mask : ndarray (n_x,) or (B, T), optional
+            Observed dims (1 = counts) or counted steps. With a dims mask and
+            ``closed_loop=False`` the unobserved dims are fed from the own prediction.
+        iterations : int
+        lr : float
+            ε.
+        closed_loop : bool
+        optimizer : "sgd" or "adam"
+        momentum : float
+            For "sgd".
+        pb_target : ndarray (n_pb,) or (B, n_pb), optional
+            The other module's PB to be pulled toward (binding).
+        k_b : float
+            Binding strength (0 = no binding).
+        rho_init : ndarray (B, n_pb), optional
+            Start (default 0, PB = 0.5).
+        index : array (B,), optional
+            Learned initial context to use (only if the model has ``c0``).
+
+        Returns
+        -------
+        pb : ndarray (B, n_pb)
+        history : ndarray (iterations,)
+            Loss before each update.
+        """
+        opt = make_optimizer(
+            optimizer, lr, **({"momentum": momentum} if optimizer == "sgd" else {})
+        )
+        pull = self._pull(pb_target, k_b)
+
+        def step(state, g):
+            opt.step(state, g)
+            if pull is not None:
+                state["rho"] += pull(expit(state["rho"]))
+
+        state, hist = self._recognise(
+            observed, mask, iterations, closed_loop, False, True, step, rho_init=rho_init,
+            index=index,
+        )  # fmt: skip
+        return expit(state["rho"]), hist
+
+    def _pull(self, pb_target, k_b):
+        if not (np.isfinite(k_b) and k_b >= 0):
+            raise ValueError(f"k_b must be a finite number >= 0, got {k_b!r}")
+        if k_b == 0:
+            return None
+        if pb_target is None:
+            raise ValueError("k_b > 0 needs pb_target (the other module's PB)")
+        tgt = check_finite_array("pb_target", pb_target, dtype=self.dtype)
+        if tgt.shape[-1] != self.n_pb or tgt.ndim > 2:
+            raise ValueError(f"pb_target must have shape ({self.n_pb},) or (B, {self.n_pb})")
+        return lambda p: k_b * (tgt - p)
+
+    def bind_pb(self, pb_target, k_b: float, index=None) -> None:
+        """Pull the learned PB toward another module's: ``ρ[index] += k_b (pb_target - σ(ρ[index]))``.
+
+        Call after each optimiser step when training two bound RNNPBs (Sugita & Tani 2005).
+
+        Parameters
+        ----------
+        pb_target : ndarray (len(index), n_pb)
+        k_b : float
+        index : array of int, optional
+            Rows of ``rho`` (default all).
+        """
+        idx = np.arange(self.n_seq) if index is None else self._check_index(index, np.size(index))
+        pull = self._pull(pb_target, k_b)
+        if pull is not None:
+            self.params["rho"][idx] += pull(expit(self.params["rho"][idx]))
+
+    def closed_loop_map(self, pb=None, index: int = 0) -> ClosedLoop:
+        """The autonomous map on the bottom state with PB fixed.
+
+        Parameters
+        ----------
+        pb : ndarray (n_pb,), optional
+            PB values (default: the learned PB of sequence ``index``).
+        index : int
+
+        Returns
+        -------
+        ClosedLoop
+            State ``[y; c]`` (activations; potentials with ``integrate=True``). Groups ``"io"``,
+            ``"context"`` (and ``"c0"``).
+        """
+        if pb is None:
+            pb = self.pb[self._check_index(index, 1)[0]]
+        pb = check_finite_array("pb", pb, ndim=1, shape=(self.n_pb,), dtype=self.dtype)
+        return self._closed_loop(pb, None)
+
+
+class OnlinePBRegressor:
+    """Online PB regression over a sliding window (Tani 2014, §III-A: 50 passes over 30 steps).
+
+    At every new observation the PB is updated by ``passes`` forward/backward passes over the last
+    ``window`` transitions (weights frozen). The context at the window's first step is taken from
+    the network's own run (recorded with the PB of the time), so only the PB is regressed.
+    Batched: B observation streams at once.
+
+    Parameters
+    ----------
+    model : RNNPB
+    window : int
+        Transitions in the window (paper: 30).
+    passes : int
+        Forward/backward passes per step (paper: 50).
+    lr : float
+        ε of the PB update.
+    mask : ndarray (n_x,), optional
+        Observed dims that count.
+    optimizer : "sgd" or "adam"
+    pb_init : ndarray (n_pb,) or (B, n_pb), optional
+        Start (default 0.5).
+    pb_target, k_b : optional
+        Binding toward another PB (as in :meth:`RNNPB.regress_pb`).
+
+    Example
+    -------
+    >>> reg = OnlinePBRegressor(net, window=30, passes=50, lr=0.1)  # doctest: +SKIP
+    >>> for t in range(T):                                         # doctest: +SKIP
+    ...     pb_t = reg.step(x[:, t])
+    """
+
+    def __init__(
+        self,
+        model: RNNPB,
+        window: int = 30,
+        passes: int = 50,
+        lr: float = 0.1,
+        mask=None,
+        optimizer: str = "sgd",
+        pb_init=None,
+        pb_target=None,
+        k_b: float = 0.0,
+    ):
+        if not isinstance(model, RNNPB):
+            raise TypeError(f"model must be an RNNPB, got {type(model).__name__}")
+        self.model = model
+        self.window = check_int("window", window)
+        self.passes = check_int("passes", passes)
+        self.lr = lr
+        self.optimizer = optimizer
+        self.mask = mask
+        self.pb_target, self.k_b = pb_target, k_b
+        model._pull(pb_target, k_b)  # validate
+        self._pb_init = pb_init
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the observed history."""
+        self.obs: deque = deque(maxlen=self.window + 1)
+        self.ctx: deque = deque(maxlen=self.window + 1)  # native context aligned with obs
+        self.rho = None
+
+    def step(self, x: np.ndarray) -> np.ndarray:
+        """Add observation ``x`` (B, n_x) and return the updated PB, shape (B, n_pb)."""
+        m = self.model
+        x = check_finite_array("x", x, ndim=2, shape=(None, m.n_x), dtype=m.dtype)
+        B = x.shape[0]
+        if self.rho is None:
+            p0 = np.full((B, m.n_pb), 0.5) if self._pb_init is None else self._pb_init
+            p0 = np.broadcast_to(check_finite_array("pb_init", p0), (B, m.n_pb))
+            if np.any(p0 <= 0) or np.any(p0 >= 1):
+                raise ValueError("pb_init must lie in (0, 1)")
+            self.rho = np.log(p0 / (1 - p0)).astype(m.dtype)
+            self.ctx.append(m._ctx_native(np.zeros((B, m.n_c), m.dtype)))
+            self.obs.append(x)
+            return expit(self.rho)
+        if x.shape[0] != self.rho.shape[0]:
+            raise ValueError(f"x must have {self.rho.shape[0]} rows (streams), got {x.shape[0]}")
+        self.obs.append(x)
+        seq = np.stack(list(self.obs), axis=1)  # (B, W+1, n_x)
+        c0 = self.ctx[0]
+        mix = 0.0
+        dim_w = None
+        if self.mask is not None:
+            dim_w = np.asarray(self.mask, dtype=float)
+            if dim_w.shape != (m.n_x,):
+                raise ValueError(f"mask must have shape ({m.n_x},), got {dim_w.shape}")
+            mix = 1.0 - dim_w
+        beta = m._prep_mix(mix, "exact")
+        X = m._tb(seq[:, :-1])
+        Tg = m._tb(seq[:, 1:])
+        sw = np.ones(X.shape[:2], m.dtype)
+        state = {"rho": self.rho}
+        opt = make_optimizer(self.optimizer, self.lr)
+        pull = m._pull(self.pb_target, self.k_b)
+        for _ in range(self.passes):
+            pb = expit(state["rho"])
+            _, _, _, dpb = m._loss_core(X, Tg, sw, dim_w, c0, pb, beta, "exact", False, True)
+            opt.step(state, {"rho": dpb * pb * (1.0 - pb)})
+            if pull is not None:
+                state["rho"] += pull(expit(state["rho"]))
+        self.rho = state["rho"]
+        # re-run the window with the new PB and record the context at every observation
+        pb = expit(self.rho)
+        state0 = m._state0(X[0], c0)
+        c = m._forward(X, state0, pb, beta)
+        ctx = c["UB"][:, :, m.n_x :] if m.integrate else c["AB"][:, :, m.n_x :]
+        self.ctx = deque([ctx[t] for t in range(ctx.shape[0])], maxlen=self.window + 1)
+        return expit(self.rho)
+
+    def run(self, observations: np.ndarray) -> np.ndarray:
+        """Feed (B, T, n_x) observations step by step; PB after each step, shape (B, T, n_pb)."""
+        obs = check_finite_array("observations", observations, ndim=3)
+        return np.stack([self.step(obs[:, t]) for t in range(obs.shape[1])], axis=1)
