@@ -233,7 +233,7 @@ def test_bad_input_raises_value_error():
         D.lyapunov_spectrum(cl.step, cl.jacobian, [[0.3]], steps=50, transient=60)
     with pytest.raises(ValueError, match="method must be"):
         D.network_mle(cl, "all", method="global", steps=100, n_samples=2)
-    with pytest.raises(ValueError, match="non-finite"), np.errstate(over="ignore"):
+    with pytest.raises(ValueError, match="non-finite"), np.errstate(all="ignore"):
         D.max_lyapunov(lambda x: x**2 + 2.0, [[1.0]], steps=2000)
     with pytest.raises(ValueError, match="kind must be"):
         D.newton(lambda x: x, [[0.0]], kind="ode")
