@@ -1,0 +1,746 @@
+"""A scripted tutor for the humanoid: demonstrations from Cartesian hand waypoints.
+
+The papers teach the robot by guiding its arms (Tani, Nishimoto & Paine 2008, §4-5; Tani 2014,
+§III) and record the head angles and arm encoders while the robot acts on the object. Here a
+scripted tutor plays the human's part:
+
+1. a task is a chain of named *primitives* (``approach``, ``grasp``, ``lift``, ``move_left``,
+   ``release``, ``home``, ``touch_left``, ``clap``, ``roll_left``, ...); each primitive is one or
+   a few *segments*;
+2. when a segment starts, the tutor looks at the world (where the object is now, whether it
+   is held) and sets the segment's end point, and possibly one via-point, for both hands;
+3. within the segment the hands follow the minimum-jerk path through
+   start → via → end (``seqbook.tasks.minjerk``; the via-point is passed half-way in time;
+   without one the via-point is the mid-point, which gives the straight rest-to-rest profile);
+4. each step the hand targets go through the damped-least-squares inverse kinematics
+   (warm-started from the previous step) and the joint targets drive ``HumanoidWorld.step``,
+   so grasping, lifting, touching and rolling happen in the simulation and are judged there.
+
+Natural variation comes from an ``rng``: the object position (a normal jitter around the
+requested position), the duration of every segment (a relative jitter) and small waypoint
+noise (common to both hands, plus a smaller independent part). Labels of which primitive each
+step belongs to are returned for analysis only; they are never meant as a network input.
+
+Every demonstration of a batch runs in the same vectorised world (one Python loop over time);
+shorter demonstrations hold their last posture and are masked out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from seqbook.robots import humanoid as hum
+from seqbook.tasks.minjerk import MinJerkSpline
+
+__all__ = [
+    "Demos",
+    "Primitive",
+    "PRIMITIVES",
+    "Segment",
+    "TASKS",
+    "demonstrate",
+    "demonstrations",
+    "primitive",
+    "run_joint_targets",
+]
+
+SQUEEZE = 0.003  # m, how far the tutor presses the hands into the object's sides
+PRE_GAP = 0.03  # m, gap between hand and object before grasping
+HOVER_UP = 0.04  # m, height above the object's top at which a hand waits before a touch
+EDGE_CLEAR = 0.05  # m, height above the table of the via-point that clears the table edge
+BALL_WAIT = 0.11  # m, distance of the waiting hands from the centre line in ball play
+
+
+# ---------------------------------------------------------------------------------------------
+# primitives
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Context:
+    """What a segment sees when it starts (all arrays over the batch B).
+
+    Attributes
+    ----------
+    world : HumanoidWorld
+    cmd : ndarray, shape (B, 2, 3)
+        The current Cartesian hand command (end of the previous segment) [m].
+    """
+
+    world: hum.HumanoidWorld
+    cmd: np.ndarray
+
+    @property
+    def obj(self) -> np.ndarray:
+        """Object centre now, shape (B, 3)."""
+        return self.world.obj_pos
+
+
+Maker = Callable[[Context], tuple]
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One minimum-jerk movement of both hands.
+
+    Attributes
+    ----------
+    make : callable
+        ``make(ctx) -> (via, end)``, each of shape (B, 2, 3) (``via`` may be None).
+    duration : float
+        Nominal duration [s].
+    joint_end : ndarray, shape (8,), optional
+        If given, the segment runs in joint space: minimum jerk from the current joints
+        through the inverse kinematics of the via-point to exactly these joints (``home``).
+    exact : bool
+        If True the duration and the waypoints get no variation (a strike of the ball: its
+        speed and direction decide whether the ball arrives at the other hand).
+    """
+
+    make: Maker
+    duration: float
+    joint_end: np.ndarray | None = None
+    exact: bool = False
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """A named behaviour primitive: a sequence of segments."""
+
+    name: str
+    segments: tuple[Segment, ...]
+
+
+def _grip(world: hum.HumanoidWorld) -> float:
+    """Lateral distance of a grasping hand's centre from the object centre [m]."""
+    return world.half_extent[1] + world.p.hand_radius - SQUEEZE
+
+
+def _pair(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    return np.stack([left, right], axis=1)
+
+
+def _sides(centre: np.ndarray, dy) -> np.ndarray:
+    """Left and right hand at ``centre ± (0, dy, 0)``, shape (B, 2, 3)."""
+    off = np.zeros_like(centre)
+    off[:, 1] = dy
+    return _pair(centre + off, centre - off)
+
+
+def _edge_via(ctx: Context, end: np.ndarray) -> np.ndarray | None:
+    """A via-point above the table's front edge for hands that start below the table top."""
+    p = ctx.world.p
+    low = ctx.cmd[..., 2] < p.table_z + 0.03  # (B, 2)
+    if not low.any():
+        return None
+    via = end.copy()
+    via[..., 0] = p.table_x[0] - p.hand_radius
+    via[..., 1] = 0.5 * (ctx.cmd[..., 1] + end[..., 1])
+    via[..., 2] = p.table_z + EDGE_CLEAR
+    mid = 0.5 * (ctx.cmd + end)
+    return np.where(low.any(axis=1)[:, None, None], via, mid)
+
+
+def _approach(ctx: Context):
+    end = _sides(ctx.obj, _grip(ctx.world) + PRE_GAP)
+    return _edge_via(ctx, end), end
+
+
+def _grasp(ctx: Context):
+    return None, _sides(ctx.obj, _grip(ctx.world))
+
+
+def _shift(d) -> Maker:
+    d = np.asarray(d, dtype=float)
+
+    def make(ctx: Context):
+        return None, ctx.cmd + d
+
+    return make
+
+
+def _put_down(ctx: Context):
+    w = ctx.world
+    drop = ctx.obj[:, 2] - w.rest_z(ctx.obj[:, :2]) + SQUEEZE  # (B,)
+    end = ctx.cmd.copy()
+    end[..., 2] -= drop[:, None]
+    return None, end
+
+
+def _release(part: float) -> Maker:
+    def make(ctx: Context):
+        end = ctx.cmd.copy()
+        end[:, 0, 1] += part
+        end[:, 1, 1] -= part
+        return None, end
+
+    return make
+
+
+def _home(ctx: Context):
+    w = ctx.world
+    home = np.broadcast_to(hum.fk_hands(hum.HOME), ctx.cmd.shape).copy()
+    via = home.copy()
+    via[..., 0] = w.p.table_x[0] - w.p.hand_radius
+    via[..., 2] = w.p.table_z + EDGE_CLEAR
+    return via, home
+
+
+def _hover(ctx: Context):
+    w = ctx.world
+    top = ctx.obj[:, 2] + w.half_extent[2] + w.p.hand_radius + HOVER_UP
+    centre = ctx.obj.copy()
+    centre[:, 2] = top
+    end = _sides(centre, w.half_extent[1] + 0.03)
+    return _edge_via(ctx, end), end
+
+
+def _touch(hand: int) -> tuple[Maker, Maker]:
+    def down(ctx: Context):
+        w = ctx.world
+        r = w.p.hand_radius
+        contact = ctx.obj.copy()
+        contact[:, 1] += 0.015 * hum._SIDE[hand]
+        contact[:, 2] += w.half_extent[2] + r - SQUEEZE
+        above = contact.copy()
+        above[:, 2] += 0.03
+        via, end = ctx.cmd.copy(), ctx.cmd.copy()
+        via[:, hand] = above
+        end[:, hand] = contact
+        via[:, 1 - hand] = 0.5 * (via[:, 1 - hand] + end[:, 1 - hand])
+        return via, end
+
+    def up(ctx: Context):
+        _, hov = _hover(ctx)
+        end = ctx.cmd.copy()
+        end[:, hand] = hov[:, hand]
+        return None, end
+
+    return down, up
+
+
+def _clap_pose(gap: float) -> Maker:
+    def make(ctx: Context):
+        w = ctx.world
+        centre = np.zeros_like(ctx.obj)
+        centre[:, 0] = 0.13
+        centre[:, 2] = w.p.table_z + 0.12
+        end = _sides(centre, gap)
+        return _edge_via(ctx, end), end
+
+    return make
+
+
+def _ball_ready(pusher: int) -> Maker:
+    """Hands at the ball's height and x: the pusher touching the ball, the other waiting."""
+
+    def make(ctx: Context):
+        w = ctx.world
+        r_sum = w.p.ball_radius + w.p.hand_radius
+        centre = ctx.obj.copy()
+        centre[:, 1] = 0.0
+        end = _sides(centre, BALL_WAIT)
+        s = hum._SIDE[pusher]
+        end[:, pusher, 1] = ctx.obj[:, 1] + s * (r_sum + 0.002)
+        return _edge_via(ctx, end), end
+
+    return make
+
+
+def _roll(pusher: int, depth: float) -> tuple[Maker, Maker, Maker]:
+    """One roll: both hands line up with the ball; the pusher, touching the ball, strikes it
+    towards the other hand, which waits to catch it; then the pusher goes back to wait."""
+    catcher = 1 - pusher
+    s = hum._SIDE[pusher]  # +1 left hand (pushes towards -y), -1 right hand
+
+    def align(ctx: Context):
+        end = ctx.cmd.copy()
+        end[:, :, 0] = ctx.obj[:, None, 0]
+        end[:, :, 2] = ctx.obj[:, None, 2]
+        end[:, catcher, 1] = -s * BALL_WAIT
+        return None, end
+
+    def push(ctx: Context):
+        w = ctx.world
+        # stop the stroke 2 cm before the ball would reach the catching hand
+        room = BALL_WAIT - w.p.ball_radius - w.p.hand_radius + s * ctx.obj[:, 1]
+        stroke = np.clip(room - 0.02, 0.02, depth)
+        end = ctx.cmd.copy()
+        end[:, pusher, 1] = ctx.cmd[:, pusher, 1] - s * stroke
+        return None, end
+
+    def back(ctx: Context):
+        end = ctx.cmd.copy()
+        end[:, pusher, 1] = s * BALL_WAIT
+        return None, end
+
+    return align, push, back
+
+
+def primitive(name: str, **kwargs) -> Primitive:
+    """A named primitive with its parameters.
+
+    ==================  ===========================================================  ==========
+    name                what the hands do                                            parameters
+    ==================  ===========================================================  ==========
+    approach / reach    to both sides of the object, 3 cm away (over the table edge)
+    grasp               in to the object's sides (squeezing 3 mm): the world grasps
+    lift                both hands up                                                height=0.06
+    put_down            down until the held object rests on the table
+    move_left/right     both hands sideways (the held object follows)                distance=0.10
+    move_forward/back   both hands along x                                           distance=0.04
+    release             hands part sideways by ``part`` each                         part=0.04
+    drop_ball           release a lifted ball (it falls)                             part=0.04
+    home                back to ``HOME`` over the table edge
+    hover               both hands above the object, ready to touch
+    touch_left/right    one hand taps the object's top, then hovers again
+    clap_ready          hands in front of the chest, 5 cm apart
+    clap                hands together and apart again
+    ball_ready          at ball height; the pusher touches the ball, the other hand  pusher="right"
+                        waits 11 cm from the centre line
+    roll_left/right     the right (left) hand, touching the ball, strikes it         depth=0.05
+                        towards +y (−y) and goes back; the other hand catches it
+    ==================  ===========================================================  ==========
+
+    Parameters
+    ----------
+    name : str
+    **kwargs
+        The parameters of the table; durations scale with ``speed`` (default 1, >1 faster).
+
+    Returns
+    -------
+    Primitive
+    """
+    speed = float(kwargs.pop("speed", 1.0))
+    if not speed > 0:
+        raise ValueError(f"speed must be > 0, got {speed}")
+
+    def seg(make, dur, joint_end=None, exact=False):
+        return Segment(make, dur / speed, joint_end, exact)
+
+    def take(key, default):
+        v = float(kwargs.pop(key, default))
+        if not np.isfinite(v):
+            raise ValueError(f"{name}: {key} must be finite, got {v}")
+        return v
+
+    if name in ("approach", "reach"):
+        segs = (seg(_approach, 1.6),)
+    elif name == "grasp":
+        segs = (seg(_grasp, 0.8),)
+    elif name == "lift":
+        segs = (seg(_shift([0.0, 0.0, take("height", 0.06)]), 1.0),)
+    elif name == "put_down":
+        segs = (seg(_put_down, 1.0),)
+    elif name in ("move_left", "move_right", "move_forward", "move_backward"):
+        dflt = 0.10 if name in ("move_left", "move_right") else 0.04
+        d = take("distance", dflt)
+        axis = {
+            "move_left": [0, d, 0],
+            "move_right": [0, -d, 0],
+            "move_forward": [d, 0, 0],
+            "move_backward": [-d, 0, 0],
+        }[name]
+        segs = (seg(_shift(axis), 1.4),)
+    elif name in ("release", "drop_ball"):
+        segs = (seg(_release(take("part", 0.04)), 0.8 if name == "release" else 0.5),)
+    elif name == "home":
+        segs = (seg(_home, 1.6, hum.HOME),)
+    elif name == "hover":
+        segs = (seg(_hover, 1.4),)
+    elif name in ("touch_left", "touch_right"):
+        down, up = _touch(0 if name == "touch_left" else 1)
+        segs = (seg(down, 0.8), seg(up, 0.7))
+    elif name == "clap_ready":
+        segs = (seg(_clap_pose(0.05), 1.4),)
+    elif name == "clap":
+        r = hum.HumanoidWorld().p.hand_radius
+        segs = (seg(_clap_pose(r - 0.002), 0.5), seg(_clap_pose(0.05), 0.5))
+    elif name == "ball_ready":
+        side = kwargs.pop("pusher", "right")
+        if side not in ("left", "right"):
+            raise ValueError(f"ball_ready: pusher must be 'left' or 'right', got {side!r}")
+        segs = (seg(_ball_ready(0 if side == "left" else 1), 1.6),)
+    elif name in ("roll_left", "roll_right"):
+        align, push, back = _roll(1 if name == "roll_left" else 0, take("depth", 0.05))
+        segs = (seg(align, 0.3, exact=True), seg(push, 0.3, exact=True), seg(back, 0.6))
+    else:
+        raise ValueError(f"unknown primitive {name!r}: expected one of {sorted(PRIMITIVES)}")
+    if kwargs:
+        raise ValueError(f"primitive {name!r} got unexpected parameters {sorted(kwargs)}")
+    return Primitive(name, segs)
+
+
+PRIMITIVES = (
+    "approach",
+    "reach",
+    "grasp",
+    "lift",
+    "put_down",
+    "move_left",
+    "move_right",
+    "move_forward",
+    "move_backward",
+    "release",
+    "drop_ball",
+    "home",
+    "hover",
+    "touch_left",
+    "touch_right",
+    "clap_ready",
+    "clap",
+    "ball_ready",
+    "roll_left",
+    "roll_right",
+)
+
+# Tasks of the papers as primitive chains (name or (name, params)).
+TASKS = {
+    # Tani et al. 2008, experiment 1: approach and hold, then (a) lift, (b) right, (c) left
+    "lift": ["approach", "grasp", "lift"],
+    "move_right": ["approach", "grasp", ("lift", {"height": 0.02}), "move_right"],
+    "move_left": ["approach", "grasp", ("lift", {"height": 0.02}), "move_left"],
+    # experiment 2: task 1 touch with both hands, let go, home; task 2 lift up/down 3 times;
+    # task 3 alternate touches 8 times
+    "touch_both": ["approach", "grasp", "release", "home"],
+    "lift_3x": ["approach", "grasp"] + ["lift", "put_down"] * 3 + ["release", "home"],
+    "alternate_touch_8x": ["hover"] + ["touch_left", "touch_right"] * 4 + ["home"],
+    # Tani 2014 §III-A: ball play 1 (roll left <-> right) and 2 (grasp, lift, drop)
+    "ball_roll": ["ball_ready"] + ["roll_left", "roll_right"] * 3,
+    "ball_lift_drop": ["approach", "grasp", "lift", "drop_ball"] * 2 + ["home"],
+    # a pick-and-place: put the box down 10 cm to the left
+    "put_left": [
+        "approach",
+        "grasp",
+        ("lift", {"height": 0.04}),
+        "move_left",
+        "put_down",
+        "release",
+        "home",
+    ],
+    "clap_3x": ["clap_ready", "clap", "clap", "clap", "home"],
+}
+
+
+def _as_primitives(task) -> list[Primitive]:
+    if isinstance(task, str):
+        if task not in TASKS:
+            raise ValueError(f"unknown task {task!r}: expected one of {sorted(TASKS)}")
+        task = TASKS[task]
+    if not isinstance(task, Sequence) or len(task) == 0:
+        raise ValueError(
+            f"task must be a task name or a non-empty list of primitives, got {task!r}"
+        )
+    out = []
+    for item in task:
+        if isinstance(item, Primitive):
+            out.append(item)
+        elif isinstance(item, str):
+            out.append(primitive(item))
+        elif isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], str):
+            out.append(primitive(item[0], **dict(item[1])))
+        else:
+            raise ValueError(
+                f"task item must be a Primitive, a name or (name, params), got {item!r}"
+            )
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# running a task
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Demos:
+    """A batch of demonstrations (time-major per demonstration: ``[B, T, ...]``).
+
+    Attributes
+    ----------
+    sense : ndarray, shape (B, T, 10)
+        Sensations in [0, 1] (``HumanoidWorld.sense``): 2 head + 8 arm joints.
+    targets : ndarray, shape (B, T, 8)
+        Arm joint targets sent at each step [rad].
+    ball : ndarray, shape (B, T, 3) or None
+        Scaled ball position (``HumanoidWorld.sense_ball``) when the object is a ball.
+    obj_pos : ndarray, shape (B, T, 3)
+        Object centre [m] (for judging, not a sensation).
+    hands : ndarray, shape (B, T, 2, 3)
+        Hand centres [m].
+    held : ndarray of bool, shape (B, T)
+    events : dict of ndarray of bool, shape (B, T)
+        The world's events of the step taken at t (see ``HumanoidWorld.step``).
+    labels : ndarray of int, shape (B, T)
+        Index into ``label_names`` of the primitive executed at t (analysis only).
+    label_names : tuple of str
+        The task's primitives in order.
+    mask : ndarray of bool, shape (B, T)
+        True on the steps that belong to the demonstration (lengths differ).
+    lengths : ndarray of int, shape (B,)
+    object_xy : ndarray, shape (B, 2)
+        Initial object positions used.
+    cart : ndarray, shape (B, T, 2, 3)
+        The tutor's Cartesian hand command at each step [m].
+    ik_error : ndarray, shape (B, T)
+        Inverse-kinematics error of the worse hand at each step [m].
+    final : dict
+        ``HumanoidWorld.state()`` at the end.
+    """
+
+    sense: np.ndarray
+    targets: np.ndarray
+    ball: np.ndarray | None
+    obj_pos: np.ndarray
+    hands: np.ndarray
+    held: np.ndarray
+    events: dict
+    labels: np.ndarray
+    label_names: tuple
+    mask: np.ndarray
+    lengths: np.ndarray
+    object_xy: np.ndarray
+    cart: np.ndarray
+    ik_error: np.ndarray
+    final: dict
+
+
+_SPLINE = MinJerkSpline(np.eye(3), times=[0.0, 0.5, 1.0])
+
+
+def _weights(tau: np.ndarray) -> np.ndarray:
+    """Minimum-jerk weights of (start, via, end) at normalised times tau, shape (B, 3)."""
+    return _SPLINE(np.clip(tau, 0.0, 1.0))[0]
+
+
+def demonstrations(
+    task,
+    n: int,
+    rng: np.random.Generator,
+    *,
+    obj: str = "box",
+    object_xy=None,
+    object_sigma: float = 0.005,
+    timing: float = 0.1,
+    noise: float = 0.002,
+    gain: float = 1.0,
+    ik_iter: int = 30,
+    world_params: hum.WorldParams | None = None,
+) -> Demos:
+    """Run a task ``n`` times with natural variation, all in one batched world.
+
+    Parameters
+    ----------
+    task : str or list
+        A key of ``TASKS`` or a list of primitives (``Primitive``, names, or (name, params)).
+    n : int
+        Number of demonstrations ``B``.
+    rng : numpy.random.Generator
+        Source of the variation.
+    obj : {"box", "ball"}
+    object_xy : array_like, shape (2,) or (n, 2), optional
+        Nominal object positions (default ``DEFAULT_OBJECT_XY``).
+    object_sigma : float
+        Standard deviation [m] of the jitter added to each object position (x and y).
+    timing : float
+        Relative standard deviation of every segment's duration (clipped at ±2.5σ).
+    noise : float
+        Standard deviation [m] of the waypoint noise (both hands together; a third of it
+        independently per hand); clipped at ±2σ.
+    gain : float
+        The world's position-controller gain.
+    ik_iter : int
+        Inverse-kinematics iterations per step.
+    world_params : WorldParams, optional
+
+    Returns
+    -------
+    Demos
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    for name, v in (("object_sigma", object_sigma), ("timing", timing), ("noise", noise)):
+        if not (np.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+    prims = _as_primitives(task)
+    segs = [(i, s) for i, p in enumerate(prims) for s in p.segments]
+    K = len(segs)
+    B = int(n)
+
+    xy = np.broadcast_to(
+        np.asarray(hum.DEFAULT_OBJECT_XY if object_xy is None else object_xy, dtype=float),
+        (B, 2),
+    )
+    xy = xy + np.clip(rng.normal(0.0, 1.0, (B, 2)), -2.5, 2.5) * object_sigma
+    world = hum.HumanoidWorld(B, obj=obj, object_xy=xy, gain=gain, params=world_params)
+    dt = world.p.dt
+
+    # durations in steps, waypoint noise
+    nominal = np.array([s.duration for _, s in segs]) / dt  # (K,)
+    varies = np.array([not s.exact for _, s in segs], dtype=float)  # (K,)
+    jitter = 1.0 + varies * timing * np.clip(rng.normal(0.0, 1.0, (B, K)), -2.5, 2.5)
+    steps = np.maximum(2, np.rint(nominal * jitter)).astype(int)  # (B, K)
+    common = np.clip(rng.normal(0.0, 1.0, (B, K, 2, 1, 3)), -2, 2) * noise
+    own = np.clip(rng.normal(0.0, 1.0, (B, K, 2, 2, 3)), -2, 2) * (noise / 3.0)
+    wp_noise = (common + own) * varies[None, :, None, None, None]  # (B, K, via/end, hand, xyz)
+
+    starts = np.concatenate([np.zeros((B, 1), int), np.cumsum(steps, axis=1)], axis=1)
+    lengths = starts[:, -1] + 1  # one sample per state, incl. the final one
+    T = int(lengths.max())
+    rows = np.arange(B)
+
+    sense = np.zeros((B, T, 10))
+    targets = np.zeros((B, T, 8))
+    ball = np.zeros((B, T, 3)) if obj == "ball" else None
+    obj_pos = np.zeros((B, T, 3))
+    hands = np.zeros((B, T, 2, 3))
+    held = np.zeros((B, T), dtype=bool)
+    events = {e: np.zeros((B, T), dtype=bool) for e in hum.EVENTS}
+    labels = np.zeros((B, T), dtype=int)
+    cart_all = np.zeros((B, T, 2, 3))
+    ik_step = np.zeros((B, T))
+
+    cmd = world.hands.copy()  # Cartesian command, (B, 2, 3)
+    P = np.stack([cmd, cmd, cmd], axis=1)  # (B, 3, 2, 3) start, via, end of the segment
+    q_cmd = world.q.copy()
+    Pq = np.stack([q_cmd, q_cmd, q_cmd], axis=1)  # (B, 3, 8) the same in joint space
+    in_joints = np.zeros(B, dtype=bool)  # demos whose current segment runs in joint space
+    prim_of_seg = np.array([i for i, _ in segs])
+    active_k = np.full(B, -1)
+
+    for t in range(T):
+        sense[:, t] = world.sense()
+        if ball is not None:
+            ball[:, t] = world.sense_ball()
+        obj_pos[:, t] = world.obj_pos
+        hands[:, t] = world.hands
+        k = np.clip((t >= starts[:, 1:]).sum(axis=1), 0, K - 1)  # segment index, (B,)
+        done = t >= starts[:, -1]
+        local = t - starts[rows, k]
+        labels[:, t] = prim_of_seg[k]
+        # plan the segments that start now, from what the tutor sees
+        new = ~done & (k != active_k)
+        for kk in np.unique(k[new]):
+            sel = new & (k == kk)
+            seg = segs[kk][1]
+            via, end = seg.make(Context(world, cmd))
+            if via is None:
+                via = 0.5 * (cmd + end)
+            via = via + wp_noise[:, kk, 0]
+            end = end + wp_noise[:, kk, 1]
+            P[sel] = np.stack([cmd, via, end], axis=1)[sel]
+            in_joints[sel] = seg.joint_end is not None
+            if seg.joint_end is not None:
+                q_via = hum.ik_hands(via, q_cmd, max_iter=4 * ik_iter).q
+                q_end = np.broadcast_to(np.asarray(seg.joint_end, float), (B, 8))
+                Pq[sel] = np.stack([q_cmd, q_via, q_end], axis=1)[sel]
+            active_k[sel] = kk
+        tau = np.where(done, 1.0, (local + 1) / steps[rows, k])
+        W = _weights(tau)  # (B, 3)
+        cart = np.einsum("bm,bmhx->bhx", W, P)
+        res = hum.ik_hands(cart, q_cmd, max_iter=ik_iter)
+        # joint-space segments (home): minimum jerk through the joints, exact end posture
+        q_joint = np.clip(
+            np.einsum("bm,bmj->bj", W, Pq), hum.ARM_LIMITS[:, 0], hum.ARM_LIMITS[:, 1]
+        )
+        q_cmd = np.where(in_joints[:, None], q_joint, res.q)
+        cmd = np.where(in_joints[:, None, None], hum.fk_hands(q_cmd), cart)
+        ik_step[:, t] = np.where(in_joints, 0.0, res.error.max(axis=-1))
+        cart_all[:, t] = cmd
+        targets[:, t] = q_cmd
+        ev = world.step(q_cmd)
+        held[:, t] = ev["held"]
+        for e in hum.EVENTS:
+            events[e][:, t] = ev[e]
+
+    mask = np.arange(T)[None, :] < lengths[:, None]
+    return Demos(
+        sense=sense,
+        targets=targets,
+        ball=ball,
+        obj_pos=obj_pos,
+        hands=hands,
+        held=held,
+        events=events,
+        labels=labels,
+        label_names=tuple(p.name for p in prims),
+        mask=mask,
+        lengths=lengths,
+        object_xy=xy,
+        cart=cart_all,
+        ik_error=ik_step,
+        final=world.state(),
+    )
+
+
+def demonstrate(task, rng: np.random.Generator, **kwargs) -> Demos:
+    """One demonstration: ``demonstrations(task, 1, rng, **kwargs)`` with the batch axis
+    removed (``sense`` (T, 10), ``targets`` (T, 8), ...; ``final`` keeps its batch of 1)."""
+    d = demonstrations(task, 1, rng, **kwargs)
+    T = int(d.lengths[0])
+    return Demos(
+        sense=d.sense[0, :T],
+        targets=d.targets[0, :T],
+        ball=None if d.ball is None else d.ball[0, :T],
+        obj_pos=d.obj_pos[0, :T],
+        hands=d.hands[0, :T],
+        held=d.held[0, :T],
+        events={k: v[0, :T] for k, v in d.events.items()},
+        labels=d.labels[0, :T],
+        label_names=d.label_names,
+        mask=d.mask[0, :T],
+        lengths=d.lengths,
+        object_xy=d.object_xy[0],
+        cart=d.cart[0, :T],
+        ik_error=d.ik_error[0, :T],
+        final=d.final,
+    )
+
+
+def run_joint_targets(
+    targets,
+    *,
+    obj: str = "box",
+    object_xy=None,
+    gain: float = 1.0,
+    world_params: hum.WorldParams | None = None,
+) -> dict:
+    """Replay arm joint targets in a fresh world (e.g. a network's closed-loop output).
+
+    Parameters
+    ----------
+    targets : array_like, shape (B, T, 8)
+        Arm joint targets [rad], inside the limits.
+    obj, object_xy, gain, world_params
+        As for ``demonstrations`` (no jitter is added to ``object_xy`` here).
+
+    Returns
+    -------
+    dict
+        ``sense`` (B, T, 10), ``obj_pos`` (B, T, 3), ``held`` (B, T), ``events`` (dict of
+        (B, T)), ``final`` (the world state).
+    """
+    targets = hum.check_arm_joints(targets, "targets")
+    if targets.ndim != 3:
+        raise ValueError(f"targets must have shape (B, T, 8), got {targets.shape}")
+    B, T, _ = targets.shape
+    world = hum.HumanoidWorld(B, obj=obj, object_xy=object_xy, gain=gain, params=world_params)
+    sense = np.zeros((B, T, 10))
+    obj_pos = np.zeros((B, T, 3))
+    held = np.zeros((B, T), dtype=bool)
+    events = {e: np.zeros((B, T), dtype=bool) for e in hum.EVENTS}
+    for t in range(T):
+        sense[:, t] = world.sense()
+        obj_pos[:, t] = world.obj_pos
+        ev = world.step(targets[:, t])
+        held[:, t] = ev["held"]
+        for e in hum.EVENTS:
+            events[e][:, t] = ev[e]
+    return {
+        "sense": sense,
+        "obj_pos": obj_pos,
+        "held": held,
+        "events": events,
+        "final": world.state(),
+    }
