@@ -8,7 +8,8 @@ What is run (trajectories from ``seqbook.tasks.araujo``, network ``seqbook.selfo
    two laps, the branch taken at the crossing, and neuron faults (the first winners of 5
    states, all first winners, all first and second winners);
 3. sensor noise (σ² on a grid, in units of each component's range) × K = 1..5 × 25, 49 and 97
-   states: recall error curves and their mean and variance (Fig. 9, 10, Table I);
+   states: recall error curves over one lap and their mean and variance (Fig. 9, 10, Table I),
+   with the paper's sensory-only recognition of the winner;
 4. the projection mapping: search on positions only, read out joint angles and torques;
 5. the comparison with a 15-20-15 recurrent network trained by BPTT (``seqbook.nn.CTRNN`` with
    τ = 1, an Elman network) on the same three trajectories.
@@ -50,6 +51,8 @@ NET = {"depth": 3, "a_min": 0.9, "a_max": 1.0, "eta": 1.0, "lam": 1.0, "beta": 1
 #: recall settings: the winner is the copy stored in the present context (our extension, see
 #: ``seqbook.selforg.recall``); the paper's sensory-only recognition is run for the faults too
 RECALL = {"recognise": "context"}
+#: the noise curves use the paper's rule: the winner is the nearest neuron (sensory distance)
+NOISE_RECALL = {"recognise": "sensory"}
 P = slice(0, 3)
 
 
@@ -58,9 +61,9 @@ def settings(scale: str) -> dict:
     config.check_scale(scale)
     return {
         "sigma2": config.by_scale(
-            [0.0, 1e-4, 1e-3],
-            [0.0, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3],
-            [0.0, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3],
+            [0.0, 1e-3, 1e-2],
+            [0.0, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2],
+            [0.0, 1e-5, 3e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2],
             scale,
         ),
         "trials": config.by_scale(3, 20, 100, scale),
@@ -245,7 +248,7 @@ def _noise_part(res: Result, cfg: dict, seed: int, rng, progress: bool) -> None:
         sense = noisy_sensor(s2, net.span, rng)
         start = sense(np.repeat(x[:1], len(s2), axis=0))
         T = n - 1
-        r = recall(net, start, T, plant=puma_plant, sense=sense, **RECALL)
+        r = recall(net, start, T, plant=puma_plant, sense=sense, **NOISE_RECALL)
         mse = trajectory_mse(r.states[:, 1:, P], continuation(x, 0, T, True)[:, P])
         table[i, k] = mse.reshape(len(sig2), trials).mean(axis=1)
     res.arrays["noise_sigma2"] = sig2

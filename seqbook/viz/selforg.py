@@ -1,0 +1,143 @@
+"""Figures for the self-organising sequence memory (Araújo & Barreto 2002). Each takes an ``ax``.
+
+Data come from ``seqbook.experiments.araujo2002`` (``Result.arrays``) or from
+``seqbook.selforg``; nothing here computes what a test would need.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+AXIS_NAMES = ("x", "y", "z")
+
+
+def plot_path(ax, p, plane=(1, 2), label=None, arrows: bool = True, **kw):
+    """A path of positions projected on two axes, with arrows for the direction of motion.
+
+    p : (n, 3) [m]; plane : the two coordinates drawn (default y, z).
+    """
+    p = np.asarray(p)
+    i, j = plane
+    (line,) = ax.plot(p[:, i], p[:, j], label=label, **kw)
+    if arrows and len(p) > 2:
+        step = max(1, len(p) // 8)
+        for k in range(0, len(p) - 1, step):
+            ax.annotate(
+                "", xy=(p[k + 1, i], p[k + 1, j]), xytext=(p[k, i], p[k, j]),
+                arrowprops={"arrowstyle": "->", "color": line.get_color(), "lw": 1.0},
+            )  # fmt: skip
+    ax.set_xlabel(f"{AXIS_NAMES[i]} [m]")
+    ax.set_ylabel(f"{AXIS_NAMES[j]} [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    return line
+
+
+def plot_paths(ax, desired, recalled: dict, plane=(1, 2), title=None):
+    """The stored path (thick grey) and any number of recalled ones (``{label: (n, 3)}``)."""
+    desired = np.asarray(desired)
+    plot_path(ax, desired, plane, label="stored", arrows=False, color="0.7", lw=5)
+    ax.plot(desired[:, plane[0]], desired[:, plane[1]], ".", color="0.4", ms=4)
+    for k, (label, p) in enumerate(recalled.items()):
+        plot_path(ax, p, plane, label=label, arrows=k == 0, lw=1.5)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+
+
+def plot_joint(ax, desired, recalled: dict, joint: int = 2, title=None):
+    """One joint angle over the steps: stored (grey) vs recalled (``{label: (n,) or (n, 6)}``).
+
+    ``joint = 2`` is the elbow (joint 3) of the PUMA 560.
+    """
+    desired = np.asarray(desired)
+    d = desired[:, joint] if desired.ndim == 2 else desired
+    ax.plot(np.rad2deg(d), color="0.6", lw=4, label="stored (K = 1 training values)")
+    for label, q in recalled.items():
+        q = np.asarray(q)
+        ax.plot(np.rad2deg(q[:, joint] if q.ndim == 2 else q), lw=1.2, label=label)
+    ax.set_xlabel("step")
+    ax.set_ylabel(f"joint {joint + 1} angle [deg]")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+
+
+def plot_crossing(ax, p, crossing: int, successors, y, plane=(1, 2), title=None):
+    """The repeated state of a figure-eight and how the output ``y`` picks the successor (Fig. 8).
+
+    Parameters
+    ----------
+    p : (n, 3) stored positions; crossing : index of the repeated state
+    successors : (2,) indices of the two candidate next states (chosen, rejected)
+    y : (2,) their outputs (Eq. 10)
+    """
+    p = np.asarray(p)
+    i, j = plane
+    ax.plot(p[:, i], p[:, j], ".-", color="0.7", ms=4, lw=1)
+    c = p[crossing]
+    ax.plot(c[i], c[j], "o", ms=12, mfc="none", mec="k", label=f"repeated state {crossing}")
+    for k, (s, yy, col) in enumerate(zip(successors, y, ("tab:green", "tab:red"))):
+        q = p[s]
+        ax.annotate(
+            "", xy=(q[i], q[j]), xytext=(c[i], c[j]),
+            arrowprops={"arrowstyle": "-|>", "color": col, "lw": 2},
+        )  # fmt: skip
+        ax.plot(q[i], q[j], "o", color=col, label=f"{'chosen' if k == 0 else 'rejected'}: state "
+                f"{s}, y = {yy:.3f}")  # fmt: skip
+    ax.set_xlabel(f"{AXIS_NAMES[i]} [m]")
+    ax.set_ylabel(f"{AXIS_NAMES[j]} [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8, loc="lower left")
+    if title:
+        ax.set_title(title)
+
+
+def plot_noise_curves(ax, sigma2, mse, Ks, title=None):
+    """Recall error against noise variance, one curve per K (Fig. 9/10). mse : (len(Ks), n_σ²)."""
+    sigma2, mse = np.asarray(sigma2), np.asarray(mse)
+    for K, m in zip(Ks, mse):
+        ax.plot(sigma2, m, "o-", label=f"K = {K}")
+    ax.set_xlabel("noise variance σ² [fraction of range]²")
+    ax.set_ylabel("recall MSE [m²]")
+    ax.set_xscale("symlog", linthresh=max(float(sigma2[sigma2 > 0].min()), 1e-12) / 2)
+    ax.set_yscale("symlog", linthresh=1e-8)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+
+
+def plot_bars(ax, labels, values, ylabel: str, log: bool = True, title=None):
+    """A bar chart of named values (e.g. the recall error per fault case)."""
+    x = np.arange(len(labels))
+    ax.bar(x, values, color="tab:blue")
+    ax.set_xticks(x, labels, rotation=20, ha="right", fontsize=8)
+    ax.set_ylabel(ylabel)
+    if log:
+        ax.set_yscale("log")
+    if title:
+        ax.set_title(title)
+
+
+def plot_lateral(ax, M, labels=None, title=None):
+    """The lateral weights ``M[r, i]`` (from neuron i, column, to neuron r, row) as an image."""
+    M = np.asarray(M)
+    im = ax.imshow(M, cmap="Greys", vmin=0, vmax=max(float(M.max()), 1e-12))
+    ax.set_xlabel("from neuron i")
+    ax.set_ylabel("to neuron r")
+    if labels is not None:
+        ax.set_xticks(range(len(labels)), labels)
+        ax.set_yticks(range(len(labels)), labels)
+    if title:
+        ax.set_title(title)
+    return im
+
+
+def plot_state_sequence(ax, states, labels=None, title=None):
+    """A sequence of state vectors as an image (rows = steps), e.g. one-hot letters."""
+    ax.imshow(np.asarray(states).T, cmap="Blues", aspect="auto")
+    ax.set_xlabel("step t")
+    ax.set_ylabel("state component")
+    if labels is not None:
+        ax.set_xticks(range(len(labels)), labels)
+    if title:
+        ax.set_title(title)
