@@ -182,8 +182,12 @@ def _figure_eight_part(res: Result, seed: int, rng: np.random.Generator) -> None
     # rejected one and their outputs y (Fig. 8)
     res.arrays["fig8_crossing_index"] = np.array(pairs[0])
     res.arrays["fig8_crossing_steps"] = np.array(steps) + 1
-    res.arrays["fig8_crossing_chosen"] = r1.output[np.array(steps) + 1]
-    res.arrays["fig8_crossing_rejected"] = r1.runner_up[np.array(steps) + 1]
+    # neuron -> the stored state it holds (K = 1: one neuron per distinct state)
+    state_of = np.full(net1.N, -1)
+    state_of[net1.winners[0][:-1, 0]] = np.arange(len(x) - 1)
+    state_of[net1.winners[0][c, 0]] = c
+    res.arrays["fig8_crossing_chosen"] = state_of[r1.output[np.array(steps) + 1]]
+    res.arrays["fig8_crossing_rejected"] = state_of[r1.runner_up[np.array(steps) + 1]]
     res.arrays["fig8_crossing_y"] = r1.y[np.array(steps) + 1]
     res.metrics["fig8_crossing_neuron"] = int(net1.winners[0][c, 0])
 
@@ -371,7 +375,7 @@ def _claims(res: Result) -> None:
     res.add_claim(
         "Table I: the mean and variance of the error curves grow as the sampling rate falls "
         "(25 > 49 > 97 states)",
-        "25 > 49 > 97", f"mean {np.round(cm, 6).tolist()}, var {np.array2string(cv, precision=2)}",
+        "25 > 49 > 97", f"mean {[f'{v:.3g}' for v in cm]}, var {[f'{v:.3g}' for v in cv]}",
         bool(cm[0] > cm[1] > cm[2] and cv[0] > cv[1] > cv[2]),
     )  # fmt: skip
     used = np.asarray(t["neurons_used"])

@@ -141,3 +141,20 @@ def plot_state_sequence(ax, states, labels=None, title=None):
         ax.set_xticks(range(len(labels)), labels)
     if title:
         ax.set_title(title)
+
+
+def plot_arm_postures(ax3d, segments, path=None, every: int = 1, color="tab:blue", alpha=0.35):
+    """PUMA 560 stick figures on a 3-D axis, with the wrist path.
+
+    segments : (n, 6, 2, 3) from ``seqbook.robots.puma560.segments(q)``; path : (n, 3) [m].
+    """
+    seg = np.asarray(segments)
+    for k in range(0, len(seg), every):
+        for s in seg[k]:
+            ax3d.plot(s[:, 0], s[:, 1], s[:, 2], color=color, alpha=alpha, lw=1.5)
+    if path is not None:
+        p = np.asarray(path)
+        ax3d.plot(p[:, 0], p[:, 1], p[:, 2], "k.-", ms=3, lw=1)
+    ax3d.set_xlabel("x [m]")
+    ax3d.set_ylabel("y [m]")
+    ax3d.set_zlabel("z [m]")
