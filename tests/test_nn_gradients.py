@@ -11,8 +11,10 @@ import seqbook.nn as nn
 TOL = 1e-6
 
 
-def check(model, batch, rng, **kw):
-    rep = nn.gradcheck(lambda p: model.loss_and_grad(batch, **kw), model.params, rng, n_entries=12)
+def check(model, batch, rng, eps=1e-6, **kw):
+    rep = nn.gradcheck(
+        lambda p: model.loss_and_grad(batch, **kw), model.params, rng, n_entries=12, eps=eps
+    )
     assert set(rep) == set(model.params)
     assert nn.worst(rep) < TOL, nn.format_report(rep)
     # the check must see real gradients, not zeros
@@ -80,3 +82,60 @@ def test_masked_steps_do_not_change_loss_or_gradient():
     assert l1 == pytest.approx(l2, rel=1e-12)
     for k in g1:
         assert np.allclose(g1[k], g2[k], rtol=1e-10, atol=1e-14)
+
+
+def sig_batch(rng, B, T, n, n_seq):
+    """Inputs and targets in (0.1, 0.9) (sigmoid-coded sensation), one padded row."""
+    X = rng.uniform(0.1, 0.9, (B, T, n))
+    Tg = rng.uniform(0.1, 0.9, (B, T, n))
+    mask = np.ones((B, T))
+    mask[1, T // 2 :] = 0
+    return nn.Batch(X, Tg, mask, rng.integers(0, n_seq, B))
+
+
+@pytest.mark.parametrize("mix", [0.0, 0.5, 1.0])
+@pytest.mark.parametrize("tau", ["per-unit", 1.0])
+def test_jordan_ctrnn_gradients(mix, tau):
+    rng = np.random.default_rng(20)
+    n_x, n_c = 3, 4
+    tau = rng.uniform(1.0, 4.0, n_x + n_c) if tau == "per-unit" else tau
+    m = nn.JordanCTRNN(n_x, 5, n_c, tau=tau, alpha=0.7, n_seq=3, c0_units=[0, 2], rng=rng)
+    check(m, sig_batch(rng, 3, 6, n_x, 3), rng, mix=mix, eps=1e-5)
+
+
+@pytest.mark.parametrize("mix", [0.0, 0.5, 1.0])
+@pytest.mark.parametrize("integrate", [False, True])
+def test_rnnpb_gradients(mix, integrate):
+    rng = np.random.default_rng(30)
+    kw = dict(integrate=True, tau=3.0, c0_units=[1]) if integrate else {}
+    m = nn.RNNPB(3, 5, 4, 2, n_seq=3, rng=rng, **kw)
+    m.params["rho"] = rng.normal(size=m.params["rho"].shape)
+    check(m, sig_batch(rng, 3, 6, 3, 3), rng, mix=mix, eps=1e-5)
+
+
+MTRNN_GROUPS = [
+    [("vision", 3, "softmax"), ("proprio", 4, "softmax")],
+    [("vision", 3, "softmax"), ("joint", 2, "sigmoid"), ("lin", 2, "linear")],
+]
+
+
+@pytest.mark.parametrize("mix", [0.0, 0.9])
+@pytest.mark.parametrize("g", range(len(MTRNN_GROUPS)))
+def test_mtrnn_gradients(mix, g):
+    from _nn_helpers import softmax_targets
+
+    rng = np.random.default_rng(40 + g)
+    og = MTRNN_GROUPS[g]
+    m = nn.MTRNN(og, n_fast=4, n_slow=3, tau_io=2, tau_fast=3, tau_slow=7, n_seq=3,
+                 c0_units="slow", weight_scale=2.0, rng=rng)  # fmt: skip
+    b = random_batch(rng, 3, 6, m.n_in, m.n_out, n_seq=3)
+    tg = b.targets.copy()
+    start = 0
+    for _, size, kind in og:
+        sl = slice(start, start + size)
+        if kind == "softmax":
+            tg[..., sl] = softmax_targets(rng, tg[..., sl].shape, [size])
+        elif kind == "sigmoid":
+            tg[..., sl] = rng.uniform(0.1, 0.9, tg[..., sl].shape)
+        start += size
+    check(m, nn.Batch(b.inputs, tg, b.mask, b.index), rng, mix=mix, eps=1e-5)

@@ -135,3 +135,216 @@ def test_pad_batch_builds_masks_for_unequal_lengths():
     assert b.lengths.tolist() == [4, 8, 6]
     assert np.array_equal(b.targets[0, :4], seqs[0][1:])
     assert np.all(b.targets[0, 4:] == 0)
+
+
+# ---------------------------------------------------------------------------------- JordanCTRNN
+def sig_sequences(T=24):
+    """Three 2-D sequences in (0.2, 0.8), shape (3, T + 1, 2)."""
+    t = np.arange(T + 1)
+    w = 2 * np.pi
+    return 0.5 + 0.3 * np.stack(
+        [
+            np.stack([np.sin(w * t / 12), np.cos(w * t / 12)], -1),
+            np.stack([np.sin(w * t / 24), -np.cos(w * t / 24)], -1),
+            np.stack([np.sin(w * t / 8), 0 * t + 0.5], -1),
+        ]
+    )
+
+
+@pytest.fixture(scope="module")
+def trained_jordan():
+    seqs = sig_sequences()
+    m = nn.JordanCTRNN(2, 16, 6, tau=4.0, alpha=0.1, n_seq=3, c0_units=[0, 1],
+                       rng=np.random.default_rng(0))  # fmt: skip
+    batch = nn.next_step_batch(seqs)
+    opt = nn.Adam(0.02)
+    h_open = nn.fit(m, batch, opt, 300)
+    h_closed = nn.fit(m, batch, opt, 700, loss_kwargs={"mix": 1.0})
+    return m, seqs, h_open, h_closed
+
+
+def test_jordan_training_reduces_loss(trained_jordan):
+    _, _, h_open, h_closed = trained_jordan
+    assert h_open[-1] < 0.1 * h_open[0]
+    assert h_closed[-1] < 0.1 * h_closed[0]
+
+
+def test_jordan_each_initial_context_regenerates_its_sequence(trained_jordan):
+    m, seqs, _, _ = trained_jordan
+    err = np.sqrt(
+        ((m.generate(seqs[:, 0], 24, index=[0, 1, 2])["y"] - seqs[:, 1:]) ** 2).mean((1, 2))
+    )
+    assert np.all(err < 0.06), err
+    err_sw = np.sqrt(
+        ((m.generate(seqs[:, 0], 24, index=[1, 2, 0])["y"] - seqs[:, 1:]) ** 2).mean((1, 2))
+    )
+    assert np.all(err_sw > 2 * err), (err, err_sw)
+
+
+def test_jordan_open_loop_uses_the_actual_sensation(trained_jordan):
+    m, seqs, _, _ = trained_jordan
+    out = m.forward(seqs[:, :-1], index=[0, 1, 2])
+    err = np.sqrt(((out["y"] - seqs[:, 1:]) ** 2).mean())
+    assert err < 0.06
+    assert out["context"].shape == (3, 25, 6)
+    # the initial context activations are σ(c0) on the adapted units, 0.5 elsewhere
+    from scipy.special import expit
+
+    assert np.allclose(out["context"][:, 0, :2], expit(m.params["c0"]))
+    assert np.allclose(out["context"][:, 0, 2:], 0.5)
+
+
+def test_jordan_recognition_recovers_the_initial_context(trained_jordan):
+    """Search c0 from the neutral (0.5, 0.5) with weights frozen; it lands nearest the right one."""
+    m, seqs, _, _ = trained_jordan
+    c0, hist = m.infer_initial_state(seqs, iterations=300, lr=0.05)
+    assert hist[-1] < 0.5 * hist[0]
+    d = np.linalg.norm(c0[:, None, :] - m.params["c0"][None], axis=-1)
+    assert np.array_equal(d.argmin(1), [0, 1, 2]), d
+
+
+def test_jordan_recognition_fitting_only_some_dims(trained_jordan):
+    """Only dim 0 counts (and dim 1 is fed from the own prediction): the dim-0 error is fitted.
+
+    (In this toy task dim 0 alone is ambiguous, so we do not ask for the right cluster here.)
+    """
+    m, seqs, _, _ = trained_jordan
+    c0, hist = m.infer_initial_state(seqs, mask=np.array([1, 0]), iterations=300, lr=0.05)
+    assert hist[-1] < 0.3 * hist[0]
+    obs = seqs.copy()
+    obs[:, 1:, 1] = 0.5  # after step 0 the unobserved dim does not matter
+    c0b, hist_b = m.infer_initial_state(obs, mask=np.array([1, 0]), iterations=300, lr=0.05)
+    assert np.allclose(c0b, c0) and np.allclose(hist_b, hist)
+
+
+def test_jordan_closed_loop_map(trained_jordan):
+    m, seqs, _, _ = trained_jordan
+    out = m.generate(seqs[:, 0], 8, index=[0, 1, 2])
+    cl = m.closed_loop_map()
+    for t in range(8):
+        assert np.allclose(cl.step(out["state"][:, t]), out["state"][:, t + 1], atol=1e-12)
+    assert {"io", "context", "c0"} <= set(cl.groups)
+    check_closed_loop(cl, np.random.default_rng(0))
+
+
+# ---------------------------------------------------------------------------------------- RNNPB
+@pytest.fixture(scope="module")
+def trained_rnnpb():
+    seqs = sig_sequences()
+    m = nn.RNNPB(2, 16, 6, 2, n_seq=3, rng=np.random.default_rng(0))
+    hist = nn.fit(m, nn.next_step_batch(seqs), nn.Adam(0.02), 400)
+    return m, seqs, hist
+
+
+def test_rnnpb_training_learns_distinct_pb(trained_rnnpb):
+    m, _, hist = trained_rnnpb
+    assert hist[-1] < 0.05 * hist[0]
+    pb = m.pb
+    d = np.linalg.norm(pb[:, None] - pb[None], axis=-1)
+    assert d[np.triu_indices(3, 1)].min() > 0.1, pb
+
+
+def test_rnnpb_regression_recovers_the_pb(trained_rnnpb):
+    m, seqs, _ = trained_rnnpb
+    pb, hist = m.regress_pb(seqs, iterations=300, lr=0.05, optimizer="adam")
+    assert hist[-1] < hist[0]
+    d = np.linalg.norm(pb[:, None] - m.pb[None], axis=-1)
+    assert np.array_equal(d.argmin(1), [0, 1, 2]), (pb, m.pb)
+
+
+def test_rnnpb_online_regression_tracks_the_observed_sequence(trained_rnnpb):
+    m, seqs, _ = trained_rnnpb
+    reg = nn.OnlinePBRegressor(m, window=10, passes=20, lr=0.05, optimizer="adam")
+    hist = reg.run(seqs)
+    assert hist.shape == (3, 25, 2)
+    d = np.linalg.norm(hist[:, -1][:, None] - m.pb[None], axis=-1)
+    assert np.array_equal(d.argmin(1), [0, 1, 2]), (hist[:, -1], m.pb)
+
+
+def test_rnnpb_binding_pulls_pb_toward_the_other_module(trained_rnnpb):
+    m, seqs, _ = trained_rnnpb
+    target = np.array([0.9, 0.1])
+    free, _ = m.regress_pb(seqs[:1], iterations=100, lr=0.05, optimizer="adam")
+    bound, _ = m.regress_pb(seqs[:1], iterations=100, lr=0.05, optimizer="adam",
+                            pb_target=target, k_b=0.5)  # fmt: skip
+    assert np.linalg.norm(bound - target) < np.linalg.norm(free - target)
+    # bind_pb on the learned PB: Δρ = k_b (p_other - p)
+    m2 = nn.RNNPB.from_checkpoint(*m.to_checkpoint())
+    rho_before = m2.params["rho"].copy()
+    m2.bind_pb(np.tile(target, (3, 1)), 0.1)
+    assert np.allclose(m2.params["rho"], rho_before + 0.1 * (target - m.pb))
+
+
+def test_rnnpb_closed_loop_map_and_generation(trained_rnnpb):
+    m, seqs, _ = trained_rnnpb
+    out = m.generate(seqs[:, 0], 8, index=[0, 1, 2])
+    for k in range(3):
+        cl = m.closed_loop_map(index=k)
+        for t in range(8):
+            assert np.allclose(cl.step(out["state"][k : k + 1, t]), out["state"][k : k + 1, t + 1])
+    check_closed_loop(m.closed_loop_map(pb=np.array([0.3, 0.6])), np.random.default_rng(0))
+
+
+# ---------------------------------------------------------------------------------------- MTRNN
+def kohonen_like(seqs, n_cells):
+    """Code a 1-D signal in [0, 1] as a softmax over n_cells prototypes (sharp: σ = 0.01)."""
+    k = np.linspace(0, 1, n_cells)
+    z = -((seqs[..., None] - k) ** 2) / 0.01
+    e = np.exp(z - z.max(-1, keepdims=True))
+    return e / e.sum(-1, keepdims=True)
+
+
+@pytest.fixture(scope="module")
+def trained_mtrnn():
+    raw = sig_sequences(24)
+    coded = np.concatenate([kohonen_like(raw[..., 0], 6), kohonen_like(raw[..., 1], 6)], -1)
+    m = nn.MTRNN([("vision", 6, "softmax"), ("proprio", 6, "softmax")], n_fast=16, n_slow=4,
+                 tau_io=2, tau_fast=3, tau_slow=12, n_seq=3, c0_units="slow",
+                 rng=np.random.default_rng(0))  # fmt: skip
+    batch = nn.next_step_batch(coded)
+    opt = nn.Adam(0.03, clip=5.0)
+    h1 = nn.fit(m, batch, opt, 300)
+    h2 = nn.fit(m, batch, opt, 500, loss_kwargs={"mix": 0.9})
+    return m, coded, h1, h2
+
+
+def test_mtrnn_training_reduces_kl(trained_mtrnn):
+    _, _, h1, h2 = trained_mtrnn
+    assert h1[-1] < 0.1 * h1[0]
+    assert h2[-1] < 0.5 * h2[0]
+
+
+def test_mtrnn_closed_loop_regeneration_from_learned_intention(trained_mtrnn):
+    m, coded, _, _ = trained_mtrnn
+    y = m.generate(coded[:, 0], 24, index=[0, 1, 2])["y"]
+    k = np.linspace(0, 1, 6)
+    dec = np.stack([y[..., :6] @ k, y[..., 6:] @ k], -1)
+    ref = np.stack([coded[:, 1:, :6] @ k, coded[:, 1:, 6:] @ k], -1)
+    err = np.sqrt(((dec - ref) ** 2).mean((1, 2)))
+    assert np.all(err < 0.08), err
+
+
+def test_mtrnn_connectivity_and_closed_loop_map(trained_mtrnn):
+    m, coded, _, _ = trained_mtrnn
+    g = m.groups()
+    W = m.params["W"]
+    assert np.all(W[np.ix_(g["slow"], g["io"])] == 0) and np.all(W[np.ix_(g["io"], g["slow"])] == 0)
+    assert np.all(W[np.ix_(g["vision"], g["proprio"])] == 0)
+    assert np.all(m.params["W_in"][g["slow"]] == 0)
+    out = m.generate(coded[:, 0], 6, index=[0, 1, 2])
+    cl = m.closed_loop_map()
+    for t in range(1, 6):
+        assert np.allclose(cl.step(out["u"][:, t - 1]), out["u"][:, t], atol=1e-12)
+    assert {"io", "fast", "slow", "vision", "proprio", "c0"} <= set(cl.groups)
+    check_closed_loop(cl, np.random.default_rng(0))
+
+
+def test_mtrnn_recognition_and_checkpoint(trained_mtrnn, tmp_path):
+    m, coded, _, _ = trained_mtrnn
+    c0, hist = m.infer_initial_state(coded, iterations=200, lr=0.1)
+    assert hist[-1] < hist[0]
+    m2 = nn.MTRNN.load(m.save(tmp_path / "mtrnn.npz"))
+    for k in m.params:
+        assert np.array_equal(m.params[k], m2.params[k])
+    assert np.array_equal(m2.W_mask, m.W_mask)
+    assert m2.loss(nn.next_step_batch(coded)) == m.loss(nn.next_step_batch(coded))

@@ -79,6 +79,8 @@ def check_units(name: str, units, n: int) -> np.ndarray:
     if units is None:
         return np.zeros(0, dtype=int)
     u = np.asarray(units)
+    if u.size == 0:
+        return np.zeros(0, dtype=int)
     if u.dtype == bool:
         if u.shape != (n,):
             raise ValueError(f"{name} as a bool mask must have shape ({n},), got {u.shape}")

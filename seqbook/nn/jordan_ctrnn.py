@@ -82,7 +82,8 @@ class JordanCTRNN(JordanNet):
             Observed sequences (an array gives the next-step batch ``s[:-1] -> s[1:]``).
         mask : ndarray (n_x,) or (B, T), optional
             Observed dims (e.g. vision only) or counted steps. With a dims mask and
-            ``closed_loop=False`` the unobserved dims are fed from the own prediction.
+            ``closed_loop=False`` the unobserved dims are fed from the own prediction (their
+            values at step 0 still set the initial sensory state ``a_Bx(0)``).
         iterations : int
         lr : float
         closed_loop : bool
