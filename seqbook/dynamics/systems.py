@@ -206,12 +206,19 @@ def leaky_network(
     b = np.zeros(n) if b is None else np.asarray(b, dtype=float).reshape(n)
     keep = 1.0 - 1.0 / tau
     inv = 1.0 / tau
-    WT = np.ascontiguousarray(W.T)
     Wi = inv[:, None] * W
+    # (W / tau)^T and b / tau, so that a step is one matmul and two in-place updates
+    WiT = np.ascontiguousarray(Wi.T)
+    bi = inv * b
+    has_b = bool(np.any(b != 0))
 
     def step(u):
         # Tani 2014, Eq. 3 (Euler, dt = 1): u_t = (1 - 1/tau) u_{t-1} + (1/tau)(W a_{t-1} + b)
-        return keep * u + inv * (np.tanh(u) @ WT + b)
+        out = np.tanh(u) @ WiT
+        out += keep * u
+        if has_b:
+            out += bi
+        return out
 
     def jacobian(u):
         s = 1.0 - np.tanh(u) ** 2
