@@ -49,6 +49,9 @@ def _cross(ax, ay, bx, by):
 class BatchMaze:
     """The maze walls and robot, prepared for batched sensing and stepping.
 
+    Arrays inside are laid out with the robot axis last (``(..., B)``), which keeps numpy's
+    inner loops long for small per-robot dimensions (rays, candidate walls).
+
     Parameters
     ----------
     walls : Maze or ndarray, shape (n_walls, 2, 2)
@@ -65,96 +68,148 @@ class BatchMaze:
         w = np.asarray(self.maze.walls if self.maze else walls, dtype=float)
         if w.ndim != 3 or w.shape[1:] != (2, 2) or not np.all(np.isfinite(w)) or len(w) == 0:
             raise ValueError(f"walls must be a finite (n_walls, 2, 2) array, got shape {w.shape}")
+        if np.any(np.all(w[:, 0] == w[:, 1], axis=1)):
+            raise ValueError("walls must have two distinct end points each")
         self.walls = w
         self.n_iterations = int(n_iterations)
+        ca, sa = np.cos(self.robot.sensor_angles), np.sin(self.robot.sensor_angles)
+        # u = (cos(th + a), sin(th + a)) = rot_c cos(th) + rot_s sin(th), each (2, S, 1)
+        self._rot_c = np.stack([ca, sa])[:, :, None]
+        self._rot_s = np.stack([-sa, ca])[:, :, None]
         self._build_grid()
 
+    # ------------------------------------------------------------------ wall look-up tables
     def _build_grid(self) -> None:
         spec = self.robot
-        reach = spec.radius + spec.sensor_range
-        self.cell = reach
+        reach = spec.radius + spec.sensor_range  # a sensor ray ends this far from the centre
+        self.cell = reach / 2
         lo = self.walls.reshape(-1, 2).min(0) - reach
         hi = self.walls.reshape(-1, 2).max(0) + reach
         self.origin = lo
         self.shape = np.maximum(np.ceil((hi - lo) / self.cell).astype(int), 1)
+        w = self.walls
+        e = w[:, 1] - w[:, 0]
+        horizontal = e[:, 1] == 0.0
+        vertical = (e[:, 0] == 0.0) & ~horizontal
+        general = ~horizontal & ~vertical
+        # Sensor tables: the walls within reach of each cell. Axis-aligned walls (all of the
+        # maze's) are stored as (fixed coordinate h, extent lo..hi along the wall), class 0
+        # horizontal (h = y), class 1 vertical (h = x); other walls as general segments.
+        self._a = None
+        tables = [self._table(horizontal, reach), self._table(vertical, reach)]
+        if tables[0] is not None or tables[1] is not None:
+            Ka = max(t.shape[0] for t in tables if t is not None)
+            idx = np.full((2, Ka, tables[0 if tables[0] is not None else 1].shape[1]), len(w))
+            for k, t in enumerate(tables):
+                if t is not None:
+                    idx[k, : t.shape[0]] = t
+            fixed = (w[:, 0, 1], w[:, 0, 0])
+            along_lo = (w[:, :, 0].min(1), w[:, :, 1].min(1))
+            along_hi = (w[:, :, 0].max(1), w[:, :, 1].max(1))
+            # each (2, Ka, n_cells); padding: a far wall of zero extent
+            self._a = tuple(
+                np.stack([np.append(v[k], _FAR)[idx[k]] for k in (0, 1)])
+                for v in (fixed, along_lo, along_hi)
+            )
+        t = self._table(general, reach)
+        self._g = None if t is None else self._segment_table(t)
+        # contact table: walls within 1.5 radii of each cell
+        self._c = self._segment_table(self._table(np.ones(len(w), bool), 1.5 * spec.radius))
+
+    def _table(self, use: np.ndarray, grow: float):
+        """Indices (K, n_cells) of the walls in ``use`` within ``grow`` of each cell, or None.
+
+        Missing entries hold ``n_walls`` (the padding wall)."""
+        if not use.any():
+            return None
         nx, ny = self.shape
-        wlo = self.walls.min(axis=1) - reach - 1e-9  # (W, 2) wall boxes grown by the reach
-        whi = self.walls.max(axis=1) + reach + 1e-9
-        cx0 = lo[0] + self.cell * np.arange(nx)
-        cy0 = lo[1] + self.cell * np.arange(ny)
-        # cell (i, j) overlaps the grown box of wall k
+        wlo = self.walls.min(axis=1) - grow - 1e-9  # wall boxes grown by ``grow``
+        whi = self.walls.max(axis=1) + grow + 1e-9
+        cx0 = self.origin[0] + self.cell * np.arange(nx)
+        cy0 = self.origin[1] + self.cell * np.arange(ny)
         ox = (cx0[:, None] <= whi[None, :, 0]) & (cx0[:, None] + self.cell >= wlo[None, :, 0])
         oy = (cy0[:, None] <= whi[None, :, 1]) & (cy0[:, None] + self.cell >= wlo[None, :, 1])
-        near = ox[:, None, :] & oy[None, :, :]  # (nx, ny, W)
+        near = (ox[:, None, :] & oy[None, :, :] & use).reshape(nx * ny, -1)  # (cells, W)
         K = max(int(near.sum(-1).max()), 1)
-        pad = np.array([[_FAR, _FAR], [_FAR + 1.0, _FAR]])
-        walls_pad = np.concatenate([self.walls, pad[None]], axis=0)
-        idx = np.full((nx * ny, K), len(self.walls), dtype=np.intp)
-        flat = near.reshape(nx * ny, -1)
+        idx = np.full((K, nx * ny), len(self.walls), dtype=np.intp)
         for c in range(nx * ny):  # one-off table, not a hot path
-            k = np.flatnonzero(flat[c])
-            idx[c, : k.size] = k
-        self.K = K
-        self._cand = idx
-        # per-cell candidate wall coordinates: a (C, K) and edge e = b - a
-        self._ax = walls_pad[idx, 0, 0]
-        self._ay = walls_pad[idx, 0, 1]
-        self._ex = walls_pad[idx, 1, 0] - self._ax
-        self._ey = walls_pad[idx, 1, 1] - self._ay
-        self._elen2 = self._ex**2 + self._ey**2
+            k = np.flatnonzero(near[c])
+            idx[: k.size, c] = k
+        return idx
+
+    def _segment_table(self, idx):
+        """(ax, ay, ex, ey, |e|^2), each (K, n_cells); the padding is a far unit segment."""
+        a = np.append(self.walls[:, 0], [[_FAR, _FAR]], axis=0)[idx]
+        b = np.append(self.walls[:, 1], [[_FAR + 1.0, _FAR]], axis=0)[idx]
+        e = b - a
+        return a[..., 0], a[..., 1], e[..., 0], e[..., 1], (e * e).sum(-1)
 
     def _cells(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         i = np.clip(((x - self.origin[0]) / self.cell).astype(np.intp), 0, self.shape[0] - 1)
         j = np.clip(((y - self.origin[1]) / self.cell).astype(np.intp), 0, self.shape[1] - 1)
         return i * self.shape[1] + j
 
+    # ------------------------------------------------------------------ sensing and contacts
     def sensors(self, poses) -> np.ndarray:
         """Proximity readings, shape (B, n_sensors), for poses (B, 3); see ``MazeWorld.sensors``."""
         p = np.asarray(poses, dtype=float)
-        return self._sensors(p[:, 0], p[:, 1], p[:, 2])
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise ValueError(f"poses must have shape (B, 3), got {p.shape}")
+        xy = np.ascontiguousarray(p[:, :2].T)
+        c = self._cells(xy[0], xy[1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self._sensors(xy, np.cos(p[:, 2]), np.sin(p[:, 2]), c).T.copy()
 
-    def _sensors(self, x, y, th) -> np.ndarray:
+    def _sensors(self, xy, cos_th, sin_th, c) -> np.ndarray:
+        """Readings (n_sensors, B) for positions ``xy`` (2, B), headings as cos/sin, cells ``c``.
+
+        Call inside ``np.errstate(divide="ignore", invalid="ignore")``."""
         spec = self.robot
         R, L = spec.radius, spec.sensor_range
-        c = self._cells(x, y)
-        ax, ay = self._ax[c][:, None, :], self._ay[c][:, None, :]  # (B, 1, K)
-        ex, ey = self._ex[c][:, None, :], self._ey[c][:, None, :]
-        ang = th[:, None] + spec.sensor_angles  # (B, S)
-        ux, uy = np.cos(ang), np.sin(ang)
-        ox = (x[:, None] + R * ux)[..., None]  # ray origin on the rim, (B, S, 1)
-        oy = (y[:, None] + R * uy)[..., None]
-        dx = (L * ux)[..., None]  # ray vector (range L)
-        dy = (L * uy)[..., None]
-        # o + t d = a + s e  ->  t = (a - o) x e / (d x e),  s = (a - o) x d / (d x e)
-        den = _cross(dx, dy, ex, ey)
-        aox, aoy = ax - ox, ay - oy
-        with np.errstate(divide="ignore", invalid="ignore"):
+        # ray directions u = rot(theta) (cos a, sin a), shape (2, S, B)
+        u = self._rot_c * cos_th + self._rot_s * sin_th
+        o = xy[:, None, :] + R * u  # ray origins on the rim
+        d = L * u  # ray vectors (length L)
+        t_min = None
+        if self._a is not None:
+            # wall {p = h, lo <= q <= hi} in (perpendicular p, along q) coordinates, class 0
+            # horizontal (p = y), class 1 vertical (p = x): t = (h - o_p) / d_p, a hit if
+            # t > 0 and lo <= o_q + t d_q <= hi
+            h, lo, hi = (np.take(v, c, axis=2)[:, :, None] for v in self._a)  # (2, Ka, 1, B)
+            t = (h - o[::-1, None]) / d[::-1, None]  # (2, Ka, S, B)
+            q = o[:, None] + t * d[:, None]
+            t = np.where((t > 0.0) & (q >= lo) & (q <= hi), t, 1.0)
+            t_min = t.reshape(-1, *t.shape[2:]).min(axis=0)
+        if self._g is not None:
+            # o + t d = a + s e:  t = (a - o) x e / (d x e),  s = (a - o) x d / (d x e)
+            ax, ay, ex, ey, _ = (np.take(v, c, axis=1)[:, None] for v in self._g)  # (Kg, 1, B)
+            den = _cross(d[0], d[1], ex, ey)  # (Kg, S, B)
+            aox, aoy = ax - o[0], ay - o[1]
             t = _cross(aox, aoy, ex, ey) / den
-            s = _cross(aox, aoy, dx, dy) / den
-        hit = (t > 0.0) & (t < 1.0) & (s >= 0.0) & (s <= 1.0) & (den != 0.0)
-        t = np.where(hit, t, 1.0).min(axis=-1)
-        return 1.0 - t
+            s = _cross(aox, aoy, d[0], d[1]) / den
+            t = np.where((t > 0.0) & (s >= 0.0) & (s <= 1.0), t, 1.0).min(axis=0)
+            t_min = t if t_min is None else np.minimum(t_min, t)
+        # reading = 1 - d / range, 0 when no wall within range
+        return 1.0 - np.minimum(t_min, 1.0)
 
-    def _contacts(self, x, y):
-        """Contact normals (wall → centre) and overlaps with candidate walls, shape (B, K)."""
+    def _contacts(self, xy, c):
+        """Touching walls, unit normals (wall → centre) and overlaps; each (Kc, B)."""
         R = self.robot.radius
-        c = self._cells(x, y)
-        ax, ay, ex, ey = self._ax[c], self._ay[c], self._ex[c], self._ey[c]
-        px, py = x[:, None] - ax, y[:, None] - ay
-        s = np.clip((px * ex + py * ey) / self._elen2[c], 0.0, 1.0)
+        x, y = xy
+        ax, ay, ex, ey, elen2 = (np.take(v, c, axis=1) for v in self._c)
+        s = np.clip(((x - ax) * ex + (y - ay) * ey) / elen2, 0.0, 1.0)
         # delta from the centre to the closest wall point
-        qx = ax + s * ex - x[:, None]
-        qy = ay + s * ey - y[:, None]
+        qx = ax + s * ex - x
+        qy = ay + s * ey - y
         d2 = qx * qx + qy * qy
         touch = d2 < R * R
         dist = np.sqrt(d2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            nx, ny = -qx / dist, -qy / dist
-        return touch, nx, ny, R - dist
+        return touch, -qx / dist, -qy / dist, R - dist
 
     def check_poses(self, poses) -> np.ndarray:
         return check_poses(poses, self.walls, self.robot.radius, self.maze)
 
+    # ------------------------------------------------------------------ stepping
     def run(
         self,
         controller: Callable,
@@ -177,7 +232,7 @@ class BatchMaze:
         sensor_noise : float
             Standard deviation of Gaussian noise on each reading (needs ``rng``).
         record : bool
-            Keep the sensors and wheel speeds of every step (``False`` keeps only poses).
+            Keep the sensors and wheel speeds of every step (``False``: ``None`` for those).
 
         Returns
         -------
@@ -195,9 +250,14 @@ class BatchMaze:
         p0 = self.check_poses(poses)
         B, S = p0.shape[0], spec.n_sensors
         dt, slop, beta = spec.dt, spec.collision_slop, spec.bias_coef
-        x, y, th = p0[:, 0].copy(), p0[:, 1].copy(), p0[:, 2].copy()
-        vx, vy, w = np.zeros(B), np.zeros(B), np.zeros(B)
-        bx, by = np.zeros(B), np.zeros(B)
+        half_b, vmax = 0.5 * spec.wheel_base, spec.max_speed * (1 + 1e-9)
+        xy = np.ascontiguousarray(p0[:, :2].T)  # (2, B)
+        th = p0[:, 2].copy()
+        v = np.zeros((2, B))  # velocity after the contact solve
+        vb = np.zeros((2, B))  # overlap-correcting bias velocity
+        w = np.zeros(B)
+        cos_th, sin_th = np.cos(th), np.sin(th)
+        cell = self._cells(xy[0], xy[1])
         was_touching = np.zeros(B, dtype=bool)
         collisions = np.zeros(B, dtype=int)
         out_p = np.empty((n_steps + 1, B, 3))
@@ -205,36 +265,39 @@ class BatchMaze:
         out_w = np.empty((n_steps, B, 2)) if record else None
         out_c = np.empty((n_steps, B), dtype=bool)
         out_p[0] = p0
-        for t in range(n_steps):
-            s = self._sensors(x, y, th)
-            if sensor_noise > 0:
-                s = s + sensor_noise * rng.standard_normal(s.shape)
-            wheels = check_wheels(controller(s), B, spec.max_speed)
-            if record:
-                out_s[t] = s
-                out_w[t] = wheels
-            # 1. positions: x += (v + v_bias) dt, theta += omega dt
-            x += (vx + bx) * dt
-            y += (vy + by) * dt
-            th += w * dt
-            # 2. contacts at the new positions
-            touch, nx, ny, overlap = self._contacts(x, y)
-            # 3. velocity from the wheels (differential drive)
-            vx, vy, w = spec.body_velocity(th, wheels)
-            bx, by = np.zeros(B), np.zeros(B)
-            # 4. projected Gauss-Seidel over the contacts of the robots that touch a wall
-            any_touch = touch.any(axis=1)
-            collisions += any_touch & ~was_touching
-            was_touching = any_touch
-            out_c[t] = any_touch
-            rows = np.flatnonzero(any_touch)
-            if rows.size:
-                vx, vy, bx, by = self._solve(
-                    rows, touch, nx, ny, overlap, vx, vy, bx, by, beta, slop, dt
-                )
-            out_p[t + 1, :, 0] = x
-            out_p[t + 1, :, 1] = y
-            out_p[t + 1, :, 2] = th
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for t in range(n_steps):
+                s = self._sensors(xy, cos_th, sin_th, cell).T
+                if sensor_noise > 0:
+                    s = s + sensor_noise * rng.standard_normal(s.shape)
+                wheels = np.asarray(controller(s), dtype=float)
+                if wheels.shape != (B, 2) or not np.abs(wheels).max() <= vmax:
+                    check_wheels(wheels, B, spec.max_speed)  # raises with the details
+                if record:
+                    out_s[t] = s
+                    out_w[t] = wheels
+                # 1. positions: x += (v + v_bias) dt, theta += omega dt
+                xy += (v + vb) * dt
+                th += w * dt
+                cos_th, sin_th = np.cos(th), np.sin(th)
+                # 2. contacts at the new positions
+                cell = self._cells(xy[0], xy[1])
+                touch, nx, ny, overlap = self._contacts(xy, cell)
+                # 3. velocity from the wheels: v = (v_l + v_r) / 2, omega = (v_r - v_l) / b
+                speed = 0.5 * (wheels[:, 0] + wheels[:, 1])
+                w = (wheels[:, 1] - wheels[:, 0]) / (2 * half_b)
+                v = np.stack([speed * cos_th, speed * sin_th])
+                vb = np.zeros((2, B))
+                # 4. contact solve for the robots that touch a wall
+                any_touch = touch.any(axis=0)
+                collisions += any_touch & ~was_touching
+                was_touching = any_touch
+                out_c[t] = any_touch
+                rows = np.flatnonzero(any_touch)
+                if rows.size:
+                    self._solve(rows, touch, nx, ny, overlap, v, vb, beta * (overlap - slop) / dt)
+                out_p[t + 1, :, :2] = xy.T
+                out_p[t + 1, :, 2] = th
         return {
             "poses": out_p,
             "sensors": out_s,
@@ -243,44 +306,81 @@ class BatchMaze:
             "in_contact": out_c,
         }
 
-    def _solve(self, rows, touch, nx, ny, overlap, vx, vy, bx, by, beta, slop, dt):
-        """Projected Gauss–Seidel (pymunk's contact solver) for the robots ``rows``."""
-        tr = touch[rows]
-        n_c = tr.sum(axis=1)
-        m = int(n_c.max())
-        # pack each robot's contacts into slots 0..n_c-1, in wall order
-        order = np.argsort(~tr, axis=1, kind="stable")[:, :m]
-        valid = np.take_along_axis(tr, order, 1)
-        cnx = np.take_along_axis(nx[rows], order, 1)
-        cny = np.take_along_axis(ny[rows], order, 1)
-        # target bias velocity along n: beta max(0, overlap - slop) / dt
-        target = beta * np.maximum(0.0, np.take_along_axis(overlap[rows], order, 1) - slop) / dt
-        target = np.where(valid, target, 0.0)
-        cnx = np.where(valid, cnx, 0.0)
-        cny = np.where(valid, cny, 0.0)
-        ux, uy = vx[rows].copy(), vy[rows].copy()
-        qx, qy = bx[rows].copy(), by[rows].copy()
-        jn = np.zeros_like(target)  # accumulated normal impulse (per unit mass), >= 0
-        jb = np.zeros_like(target)  # accumulated bias impulse, >= 0
-        n_iter = 1 if m == 1 else self.n_iterations
-        for _ in range(n_iter):
+    def _solve(self, rows, touch, nx, ny, overlap, v, vb, target) -> None:
+        """Pymunk's contact constraints, in place on ``v`` and ``vb`` (2, B) for ``rows``.
+
+        Each contact ``i`` (normal ``n_i``) needs ``v . n_i >= 0`` and
+        ``vb . n_i >= max(target_i, 0)``, with non-negative impulses along the normals that
+        vanish where a constraint is slack (a linear complementarity problem). pymunk
+        approaches its solution by warm-started projected Gauss–Seidel; here it is solved
+        exactly for one or two contacts and by projected Gauss–Seidel for more."""
+        n_c = touch[:, rows].sum(axis=0)
+        one = rows[n_c == 1]
+        if one.size:
+            k = touch[:, one].argmax(axis=0)
+            n1 = np.stack([nx[k, one], ny[k, one]])
+            # v -= min(v . n, 0) n ;  vb = max(target, 0) n
+            v[:, one] -= np.minimum((v[:, one] * n1).sum(0), 0.0) * n1
+            vb[:, one] = np.maximum(target[k, one], 0.0) * n1
+        two = rows[n_c == 2]
+        if two.size:
+            tt = touch[:, two]
+            k1 = tt.argmax(axis=0)
+            k2 = tt.shape[0] - 1 - tt[::-1].argmax(axis=0)
+            n1 = np.stack([nx[k1, two], ny[k1, two]])
+            n2 = np.stack([nx[k2, two], ny[k2, two]])
+            cos12 = (n1 * n2).sum(0)
+            u = v[:, two]
+            l1, l2 = _lcp2(-(u * n1).sum(0), -(u * n2).sum(0), cos12)
+            v[:, two] = u + l1 * n1 + l2 * n2
+            m1, m2 = _lcp2(np.maximum(target[k1, two], 0), np.maximum(target[k2, two], 0), cos12)
+            vb[:, two] = m1 * n1 + m2 * n2
+        many = rows[n_c > 2]
+        if many.size:
+            self._pgs(many, touch, nx, ny, target, v, vb)
+
+    def _pgs(self, many, touch, nx, ny, target, v, vb) -> None:
+        """Projected Gauss–Seidel (pymunk's solver) for robots with three or more contacts."""
+        tm = touch[:, many]
+        m = int(tm.sum(axis=0).max())
+        order = np.argsort(~tm, axis=0, kind="stable")[:m]  # the contacts first, in wall order
+        valid = np.take_along_axis(tm, order, 0)
+        cnx = np.where(valid, np.take_along_axis(nx[:, many], order, 0), 0.0)
+        cny = np.where(valid, np.take_along_axis(ny[:, many], order, 0), 0.0)
+        tg = np.where(valid, np.maximum(np.take_along_axis(target[:, many], order, 0), 0.0), 0.0)
+        ux, uy = v[0, many], v[1, many]
+        qx, qy = np.zeros(many.size), np.zeros(many.size)
+        jn = np.zeros_like(tg)  # accumulated normal impulse (per unit mass), >= 0
+        jb = np.zeros_like(tg)  # accumulated bias impulse, >= 0
+        for _ in range(self.n_iterations):
             for k in range(m):
-                nk_x, nk_y = cnx[:, k], cny[:, k]
-                # bias impulse: raise v_bias . n to the target
-                new = np.maximum(jb[:, k] + target[:, k] - (qx * nk_x + qy * nk_y), 0.0)
-                d = new - jb[:, k]
-                jb[:, k] = new
-                qx += d * nk_x
-                qy += d * nk_y
-                # normal impulse: no velocity into the wall
-                new = np.maximum(jn[:, k] - (ux * nk_x + uy * nk_y), 0.0)
-                d = new - jn[:, k]
-                jn[:, k] = new
-                ux += d * nk_x
-                uy += d * nk_y
-        vx, vy, bx, by = vx.copy(), vy.copy(), bx.copy(), by.copy()
-        vx[rows], vy[rows], bx[rows], by[rows] = ux, uy, qx, qy
-        return vx, vy, bx, by
+                nk_x, nk_y = cnx[k], cny[k]
+                new = np.maximum(jb[k] + tg[k] - (qx * nk_x + qy * nk_y), 0.0)
+                d = new - jb[k]
+                jb[k] = new
+                qx, qy = qx + d * nk_x, qy + d * nk_y
+                new = np.maximum(jn[k] - (ux * nk_x + uy * nk_y), 0.0)
+                d = new - jn[k]
+                jn[k] = new
+                ux, uy = ux + d * nk_x, uy + d * nk_y
+        v[0, many], v[1, many], vb[0, many], vb[1, many] = ux, uy, qx, qy
+
+
+def _lcp2(b1, b2, c):
+    """Impulses ``l >= 0`` along unit normals n1, n2 (``n1 . n2 = c``) that lift the normal
+    components by at least ``b`` with complementarity: ``G l - b >= 0``, ``l . (G l - b) = 0``,
+    ``G = [[1, c], [c, 1]]``. Returns ``(l1, l2)``, each shape (M,)."""
+    # both active: G l = b
+    det = 1.0 - c * c
+    ok_det = det > 1e-12
+    safe = np.where(ok_det, det, 1.0)
+    l1_both, l2_both = (b1 - c * b2) / safe, (b2 - c * b1) / safe
+    both = ok_det & (l1_both >= 0) & (l2_both >= 0)
+    only1 = (b1 > 0) & (c * b1 >= b2)  # l1 = b1, and contact 2 is then satisfied
+    only2 = (b2 > 0) & (c * b2 >= b1)
+    l1 = np.where(only1, b1, np.where(only2, 0.0, np.where(both, l1_both, 0.0)))
+    l2 = np.where(only1, 0.0, np.where(only2, b2, np.where(both, l2_both, 0.0)))
+    return l1, l2
 
 
 def run(
