@@ -40,9 +40,17 @@ def time_pymunk(maze, B, steps, closed_loop, repeats=3):
         for _ in range(steps):
             s = world.sensors()
             world.step(ctrl(s) if closed_loop else wheels)
-            world.poses  # read the state, as a recording loop would
+            _ = world.poses  # read the state, as a recording loop would
         best = min(best, time.perf_counter() - t0)
     return B * steps / best
+
+
+class _Constant:
+    def __init__(self, wheels):
+        self.wheels = wheels
+
+    def __call__(self, s):
+        return self.wheels
 
 
 def time_twin(maze, B, steps, closed_loop, repeats=3):
@@ -53,10 +61,7 @@ def time_twin(maze, B, steps, closed_loop, repeats=3):
         if closed_loop:
             ctrl = random_navigators(B, np.random.default_rng(r), drive=2.5)
         else:
-            wheels = np.full((B, 2), 0.15)
-
-            def ctrl(s):
-                return wheels
+            ctrl = _Constant(np.full((B, 2), 0.15))
 
         t0 = time.perf_counter()
         bm.run(ctrl, steps, poses, record=False)
