@@ -612,7 +612,9 @@ class WorldParams:
     dt : float
         Duration of one control step [s].
     n_sub : int
-        Physics sub-steps per control step (ball contacts and rolling).
+        Physics sub-steps per control step (grasp checks, ball contacts and rolling).
+    cross_band : float
+        Half-width of the band around ``y = 0`` that a crossing of the centre line must clear.
     """
 
     table_z: float = 0.22
