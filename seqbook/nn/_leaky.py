@@ -55,7 +55,7 @@ class LeakyNet(ModelBase):
             return act.apply(self.segments[0][1], u, out)
         for sl, kind in self.segments:
             if kind == "softmax":
-                act.softmax_groups(u[..., sl], [sl.stop - sl.start], out[..., sl])
+                act.softmax_one(u[..., sl], out[..., sl])
             else:
                 act.apply(kind, u[..., sl], out[..., sl])
         return out
@@ -73,9 +73,7 @@ class LeakyNet(ModelBase):
             return np.multiply(da, fp, out=out)
         for sl, kind in self.segments:
             if kind == "softmax":
-                act.softmax_groups_backward(
-                    a[..., sl], da[..., sl], [sl.stop - sl.start], out[..., sl]
-                )
+                act.softmax_one_backward(a[..., sl], da[..., sl], out[..., sl])
             else:
                 np.multiply(da[..., sl], fp[..., sl], out=out[..., sl])
         return out

@@ -128,6 +128,23 @@ def softmax_groups(
     return out
 
 
+def softmax_one(z: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Softmax over the whole last axis of ``z`` into ``out`` (one group; no temporaries kept)."""
+    np.subtract(z, z.max(axis=-1, keepdims=True), out=out)
+    np.exp(out, out=out)
+    out /= out.sum(axis=-1, keepdims=True)
+    return out
+
+
+def softmax_one_backward(y: np.ndarray, dy: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``out = y * (dy - sum(dy * y))`` over the last axis (one group)."""
+    np.multiply(dy, y, out=out)
+    s = out.sum(axis=-1, keepdims=True)
+    np.subtract(dy, s, out=out)
+    out *= y
+    return out
+
+
 def log_softmax_groups(z: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
     """``log softmax`` over consecutive groups of the last axis (stable: no ``log(0)``)."""
     out = np.empty_like(z)

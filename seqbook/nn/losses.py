@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.special import xlogy
 
-from seqbook.nn.activations import _slices, log_softmax_groups, softmax_groups
+from seqbook.nn.activations import _slices
 
 #: Kinds of output group: elementwise ones use MSE, ``softmax`` uses KL.
 OUTPUT_KINDS = ("linear", "sigmoid", "softmax")
@@ -61,6 +61,7 @@ def kl_softmax(
     sizes: Sequence[int],
     step_weight: np.ndarray,
     dim_weight: np.ndarray | None = None,
+    y: np.ndarray | None = None,
 ) -> tuple[float, np.ndarray]:
     """KL divergence between target distributions and the grouped softmax of logits ``z``.
 
@@ -76,6 +77,8 @@ def kl_softmax(
         1 where a time step counts.
     dim_weight : ndarray, shape (n,), optional
         Per-unit weights (e.g. 0 for a group that is not observed).
+    y : ndarray, shape (T, B, n), optional
+        ``softmax_groups(z, sizes)`` if already computed.
 
     Returns
     -------
@@ -85,21 +88,32 @@ def kl_softmax(
         ``dE/dz``, computed in logit space: ``(-w y* + y sum_group(w y*)) / sum m``.
     """
     total = float(step_weight.sum())
-    if total == 0.0:
-        return 0.0, np.zeros_like(z)
-    w = step_weight[..., None] if dim_weight is None else step_weight[..., None] * dim_weight
-    w = np.broadcast_to(w, z.shape)
-    logy = log_softmax_groups(z, sizes)
-    # Tani 2014, Eq. 4 (xlogy: 0 log 0 = 0)
-    loss = float((w * (xlogy(target, target) - target * logy)).sum()) / total
-    y = softmax_groups(z, sizes)
-    wt = w * target
     dz = np.empty_like(z)
+    if total == 0.0:
+        dz[...] = 0.0
+        return 0.0, dz
+    sw = step_weight[..., None]
+    loss = 0.0
     for sl in _slices(sizes):
-        s = wt[..., sl].sum(axis=-1, keepdims=True)
-        dz[..., sl] = y[..., sl] * s - wt[..., sl]
+        zg, tg = z[..., sl], target[..., sl]
+        # stable log softmax: log y = (z - max z) - log sum exp(z - max z)
+        logy = zg - zg.max(axis=-1, keepdims=True)
+        if y is None:
+            yg = np.exp(logy)
+            ssum = yg.sum(axis=-1, keepdims=True)
+            yg /= ssum
+            logy -= np.log(ssum)
+        else:  # the max of y sits where z is largest: log y_max = -log sum exp(z - max z)
+            yg = y[..., sl]
+            logy += np.log(yg.max(axis=-1, keepdims=True))
+        wt = tg * sw if dim_weight is None else tg * (sw * dim_weight[sl])
+        # Tani 2014, Eq. 4: sum w y* (log y* - log y), with xlogy so that 0 log 0 = 0
+        loss += float(xlogy(wt, tg).sum()) - float(np.vdot(wt, logy))
+        dzg = dz[..., sl]
+        np.multiply(yg, wt.sum(axis=-1, keepdims=True), out=dzg)
+        dzg -= wt
     dz /= total
-    return loss, dz
+    return loss / total, dz
 
 
 def output_loss(
@@ -152,7 +166,10 @@ def output_loss(
             dz[..., sl] = d
     if sm:
         for sl, g in sm:
-            l_k, d = kl_softmax(z[..., sl], target[..., sl], [g[1]], step_weight, dw[sl])
+            l_k, d = kl_softmax(
+                z[..., sl], target[..., sl], [g[1]], step_weight,
+                None if dim_weight is None else dw[sl], y[..., sl],
+            )  # fmt: skip
             loss += l_k
             dz[..., sl] = d
     return loss, dz
