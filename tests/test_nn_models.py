@@ -348,3 +348,33 @@ def test_mtrnn_recognition_and_checkpoint(trained_mtrnn, tmp_path):
         assert np.array_equal(m.params[k], m2.params[k])
     assert np.array_equal(m2.W_mask, m.W_mask)
     assert m2.loss(nn.next_step_batch(coded)) == m.loss(nn.next_step_batch(coded))
+
+
+# ------------------------------------------------------------------------------ all models
+def _models(dtype):
+    rng = np.random.default_rng(0)
+    return {
+        "ctrnn": nn.CTRNN(2, 5, 2, tau=2.0, n_seq=3, c0_units=[0, 1], dtype=dtype, rng=rng),
+        "jordan": nn.JordanCTRNN(
+            2, 5, 3, tau=3.0, alpha=0.2, n_seq=3, dtype=dtype, rng=np.random.default_rng(1)
+        ),  # fmt: skip
+        "rnnpb": nn.RNNPB(2, 5, 3, 2, n_seq=3, dtype=dtype, rng=np.random.default_rng(2)),
+        "mtrnn": nn.MTRNN(
+            [("a", 2, "sigmoid")], 3, 2, n_seq=3, dtype=dtype, rng=np.random.default_rng(3)
+        ),  # fmt: skip
+    }
+
+
+@pytest.mark.parametrize("name", ["ctrnn", "jordan", "rnnpb", "mtrnn"])
+def test_float32_matches_float64_and_checkpoint_round_trip(name, tmp_path):
+    batch = nn.next_step_batch(sig_sequences(12))
+    m64, m32 = _models(np.float64)[name], _models(np.float32)[name]
+    l64, g64 = m64.loss_and_grad(batch, mix=0.5)
+    l32, g32 = m32.loss_and_grad(batch, mix=0.5)
+    assert all(g.dtype == np.float32 for g in g32.values())
+    assert l32 == pytest.approx(l64, rel=1e-4)
+    for k in g64:
+        scale = np.abs(g64[k]).max()
+        assert np.allclose(g32[k], g64[k], rtol=0, atol=1e-4 * max(scale, 1e-3)), k
+    m2 = type(m64).load(m64.save(tmp_path / name))
+    assert m2.loss_and_grad(batch, mix=0.5)[0] == l64

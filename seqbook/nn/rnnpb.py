@@ -11,6 +11,18 @@ frozen. :class:`OnlinePBRegressor` does it online over a sliding window of the r
 bound through their PB (Sugita & Tani 2005; Tani 2014, §III-B): ``regress_pb(..., pb_target=p_other,
 k_b=...)`` and :meth:`RNNPB.bind_pb` apply ``Δρ = -ε ∂E/∂ρ + k_b (p_other - p)``.
 
+Training two bound modules (one optimiser step each, then the mutual pull)::
+
+    for epoch in range(epochs):
+        for net, opt in ((lang, opt_l), (beh, opt_b)):
+            loss, g = net.loss_and_grad(batch_of[net])
+            opt.step(net.params, g)
+        p_l, p_b = lang.pb.copy(), beh.pb.copy()
+        lang.bind_pb(p_b, k_b)          # Δρ_L += k_b (p_B - p_L)
+        beh.bind_pb(p_l, k_b)           # Δρ_B += k_b (p_L - p_B)
+
+(sequences that are trained unbound are simply left out of ``bind_pb``'s ``index``).
+
 Parameters (``model.params``)
 -----------------------------
 ``W_H`` (n_hidden, n_x + n_context + n_pb), ``b_H``, ``W_U`` (n_x + n_context, n_hidden), ``b_U``,
