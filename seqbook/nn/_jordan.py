@@ -208,34 +208,36 @@ class JordanNet(ModelBase):
         integ = self.integrate
         # loss enters the state at t+1: dE/du_Bx (integrate) or dE/da_Bx (direct)
         Lx = dY * AB[1:, :, :nx] * (1.0 - AB[1:, :, :nx]) if integ else dY
-        DZU = np.empty((T, B, nb), self.dtype)
-        DZH = np.empty((T, B, nh), self.dtype)
+        DZU = AU * (1.0 - AU)  # σ' of the upper layer, overwritten by dE/dz_U below
+        DZH = H * (1.0 - H)  # σ' of the hidden layer, overwritten by dE/dz_H below
+        DAB = AB[:T] * (1.0 - AB[:T]) if integ else None
         g = np.zeros((B, nb), self.dtype)
         g[:, :nx] = Lx[T - 1]
         dab = np.zeros((B, nb), self.dtype)
+        dh = np.empty((B, nh), self.dtype)
         for t in range(T - 1, -1, -1):
             # g = dE/d state(t+1); through a_U(t) (Eq. 2: factor 1/(α τ))
             dzu = DZU[t]
+            dzu *= g
             if integ:
-                np.multiply(g, self.k, out=dzu)
-            else:
-                np.copyto(dzu, g)
-            dzu *= AU[t] * (1.0 - AU[t])
+                dzu *= self.k
             dzh = DZH[t]
-            np.matmul(dzu, W_U, out=dzh)
-            dzh *= H[t] * (1.0 - H[t])
+            np.matmul(dzu, W_U, out=dh)
+            dzh *= dh
             # dE/da_B(t) through the hidden layer's input [s; a_Bc]
-            dab[:, :nx] = (dzh @ W_Hx) * beta if exact else 0.0
+            if exact:
+                np.matmul(dzh, W_Hx, out=dab[:, :nx])
+                dab[:, :nx] *= beta
             if self.n_c:
                 np.matmul(dzh, W_Hc, out=dab[:, nx:])
             if integ:
-                gn = g * self.decay
-                gn += dab * AB[t] * (1.0 - AB[t])
+                dab *= DAB[t]
+                g *= self.decay
+                g += dab
             else:
-                gn = dab.copy()
+                g = dab.copy()
             if t > 0:
-                gn[:, :nx] += Lx[t - 1]
-            g = gn
+                g[:, :nx] += Lx[t - 1]
         dctx0 = g[:, nx:]
         sum_dzh = DZH.sum(axis=0)  # (B, n_h)
         dpb = sum_dzh @ W_Hp
