@@ -66,3 +66,15 @@ def test_network_mle_on_mtrnn_slow_and_fast():
     # a part of the separation cannot grow faster than the whole: projection <= global (+ noise)
     assert res["projection", "slow"] <= spec.mean() + 0.02
     assert res["projection", "fast"] <= spec.mean() + 0.02
+
+
+def test_closed_loop_fixed_points_of_a_contracting_ctrnn():
+    model = CTRNN(3, 10, 3, tau=3.0, weight_scale=0.3, rng=np.random.default_rng(6))
+    cl = model.closed_loop_map()
+    fp = D.closed_loop_fixed_points(cl, n_starts=16, rng=np.random.default_rng(7))
+    # small weights: one globally attracting fixed point, reached from every start
+    assert len(fp) == 1 and fp.stable.all()
+    np.testing.assert_allclose(cl.step(fp.x), fp.x, atol=1e-9)
+    # its largest multiplier is the exponent of the orbits that converge to it
+    mle = D.network_mle(cl, "all", steps=21000, transient=1000, n_samples=3, renorm_every=5)
+    np.testing.assert_allclose(mle.exponents, np.log(np.abs(fp.eigenvalues[0, 0])), atol=1e-3)
