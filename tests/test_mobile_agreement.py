@@ -91,3 +91,49 @@ def test_closed_loop_paths_stay_close(closed_loop):
     assert np.mean(worst < 0.05) >= 0.85
     assert np.mean(d) < 0.03  # mean distance over robots and time (m)
     assert np.mean(twin["collisions"] == ref["collisions"]) >= 0.85
+
+
+def test_oblique_walls_sensors_and_motion_agree():
+    # an octagonal arena: six of its walls are oblique (the general ray-segment path)
+    ang = np.deg2rad(22.5 + 45.0 * np.arange(8))
+    corners = 0.6 * np.column_stack([np.cos(ang), np.sin(ang)])
+    walls = np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)
+    rng = np.random.default_rng(5)
+    r = rng.uniform(0.3, 0.5, 300)  # the inradius is 0.554, the robot radius 0.05
+    a = rng.uniform(-np.pi, np.pi, 300)
+    poses = np.column_stack([r * np.cos(a), r * np.sin(a), rng.uniform(-np.pi, np.pi, 300)])
+    twin = BatchMaze(walls)
+    assert twin._g is not None
+    s_ref = MazeWorld(walls, poses).sensors()
+    assert np.abs(s_ref - twin.sensors(poses)).max() < 1e-6
+    assert (s_ref > 0).mean() > 0.1
+
+    def ctrl(s):  # drive straight: every robot ends up sliding along the walls
+        return np.full((s.shape[0], 2), 0.2)
+
+    a = run_maze(ctrl, 60, poses[:50], walls)
+    b = twin.run(ctrl, 60, poses[:50])
+    assert a["in_contact"][-1].mean() > 0.9
+    d = np.linalg.norm(a["poses"][..., :2] - b["poses"][..., :2], axis=-1).max(axis=0)
+    # sliding past a vertex touches two walls at once: there the two solvers differ by
+    # about 1e-5 m (measured max 1.9e-5 m over 6 s)
+    assert d.max() < 1e-4
+
+
+def test_two_contact_solution_satisfies_the_constraints():
+    from seqbook.robots.mobile_batch import _lcp2
+
+    rng = np.random.default_rng(0)
+    n1 = rng.normal(size=(2, 1000))
+    n2 = rng.normal(size=(2, 1000))
+    n1 /= np.linalg.norm(n1, axis=0)
+    n2 /= np.linalg.norm(n2, axis=0)
+    c = (n1 * n2).sum(0)
+    b1, b2 = rng.normal(size=(2, 1000))
+    l1, l2 = _lcp2(b1, b2, c)
+    # l >= 0, G l >= b, and complementarity l . (G l - b) = 0
+    g1, g2 = l1 + c * l2 - b1, c * l1 + l2 - b2
+    assert np.all(l1 >= 0) and np.all(l2 >= 0)
+    tol = 1e-9 * (1 + np.abs(l1) + np.abs(l2))  # near-opposite normals need large impulses
+    assert np.all(g1 >= -tol) and np.all(g2 >= -tol)
+    assert np.all(np.abs(l1 * g1) < tol * (1 + l1)) and np.all(np.abs(l2 * g2) < tol * (1 + l2))

@@ -13,10 +13,14 @@ One step, in pymunk's order (Chipmunk's ``cpSpaceStep``):
    is below the radius ``R``; the unit normal ``n`` points from the wall to the centre and the
    overlap is ``R - dist``;
 3. the velocity is set from the wheel speeds (differential drive, using the new heading);
-4. projected Gauss–Seidel over the contacts (as pymunk's solver, frictionless, inelastic):
-   the velocity component into a wall is removed, ``v -= min(0, v·n) n``, and the bias
-   velocity is raised until ``v_bias·n = beta max(0, overlap - slop) / dt`` with pymunk's
-   ``beta = 1 - collision_bias**dt``.
+4. the contact constraints of pymunk's solver (frictionless, inelastic): no velocity into a
+   wall (``v·n >= 0``) and a bias velocity that removes the overlap beyond the slop
+   (``v_bias·n >= beta (overlap - slop) / dt`` with pymunk's ``beta = 1 - collision_bias**dt``),
+   with non-negative impulses along the normals. For one contact this is exactly pymunk's
+   result, ``v -= min(0, v·n) n``; for two (a corner) the twin solves the constraints exactly
+   where pymunk's iterative solver stops a little short, which is the one source of
+   disagreement (see ``tests/test_mobile_agreement.py``); three or more contacts use
+   projected Gauss–Seidel as pymunk does.
 
 Sensor rays use the analytic ray–segment intersection (the same formula as Chipmunk's segment
 query). To keep the cost per robot low, walls are looked up in a uniform grid: each cell lists
