@@ -373,6 +373,7 @@ def test_float32_matches_float64_and_checkpoint_round_trip(name, tmp_path):
     l32, g32 = m32.loss_and_grad(batch, mix=0.5)
     assert all(g.dtype == np.float32 for g in g32.values())
     assert l32 == pytest.approx(l64, rel=1e-4)
+    assert m64.loss(batch, mix=0.5) == pytest.approx(l64, rel=1e-12)
     for k in g64:
         scale = np.abs(g64[k]).max()
         assert np.allclose(g32[k], g64[k], rtol=0, atol=1e-4 * max(scale, 1e-3)), k

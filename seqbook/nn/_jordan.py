@@ -318,6 +318,17 @@ class JordanNet(ModelBase):
             grads["rho"] = gr
         return loss, {k: grads[k] for k in self.params}
 
+    def loss(self, batch: Batch, mix=0.0) -> float:
+        """Loss only (same definition as :meth:`loss_and_grad`)."""
+        batch = self._check_batch(batch, self.n_x, self.n_x)
+        beta = self._prep_mix(mix, "exact")
+        idx = self._check_index(batch.index, batch.B)
+        X = self._tb(batch.inputs)
+        cl = self.context_logits(idx, batch.B)
+        c = self._forward(X, self._state0(X[0], self._ctx_native(cl)), self._pb(idx, batch.B), beta)
+        w = batch.mask.T[..., None]
+        return mse(c["AB"][1:, :, : self.n_x], self._tb(batch.targets), w)[0]
+
     def forward(self, inputs, index=None, c0=None, pb=None, mix=0.0) -> dict:
         """Run on given inputs (open loop when ``mix = 0``: the actual sensation is the input).
 

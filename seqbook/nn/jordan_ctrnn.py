@@ -35,7 +35,10 @@ class JordanCTRNN(JordanNet):
     tau : float or array (n_x + n_context,)
         Time constants of the bottom units, >= 1 (not given in the paper).
     alpha : float
-        Input force coefficient α > 0 of Eq. 2.
+        Input force coefficient α > 0 of Eq. 2. The fixed point of Eq. 2 is
+        ``u_B = (a_U - 0.5)/α``, so the bottom activations can only reach
+        ``σ(±0.5/α)``: α = 1 confines them to (0.38, 0.62); α = 0.1 (default) to (0.007, 0.993).
+        The paper does not give its value [choice].
     n_seq : int
         Training sequences (rows of ``c0``).
     c0_units : None, bool mask (n_context,) or indices into the context units
@@ -52,7 +55,7 @@ class JordanCTRNN(JordanNet):
         n_hidden: int,
         n_context: int,
         tau=2.0,
-        alpha: float = 1.0,
+        alpha: float = 0.1,
         n_seq: int = 1,
         c0_units=(0, 1),
         weight_scale: float = 1.0,
