@@ -29,6 +29,7 @@ between steps, so a reused space would not repeat an episode exactly).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -513,7 +514,7 @@ class MazeWorld:
             vl, vr = self._wheels[i]
             v = 0.5 * (vl + vr)
             th = body.angle
-            body.velocity = (v * np.cos(th), v * np.sin(th))
+            body.velocity = (v * math.cos(th), v * math.sin(th))
             body.angular_velocity = (vr - vl) / spec.wheel_base
 
         return velocity_func
@@ -535,10 +536,11 @@ class MazeWorld:
         R, L = spec.radius, spec.sensor_range
         q = self.space.segment_query_first
         f = self._sensor_filter
+        angles = spec.sensor_angles.tolist()
         for i, b in enumerate(self.bodies):  # pymunk answers one ray at a time
             x, y, th = b.position.x, b.position.y, b.angle
-            for k, alpha in enumerate(spec.sensor_angles):
-                c, s = np.cos(th + alpha), np.sin(th + alpha)
+            for k, alpha in enumerate(angles):
+                c, s = math.cos(th + alpha), math.sin(th + alpha)
                 hit = q((x + R * c, y + R * s), (x + (R + L) * c, y + (R + L) * s), 0.0, f)
                 if hit is not None:
                     out[i, k] = 1.0 - hit.alpha
