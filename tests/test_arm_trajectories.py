@@ -125,3 +125,63 @@ def test_figure_eight_bad_input():
         arm.lissajous_figure_eight(25, centre=[1.2, 0.0, 0.6])
     with pytest.raises(ValueError, match="centre"):
         arm.lissajous_figure_eight(25, centre=[0.5, 0.0])
+
+
+def test_figure_eight_in_a_vertical_plane():
+    c = np.array([0.55, -0.15, 0.68])
+    tr = arm.lissajous_figure_eight(25, centre=c, A=0.2, B=0.1, plane="yz", q0=P.qn)
+    assert tr.closed
+    np.testing.assert_allclose(tr.p[:, 0], c[0], atol=1e-10)
+    dy, dz = tr.p[:, 1] - c[1], tr.p[:, 2] - c[2]
+    np.testing.assert_allclose(dy.max() - dy.min(), 0.4, atol=1e-10)
+    np.testing.assert_allclose(
+        dz**2, 4 * (0.1 / 0.2) ** 2 * dy**2 * (1 - dy**2 / 0.2**2), atol=1e-10
+    )
+    np.testing.assert_allclose(tr.p[0], c + [0.0, 0.2, 0.0], atol=1e-10)  # tip of a lobe
+    k = arm.lissajous_crossing_steps(25)
+    np.testing.assert_allclose(tr.p[k], np.stack([c, c]), atol=1e-10)
+    # the swapped plane "zy" puts the A sin φ swing on z
+    tz = arm.lissajous_figure_eight(25, centre=c, A=0.1, B=0.05, plane="zy")
+    np.testing.assert_allclose(tz.p[:, 0], c[0], atol=1e-10)
+    np.testing.assert_allclose(tz.p[:, 2].max() - tz.p[:, 2].min(), 0.2, atol=1e-10)
+    for bad in ("xx", "xw", "x", "xyz", 3):
+        with pytest.raises(ValueError, match="plane"):
+            arm.lissajous_figure_eight(25, plane=bad)
+
+
+def test_ik_path_backward_shares_the_final_posture():
+    p0 = P.fkine(P.qn)[:3, 3]
+    end = p0 + [0.0, 0.0, -0.15]
+    R = P.fkine(P.qn)[:3, :3]
+    q_end = arm.ik_path(end[None], R=R)[0]
+    np.testing.assert_allclose(P.fkine(q_end)[:3, 3], end, atol=1e-12)
+    # two paths into the same end point, solved backward from the same posture
+    a = arm.cartesian_trajectory([p0 + [0.1, -0.1, 0.1], p0, end], 12, R=R, q0=q_end, backward=True)
+    b = arm.cartesian_trajectory(
+        [p0 + [-0.1, 0.15, 0.0], p0 + [0.0, 0.1, -0.1], end], 9, R=R, q0=q_end, backward=True
+    )
+    np.testing.assert_array_equal(a.q[-1], q_end)
+    np.testing.assert_array_equal(a.states()[-1], b.states()[-1])
+    # the same path solved forward lands on the same postures (one IK branch)
+    f = arm.cartesian_trajectory([p0 + [0.1, -0.1, 0.1], p0, end], 12, R=R, q0=P.qn)
+    np.testing.assert_allclose(f.q, a.q, atol=1e-9)
+    # ik_path alone: positions and orientation reached, errors name the argument
+    q = arm.ik_path(a.p, R=R)
+    np.testing.assert_allclose(P.fkine(q)[:, :3, 3], a.p, atol=1e-11)
+    with pytest.raises(ValueError, match="p must have shape"):
+        arm.ik_path(np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="R must be"):
+        arm.ik_path(a.p, R=np.eye(2))
+    with pytest.raises(ValueError, match="q0"):
+        arm.ik_path(a.p, q0=np.zeros(5))
+
+
+def test_state_layout_and_torque_modes():
+    tr = arm.lissajous_figure_eight(9)
+    S = tr.states()
+    np.testing.assert_array_equal(S[:, arm.P_SLICE], tr.p)
+    np.testing.assert_array_equal(S[:, arm.Q_SLICE], tr.q)
+    np.testing.assert_array_equal(S[:, arm.TAU_SLICE], tr.tau)
+    assert arm.check_torque("dynamic") == "dynamic"
+    with pytest.raises(ValueError, match="torque must be one of"):
+        arm.check_torque("static")

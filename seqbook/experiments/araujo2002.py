@@ -39,7 +39,7 @@ from seqbook import config
 from seqbook.experiments import Result
 from seqbook.robots import puma560 as pm
 from seqbook.selforg import SequenceMemory, continuation, lookup, recall, trajectory_mse
-from seqbook.tasks import araujo
+from seqbook.tasks import araujo, arm
 
 DESCRIPTION = (
     "Araújo & Barreto 2002: one-shot self-organising memory of PUMA 560 trajectories "
@@ -79,7 +79,7 @@ def puma_plant(cmd: np.ndarray) -> np.ndarray:
     ``cmd`` (B, 15) → (B, 15): ``p`` from forward kinematics, ``τ`` the gravity load that holds
     the posture (quasi-static torques).
     """
-    q = cmd[:, araujo.Q_SLICE]
+    q = cmd[:, arm.Q_SLICE]
     return np.hstack([pm.fkine(q)[:, :3, 3], q, pm.gravload(q)])
 
 
@@ -118,7 +118,7 @@ def crossing_taken(rec_states: np.ndarray, seq: np.ndarray, t0: int = 0) -> list
 
 def _open_part(res: Result, seed: int) -> SequenceMemory:
     op = araujo.open_trajectories()
-    seqs = [o.states for o in op]
+    seqs = [o.states() for o in op]
     net = make_net(40, 1, seed)
     t0 = time.perf_counter()
     net.learn(seqs)
@@ -140,27 +140,24 @@ def _open_part(res: Result, seed: int) -> SequenceMemory:
     )
     # projection mapping (Sec. II-G): search on positions, read out joint angles and torques
     ik = [recall(net, s[0], len(s) - 1, plant=puma_plant, search=[0, 1, 2], **RECALL) for s in seqs]
-    dq = np.concatenate(
-        [r.commands[:, araujo.Q_SLICE] - s[1:, araujo.Q_SLICE] for r, s in zip(ik, seqs)]
-    )
+    dq = np.concatenate([r.commands[:, arm.Q_SLICE] - s[1:, arm.Q_SLICE] for r, s in zip(ik, seqs)])
     dtau = np.concatenate(
-        [r.commands[:, araujo.TAU_SLICE] - s[1:, araujo.TAU_SLICE] for r, s in zip(ik, seqs)]
+        [r.commands[:, arm.TAU_SLICE] - s[1:, arm.TAU_SLICE] for r, s in zip(ik, seqs)]
     )
     res.metrics["ik_mapping_joint_error"] = float(np.mean(np.sum(dq**2, axis=1)))
     res.metrics["ik_mapping_torque_error"] = float(np.mean(np.sum(dtau**2, axis=1)))
     # between the stored positions the map is a look-up table: the nearest stored posture
     mids = np.concatenate([0.5 * (s[1:, P] + s[:-1, P]) for s in seqs])
-    q_true, _ = araujo.solve_path(mids)
+    q_true = arm.ik_path(mids, R=araujo.HAND_R)
     query = np.zeros((len(mids), 15))
     query[:, P] = mids
-    q_look = lookup(net, query, search=[0, 1, 2])[:, araujo.Q_SLICE]
+    q_look = lookup(net, query, search=[0, 1, 2])[:, arm.Q_SLICE]
     res.metrics["ik_lookup_midpoint_joint_rmse"] = float(np.sqrt(np.mean((q_look - q_true) ** 2)))
     return net
 
 
 def _figure_eight_part(res: Result, seed: int, rng: np.random.Generator) -> None:
-    f8 = araujo.figure_eight(49)
-    x = f8.states
+    x = araujo.figure_eight(49).states()
     T = 2 * (len(x) - 1)
     desired = continuation(x, 0, T, True)
     res.arrays["fig8_desired"] = x
@@ -226,7 +223,7 @@ def _figure_eight_part(res: Result, seed: int, rng: np.random.Generator) -> None
     res.metrics["fig8_depth0_recall_mse"] = m0
     res.arrays["fig8_depth0_recalled"] = r0.states
     # with torques from the full inverse dynamics the crossing is no repeated 15-D state
-    xd = araujo.figure_eight(49, torque="dynamic").states
+    xd = araujo.figure_eight(49, torque="dynamic").states()
     netd = make_net(5 * 49 + 10, 5, seed)
     netd.learn(xd, closed=True)
     res.metrics["fig8_neurons_used_dynamic_torque"] = netd.n_used
@@ -244,7 +241,7 @@ def _noise_part(res: Result, cfg: dict, seed: int, rng, progress: bool) -> None:
 
         it = tqdm(jobs, desc="araujo2002 noise", leave=False)
     for i, n, k, K in it:
-        x = araujo.figure_eight(n).states
+        x = araujo.figure_eight(n).states()
         net = make_net(K * n + 10, K, seed)
         net.learn(x, closed=True)
         used[i, k] = net.n_used
@@ -276,7 +273,7 @@ def _bptt_part(res: Result, cfg: dict, seed: int, progress: bool) -> None:
     from seqbook.nn.optim import Adam
     from seqbook.nn.train import fit
 
-    S = np.stack([o.states for o in araujo.open_trajectories()])  # (3, 10, 15)
+    S = np.stack([o.states() for o in araujo.open_trajectories()])  # (3, 10, 15)
     flat = S.reshape(-1, 15)
     lo, span = flat.min(axis=0), flat.max(axis=0) - flat.min(axis=0)
     span = np.where(span > 1e-9, span, 1.0)
