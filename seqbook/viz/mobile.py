@@ -13,6 +13,8 @@ from matplotlib.animation import FuncAnimation
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle, Rectangle
 
+from seqbook.viz.animation import offline_jshtml
+
 __all__ = [
     "draw_maze",
     "draw_robot",
@@ -174,7 +176,7 @@ def animate_maze(maze, poses, robot, sensors=None, max_frames: int = 60, interva
         return trails + dynamic
 
     anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
-    html = anim.to_jshtml()
+    html = offline_jshtml(anim)
     plt.close(fig)
     return html
 
@@ -201,6 +203,6 @@ def animate_objects(scene, result, max_frames: int = 60, interval: int = 80, fig
         )
 
     anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
-    html = anim.to_jshtml()
+    html = offline_jshtml(anim)
     plt.close(fig)
     return html
