@@ -42,6 +42,13 @@ def main(argv=None) -> None:
     print(
         f"{'method':<12} {'subnet':<6} {'seconds':>8} {'us/step':>8} {'mean MLE':>10} {'% > 0':>6}"
     )
+    # reference: the bare closed loop on the same (200, 60) batch, without any MLE bookkeeping
+    x = cl.sample_state(2 * args.samples, np.random.default_rng(2))
+    t0 = time.perf_counter()
+    for _ in range(args.steps):
+        x = cl.step(x)
+    sec = time.perf_counter() - t0
+    print(f"{'bare loop':<12} {'-':<6} {sec:8.2f} {1e6 * sec / args.steps:8.1f}")
     for method in ("projection", "conditional"):
         for sub in ("slow", "fast"):
             t0 = time.perf_counter()
