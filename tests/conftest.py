@@ -1,12 +1,18 @@
-"""Test-wide fixtures: the book must run offline, and notebooks run at the quick scale."""
+"""Test-wide set-up: the book must run offline, and notebooks run at the quick scale."""
 
 from __future__ import annotations
 
-import ipaddress
+import atexit
 import os
+import shutil
 import socket
+import tempfile
+from pathlib import Path
 
 import pytest
+from offline_guard import NetworkAccessError, guarded_connect, guarded_getaddrinfo
+
+__all__ = ["NetworkAccessError"]
 
 # The notebook kernels inherit this environment: chapters run at the quick scale under pytest
 # unless the caller asks for another scale explicitly.
@@ -14,48 +20,31 @@ os.environ.setdefault("SEQBOOK_SCALE", "quick")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 
-def _is_loopback(address) -> bool:
-    """True for addresses on this machine: 127.0.0.0/8, ::1, unix sockets, 'localhost'."""
-    if not isinstance(address, tuple):  # AF_UNIX paths and the like
-        return True
-    host = address[0]
-    if host in ("localhost", ""):
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False  # a host name other than localhost would need a DNS look-up
+def _kernel_profile() -> str:
+    """An IPython directory whose start-up file installs the offline guard in every kernel."""
+    ipdir = Path(tempfile.mkdtemp(prefix="seqbook-ipython-"))
+    atexit.register(shutil.rmtree, ipdir, ignore_errors=True)
+    startup = ipdir / "profile_default" / "startup"
+    startup.mkdir(parents=True)
+    guard = Path(__file__).with_name("offline_guard.py").resolve()
+    (startup / "00-seqbook-offline.py").write_text(
+        "import importlib.util as _u\n"
+        f"_s = _u.spec_from_file_location('seqbook_offline_guard', {str(guard)!r})\n"
+        "_m = _u.module_from_spec(_s)\n"
+        "_s.loader.exec_module(_m)\n"
+        "_m.install()\n"
+        "del _u, _s, _m\n"
+    )
+    return str(ipdir)
 
 
-class NetworkAccessError(RuntimeError):
-    """Raised when code under test tries to reach a non-loopback address."""
+os.environ["IPYTHONDIR"] = _kernel_profile()
 
 
 @pytest.fixture(autouse=True)
 def _offline(monkeypatch):
     """Make any socket connection to a non-loopback address fail loudly."""
-    real_connect = socket.socket.connect
-    real_connect_ex = socket.socket.connect_ex
-
-    def guarded(method):
-        def inner(self, address, *args, **kwargs):
-            if not _is_loopback(address):
-                raise NetworkAccessError(
-                    f"seqbook must run offline: a connection to {address!r} was attempted"
-                )
-            return method(self, address, *args, **kwargs)
-
-        return inner
-
-    monkeypatch.setattr(socket.socket, "connect", guarded(real_connect))
-    monkeypatch.setattr(socket.socket, "connect_ex", guarded(real_connect_ex))
-
-    real_getaddrinfo = socket.getaddrinfo
-
-    def getaddrinfo(host, *args, **kwargs):
-        if host not in (None, "localhost") and not _is_loopback((host, 0)):
-            raise NetworkAccessError(f"seqbook must run offline: a DNS look-up of {host!r}")
-        return real_getaddrinfo(host, *args, **kwargs)
-
-    monkeypatch.setattr(socket, "getaddrinfo", getaddrinfo)
+    monkeypatch.setattr(socket.socket, "connect", guarded_connect(socket.socket.connect))
+    monkeypatch.setattr(socket.socket, "connect_ex", guarded_connect(socket.socket.connect_ex))
+    monkeypatch.setattr(socket, "getaddrinfo", guarded_getaddrinfo(socket.getaddrinfo))
     yield

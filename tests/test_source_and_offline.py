@@ -22,7 +22,7 @@ def test_show_source_errors():
 
 
 def test_network_is_blocked_but_loopback_is_not():
-    from conftest import NetworkAccessError
+    from offline_guard import NetworkAccessError
 
     s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     try:
@@ -41,3 +41,29 @@ def test_network_is_blocked_but_loopback_is_not():
     finally:
         client.close()
         server.close()
+
+
+def test_notebook_kernels_are_offline_too(tmp_path):
+    """nbval's kernels load the guard from the IPython profile that conftest.py sets up."""
+    from nbclient import NotebookClient
+    from nbformat.v4 import new_code_cell, new_notebook
+
+    nb = new_notebook()
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.cells = [
+        new_code_cell(
+            "import socket\n"
+            "try:\n"
+            "    socket.create_connection(('93.184.216.34', 80), timeout=1)\n"
+            "    print('CONNECTED')\n"
+            "except Exception as e:\n"
+            "    print(type(e).__name__)"
+        )
+    ]
+    NotebookClient(nb, timeout=60, kernel_name="python3").execute()
+    text = "".join(o.get("text", "") for o in nb.cells[0].outputs)
+    assert text.strip() == "NetworkAccessError", text
