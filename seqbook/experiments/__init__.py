@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 #: experiment module names, in book order
-EXPERIMENTS: tuple[str, ...] = ("logistic_lyapunov", "araujo2002")
+EXPERIMENTS: tuple[str, ...] = ("logistic_lyapunov", "araujo2002", "bptt_basics")
 
 
 def claim(statement: str, paper: Any, ours: Any, holds: bool) -> dict:
