@@ -28,10 +28,10 @@ def test_quick_run_measures_everything(quick):
     assert np.isfinite(m["recognised_rmse"])
     assert len(m["decay_slope_per_step"]) == len(m["decay_taus"])
     assert quick.arrays["lag_nmse"].shape == (2, 2, 1)
-    assert len(quick.claims) == 7
+    assert len(quick.claims) == 8
     assert quick.claims[0]["holds"]
     # the decay claim is a property of the untrained networks and holds at every scale
-    assert quick.claims[5]["holds"]
+    assert quick.claims[6]["holds"]
 
 
 def test_sequences_share_their_first_point():

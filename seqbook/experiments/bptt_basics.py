@@ -39,8 +39,8 @@ C0_UNITS = np.arange(20, 30)
 def sequences(T: int = 60) -> np.ndarray:
     """Four 2-D teaching sequences that all start at (0, 0), shape (4, T + 1, 2).
 
-    A circle run clockwise, the same circle counter-clockwise, a figure eight and a
-    "bow-tie" (the trajectories part from the first step on, so the first input is the same for
+    A circle run one way, the same circle run the other way, a figure eight and its mirror
+    image (the trajectories part from the first step on, so the first input is the same for
     all four and only the initial state can tell them apart).
     """
     if T < 2:
@@ -50,7 +50,7 @@ def sequences(T: int = 60) -> np.ndarray:
         np.stack([0.7 * np.sin(ph), 0.7 * (1 - np.cos(ph))], -1),
         np.stack([-0.7 * np.sin(ph), 0.7 * (1 - np.cos(ph))], -1),
         np.stack([0.7 * np.sin(2 * ph), -0.5 * (1 - np.cos(ph))], -1),
-        np.stack([0.5 * np.sin(2 * ph), -1.2 * np.sin(ph / 2) ** 2], -1),
+        np.stack([-0.7 * np.sin(2 * ph), -0.5 * (1 - np.cos(ph))], -1),
     ]
     return np.stack(s)
 
@@ -251,7 +251,7 @@ def longest_lag(lags, nmse: np.ndarray, threshold: float = 0.5) -> np.ndarray:
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """All measurements of chapter 03 at ``scale``."""
     scale = config.check_scale(scale)
-    epochs_is, rec_iters = config.by_scale((150, 60), (2000, 300), (5000, 600), scale)
+    epochs_is, rec_iters = config.by_scale((500, 150), (2000, 300), (5000, 600), scale)
     lags = config.by_scale([5, 20], [5, 10, 20, 40, 80, 160], [5, 10, 20, 40, 80, 160, 320], scale)
     taus_lag = config.by_scale([1.0, 4.0], [1.0, 4.0, 10.0], [1.0, 4.0, 10.0], scale)
     seeds_lag = config.by_scale(
@@ -341,15 +341,23 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         f"swapped min {swapped.min():.3f} vs own max {own.max():.3f}",
         bool(swapped.min() > 5 * own.max()),
     )
-    ratio = float(
-        np.mean(m["open_trained_closed_loop_rmse"]) / np.mean(m["closed_trained_closed_loop_rmse"])
+    open_cl = np.array(m["open_trained_closed_loop_rmse"])
+    open_ol = np.array(m["open_trained_open_loop_rmse"])
+    compound = float(np.mean(open_cl) / np.mean(open_ol))
+    m["open_trained_closed_over_open_loop_rmse"] = compound
+    res.add_claim(
+        "after open-loop-only training the closed-loop error is several times (> 3x) the "
+        "one-step error: fed-back errors compound",
+        "teacher forcing vs generation (Tani et al. 2008, §3.1)",
+        f"closed / open-loop RMSE {compound:.1f}",
+        compound > 3.0,
     )
+    ratio = float(np.mean(open_cl) / np.mean(own))
     m["closed_loop_error_ratio_open_vs_closed_training"] = ratio
     res.add_claim(
-        "trained with open-loop inputs only, the network drifts more in closed loop than when "
-        "trained in closed loop",
+        "training in closed loop gives a lower closed-loop error than open-loop training",
         "closed-loop mix in training (Tani 2014, §II-B)",
-        f"closed-loop RMSE ratio {ratio:.1f}",
+        f"closed-loop RMSE, open- / closed-loop-trained: {ratio:.2f}",
         ratio > 1.0,
     )
     res.add_claim(
