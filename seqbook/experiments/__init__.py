@@ -18,7 +18,12 @@ from typing import Any
 import numpy as np
 
 #: experiment module names, in book order
-EXPERIMENTS: tuple[str, ...] = ("logistic_lyapunov", "araujo2002", "bptt_basics")
+EXPERIMENTS: tuple[str, ...] = (
+    "logistic_lyapunov",
+    "attractors_chaos",
+    "araujo2002",
+    "bptt_basics",
+)
 
 
 def claim(statement: str, paper: Any, ours: Any, holds: bool) -> dict:

@@ -1,0 +1,531 @@
+"""Attractors, bifurcations and chaos: the measurements behind chapter 04.
+
+Every number that the chapter compares with a paper or with a known answer is computed here,
+with the tools of :mod:`seqbook.dynamics` on the reference systems of
+:mod:`seqbook.dynamics.systems`:
+
+1. the pitchfork of ``x <- tanh(w x)`` at ``w = 1`` and the choice of a branch by the initial
+   state when the gain rises slowly through it (the reading of goal-directed branching in
+   Tani, Nishimoto & Paine 2008, §6.1, Fig. 20);
+2. the period-doubling points ``r_1 .. r_5`` of the logistic map and Feigenbaum's ``delta``
+   (Feigenbaum 1978);
+3. the Lyapunov exponent of the logistic map against ``r`` by the two-trajectory method
+   (Benettin et al. 1980) and by the orbit average of ``ln |f'|``, and ``lambda(r = 4)`` against
+   ``ln 2``;
+4. the chaotic four-unit CTRNN: its QR spectrum against its two-trajectory MLE, the zero
+   exponent of a flow, the sum of the exponents against the mean divergence, and the same MLE at
+   half the Euler step (the chaos is not a discretisation artefact);
+5. the MLE of the slow and the fast level of a two-timescale network in the two readings of
+   Tani (2014, appendix), "projection" and "conditional", against the paper's
+   ``+0.000533`` (positive in 94 %) and ``-0.007424`` (positive in 0 %);
+6. the entropy rate of the logistic map at ``r = 4`` (partition at ``x = 1/2``) against
+   ``lambda = ln 2`` (Pesin's identity), and the cell transitions of the chaotic CTRNN.
+
+Random streams: ``seed + 4`` for the logistic and CTRNN estimates (initial states and
+separations, drawn in the order of the sections), ``seed`` for the weights of the slow/fast
+network and ``seed + 1`` for its MLE samples (the same samples for every reading and level).
+``seed = 0`` gives the numbers printed in chapter 04.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from seqbook import config
+from seqbook.dynamics import (
+    block_entropy,
+    collapse_repeats,
+    continue_natural,
+    entropy_rate,
+    iterate,
+    lyapunov_from_derivative,
+    lyapunov_spectrum,
+    max_lyapunov,
+    network_mle,
+    orbit_diagram,
+    symbolize,
+    transition_matrix,
+)
+from seqbook.dynamics import systems as S
+from seqbook.experiments import Result
+
+DESCRIPTION = (
+    "Chapter 04: pitchfork and branch choice, period doubling, Lyapunov exponents of maps and "
+    "CTRNNs, subnetwork MLE (Tani 2014), entropy rate"
+)
+
+#: Tani (2014, §III-D): mean MLE of the slow / fast level over 100 trained MTRNNs, and the
+#: fraction of networks with a positive exponent
+PAPER_MLE = {"slow": (0.000533, 0.94), "fast": (-0.007424, 0.0)}
+#: period-doubling points of the logistic map (Feigenbaum 1978; Strogatz §10.2), 6 decimals
+R_KNOWN = (3.0, 1.0 + math.sqrt(6.0), 3.544090, 3.564407, 3.568759)
+FEIGENBAUM_DELTA = 4.669202
+LN2 = math.log(2.0)
+
+
+def logistic_map(x, r):
+    """``F(x, r) = r x (1 - x)``, elementwise."""
+    return r * x * (1 - x)
+
+
+def tanh_map(x, w):
+    """``F(x, w) = tanh(w x)``, elementwise."""
+    return np.tanh(w * x)
+
+
+def pitchfork(w_grid: np.ndarray) -> tuple[dict, dict]:
+    """Continue the origin of ``x <- tanh(w x)`` over ``w_grid`` and the upper branch back.
+
+    Parameters
+    ----------
+    w_grid : ndarray, shape (K,)
+        Increasing self-weights.
+
+    Returns
+    -------
+    metrics : dict
+        ``pitchfork_w`` (first bifurcation on the origin's branch) and
+        ``pitchfork_is_branch_point`` (its type is a branch point, not a fold or flip).
+    arrays : dict
+        ``pitchfork_w_grid`` (K,), ``pitchfork_origin_x`` (K,), ``pitchfork_origin_stable`` (K,),
+        ``pitchfork_upper_w`` (K,), ``pitchfork_upper_x`` (K,) (the upper branch, decreasing w).
+    """
+    origin = continue_natural(tanh_map, [0.0], w_grid)
+    upper = continue_natural(tanh_map, [1.0], w_grid[::-1])
+    bif = origin.bifurcations[0]
+    metrics = {"pitchfork_w": float(bif.p), "pitchfork_is_branch_point": bif.type == "branch point"}
+    arrays = {
+        "pitchfork_w_grid": origin.p,
+        "pitchfork_origin_x": origin.x[:, 0],
+        "pitchfork_origin_stable": origin.stable,
+        "pitchfork_upper_w": upper.p,
+        "pitchfork_upper_x": upper.x[:, 0],
+    }
+    return metrics, arrays
+
+
+def branch_selection(x0: np.ndarray, w_t: np.ndarray) -> tuple[dict, dict]:
+    """Run ``x_t = tanh(w_t x_{t-1})`` with a slowly rising gain for a batch of initial states.
+
+    Parameters
+    ----------
+    x0 : ndarray, shape (B,)
+        Initial "context" states.
+    w_t : ndarray, shape (T,)
+        The gain at every step (rising through the pitchfork at 1).
+
+    Returns
+    -------
+    metrics : dict
+        ``branch_by_initial_sign``: fraction of states that end on the branch of their sign.
+    arrays : dict
+        ``goal_w_t`` (T,), ``goal_x0`` (B,), ``goal_traj`` (T, B).
+    """
+    x = np.array(x0, dtype=float)
+    traj = np.empty((w_t.size, x.size))
+    for t in range(w_t.size):
+        x = np.tanh(w_t[t] * x)
+        traj[t] = x
+    same = float(np.mean(np.sign(traj[-1]) == np.sign(x0)))
+    return {"branch_by_initial_sign": same}, {"goal_w_t": w_t, "goal_x0": x0, "goal_traj": traj}
+
+
+def period_doubling_points(k_max: int = 5) -> np.ndarray:
+    """The first ``k_max`` period-doubling points of the logistic map, by continuation.
+
+    ``r_1`` is where the fixed point's multiplier passes ``-1``; ``r_2`` where the 2-cycle's does
+    (a fixed point of ``F^2`` continued from the settled cycle at ``r = 3.2``); each later
+    ``r_{k+1}`` continues the settled ``2^k``-cycle as a fixed point of ``F^{2^k}`` from just
+    after ``r_k`` over a window scaled by the last gap.
+
+    Returns
+    -------
+    ndarray, shape (k_max,)
+    """
+    if k_max < 2:
+        raise ValueError(f"k_max must be at least 2, got {k_max}")
+    r1 = continue_natural(logistic_map, [0.6], np.linspace(2.8, 3.2, 9)).bifurcations[0].p
+    x2 = np.array([0.5])
+    for _ in range(5000):  # onto the stable 2-cycle at r = 3.2
+        x2 = logistic_map(x2, 3.2)
+    grid2 = np.linspace(3.2, 3.5, 13)
+    r2 = continue_natural(iterate(logistic_map, 2), x2, grid2).bifurcations[0].p
+    rs = [r1, r2]
+    for k in range(2, k_max):
+        gap = rs[-1] - rs[-2]
+        r_start = rs[-1] + 0.02 * gap
+        xk = np.array([0.5])
+        for _ in range(20000):  # onto the stable 2^k-cycle
+            xk = logistic_map(xk, r_start)
+        grid = np.linspace(r_start, rs[-1] + 0.4 * gap, 80)
+        bif = continue_natural(iterate(logistic_map, 2**k), xk, grid).bifurcations
+        rs.append([b.p for b in bif if b.type == "period doubling"][0])
+    return np.array(rs, dtype=float)
+
+
+def logistic_exponents(r: np.ndarray, n_steps: int, rng: np.random.Generator) -> tuple[dict, dict]:
+    """Lyapunov exponent of the logistic map over ``r`` (two estimates) and at ``r = 4``.
+
+    Parameters
+    ----------
+    r : ndarray, shape (R,)
+    n_steps : int
+        Steps per estimate (after a transient of 1000 steps, 100 at ``r = 4``).
+    rng : numpy.random.Generator
+        Draws the 16 initial states and 4 separations per state at ``r = 4``.
+
+    Returns
+    -------
+    metrics : dict
+        ``lyapunov_r4`` (mean of 64 estimates), ``lyapunov_r4_std``,
+        ``lyapunov_agreement_median`` and ``_max`` (``|Benettin - derivative average|`` over r),
+        ``lyapunov_curves_finite``.
+    arrays : dict
+        ``lyap_r``, ``lyap_benettin``, ``lyap_derivative`` (R,), ``lyap_r4_samples`` (16, 4).
+    """
+    cl = S.logistic(r)  # one r per row
+    lam_b = max_lyapunov(
+        cl.step, np.full((r.size, 1), 0.3), steps=n_steps, transient=1000, d0=1e-7, renorm_every=1
+    )[:, 0]
+    lam_d = lyapunov_from_derivative(
+        lambda x: r * x * (1 - x),
+        lambda x: r * (1 - 2 * x),
+        np.full(r.size, 0.3),
+        steps=n_steps,
+        transient=1000,
+    )
+    lam4 = max_lyapunov(
+        S.logistic(4.0).step,
+        rng.uniform(0.1, 0.9, (16, 1)),
+        steps=n_steps,
+        transient=100,
+        n_separations=4,
+        rng=rng,
+    )
+    agree = np.abs(lam_b - lam_d)
+    metrics = {
+        "lyapunov_r4": float(lam4.mean()),
+        "lyapunov_r4_std": float(lam4.std()),
+        "lyapunov_agreement_median": float(np.median(agree)),
+        "lyapunov_agreement_max": float(agree.max()),
+        "lyapunov_curves_finite": bool(np.all(np.isfinite(lam_b)) and np.all(np.isfinite(lam_d))),
+    }
+    arrays = {
+        "lyap_r": r,
+        "lyap_benettin": lam_b,
+        "lyap_derivative": lam_d,
+        "lyap_r4_samples": lam4,
+    }
+    return metrics, arrays
+
+
+def ctrnn_chaos(
+    T: int, n_spec: int, rng: np.random.Generator, dt: float = 0.02
+) -> tuple[dict, dict]:
+    """Two nearby orbits, the QR spectrum and the MLE of the chaotic four-unit CTRNN.
+
+    Parameters
+    ----------
+    T : int
+        Steps of the recorded pair of orbits (after 2000 steps onto the attractor).
+    n_spec : int
+        Steps of the spectrum and MLE estimates (twice as many at ``dt / 2``).
+    rng : numpy.random.Generator
+        Draws, in this order: the orbits' initial state and offset, 4 initial states for the
+        estimates, the QR frame, the separations at ``dt`` and at ``dt / 2``.
+    dt : float
+        Euler step in units of the time constant.
+
+    Returns
+    -------
+    metrics : dict
+        ``ctrnn_lambda1`` .. ``ctrnn_lambda4`` (per unit time, mean over initial states),
+        ``ctrnn_mle`` and ``ctrnn_mle_std`` (Benettin, 4 states x 2 separations),
+        ``ctrnn_mle_half_dt``, ``ctrnn_spectrum_sum``, ``ctrnn_mean_divergence``,
+        ``ctrnn_kaplan_yorke``, ``ctrnn_spectrum_finite``.
+    arrays : dict
+        ``ctrnn_orbit`` (T, 2, 4), ``ctrnn_time`` (T,), ``ctrnn_separation`` (T,),
+        ``ctrnn_spectrum`` (4, 4), ``ctrnn_mle_samples`` (4, 2).
+    """
+    cl = S.chaotic_ctrnn(dt=dt)
+    u = rng.standard_normal((2, 4))
+    u[1] = u[0] + 1e-8 * rng.standard_normal(4)
+    for _ in range(2000):  # onto the attractor (both rows)
+        u = cl.step(u)
+    u[1] = u[0] + 1e-9 * np.ones(4) / 2  # a second orbit 1e-9 away
+    orbit = np.empty((T, 2, 4))
+    for t in range(T):
+        u = cl.step(u)
+        orbit[t] = u
+    x0 = rng.standard_normal((4, 4))
+    spec = lyapunov_spectrum(
+        cl.step, cl.jacobian, x0, steps=n_spec, transient=2000, dt=dt, reorth_every=5, rng=rng
+    )
+    mle = max_lyapunov(cl.step, x0, steps=n_spec, transient=2000, dt=dt, n_separations=2, rng=rng)
+    mle_fine = max_lyapunov(
+        S.chaotic_ctrnn(dt=dt / 2).step,
+        x0,
+        steps=2 * n_spec,
+        transient=4000,
+        dt=dt / 2,
+        rng=rng,
+    )
+    # volumes contract at the mean divergence: tr Df = -n + sum_i W_ii (1 - tanh^2 u_i)
+    div = float(np.mean(-4 + (1 - np.tanh(orbit[:, 0]) ** 2) @ np.diag(S.CHAOTIC_W)))
+    lam = spec.mean(axis=0)
+    metrics = {f"ctrnn_lambda{i + 1}": float(lam[i]) for i in range(4)}
+    metrics.update(
+        {
+            "ctrnn_mle": float(mle.mean()),
+            "ctrnn_mle_std": float(mle.std()),
+            "ctrnn_mle_half_dt": float(mle_fine.mean()),
+            "ctrnn_spectrum_sum": float(spec.sum(axis=1).mean()),
+            "ctrnn_mean_divergence": div,
+            "ctrnn_kaplan_yorke": float(2 + lam[0] / abs(lam[2])),
+            "ctrnn_spectrum_finite": bool(np.all(np.isfinite(spec))),
+        }
+    )
+    arrays = {
+        "ctrnn_orbit": orbit,
+        "ctrnn_time": dt * np.arange(1, T + 1),
+        "ctrnn_separation": np.linalg.norm(orbit[:, 1] - orbit[:, 0], axis=1),
+        "ctrnn_spectrum": spec,
+        "ctrnn_mle_samples": mle,
+    }
+    return metrics, arrays
+
+
+def subnetwork_mle(
+    n_samples: int, steps: int, seed: int = 0, progress: bool = False
+) -> tuple[dict, dict]:
+    """MLE of the slow and the fast level of a slow/fast network, in both readings.
+
+    The network is :func:`seqbook.dynamics.systems.slow_fast_network` with the paper's sizes and
+    time constants (30 + 30 units, ``tau = 100`` and ``20``; Tani 2014, §III-D); its weights are
+    drawn from ``seed``, the initial states and separations from ``seed + 1`` (the same for
+    every reading and level).
+
+    Returns
+    -------
+    metrics : dict
+        ``subnet_{projection,conditional}_{slow,fast}_{mean,fraction_positive}`` (per step),
+        ``subnet_exponents_finite``.
+    arrays : dict
+        ``subnet_{method}_{part}_exponents`` (n_samples,) and ``_history``
+        (steps / 10, n_samples): running estimates after every renormalisation.
+    """
+    net = S.slow_fast_network(30, 30, tau_slow=100.0, tau_fast=20.0, rng=config.rng(seed))
+    jobs = [(m, p) for m in ("projection", "conditional") for p in ("slow", "fast")]
+    if progress:
+        from tqdm.auto import tqdm
+
+        jobs = tqdm(jobs, desc="subnetwork MLE", leave=False)
+    metrics, arrays, finite = {}, {}, True
+    for method, part in jobs:
+        est = network_mle(
+            net,
+            part,
+            method=method,
+            steps=steps,
+            n_samples=n_samples,
+            rng=config.rng(seed + 1),
+            record=True,
+        )
+        key = f"subnet_{method}_{part}"
+        metrics[f"{key}_mean"] = est.mean
+        metrics[f"{key}_fraction_positive"] = est.fraction_positive
+        arrays[f"{key}_exponents"] = est.exponents
+        arrays[f"{key}_history"] = est.history
+        finite = finite and bool(np.all(np.isfinite(est.exponents)))
+    metrics["subnet_exponents_finite"] = finite
+    return metrics, arrays
+
+
+def symbolic_entropy(n_sym: int, ctrnn_orbit: np.ndarray) -> tuple[dict, dict]:
+    """Block entropies of the logistic map (r = 4 and 3.5) and the CTRNN's cell transitions.
+
+    Parameters
+    ----------
+    n_sym : int
+        Length of each logistic orbit (after 100 transient steps, from ``x_0 = 0.1234``).
+    ctrnn_orbit : ndarray, shape (T, 2, 4)
+        The recorded CTRNN orbits of :func:`ctrnn_chaos` (the first one is symbolised by the
+        sign pattern of ``(u_1, u_3)``).
+
+    Returns
+    -------
+    metrics : dict
+        ``entropy_rate_r4`` and ``entropy_rate_r3_5`` (nats, words of length 8),
+        ``ctrnn_cell_transitions``.
+    arrays : dict
+        ``symbols_r4`` (n_sym,), ``block_L`` (8,), ``block_entropy_r4``, ``block_entropy_r3_5``
+        (8,), ``transition_matrix_r4`` (2, 2), ``ctrnn_transition_matrix`` (4, 4).
+    """
+    x = orbit_diagram(logistic_map, [4.0, 3.5], [0.1234], transient=100, n_keep=n_sym)
+    s_chaos = symbolize(x[:, 0, 0], edges=[0.5])
+    s_period = symbolize(x[:, 1, 0], edges=[0.5])
+    Ls = np.arange(1, 9)
+    # the chaotic CTRNN: sign pattern of (u1, u3), repeats collapsed
+    sym_c = 2 * (ctrnn_orbit[:, 0, 0] > 0) + (ctrnn_orbit[:, 0, 2] > 0)
+    seq_c = collapse_repeats(sym_c)
+    metrics = {
+        "entropy_rate_r4": float(entropy_rate(s_chaos, L=8)),
+        "entropy_rate_r3_5": float(entropy_rate(s_period, L=8)),
+        "ctrnn_cell_transitions": int(seq_c.size),
+    }
+    arrays = {
+        "symbols_r4": s_chaos,
+        "block_L": Ls,
+        "block_entropy_r4": np.array([block_entropy(s_chaos, L) for L in Ls]),
+        "block_entropy_r3_5": np.array([block_entropy(s_period, L) for L in Ls]),
+        "transition_matrix_r4": transition_matrix(s_chaos),
+        "ctrnn_transition_matrix": transition_matrix(seq_c, n_symbols=4),
+    }
+    return metrics, arrays
+
+
+def _add_claims(res: Result) -> None:
+    m = res.metrics
+    res.add_claim(
+        "x ← tanh(w x): pitchfork at w = 1 (Tani 2008 §6.1 reading of branching)",
+        1.0,
+        round(m["pitchfork_w"], 8),
+        m["pitchfork_is_branch_point"] and abs(m["pitchfork_w"] - 1) < 1e-6,
+    )
+    same = m["branch_by_initial_sign"]
+    res.add_claim(
+        "the initial state selects the branch (Tani 2008 §6.1, Fig. 20)",
+        "by initial state",
+        f"{100 * same:.0f} % by sign of x₀",
+        same == 1.0,
+    )
+    r1, r2 = m["r1"], m["r2"]
+    res.add_claim(
+        "logistic period doubling r₁ = 3, r₂ = 1 + √6",
+        "3, 3.449490",
+        f"{r1:.6f}, {r2:.6f}",
+        abs(r1 - 3) < 1e-6 and abs(r2 - 1 - math.sqrt(6)) < 1e-6,
+    )
+    r345 = [m["r3"], m["r4"], m["r5"]]
+    res.add_claim(
+        "logistic r₃, r₄, r₅ and Feigenbaum's δ (Feigenbaum 1978)",
+        f"{R_KNOWN[2]:.6f}, {R_KNOWN[3]:.6f}, {R_KNOWN[4]:.6f}; δ = {FEIGENBAUM_DELTA}",
+        ", ".join(f"{r:.6f}" for r in r345) + f"; δ ≈ {m['feigenbaum_delta']:.4f}",
+        all(abs(r - k) < 1e-6 for r, k in zip(r345, R_KNOWN[2:]))
+        and abs(m["feigenbaum_delta"] - 4.669) < 0.1,
+    )
+    lam4 = m["lyapunov_r4"]
+    res.add_claim(
+        "logistic λ(r = 4) = ln 2 (Benettin estimate)",
+        round(LN2, 6),
+        round(lam4, 6),
+        abs(lam4 - LN2) < 0.01 * LN2,
+    )
+    lam1, lam2 = m["ctrnn_lambda1"], m["ctrnn_lambda2"]
+    res.add_claim(
+        "a ≥ 3-unit CTRNN can be chaotic: λ₁ > 0, λ₂ ≈ 0 (flow)",
+        "λ₁ > 0, λ₂ = 0",
+        f"λ₁ = {lam1:.3f}, λ₂ = {lam2:+.4f}",
+        lam1 > 0.1 and abs(lam2) < 0.02,
+    )
+    res.add_claim(
+        "QR spectrum agrees with the Benettin MLE",
+        "equal",
+        f"{lam1:.3f} vs {m['ctrnn_mle']:.3f}",
+        abs(lam1 - m["ctrnn_mle"]) < 0.02,
+    )
+    res.add_claim(
+        "the CTRNN's chaos is not an Euler artefact: MLE at dt = 0.02 and at dt = 0.01",
+        "equal",
+        f"{m['ctrnn_mle']:.3f} vs {m['ctrnn_mle_half_dt']:.3f}",
+        abs(m["ctrnn_mle"] - m["ctrnn_mle_half_dt"]) < 0.03,
+    )
+    paper = (
+        f"{PAPER_MLE['slow'][0]:+.6f} ({100 * PAPER_MLE['slow'][1]:.0f} %), "
+        f"−{abs(PAPER_MLE['fast'][0]):.6f} ({100 * PAPER_MLE['fast'][1]:.0f} %)"
+    )
+    for method, label in (
+        ("projection", "projection reading (Tani 2014 appendix)"),
+        ("conditional", "conditional reading"),
+    ):
+        s_mean = m[f"subnet_{method}_slow_mean"]
+        f_mean = m[f"subnet_{method}_fast_mean"]
+        s_pos = m[f"subnet_{method}_slow_fraction_positive"]
+        f_pos = m[f"subnet_{method}_fast_fraction_positive"]
+        res.add_claim(
+            f"slow level MLE > 0, fast level < 0 — {label}",
+            paper,
+            f"{s_mean:+.6f} ({100 * s_pos:.0f} %), {f_mean:+.6f} ({100 * f_pos:.0f} %)",
+            s_mean > 0 and f_mean < 0,
+        )
+    h = m["entropy_rate_r4"]
+    res.add_claim(
+        "entropy rate of the logistic map at r = 4 equals λ = ln 2 (Pesin)",
+        round(LN2, 4),
+        round(h, 4),
+        abs(h - LN2) < 0.02,
+    )
+
+
+def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+    """Compute every measured fact of chapter 04 at ``scale`` and compare with the known values.
+
+    Sizes (quick / book / paper): logistic exponent curve 240 / 1200 / 3000 values of ``r`` with
+    3000 / 20 000 / 100 000 steps; CTRNN orbit 10 000 / 20 000 / 40 000 steps and spectrum
+    20 000 / 100 000 / 200 000 steps; subnetwork MLE 10 / 100 / 100 samples of
+    20 000 / 100 000 / 100 000 steps (the paper: 100 samples of 100 000 steps); symbol strings
+    20 000 / 200 000 / 1 000 000 steps.
+
+    Returns
+    -------
+    Result
+        ``metrics`` (see the section functions of this module, plus ``r1`` .. ``r5`` and
+        ``feigenbaum_delta``), ``claims`` and ``arrays`` for the chapter's figures.
+    """
+    scale = config.check_scale(scale)
+    n_r, n_lam = config.by_scale((240, 3000), (1200, 20000), (3000, 100000), scale)
+    T_c, n_spec = config.by_scale((10000, 20000), (20000, 100000), (40000, 200000), scale)
+    n_mle, steps_mle = config.by_scale((10, 20000), (100, 100000), (100, 100000), scale)
+    n_sym = config.by_scale(20000, 200000, 1000000, scale)
+    rng = config.rng(seed + 4)
+
+    res = Result()
+    stages = ["pitchfork", "period doubling", "logistic λ", "CTRNN", "subnetwork", "symbols"]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(stages), desc="attractors_chaos", leave=False)
+
+    def done(metrics: dict, arrays: dict) -> None:
+        res.metrics.update(metrics)
+        res.arrays.update(arrays)
+        if bar is not None:
+            bar.update(1)
+
+    m1, a1 = pitchfork(np.linspace(0.2, 2.0, 91))
+    m2, a2 = branch_selection(np.linspace(-0.3, 0.3, 24), np.linspace(0.5, 2.0, 80))
+    done({**m1, **m2}, {**a1, **a2})
+
+    rs = period_doubling_points(5)
+    # delta_k = (r_k - r_{k-1}) / (r_{k+1} - r_k)
+    deltas = (rs[1:-1] - rs[:-2]) / (rs[2:] - rs[1:-1])
+    done(
+        {
+            **{f"r{k + 1}": float(r) for k, r in enumerate(rs)},
+            "feigenbaum_delta": float(deltas[-1]),
+        },
+        {"period_doubling_r": rs, "feigenbaum_deltas": deltas},
+    )
+    done(*logistic_exponents(np.linspace(2.8, 4.0, n_r), n_lam, rng))
+    done(*ctrnn_chaos(T_c, n_spec, rng))
+    done(*subnetwork_mle(n_mle, steps_mle, seed=seed, progress=progress))
+    done(*symbolic_entropy(n_sym, res.arrays["ctrnn_orbit"]))
+    if bar is not None:
+        bar.close()
+    res.metrics.update({"n_lyapunov_steps": n_lam, "n_spectrum_steps": n_spec})
+    res.metrics.update({"n_mle_samples": n_mle, "n_mle_steps": steps_mle, "n_symbols": n_sym})
+    _add_claims(res)
+    return res
