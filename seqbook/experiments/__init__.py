@@ -19,10 +19,10 @@ import numpy as np
 
 #: experiment module names, in book order
 EXPERIMENTS: tuple[str, ...] = (
-    "logistic_lyapunov",
-    "attractors_chaos",
-    "araujo2002",
-    "bptt_basics",
+    "logistic_lyapunov",  # chapter 00
+    "araujo2002",  # chapters 01-02
+    "bptt_basics",  # chapter 03
+    "attractors_chaos",  # chapter 04
 )
 
 
