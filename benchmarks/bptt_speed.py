@@ -8,7 +8,9 @@ Three sizes from the papers:
 
 each in float64 and float32. The peer, when ``torch`` is importable, is the same model written
 in PyTorch (weights copied from ours, the same equations, one Python loop over time, eager
-autograd), measured in the same process on the same number of threads. Before timing, its
+autograd), measured in the same process on the same number of threads as numpy's BLAS, and
+also on one thread (on a small, busy machine torch's per-op thread synchronisation can cost
+more than it gains; the ratio uses torch's faster setting, so it never flatters us). Before timing, its
 autograd gradients are compared with ours in float64 (relative error per parameter
 ``||g_ours - g_torch|| / ||g_torch||``; the check fails above 1e-9). Target: ours >= 3x faster.
 
@@ -146,7 +148,8 @@ def torch_leaky(model, batch, dtype):
         W = P["W"] if W_mask is None else P["W"] * W_mask
         W_in = P["W_in"] if W_in_mask is None else P["W_in"] * W_in_mask
         WsT = (W * inv_tau[:, None]).T
-        drive = X @ (W_in * inv_tau[:, None]).T + P["b"] * inv_tau
+        # unbind (not drive[t]): indexing would make autograd build a full-size gradient per step
+        drive = (X @ (W_in * inv_tau[:, None]).T + P["b"] * inv_tau).unbind(0)
         u = u0
         if len(c0_units):
             u = u0.clone()
@@ -192,7 +195,7 @@ def torch_rnnpb(model, batch, dtype):
         if "c0" in P:
             ctx = ctx.clone()
             ctx[:, torch.as_tensor(model.c0_units)] = torch.sigmoid(P["c0"][idx])
-        drive = X @ W_H[:, :nx].T + (pb @ W_H[:, nb:].T + P["b_H"])
+        drive = (X @ W_H[:, :nx].T + (pb @ W_H[:, nb:].T + P["b_H"])).unbind(0)
         W_HcT, W_UT = W_H[:, nx:nb].T, P["W_U"].T
         ys = []
         for t in range(X.shape[0]):
@@ -233,6 +236,7 @@ def main(argv=None) -> list[dict]:
         torch.set_num_threads(n_t)
         print(f"torch {torch.__version__}: {torch.get_num_threads()} threads, eager autograd")
     else:
+        n_t = 0
         print("torch not importable: no peer")
     rows = []
     for name in args.cases.split(","):
@@ -259,25 +263,41 @@ def main(argv=None) -> list[dict]:
                     if worst > GRAD_RTOL or loss_rel > GRAD_RTOL:
                         raise AssertionError(f"{label}: gradients differ from torch's: {rel}")
                     row["grad_rel_error"] = worst
-                row["torch"] = best_time(partial(torch_grads, loss_fn, P), args.repeats)
+                row["torch_n"] = best_time(partial(torch_grads, loss_fn, P), args.repeats)
+                row["torch"] = row["torch_n"]
+                if n_t > 1:  # also torch on one thread: its small ops can lose to thread sync
+                    torch.set_num_threads(1)
+                    row["torch_1"] = best_time(partial(torch_grads, loss_fn, P), args.repeats)
+                    torch.set_num_threads(n_t)
+                    row["torch"] = min(row["torch_n"], row["torch_1"])
                 row["speedup"] = row["torch"] / ours
             rows.append(row)
             print(
                 f"  {row['dtype']}: ours {ours:.3f} s"
-                + (f", torch {row['torch']:.3f} s, x{row['speedup']:.2f}" if "torch" in row else "")
+                + (
+                    f", torch {row['torch_n']:.3f} s ({n_t} threads)"
+                    + (f", {row['torch_1']:.3f} s (1 thread)" if "torch_1" in row else "")
+                    + f", best torch / ours x{row['speedup']:.2f}"
+                    if "torch" in row
+                    else ""
+                )
             )
     print()
-    print("| case | dtype | ours [s/epoch] | torch eager [s/epoch] | torch / ours | target ≥ 3 |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| case | dtype | ours [s/epoch] | torch eager, numpy's threads [s/epoch] | "
+        "torch eager, 1 thread [s/epoch] | best torch / ours | target ≥ 3 |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         if "torch" in r:
             met = "met" if r["speedup"] >= TARGET else f"missed ({r['speedup'] / TARGET:.0%})"
+            t1 = f"{r['torch_1']:.3f}" if "torch_1" in r else "–"
             print(
-                f"| {r['case']} | {r['dtype']} | {r['ours']:.3f} | {r['torch']:.3f} | "
+                f"| {r['case']} | {r['dtype']} | {r['ours']:.3f} | {r['torch_n']:.3f} | {t1} | "
                 f"{r['speedup']:.2f} | {met} |"
             )
         else:
-            print(f"| {r['case']} | {r['dtype']} | {r['ours']:.3f} | – | – | – |")
+            print(f"| {r['case']} | {r['dtype']} | {r['ours']:.3f} | – | – | – | – |")
     return rows
 
 
