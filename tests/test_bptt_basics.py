@@ -91,3 +91,29 @@ def test_bad_input_is_refused():
         bb.recall_task(config.rng(0), 3, 0)
     with pytest.raises(ValueError, match="T"):
         bb.sequences(1)
+
+
+def test_rnn_figures_draw_and_refuse_bad_shapes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seqbook.viz import rnn as rv
+
+    fig, axes = plt.subplots(1, 5)
+    s = bb.sequences(20)
+    rv.trajectory_2d(axes[0], s[0], s[0, 1:])
+    assert len(axes[0].lines) == 3
+    rv.error_over_time(axes[1], {"a": np.linspace(1, 2, 5)})
+    rv.error_decay(axes[2], np.arange(1, 4), np.array([[2.0, 1.0, 0.5]]), [1.0])
+    np.testing.assert_allclose(axes[2].lines[0].get_ydata(), [1.0, 0.5, 0.25])
+    rv.lag_sweep(axes[3], [5, 10], np.ones((2, 2, 3)), [1.0, 4.0])
+    rv.initial_states(axes[4], np.zeros((3, 4)), recognised=np.ones(4))
+    with pytest.raises(ValueError, match="norms"):
+        rv.error_decay(axes[2], np.arange(3), np.ones((2, 3)), [1.0])
+    with pytest.raises(ValueError, match="nmse"):
+        rv.lag_sweep(axes[3], [5, 10], np.ones((2, 3, 1)), [1.0, 4.0])
+    with pytest.raises(ValueError, match="target"):
+        rv.trajectory_2d(axes[0], np.zeros(5))
+    plt.close(fig)
