@@ -33,3 +33,12 @@ def test_unknown_ids():
 
 def test_registered_lists_chapter():
     assert exercises.registered(0) == ["00.1", "00.2"]
+
+
+def test_outcome_is_shown_once_in_a_notebook(capsys):
+    out = check("00.2", 3)
+    out._ipython_display_()  # what IPython does with a cell's last value
+    assert capsys.readouterr().out.count("Exercise 00.2") == 1
+    quiet = check("00.2", 3, quiet=True)
+    quiet._ipython_display_()
+    assert capsys.readouterr().out.count("Exercise 00.2") == 1
