@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 _REGISTRY: dict[str, Exercise] = {}
@@ -40,6 +40,7 @@ class Outcome:
     id: str
     status: str
     message: str
+    _shown: bool = field(default=False, repr=False, compare=False)
 
     @property
     def ok(self) -> bool:
@@ -47,6 +48,13 @@ class Outcome:
 
     def __bool__(self) -> bool:
         return self.ok
+
+    def _ipython_display_(self) -> None:
+        # check() has printed the outcome already; showing the returned value again would
+        # print it twice in a notebook cell that ends with check(...)
+        if not self._shown:
+            print(self)
+            self._shown = True
 
     def __str__(self) -> str:
         mark = {
@@ -113,6 +121,7 @@ def check(ex_id: str, answer: Any, *, quiet: bool = False) -> Outcome:
         out = Outcome(ex_id, "correct" if ok else "incorrect", msg)
     if not quiet:
         print(out)
+        out._shown = True
     return out
 
 
