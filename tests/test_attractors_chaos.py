@@ -58,7 +58,8 @@ def quick():
 
 def test_registered():
     names = experiments.EXPERIMENTS
-    assert names.index("attractors_chaos") == names.index("logistic_lyapunov") + 1
+    assert "attractors_chaos" in names
+    assert experiments.get("attractors_chaos") is AC
     assert isinstance(AC.DESCRIPTION, str) and "\n" not in AC.DESCRIPTION
 
 
