@@ -16,7 +16,7 @@ them by QR (a batched ``np.linalg.qr`` on a stack of matrices); the exponents ar
 of the diagonal of ``R``.
 
 :func:`network_mle` gives the MLE of a *subnetwork* of a closed-loop network in two readings of
-Tani (2014, appendix); see ``shared/reference/tani_models.md`` §7:
+Tani (2014, appendix):
 
 ``"projection"``
     perturb and evolve the whole network; measure the separation on the subnetwork's components

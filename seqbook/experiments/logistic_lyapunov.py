@@ -3,7 +3,7 @@
 A small, complete experiment that exercises the whole path from ``run`` to the CLI. The exponent
 is the orbit average of ``ln |f'(x)| = ln |r (1 - 2x)|``, computed for all values of ``r`` at
 once (one Python loop over time, numpy over ``r`` and over initial conditions). Known answers
-(Strogatz, *Nonlinear Dynamics and Chaos*, §10.5; ``shared/reference/dynamics.md``): the exponent
+(Strogatz, *Nonlinear Dynamics and Chaos*, §10.5; Feigenbaum 1978): the exponent
 at ``r = 4`` is ``ln 2``; it is zero at the period-doubling points ``r = 3`` and ``1 + sqrt 6``;
 it turns positive past the onset of chaos near ``r = 3.5699``.
 """

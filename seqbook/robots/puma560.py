@@ -2,7 +2,7 @@
 
 The model is the one of Corke's Robotics Toolbox (standard Denavit–Hartenberg convention,
 kinematic and dynamic parameters from Corke & Armstrong-Hélouvry 1994, joint limits from
-Wang & Chen 1991); the numbers are listed in ``shared/reference/puma560.md``.
+Wang & Chen 1991); the numbers are the constants below.
 
 Standard DH: the transform from link frame ``i-1`` to link frame ``i`` is
 

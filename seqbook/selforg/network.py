@@ -8,7 +8,7 @@ rule). Each item is presented together with two kinds of context: a *fixed* cont
 contexts to choose between the successors of a repeated or shared item.
 
 The extracted text of the paper lost its equations. Where this module follows a reconstruction
-rather than the text (see ``/shared/reference/araujo_barreto_2002.md``) the docstring says so
+rather than the text (the book's chapter 02 lists which parts are reconstructed) the docstring says so
 and the choice is a constructor option with the reconstruction as its default:
 
 - per-component scaling of the states to [0, 1] (``scaling="minmax"``);
