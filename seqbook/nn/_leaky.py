@@ -11,7 +11,9 @@ Units ``i = 0..N-1`` with time constants ``τ_i >= 1`` integrate (Euler, Δt = 1
 with the initial potential ``u_{-1}``: learned per sequence (``c0``) on chosen units, fixed
 elsewhere. BPTT (Tani 2014, Eq. 6-8) runs one Python loop over time with preallocated (T, B, N)
 arrays (kept in a per-model workspace and reused across calls); the weight gradients are single
-(T·B)-long matrix products after the loop.
+(T·B)-long matrix products after the loop. Each step reads the stacked vector
+``h_t = [a_{t-1}; x~_t; 1]`` through the stacked weights ``[W, W_in, b] / τ`` (one product per step;
+one product for the three gradients).
 """
 
 from __future__ import annotations
@@ -45,17 +47,29 @@ class LeakyNet(ModelBase):
         self.elementwise = all(k != "softmax" for _, k in self.segments)
         self.io = slice(0, self.n_out)
         self._out_sls = act._slices([g[1] for g in self.out_groups])
+        # adjacent segments of the same kind form one block (one ufunc call per step, not one per
+        # segment): [(slice, kind, group sizes)]; the sizes matter only for softmax blocks
+        blocks = []
+        for sl, kind in self.segments:
+            if blocks and blocks[-1][1] == kind and blocks[-1][0].stop == sl.start:
+                prev, _, sizes = blocks.pop()
+                blocks.append((slice(prev.start, sl.stop), kind, sizes + [sl.stop - sl.start]))
+            else:
+                blocks.append((sl, kind, [sl.stop - sl.start]))
+        self._blocks = blocks
+        one = len(blocks) == 1 and blocks[0][1] != "softmax"
+        self._f_all = {"tanh": np.tanh, "sigmoid": act.sigmoid}.get(blocks[0][1]) if one else None
 
     # ------------------------------------------------------------------ pieces
     def _act(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Unit activations ``a = f(u)`` per segment."""
+        """Unit activations ``a = f(u)`` per block of units."""
         if out is None:
             out = np.empty_like(u)
-        if len(self.segments) == 1 and self.segments[0][1] != "softmax":
-            return act.apply(self.segments[0][1], u, out)
-        for sl, kind in self.segments:
+        if self._f_all is not None:  # one elementwise function for all units
+            return self._f_all(u, out)
+        for sl, kind, sizes in self._blocks:
             if kind == "softmax":
-                act.softmax_one(u[..., sl], out[..., sl])
+                act.softmax_groups(u[..., sl], sizes, out[..., sl])
             else:
                 act.apply(kind, u[..., sl], out[..., sl])
         return out
@@ -63,17 +77,18 @@ class LeakyNet(ModelBase):
     def _fprime(self, a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Elementwise derivative from activations (entries of softmax units unused)."""
         fp = np.empty_like(a) if out is None else out
-        for sl, kind in self.segments:
+        for sl, kind, _ in self._blocks:
             if kind != "softmax":
                 act.grad_from_a(kind, a[..., sl], fp[..., sl])
         return fp
 
     def _act_backward(self, da, a, fp, out):
+        """``out = dE/du`` from ``da = dE/da``; ``fp`` from :meth:`_fprime` (may be ``out``)."""
         if self.elementwise:
             return np.multiply(da, fp, out=out)
-        for sl, kind in self.segments:
+        for sl, kind, sizes in self._blocks:
             if kind == "softmax":
-                act.softmax_one_backward(a[..., sl], da[..., sl], out[..., sl])
+                act.softmax_groups_backward(a[..., sl], da[..., sl], sizes, out[..., sl])
             else:
                 np.multiply(da[..., sl], fp[..., sl], out=out[..., sl])
         return out
@@ -161,79 +176,77 @@ class LeakyNet(ModelBase):
 
     # ------------------------------------------------------------------ forward / backward
     def _forward(self, X: np.ndarray, u_init: np.ndarray, beta: np.ndarray | None) -> dict:
-        """Run the network on X (T, B, n_in); returns the cache (all (T, B, ·))."""
-        T, B, _ = X.shape
+        """Run the network on X (T, B, n_in); returns the cache (all (T, B, ·)).
+
+        Step t reads the stacked vector ``h_t = [a_{t-1}; x~_t; 1]``, kept in ``H`` (T + 1, B,
+        N + n_in + 1): one product with ``Wh = [W, W_in, b] / τ`` gives the whole bracket of
+        Eq. 3, and the backward pass gets the gradients of W, W_in and b from one product too.
+        """
+        T, B, n_in = X.shape
         N, dt = self.N, self.dtype
         Ws, Wins, bs = self._weights()
-        WsT, WinsT = np.ascontiguousarray(Ws.T), np.ascontiguousarray(Wins.T)
-        decay = self.decay
+        WhT = np.ascontiguousarray(np.concatenate([Ws, Wins, bs[:, None]], axis=1).T)
+        decay = np.tile(self.decay, (B, 1))  # (B, N): a full array multiplies faster than (N,)
+        H = self._buf("H", (T + 1, B, N + n_in + 1))
         U = self._buf("U", (T, B, N))
         A = self._buf("A", (T, B, N))
+        Xt = H[:T, :, N:-1]
         a_init = self._act(u_init)
+        H[0, :, :N] = a_init
+        Xt[...] = X
+        H[:, :, -1] = 1.0
         dense = self.readout == "dense"
         fb = beta is not None
-        if not fb:
-            np.matmul(X.reshape(T * B, -1), WinsT, out=U.reshape(T * B, N))
-            U += bs
-            Xt = X
-        else:
-            Xt = self._buf("Xt", X.shape)
-            Z = self._buf("Z", (T, B, self.n_out)) if dense else None
-            Y = self._buf("Y", (T, B, self.n_out)) if dense else None
+        if dense:
+            W_outT, b_out = self.params["W_out"].T, self.params["b_out"]
+            Z = self._buf("Z", (T, B, self.n_out))
+            Y = self._buf("Y", (T, B, self.n_out))
+        if fb:
             one_m_beta = 1.0 - beta
         tmp = np.empty((B, N), dt)
-        u_prev, a_prev = u_init, a_init
+        u_prev = u_init
         for t in range(T):
             Ut = U[t]
-            if fb:
-                if t == 0:
-                    Xt[0] = X[0]
-                else:
-                    y_prev = Y[t - 1] if dense else A[t - 1, :, : self.n_out]
-                    np.multiply(X[t], one_m_beta, out=Xt[t])
-                    Xt[t] += beta * y_prev
-                np.matmul(Xt[t], WinsT, out=Ut)
-                Ut += bs
+            if fb and t > 0:
+                # the fed-back input: x~_t = (1 - β) x_t + β y_{t-1}
+                y_prev = Y[t - 1] if dense else A[t - 1, :, : self.n_out]
+                np.multiply(X[t], one_m_beta, out=Xt[t])
+                Xt[t] += beta * y_prev
             # Tani 2014, Eq. 3 (Euler, Δt = 1): u_t = (1 - 1/τ) u_{t-1} + (W a_{t-1} + W_in x_t + b)/τ
-            np.matmul(a_prev, WsT, out=tmp)
-            Ut += tmp
+            np.matmul(H[t], WhT, out=Ut)
             np.multiply(u_prev, decay, out=tmp)
             Ut += tmp
             self._act(Ut, A[t])
-            if fb and dense:
-                np.matmul(A[t], self.params["W_out"].T, out=Z[t])
-                Z[t] += self.params["b_out"]
-                self._out(Z[t], Y[t])
-            u_prev, a_prev = Ut, A[t]
+            H[t + 1, :, :N] = A[t]
+            if dense:
+                # readout z_t = W_out a_t + b_out, y_t = g(z_t) (for all t after the loop unless
+                # y_t is fed back)
+                np.matmul(A[t], W_outT, out=Z[t])
+                if fb:
+                    Z[t] += b_out
+                    self._out(Z[t], Y[t])
+            u_prev = Ut
         if dense and not fb:
-            Z = self._buf("Z", (T, B, self.n_out))
-            np.matmul(A.reshape(T * B, N), self.params["W_out"].T, out=Z.reshape(T * B, -1))
-            Z += self.params["b_out"]
-            Y = self._out(Z)
+            Z += b_out
+            self._out(Z, Y)
         if not dense:
             Z = U[:, :, : self.n_out]
             Y = A[:, :, : self.n_out]
-        return {"U": U, "A": A, "Z": Z, "Y": Y, "Xt": Xt, "u_init": u_init, "a_init": a_init}
+        return dict(U=U, A=A, H=H, Z=Z, Y=Y, Xt=Xt, u_init=u_init, a_init=a_init)
 
     def _backward(self, c: dict, dZ: np.ndarray, beta, feedback_grad: str, need_weights=True):
         """BPTT (Tani 2014, Eq. 6-8). ``dZ`` (T, B, n_out) = dE/dz from the loss."""
-        U, A, Y, Xt = c["U"], c["A"], c["Y"], c["Xt"]
+        U, A, Y = c["U"], c["A"], c["Y"]
         T, B, N = U.shape
         no = self.n_out
         Ws, Wins, _ = self._weights()
-        decay = self.decay
+        decay = np.tile(self.decay, (B, 1))
         dense = self.readout == "dense"
         exact = beta is not None and feedback_grad == "exact"
-        FP = self._fprime(A, self._buf("FP", A.shape))
-        dU = self._buf("dU", U.shape)
+        dU = self._fprime(A, self._buf("dU", U.shape))  # f'(u_t); becomes dE/du_t in the loop
         if dense:
             W_out = self.params["W_out"]
-            if exact:
-                DZ = dZ.copy()
-            else:
-                DZ = dZ
-                dA_out = self._buf("dA_out", U.shape)
-                np.matmul(dZ.reshape(T * B, -1), W_out, out=dA_out.reshape(T * B, N))
+            DZ = dZ.copy() if exact else dZ  # exact: gains the fed-back path in the loop
         delta = np.zeros((B, N), self.dtype)
         da = np.empty((B, N), self.dtype)
         tmp = np.empty((B, N), self.dtype)
@@ -242,16 +255,14 @@ class LeakyNet(ModelBase):
             # Tani 2014, Eq. 7: error from step t+1 through W (with the 1/τ_k of the receiver)
             np.matmul(delta, Ws, out=da)
             if dense:
-                if exact:
-                    if dy_fb is not None:
-                        DZ[t] += self._out_backward(Y[t], dy_fb)
-                    da += DZ[t] @ W_out
-                else:
-                    da += dA_out[t]
+                if dy_fb is not None:
+                    DZ[t] += self._out_backward(Y[t], dy_fb)
+                np.matmul(DZ[t], W_out, out=tmp)  # the readout at step t
+                da += tmp
             elif dy_fb is not None:
                 da[:, :no] += dy_fb
             dUt = dU[t]
-            self._act_backward(da, A[t], FP[t], dUt)
+            self._act_backward(da, A[t], dUt, dUt)  # dU[t] held f'(u_t)
             if not dense:
                 dUt[:, :no] += dZ[t]
             # Tani 2014, Eq. 7: (1 - 1/τ_i) of the unit's own error at t+1
@@ -267,19 +278,17 @@ class LeakyNet(ModelBase):
         du_init += decay * delta
         grads = {}
         if need_weights:
-            dS = dU
-            dS *= self.inv_tau  # dE/d(W a + W_in x + b), the 1/τ_i of Eq. 6 (dU is reused)
             TB = T * B
-            # Tani 2014, Eq. 6: dE/dw_ij = sum_t (1/τ_i) dE/du_{i,t} a_{j,t-1}
-            dW = dS[0].T @ c["a_init"]
-            if T > 1:
-                dW += dS[1:].reshape(TB - B, N).T @ A[:-1].reshape(TB - B, N)
-            dW_in = dS.reshape(TB, N).T @ Xt.reshape(TB, -1)
+            # Tani 2014, Eq. 6: dE/dw_ij = sum_t (1/τ_i) dE/du_{i,t} a_{j,t-1}; the same product
+            # with h_t = [a_{t-1}; x~_t; 1] gives W, W_in and b together
+            dWh = dU.reshape(TB, N).T @ c["H"][:T].reshape(TB, -1)
+            dWh *= self.inv_tau[:, None]
+            dW, dW_in = np.ascontiguousarray(dWh[:, :N]), np.ascontiguousarray(dWh[:, N:-1])
             if self.W_mask is not None:
                 dW *= self.W_mask
             if self.W_in_mask is not None:
                 dW_in *= self.W_in_mask
-            grads = {"W": dW, "W_in": dW_in, "b": dS.sum(axis=(0, 1))}
+            grads = {"W": dW, "W_in": dW_in, "b": dWh[:, -1].copy()}
             if dense:
                 grads["W_out"] = DZ.reshape(TB, -1).T @ A.reshape(TB, N)
                 grads["b_out"] = DZ.sum(axis=(0, 1))

@@ -8,15 +8,16 @@ which is how BPTT uses them.
 Public names
 ------------
 ``sigmoid, sigmoid_grad_from_a, tanh, tanh_grad_from_a, linear, softmax_groups,
-log_softmax_groups, softmax_groups_backward, ACTIVATIONS, check_activation, apply, grad_from_a``
+log_softmax_groups, softmax_groups_backward, group_reduce, group_expand, ACTIVATIONS,
+check_activation, apply, grad_from_a``
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.special import expit
 
 #: Elementwise activations understood by the models (``softmax`` is handled by groups).
 ACTIVATIONS = ("sigmoid", "tanh", "linear")
@@ -30,8 +31,21 @@ def check_activation(name: str, argument: str = "activation", allowed=ACTIVATION
 
 
 def sigmoid(u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Logistic function ``1 / (1 + exp(-u))`` (overflow-free, via ``scipy.special.expit``)."""
-    return expit(u, out=out) if out is not None else expit(u)
+    """Logistic function ``1 / (1 + exp(-u))``.
+
+    Computed as written, in four in-place ufunc calls: within 2 ulp of ``scipy.special.expit``
+    and about twice as fast on the small arrays of a time step. For ``u`` below about -709
+    (float64) ``exp(-u)`` overflows to ``inf`` and the result is exactly 0 (no warning), where
+    the true value is below 1e-308.
+    """
+    if out is None:
+        u = np.asarray(u)
+        out = np.empty(u.shape, np.result_type(u.dtype, np.float32))
+    np.negative(u, out=out)
+    with np.errstate(over="ignore"):
+        np.exp(out, out=out)
+    out += 1.0
+    return np.reciprocal(out, out=out)
 
 
 def sigmoid_grad_from_a(a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -97,6 +111,34 @@ def _slices(sizes: Sequence[int]) -> list[slice]:
     return [slice(int(edges[i]), int(edges[i + 1])) for i in range(len(sizes))]
 
 
+@functools.lru_cache(maxsize=64)
+def _group_index(sizes: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """``(starts, sizes)`` as index arrays: first index of each group (the ``indices`` of
+    ``np.ufunc.reduceat``) and the sizes (the ``repeats`` of ``np.repeat``). Cached: hot loops
+    call this with the same few size tuples on every time step."""
+    sz = np.asarray(sizes, dtype=np.intp)
+    starts = np.concatenate([[0], np.cumsum(sz)[:-1]]).astype(np.intp)
+    starts.flags.writeable = sz.flags.writeable = False
+    return starts, sz
+
+
+def group_reduce(ufunc: np.ufunc, x: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
+    """``ufunc`` reduced over each group of the last axis, shape (..., len(sizes)).
+
+    One ``reduceat`` call for all groups (e.g. ``np.add`` for group sums, ``np.maximum`` for maxima).
+    """
+    if len(sizes) == 1:
+        return ufunc.reduce(x, axis=-1, keepdims=True)
+    return ufunc.reduceat(x, _group_index(tuple(sizes))[0], axis=-1)
+
+
+def group_expand(g: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
+    """Per-group values (..., G) repeated over the units of each group: (..., sum(sizes))."""
+    if len(sizes) == 1:
+        return g
+    return np.repeat(g, _group_index(tuple(sizes))[1], axis=-1)
+
+
 def softmax_groups(
     z: np.ndarray, sizes: Sequence[int], out: np.ndarray | None = None
 ) -> np.ndarray:
@@ -119,40 +161,29 @@ def softmax_groups(
     """
     if out is None:
         out = np.empty_like(z)
-    for sl in _slices(sizes):
-        zg = z[..., sl]
-        og = out[..., sl]
-        np.subtract(zg, zg.max(axis=-1, keepdims=True), out=og)
-        np.exp(og, out=og)
-        og /= og.sum(axis=-1, keepdims=True)
+    # shift each group by its own maximum (no overflow; the largest entry of a group is exp(0))
+    np.subtract(z, group_expand(group_reduce(np.maximum, z, sizes), sizes), out=out)
+    np.exp(out, out=out)
+    out /= group_expand(group_reduce(np.add, out, sizes), sizes)
     return out
 
 
 def softmax_one(z: np.ndarray, out: np.ndarray) -> np.ndarray:
     """Softmax over the whole last axis of ``z`` into ``out`` (one group; no temporaries kept)."""
-    np.subtract(z, z.max(axis=-1, keepdims=True), out=out)
-    np.exp(out, out=out)
-    out /= out.sum(axis=-1, keepdims=True)
-    return out
+    return softmax_groups(z, [z.shape[-1]], out)
 
 
 def softmax_one_backward(y: np.ndarray, dy: np.ndarray, out: np.ndarray) -> np.ndarray:
     """``out = y * (dy - sum(dy * y))`` over the last axis (one group)."""
-    np.multiply(dy, y, out=out)
-    s = out.sum(axis=-1, keepdims=True)
-    np.subtract(dy, s, out=out)
-    out *= y
-    return out
+    return softmax_groups_backward(y, dy, [y.shape[-1]], out)
 
 
 def log_softmax_groups(z: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
     """``log softmax`` over consecutive groups of the last axis (stable: no ``log(0)``)."""
-    out = np.empty_like(z)
-    for sl in _slices(sizes):
-        zg = z[..., sl]
-        shifted = zg - zg.max(axis=-1, keepdims=True)
-        out[..., sl] = shifted - np.log(np.exp(shifted).sum(axis=-1, keepdims=True))
-    return out
+    shifted = z - group_expand(group_reduce(np.maximum, z, sizes), sizes)
+    lse = np.log(group_reduce(np.add, np.exp(shifted), sizes))
+    shifted -= group_expand(lse, sizes)
+    return shifted
 
 
 def softmax_groups_backward(
@@ -168,6 +199,8 @@ def softmax_groups_backward(
         ``dE/dy``.
     sizes : sequence of int
         Group sizes.
+    out : ndarray, optional
+        Buffer of the same shape (must not be ``y`` or ``dy``).
 
     Returns
     -------
@@ -176,11 +209,9 @@ def softmax_groups_backward(
     """
     if out is None:
         out = np.empty_like(dy)
-    for sl in _slices(sizes):
-        yg = y[..., sl]
-        s = np.einsum("...i,...i->...", dy[..., sl], yg)[..., None]
-        np.subtract(dy[..., sl], s, out=out[..., sl])
-        out[..., sl] *= yg
+    np.multiply(dy, y, out=out)
+    np.subtract(dy, group_expand(group_reduce(np.add, out, sizes), sizes), out=out)
+    out *= y
     return out
 
 
