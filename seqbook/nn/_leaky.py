@@ -336,7 +336,8 @@ class LeakyNet(ModelBase):
     def _loss_core(self, X, Tg, step_w, dim_w, u_init, beta, feedback_grad, need_weights=True):
         c = self._forward(X, u_init, beta)
         loss, dZ = output_loss(c["Z"], c["Y"], Tg, self.out_groups, step_w, dim_w)
-        grads, du_init = self._backward(c, dZ.astype(self.dtype), beta, feedback_grad, need_weights)
+        dZ = dZ.astype(self.dtype, copy=False)
+        grads, du_init = self._backward(c, dZ, beta, feedback_grad, need_weights)
         return loss, grads, du_init
 
     def _check_targets(self, batch: Batch):

@@ -4,8 +4,9 @@ Two losses, as in the papers:
 
 * mean squared error for linear / sigmoid outputs (Tani et al. 2008, §3.1; Tani & Ito 2003);
 * Kullback-Leibler divergence ``E = sum_t sum_i y*_i log(y*_i / y_i)`` for softmax output groups
-  (Tani 2014, Eq. 4). It is computed from logits with ``log_softmax`` and ``scipy.special.xlogy``
-  so that targets of ``1e-300`` (the sharp Kohonen-map codes) neither underflow nor give ``0 log 0``.
+  (Tani 2014, Eq. 4). It is computed from logits with a stable ``log_softmax`` and with
+  ``0 log 0 = 0``, so that targets of ``1e-300`` (the sharp Kohonen-map codes) neither underflow
+  nor give ``0 log 0``.
 
 Normalisation (a textbook choice, so that numbers are comparable across batch sizes):
 MSE is the mean over the counted entries (time mask x dimension weights); KL is summed over the
@@ -21,12 +22,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.special import xlogy
 
-from seqbook.nn.activations import _slices
+from seqbook.nn.activations import group_expand, group_reduce, softmax_groups
 
 #: Kinds of output group: elementwise ones use MSE, ``softmax`` uses KL.
 OUTPUT_KINDS = ("linear", "sigmoid", "softmax")
+
+#: :func:`kl_softmax` works through the time axis in blocks of this many steps, so that its
+#: temporaries stay in the CPU cache (about twice as fast on long sequences; same result).
+BLOCK_STEPS = 32
 
 
 def mse(y: np.ndarray, target: np.ndarray, weight: np.ndarray) -> tuple[float, np.ndarray]:
@@ -78,7 +82,7 @@ def kl_softmax(
     dim_weight : ndarray, shape (n,), optional
         Per-unit weights (e.g. 0 for a group that is not observed).
     y : ndarray, shape (T, B, n), optional
-        ``softmax_groups(z, sizes)`` if already computed.
+        ``softmax_groups(z, sizes)`` if already computed (the forward pass has it).
 
     Returns
     -------
@@ -88,32 +92,48 @@ def kl_softmax(
         ``dE/dz``, computed in logit space: ``(-w y* + y sum_group(w y*)) / sum m``.
     """
     total = float(step_weight.sum())
-    dz = np.empty_like(z)
     if total == 0.0:
-        dz[...] = 0.0
-        return 0.0, dz
-    sw = step_weight[..., None]
+        return 0.0, np.zeros_like(z)
+    if y is None:
+        y = softmax_groups(z, sizes)
+    dz = np.empty_like(z)
     loss = 0.0
-    for sl in _slices(sizes):
-        zg, tg = z[..., sl], target[..., sl]
-        # stable log softmax: log y = (z - max z) - log sum exp(z - max z)
-        logy = zg - zg.max(axis=-1, keepdims=True)
-        if y is None:
-            yg = np.exp(logy)
-            ssum = yg.sum(axis=-1, keepdims=True)
-            yg /= ssum
-            logy -= np.log(ssum)
-        else:  # the max of y sits where z is largest: log y_max = -log sum exp(z - max z)
-            yg = y[..., sl]
-            logy += np.log(yg.max(axis=-1, keepdims=True))
-        wt = tg * sw if dim_weight is None else tg * (sw * dim_weight[sl])
-        # Tani 2014, Eq. 4: sum w y* (log y* - log y), with xlogy so that 0 log 0 = 0
-        loss += float(xlogy(wt, tg).sum()) - float(np.vdot(wt, logy))
-        dzg = dz[..., sl]
-        np.multiply(yg, wt.sum(axis=-1, keepdims=True), out=dzg)
-        dzg -= wt
+    for t0 in range(0, z.shape[0], BLOCK_STEPS):
+        blk = slice(t0, t0 + BLOCK_STEPS)
+        loss += _kl_block(z[blk], target[blk], sizes, step_weight[blk], dim_weight, y[blk], dz[blk])
     dz /= total
     return loss / total, dz
+
+
+def _kl_block(z, target, sizes, step_weight, dim_weight, y, dz) -> float:
+    """KL sum over one block of steps (not normalised); writes its unnormalised dE/dz into dz."""
+    sw = step_weight[..., None]
+    wt = target * sw if dim_weight is None else target * (sw * dim_weight)
+    # stable log softmax, all groups at once: the largest y of a group sits where z is largest,
+    # so log sum exp z = max z - log max y, and log y = z - log sum exp z
+    lse = group_reduce(np.maximum, z, sizes) - np.log(group_reduce(np.maximum, y, sizes))
+    logy = z - group_expand(lse, sizes)
+    # log y* where y* > 0, 0 elsewhere (y* log y* = 0 log 0 = 0, as scipy.special.xlogy)
+    log_ratio = np.zeros_like(wt)
+    np.log(target, out=log_ratio, where=target != 0)
+    log_ratio -= logy
+    np.multiply(y, group_expand(group_reduce(np.add, wt, sizes), sizes), out=dz)
+    dz -= wt
+    # Tani 2014, Eq. 4: sum w y* (log y* - log y)
+    return float(np.vdot(wt, log_ratio))
+
+
+def _runs(groups: Sequence[tuple[str, int, str]]) -> list[tuple[slice, str, list[int]]]:
+    """Adjacent output groups of the same kind merged: ``[(slice, kind, sizes)]``."""
+    runs, start = [], 0
+    for _, size, kind in groups:
+        if runs and runs[-1][1] == kind:
+            sl, _, sizes = runs.pop()
+            runs.append((slice(sl.start, start + size), kind, sizes + [size]))
+        else:
+            runs.append((slice(start, start + size), kind, [size]))
+        start += size
+    return runs
 
 
 def output_loss(
@@ -146,30 +166,30 @@ def output_loss(
     """
     n = z.shape[-1]
     dw = np.ones(n, dtype=z.dtype) if dim_weight is None else dim_weight
-    dz = np.zeros_like(z)
+    runs = _runs(groups)
+    if len(runs) == 1 and runs[0][1] == "softmax":  # only softmax groups (the MTRNN of the paper)
+        return kl_softmax(z, target, runs[0][2], step_weight, dim_weight, y)
+    dz = np.empty_like(z)
     loss = 0.0
-    sls = _slices([g[1] for g in groups])
-    sm = [(sl, g) for sl, g in zip(sls, groups) if g[2] == "softmax"]
-    el = [(sl, g) for sl, g in zip(sls, groups) if g[2] != "softmax"]
+    el = [(sl, kind) for sl, kind, _ in runs if kind != "softmax"]
     if el:
         # one MSE over all elementwise units together
-        total = sum(float((step_weight[..., None] * dw[sl]).sum() * 1.0) for sl, _ in el)
+        total = float(step_weight.sum()) * sum(float(dw[sl].sum()) for sl, _ in el)
         total = total if total > 0 else 1.0
-        for sl, g in el:
+        for sl, kind in el:
             w = step_weight[..., None] * dw[sl]
-            diff = (y[..., sl] - target[..., sl]) * w
-            loss += float(np.vdot(diff, y[..., sl] - target[..., sl])) / total
-            d = diff * (2.0 / total)
-            if g[2] == "sigmoid":
+            err = y[..., sl] - target[..., sl]
+            diff = err * w
+            loss += float(np.vdot(diff, err)) / total
+            d = np.multiply(diff, 2.0 / total, out=dz[..., sl])
+            if kind == "sigmoid":
                 ys = y[..., sl]
                 d *= ys * (1.0 - ys)
-            dz[..., sl] = d
-    if sm:
-        for sl, g in sm:
-            l_k, d = kl_softmax(
-                z[..., sl], target[..., sl], [g[1]], step_weight,
+    for sl, kind, sizes in runs:
+        if kind == "softmax":
+            l_k, dz[..., sl] = kl_softmax(
+                z[..., sl], target[..., sl], sizes, step_weight,
                 None if dim_weight is None else dw[sl], y[..., sl],
             )  # fmt: skip
             loss += l_k
-            dz[..., sl] = d
     return loss, dz
