@@ -33,6 +33,7 @@ from seqbook.nn._checks import (
     check_units,
 )
 from seqbook.nn._leaky import FEEDBACK_GRADS
+from seqbook.nn.activations import sigmoid_grad_from_a
 from seqbook.nn.batch import Batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.losses import mse
@@ -154,11 +155,13 @@ class JordanNet(ModelBase):
         W_HxT, W_HcT, W_UT = W_Hx.T.copy(), W_Hc.T.copy(), self.params["W_U"].T.copy()
         b_U = self.params["b_U"]
         const = self.params["b_H"] + pb @ W_Hp.T  # (B, n_h)
+        b_U = np.tile(b_U, (B, 1))  # (B, n_b): a full array adds faster than (n_b,)
         fb = beta is not None
         S = np.empty((T, B, nx), dt) if fb else X
         H = np.empty((T, B, nh), dt)
-        AU = np.empty((T, B, nb), dt)
         AB = np.empty((T + 1, B, nb), dt)
+        # without integration the next bottom state is the upper layer: a_B(t+1) = a_U(t)
+        AU = np.empty((T, B, nb), dt) if self.integrate else AB[1:]
         UB = np.empty((T + 1, B, nb), dt) if self.integrate else None
         if self.integrate:
             UB[0] = state0
@@ -193,8 +196,6 @@ class JordanNet(ModelBase):
                 UB[t + 1] += tmpb
                 # Eq. 3: a_B(t+1) = sigmoid(u_B(t+1))
                 expit(UB[t + 1], out=AB[t + 1])
-            else:
-                AB[t + 1] = AU[t]
         return {"S": S, "H": H, "AU": AU, "AB": AB, "UB": UB, "pb": pb}
 
     def _backward(self, c, dY, beta, feedback_grad, need_weights=True):
@@ -207,10 +208,10 @@ class JordanNet(ModelBase):
         exact = beta is not None and feedback_grad == "exact"
         integ = self.integrate
         # loss enters the state at t+1: dE/du_Bx (integrate) or dE/da_Bx (direct)
-        Lx = dY * AB[1:, :, :nx] * (1.0 - AB[1:, :, :nx]) if integ else dY
-        DZU = AU * (1.0 - AU)  # σ' of the upper layer, overwritten by dE/dz_U below
-        DZH = H * (1.0 - H)  # σ' of the hidden layer, overwritten by dE/dz_H below
-        DAB = AB[:T] * (1.0 - AB[:T]) if integ else None
+        Lx = dY * sigmoid_grad_from_a(AB[1:, :, :nx]) if integ else dY
+        DZU = sigmoid_grad_from_a(AU)  # σ' of the upper layer, overwritten by dE/dz_U below
+        DZH = sigmoid_grad_from_a(H)  # σ' of the hidden layer, overwritten by dE/dz_H below
+        DAB = sigmoid_grad_from_a(AB[:T]) if integ else None
         g = np.zeros((B, nb), self.dtype)
         g[:, :nx] = Lx[T - 1]
         dab = np.zeros((B, nb), self.dtype)
@@ -235,7 +236,7 @@ class JordanNet(ModelBase):
                 g *= self.decay
                 g += dab
             else:
-                g = dab.copy()
+                np.copyto(g, dab)
             if t > 0:
                 g[:, :nx] += Lx[t - 1]
         dctx0 = g[:, nx:]
@@ -247,7 +248,7 @@ class JordanNet(ModelBase):
             dzh2 = DZH.reshape(TB, nh)
             dW_H = np.empty_like(self.params["W_H"])
             dW_H[:, :nx] = dzh2.T @ S.reshape(TB, nx)
-            dW_H[:, nx:nb] = dzh2.T @ np.ascontiguousarray(AB[:T, :, nx:]).reshape(TB, self.n_c)
+            dW_H[:, nx:nb] = dzh2.T @ AB[:T, :, nx:].reshape(TB, self.n_c)
             dW_H[:, nb:] = sum_dzh.T @ c["pb"]
             grads = {
                 "W_H": dW_H,

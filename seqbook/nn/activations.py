@@ -18,6 +18,7 @@ import functools
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.special import expit
 
 #: Elementwise activations understood by the models (``softmax`` is handled by groups).
 ACTIVATIONS = ("sigmoid", "tanh", "linear")
@@ -31,21 +32,8 @@ def check_activation(name: str, argument: str = "activation", allowed=ACTIVATION
 
 
 def sigmoid(u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Logistic function ``1 / (1 + exp(-u))``.
-
-    Computed as written, in four in-place ufunc calls: within 2 ulp of ``scipy.special.expit``
-    and about twice as fast on the small arrays of a time step. For ``u`` below about -709
-    (float64) ``exp(-u)`` overflows to ``inf`` and the result is exactly 0 (no warning), where
-    the true value is below 1e-308.
-    """
-    if out is None:
-        u = np.asarray(u)
-        out = np.empty(u.shape, np.result_type(u.dtype, np.float32))
-    np.negative(u, out=out)
-    with np.errstate(over="ignore"):
-        np.exp(out, out=out)
-    out += 1.0
-    return np.reciprocal(out, out=out)
+    """Logistic function ``1 / (1 + exp(-u))`` (overflow-free, via ``scipy.special.expit``)."""
+    return expit(u, out=out) if out is not None else expit(u)
 
 
 def sigmoid_grad_from_a(a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
