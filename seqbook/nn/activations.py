@@ -124,7 +124,7 @@ def group_expand(g: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
     """Per-group values (..., G) repeated over the units of each group: (..., sum(sizes))."""
     if len(sizes) == 1:
         return g
-    return np.repeat(g, _group_index(tuple(sizes))[1], axis=-1)
+    return g.repeat(_group_index(tuple(sizes))[1], axis=-1)
 
 
 def softmax_groups(
