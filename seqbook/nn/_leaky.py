@@ -213,11 +213,11 @@ class LeakyNet(ModelBase):
                 np.multiply(X[t], one_m_beta, out=Xt[t])
                 Xt[t] += beta * y_prev
             # Tani 2014, Eq. 3 (Euler, Δt = 1): u_t = (1 - 1/τ) u_{t-1} + (W a_{t-1} + W_in x_t + b)/τ
-            np.matmul(H[t], WhT, out=Ut)
-            np.multiply(u_prev, decay, out=tmp)
+            np.matmul(H[t], WhT, out=Ut)  # the bracket /τ: [W, W_in, b]/τ · [a_{t-1}; x~_t; 1]
+            np.multiply(u_prev, decay, out=tmp)  # the leak: (1 - 1/τ) u_{t-1}
             Ut += tmp
-            self._act(Ut, A[t])
-            H[t + 1, :, :N] = A[t]
+            self._act(Ut, A[t])  # a_t = f(u_t)
+            H[t + 1, :, :N] = A[t]  # ... which is part of the next step's input h_{t+1}
             if dense:
                 # readout z_t = W_out a_t + b_out, y_t = g(z_t) (for all t after the loop unless
                 # y_t is fed back)
@@ -257,7 +257,7 @@ class LeakyNet(ModelBase):
             if dense:
                 if dy_fb is not None:
                     DZ[t] += self._out_backward(Y[t], dy_fb)
-                np.matmul(DZ[t], W_out, out=tmp)  # the readout at step t
+                np.matmul(DZ[t], W_out, out=tmp)  # the readout at step t: W_out^T e_t
                 da += tmp
             elif dy_fb is not None:
                 da[:, :no] += dy_fb
