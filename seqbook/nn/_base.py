@@ -106,13 +106,34 @@ class ModelBase:
             )
         return batch
 
-    def _tb(self, x: np.ndarray) -> np.ndarray:
-        """(B, T, n) -> contiguous (T, B, n) in the model dtype."""
-        return np.ascontiguousarray(np.swapaxes(x, 0, 1), dtype=self.dtype)
+    def _buf(self, name: str, shape, dtype=None) -> np.ndarray:
+        """A reusable work array, kept per model and overwritten by the next call.
+
+        Fresh large arrays cost page faults on every call (the allocator hands big blocks back
+        to the system); the forward/backward passes reuse these instead. Nothing computed is
+        cached: each call fills its arrays anew.
+        """
+        dtype = self.dtype if dtype is None else dtype
+        ws = self.__dict__.setdefault("_ws", {})
+        arr = ws.get(name)
+        if arr is None or arr.shape != tuple(shape) or arr.dtype != dtype:
+            arr = np.empty(shape, dtype)
+            ws[name] = arr
+        return arr
+
+    def _tb(self, x: np.ndarray, work: str | None = None) -> np.ndarray:
+        """(B, T, n) -> contiguous (T, B, n) in the model dtype (into work array ``work``)."""
+        xt = np.swapaxes(x, 0, 1)
+        if work is None:
+            return np.ascontiguousarray(xt, dtype=self.dtype)
+        out = self._buf(work, xt.shape)
+        out[...] = xt
+        return out
 
     @staticmethod
     def _bt(x: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(np.swapaxes(x, 0, 1))
+        """(T, B, n) -> a new contiguous (B, T, n) array (never a view of a work array)."""
+        return np.swapaxes(x, 0, 1).copy()
 
 
 def observed_batch(observed, n_in: int, n_out: int, mask=None):

@@ -157,12 +157,13 @@ class JordanNet(ModelBase):
         const = self.params["b_H"] + pb @ W_Hp.T  # (B, n_h)
         b_U = np.tile(b_U, (B, 1))  # (B, n_b): a full array adds faster than (n_b,)
         fb = beta is not None
-        S = np.empty((T, B, nx), dt) if fb else X
-        H = np.empty((T, B, nh), dt)
-        AB = np.empty((T + 1, B, nb), dt)
+        # work arrays are reused across calls (see ModelBase._buf)
+        S = self._buf("S", (T, B, nx)) if fb else X
+        H = self._buf("H", (T, B, nh))
+        AB = self._buf("AB", (T + 1, B, nb))
         # without integration the next bottom state is the upper layer: a_B(t+1) = a_U(t)
-        AU = np.empty((T, B, nb), dt) if self.integrate else AB[1:]
-        UB = np.empty((T + 1, B, nb), dt) if self.integrate else None
+        AU = self._buf("AU", (T, B, nb)) if self.integrate else AB[1:]
+        UB = self._buf("UB", (T + 1, B, nb)) if self.integrate else None
         if self.integrate:
             UB[0] = state0
             expit(state0, out=AB[0])
@@ -209,9 +210,10 @@ class JordanNet(ModelBase):
         integ = self.integrate
         # loss enters the state at t+1: dE/du_Bx (integrate) or dE/da_Bx (direct)
         Lx = dY * sigmoid_grad_from_a(AB[1:, :, :nx]) if integ else dY
-        DZU = sigmoid_grad_from_a(AU)  # σ' of the upper layer, overwritten by dE/dz_U below
-        DZH = sigmoid_grad_from_a(H)  # σ' of the hidden layer, overwritten by dE/dz_H below
-        DAB = sigmoid_grad_from_a(AB[:T]) if integ else None
+        # σ' of the upper and hidden layers, overwritten by dE/dz_U and dE/dz_H below
+        DZU = sigmoid_grad_from_a(AU, self._buf("DZU", AU.shape))
+        DZH = sigmoid_grad_from_a(H, self._buf("DZH", H.shape))
+        DAB = sigmoid_grad_from_a(AB[:T], self._buf("DAB", AU.shape)) if integ else None
         g = np.zeros((B, nb), self.dtype)
         g[:, :nx] = Lx[T - 1]
         dab = np.zeros((B, nb), self.dtype)
@@ -306,7 +308,8 @@ class JordanNet(ModelBase):
         cl = self.context_logits(idx, batch.B)
         pb = self._pb(idx, batch.B)
         loss, grads, dctx0, dpb = self._loss_core(
-            self._tb(batch.inputs), self._tb(batch.targets), batch.mask.T.astype(self.dtype),
+            self._tb(batch.inputs, "X"), self._tb(batch.targets, "Tg"),
+            batch.mask.T.astype(self.dtype),
             None, cl, pb, beta, feedback_grad, True,
         )  # fmt: skip
         if self.c0_units.size:

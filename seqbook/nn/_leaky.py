@@ -141,16 +141,6 @@ class LeakyNet(ModelBase):
                 J[:, idx, idx] = 1.0
         return J
 
-    def _buf(self, name: str, shape, dtype=None) -> np.ndarray:
-        """A reusable work array (fresh large arrays cost page faults; reuse them across calls)."""
-        dtype = self.dtype if dtype is None else dtype
-        ws = self.__dict__.setdefault("_ws", {})
-        arr = ws.get(name)
-        if arr is None or arr.shape != tuple(shape) or arr.dtype != dtype:
-            arr = np.empty(shape, dtype)
-            ws[name] = arr
-        return arr
-
     def _weights(self):
         p = self.params
         W = p["W"] if self.W_mask is None else p["W"] * self.W_mask
@@ -377,8 +367,8 @@ class LeakyNet(ModelBase):
         idx = self._check_index(batch.index, batch.B)
         u0 = self.initial_state(idx)
         loss, grads, du_init = self._loss_core(
-            self._tb(batch.inputs),
-            self._tb(batch.targets),
+            self._tb(batch.inputs, "X"),
+            self._tb(batch.targets, "Tg"),
             batch.mask.T.astype(self.dtype),
             None,
             u0,

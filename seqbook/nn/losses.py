@@ -177,9 +177,10 @@ def output_loss(
         total = float(step_weight.sum()) * sum(float(dw[sl].sum()) for sl, _ in el)
         total = total if total > 0 else 1.0
         for sl, kind in el:
-            w = step_weight[..., None] * dw[sl]
             err = y[..., sl] - target[..., sl]
-            diff = err * w
+            diff = err * step_weight[..., None]  # the weighted error w (y - y*)
+            if dim_weight is not None:
+                diff *= dw[sl]
             loss += float(np.vdot(diff, err)) / total
             d = np.multiply(diff, 2.0 / total, out=dz[..., sl])
             if kind == "sigmoid":

@@ -316,7 +316,8 @@ class OnlinePBRegressor:
         state0 = m._state0(X[0], c0)
         c = m._forward(X, state0, pb, beta)
         ctx = c["UB"][:, :, m.n_x :] if m.integrate else c["AB"][:, :, m.n_x :]
-        self.ctx = deque([ctx[t] for t in range(ctx.shape[0])], maxlen=self.window + 1)
+        # copies: the forward pass reuses its work arrays on the next call
+        self.ctx = deque([ctx[t].copy() for t in range(ctx.shape[0])], maxlen=self.window + 1)
         return expit(self.rho)
 
     def run(self, observations: np.ndarray) -> np.ndarray:
