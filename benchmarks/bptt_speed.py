@@ -8,7 +8,8 @@ Three sizes from the papers:
 
 each in float64 and float32. The peer, when ``torch`` is importable, is the same model written
 in PyTorch (weights copied from ours, the same equations, one Python loop over time, eager
-autograd), measured in the same process on the same number of threads as numpy's BLAS, and
+autograd), measured in the same process on the same number of threads as numpy's BLAS (the
+timed calls of both alternate, so that a slow spell of a shared machine hits both alike), and
 also on one thread (on a small, busy machine torch's per-op thread synchronisation can cost
 more than it gains; the ratio uses torch's faster setting, so it never flatters us). Before timing, its
 autograd gradients are compared with ours in float64 (relative error per parameter
@@ -67,14 +68,20 @@ def numpy_blas_threads() -> tuple[int | None, str]:
     return None, "unknown (no threadpoolctl, no OpenBLAS symbol found)"
 
 
-def best_time(fn, repeats: int) -> float:
-    """Seconds of the fastest of ``repeats`` calls (after one warm-up call)."""
-    fn()
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
+def best_times(fns: dict, repeats: int) -> dict:
+    """Seconds of the fastest of ``repeats`` calls of each function (after one warm-up call each).
+
+    The calls are interleaved (ours, torch, ours, torch, ...): on a shared machine a slow spell
+    then hits both contenders alike instead of whichever happened to be timed during it.
+    """
+    for fn in fns.values():
         fn()
-        best = min(best, time.perf_counter() - t0)
+    best = dict.fromkeys(fns, np.inf)
+    for _ in range(repeats):
+        for key, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            best[key] = min(best[key], time.perf_counter() - t0)
     return best
 
 
@@ -242,9 +249,11 @@ def main(argv=None) -> list[dict]:
     for name in args.cases.split(","):
         for dtype in (np.float64, np.float32):
             model, batch, label = make_case(name, dtype, np.random.default_rng(0))
-            ours = best_time(partial(model.loss_and_grad, batch), args.repeats)
-            row = {"case": label, "dtype": np.dtype(dtype).name, "ours": ours}
-            if torch is not None:
+            run_ours = partial(model.loss_and_grad, batch)
+            row = {"case": label, "dtype": np.dtype(dtype).name}
+            if torch is None:
+                row["ours"] = best_times({"ours": run_ours}, args.repeats)["ours"]
+            else:
                 tdt = torch.float64 if dtype == np.float64 else torch.float32
                 loss_fn, P = torch_peer(name, model, batch, tdt)
                 if dtype == np.float64:
@@ -263,17 +272,21 @@ def main(argv=None) -> list[dict]:
                     if worst > GRAD_RTOL or loss_rel > GRAD_RTOL:
                         raise AssertionError(f"{label}: gradients differ from torch's: {rel}")
                     row["grad_rel_error"] = worst
-                row["torch_n"] = best_time(partial(torch_grads, loss_fn, P), args.repeats)
+                run_torch = partial(torch_grads, loss_fn, P)
+                t = best_times({"ours": run_ours, "torch": run_torch}, args.repeats)
+                row["ours"], row["torch_n"] = t["ours"], t["torch"]
                 row["torch"] = row["torch_n"]
                 if n_t > 1:  # also torch on one thread: its small ops can lose to thread sync
                     torch.set_num_threads(1)
-                    row["torch_1"] = best_time(partial(torch_grads, loss_fn, P), args.repeats)
+                    t = best_times({"ours": run_ours, "torch": run_torch}, args.repeats)
                     torch.set_num_threads(n_t)
+                    row["ours"] = min(row["ours"], t["ours"])
+                    row["torch_1"] = t["torch"]
                     row["torch"] = min(row["torch_n"], row["torch_1"])
-                row["speedup"] = row["torch"] / ours
+                row["speedup"] = row["torch"] / row["ours"]
             rows.append(row)
             print(
-                f"  {row['dtype']}: ours {ours:.3f} s"
+                f"  {row['dtype']}: ours {row['ours']:.3f} s"
                 + (
                     f", torch {row['torch_n']:.3f} s ({n_t} threads)"
                     + (f", {row['torch_1']:.3f} s (1 thread)" if "torch_1" in row else "")
