@@ -63,7 +63,7 @@ def gradcheck(
             raise ValueError(f"fun returned no gradient for parameter {k!r}")
         p = params[k]
         flat = p.reshape(-1)
-        if not np.shares_memory(flat, p):
+        if p.size and not np.shares_memory(flat, p):  # (an empty array has nothing to check)
             raise ValueError(f"params[{k!r}] must be a contiguous array")
         n = flat.size
         idx = np.arange(n) if n <= n_entries else rng.choice(n, size=n_entries, replace=False)
