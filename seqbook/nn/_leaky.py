@@ -180,11 +180,11 @@ class LeakyNet(ModelBase):
         H = self._buf("H", (T + 1, B, N + n_in + 1))
         U = self._buf("U", (T, B, N))
         A = self._buf("A", (T, B, N))
-        Xt = H[:T, :, N:-1]
+        Xt = H[:T, :, N:-1]  # x~_t, the input part of h_t
         a_init = self._act(u_init)
-        H[0, :, :N] = a_init
-        Xt[...] = X
-        H[:, :, -1] = 1.0
+        H[0, :, :N] = a_init  # a_{-1} = f(u_{-1})
+        Xt[...] = X  # with feedback (β > 0), x~_t is overwritten step by step below
+        H[:, :, -1] = 1.0  # the constant input that b multiplies
         dense = self.readout == "dense"
         fb = beta is not None
         if dense:
