@@ -254,8 +254,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     epochs_is, rec_iters = config.by_scale((500, 150), (2000, 300), (5000, 600), scale)
     lags = config.by_scale([5, 20], [5, 10, 20, 40, 80, 160], [5, 10, 20, 40, 80, 160, 320], scale)
     taus_lag = config.by_scale([1.0, 4.0], [1.0, 4.0, 10.0], [1.0, 4.0, 10.0], scale)
+    # six seeds at book scale: with three, round-off-level changes flipped the verdict
     seeds_lag = config.by_scale(
-        [seed], [seed, seed + 1, seed + 2], list(range(seed, seed + 5)), scale
+        [seed], list(range(seed, seed + 6)), list(range(seed, seed + 10)), scale
     )
     epochs_lag = config.by_scale(60, 500, 1000, scale)
     taus_decay = [1.0, 2.0, 5.0, 10.0, 20.0]
