@@ -22,13 +22,19 @@ def test_reproduce_json_is_one_object(capsys):
     assert set(payload) == {"experiment", "scale", "seed", "seconds", "metrics", "claims"}
     assert payload["experiment"] == "logistic_lyapunov" and payload["scale"] == "quick"
     assert abs(payload["metrics"]["lyapunov_at_r4"] - 0.693147) < 0.01
-    assert all(set(c) == {"claim", "paper", "ours", "holds"} for c in payload["claims"])
+    keys = {"id", "claim", "paper", "ours", "holds", "source", "criterion"}
+    assert all(set(c) == keys for c in payload["claims"])
+    by_id = {c["id"]: c for c in payload["claims"]}
+    assert set(by_id) == set(experiments.get("logistic_lyapunov").CLAIMS)
+    assert all(isinstance(c["source"], str) and c["criterion"] for c in payload["claims"])
+    assert isinstance(by_id["ln2_at_r4"]["ours"], float)  # a number, not a string
 
 
 def test_reproduce_text(capsys):
     assert cli.main(["reproduce", "logistic_lyapunov", "--scale", "quick", "--seed", "3"]) == 0
     out = capsys.readouterr().out
     assert "lyapunov_at_r4" in out and "claims hold" in out
+    assert "source" in out and "criterion" in out and "ln2_at_r4" in out
 
 
 def test_unknown_experiment_exits_2_with_the_list(capsys):

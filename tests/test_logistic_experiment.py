@@ -25,3 +25,11 @@ def test_run_quick_claims_hold():
 def test_bad_r(r):
     with pytest.raises(ValueError, match="r must be"):
         exp.lyapunov_logistic(r, 10, 0, np.array([0.5]))
+
+
+def test_run_returns_exactly_the_declared_metrics_and_claims():
+    from seqbook.experiments import check_declared
+
+    res = exp.run("quick", seed=0, progress=False)
+    check_declared(exp, res)
+    assert res.claim("ln2_at_r4")["source"].startswith("known result")

@@ -3,7 +3,25 @@
 A module ``seqbook.experiments.<name>`` defines
 
 - ``DESCRIPTION``: one line for ``python -m seqbook list``;
-- ``run(scale="book", seed=0, progress=True) -> Result``.
+- ``METRICS: tuple[str, ...]``: the keys of ``Result.metrics`` that ``run`` returns;
+- ``CLAIMS: tuple[str, ...]``: the ids of the claims that ``run`` makes, in table order;
+- ``run(scale="book", seed=0, progress=True) -> Result`` (an experiment that sweeps seeds also
+  takes ``*, jobs=1, scheduler=None, cache_dir=None``).
+
+``check_declared(module, result)`` checks that a result carries exactly the declared metrics and
+claims; the tests call it for every experiment.
+
+A claim is one comparison with the paper, a dict with the keys
+
+- ``id``: a short name that chapters and tests use (``result.claim("crossing")``), never the
+  English sentence;
+- ``claim``: the statement, in the book's words;
+- ``paper``: the paper's number or statement; ``ours``: what was measured;
+- ``holds``: the outcome of ``criterion``, stored as computed (a claim that does not hold is
+  reported as not holding);
+- ``source``: where the paper says it ("Araújo & Barreto 2002, §III-3, Fig. 8"), or
+  ``"ours — not in the paper"`` for the book's own checks;
+- ``criterion``: the rule that decided ``holds`` ("slope(K=5) > 2 × slope(K=1)").
 
 Add a new experiment by adding its module name to ``EXPERIMENTS``.
 """
@@ -12,6 +30,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,12 +45,78 @@ EXPERIMENTS: tuple[str, ...] = (
 )
 
 
-def claim(statement: str, paper: Any, ours: Any, holds: bool) -> dict:
-    """One comparison with the paper: ``{"claim", "paper", "ours", "holds"}``.
+#: the keys of a claim dict, in table order
+CLAIM_KEYS: tuple[str, ...] = ("id", "claim", "paper", "ours", "holds", "source", "criterion")
+#: what ``source`` says for the book's own checks
+OURS = "ours — not in the paper"
+#: once every experiment passes them, ``id``, ``source`` and ``criterion`` are required
+REQUIRE_ID_SOURCE_CRITERION = False
+_ID = re.compile(r"^[a-z][a-z0-9_]*$")
 
-    ``holds`` is the outcome of a check the experiment computed; it is stored as given.
+
+def _plain(v: Any) -> Any:
+    """Numpy scalars and arrays (also inside lists, tuples, dicts) as Python numbers and lists."""
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _plain(v.tolist())
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    return v
+
+
+def claim(
+    statement: str,
+    paper: Any,
+    ours: Any,
+    holds: bool,
+    *,
+    id: str | None = None,  # noqa: A002 - the interface's name
+    source: str | None = None,
+    criterion: str | None = None,
+) -> dict:
+    """One comparison with the paper, a dict with the keys of ``CLAIM_KEYS``.
+
+    Parameters
+    ----------
+    statement : str
+        The claim in the book's words.
+    paper, ours : number, list of numbers or str
+        The paper's value and ours (numbers stay numbers; numpy values become Python ones).
+    holds : bool
+        The outcome of ``criterion``; stored as given.
+    id : str
+        Lower-case identifier (``[a-z][a-z0-9_]*``) by which chapters and tests find the claim.
+    source : str
+        The paper's section / figure / table, or ``OURS`` (``"ours — not in the paper"``).
+    criterion : str
+        The rule that decided ``holds``.
     """
-    return {"claim": str(statement), "paper": paper, "ours": ours, "holds": bool(holds)}
+    for name, v in (("id", id), ("source", source), ("criterion", criterion)):
+        if v is None:
+            if REQUIRE_ID_SOURCE_CRITERION:
+                raise TypeError(f"claim {statement!r}: {name}= is required (a str), got None")
+        elif not isinstance(v, str) or not v.strip():
+            raise TypeError(f"claim {statement!r}: {name} must be a non-empty str, got {v!r}")
+    if id is not None and not _ID.match(id):
+        raise ValueError(f"claim id must match [a-z][a-z0-9_]*, got {id!r}")
+    if not isinstance(holds, (bool, np.bool_, int, np.integer)):
+        raise TypeError(f"claim {statement!r}: holds must be a bool, got {type(holds).__name__}")
+    return {
+        "id": id,
+        "claim": str(statement),
+        "paper": _plain(paper),
+        "ours": _plain(ours),
+        "holds": bool(holds),
+        "source": source,
+        "criterion": criterion,
+    }
 
 
 @dataclass
@@ -43,7 +128,8 @@ class Result:
     metrics : dict[str, float | int | bool | list]
         Named numbers (flat): what the CLI prints and tests read.
     claims : list of dict
-        ``{"claim", "paper", "ours", "holds"}``, one per statement of the paper.
+        ``{"id", "claim", "paper", "ours", "holds", "source", "criterion"}``, one per
+        statement (see the module docstring); ``claim(id)`` finds one.
     arrays : dict[str, ndarray]
         Data for figures (trajectories, curves, ...).
     """
@@ -52,8 +138,36 @@ class Result:
     claims: list[dict] = field(default_factory=list)
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
 
-    def add_claim(self, statement: str, paper: Any, ours: Any, holds: bool) -> None:
-        self.claims.append(claim(statement, paper, ours, holds))
+    def add_claim(
+        self,
+        statement: str,
+        paper: Any,
+        ours: Any,
+        holds: bool,
+        *,
+        id: str | None = None,  # noqa: A002 - the interface's name
+        source: str | None = None,
+        criterion: str | None = None,
+    ) -> dict:
+        """Append a claim (see ``claim``) and return it; a repeated id raises ``ValueError``."""
+        c = claim(statement, paper, ours, holds, id=id, source=source, criterion=criterion)
+        if id is not None and any(o["id"] == id for o in self.claims):
+            raise ValueError(f"claim id {id!r} is already used in this result")
+        self.claims.append(c)
+        return c
+
+    def claim(self, id: str) -> dict:  # noqa: A002 - the interface's name
+        """The claim with this id; an unknown id raises ``KeyError`` naming the known ones."""
+        for c in self.claims:
+            if c["id"] == id:
+                return c
+        known = ", ".join(str(c["id"]) for c in self.claims) or "(no claims)"
+        raise KeyError(f"no claim with id {id!r}; the claims are: {known}")
+
+    @property
+    def claim_ids(self) -> tuple:
+        """The ids of the claims, in order."""
+        return tuple(c["id"] for c in self.claims)
 
     @property
     def all_hold(self) -> bool:
@@ -96,6 +210,33 @@ def jsonable(x: Any) -> Any:
     if x is None or isinstance(x, str):
         return x
     return str(x)
+
+
+def check_declared(module, result: Result) -> None:
+    """Check that ``result`` has exactly the metrics ``module.METRICS`` and the claims
+    ``module.CLAIMS`` (ids, in that order), each claim with a source and a criterion.
+
+    Raises ``ValueError`` listing what is missing, extra or out of order.
+    """
+    name = getattr(module, "__name__", str(module))
+    for attr in ("METRICS", "CLAIMS"):
+        if not isinstance(getattr(module, attr, None), tuple):
+            raise ValueError(f"{name} must declare {attr} as a tuple of str")
+    problems = []
+    got, want = set(result.metrics), set(module.METRICS)
+    if got != want:
+        problems.append(f"metrics missing {sorted(want - got)}, undeclared {sorted(got - want)}")
+    if len(set(module.METRICS)) != len(module.METRICS):
+        problems.append("METRICS has repeated names")
+    ids = result.claim_ids
+    if ids != tuple(module.CLAIMS):
+        problems.append(f"claims {list(ids)} differ from CLAIMS {list(module.CLAIMS)}")
+    for c in result.claims:
+        missing = [k for k in ("id", "source", "criterion") if not c.get(k)]
+        if missing:
+            problems.append(f"claim {c['claim']!r} has no {', '.join(missing)}")
+    if problems:
+        raise ValueError(f"{name}: " + "; ".join(problems))
 
 
 def get(name: str):

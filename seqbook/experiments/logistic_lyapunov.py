@@ -21,6 +21,17 @@ DESCRIPTION = "Lyapunov exponent of the logistic map against r (known answer: ln
 
 R_INF = 3.569946  # onset of chaos (Feigenbaum point)
 
+#: the metric keys ``run`` returns
+METRICS: tuple[str, ...] = (
+    "lyapunov_at_r4",
+    "relative_error_at_r4",
+    "first_r_with_positive_exponent",
+    "n_r",
+    "n_steps",
+)
+#: the claim ids ``run`` makes
+CLAIMS: tuple[str, ...] = ("ln2_at_r4", "positive_past_r_inf")
+
 
 def lyapunov_logistic(r: np.ndarray, n_steps: int, n_transient: int, x0: np.ndarray) -> np.ndarray:
     """Orbit-average estimate of the Lyapunov exponent for each ``r`` and initial condition.
@@ -85,12 +96,18 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         round(math.log(2), 6),
         round(lam4, 6),
         abs(lam4 - math.log(2)) < 0.01 * math.log(2),
+        id="ln2_at_r4",
+        source="known result (Strogatz, Nonlinear Dynamics and Chaos, §10.5); not in the papers",
+        criterion="|λ(4) − ln 2| < 1 % of ln 2",
     )
     res.add_claim(
         "λ turns positive at the onset of chaos r∞",
         R_INF,
         round(first_positive, 4),
         abs(first_positive - R_INF) < 0.02,
+        id="positive_past_r_inf",
+        source="known result (Feigenbaum 1978: r∞ ≈ 3.5699); not in the papers",
+        criterion="|first r with λ > 10⁻³ − r∞| < 0.02",
     )
     res.arrays = {"r": r, "lyapunov": lam}
     return res
