@@ -87,3 +87,40 @@ def rng(seed: int | np.random.Generator | None = 0) -> np.random.Generator:
     if seed is not None and seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed}")
     return np.random.default_rng(seed)
+
+
+def spawn_seeds(seed: int, n: int) -> list[int]:
+    """``n`` independent seeds for the ``n`` tasks of a sweep, from one experiment seed.
+
+    The seeds come from :meth:`numpy.random.SeedSequence.spawn`, so the streams of different tasks
+    are statistically independent, and they are computed once, before any task runs: a task's seed
+    depends only on ``seed`` and its position, never on the backend, the number of workers or the
+    order in which tasks finish. The first ``k`` seeds of ``spawn_seeds(seed, n)`` are those of
+    ``spawn_seeds(seed, k)``, so adding tasks to a sweep keeps the seeds of the old ones.
+
+    Parameters
+    ----------
+    seed : int
+        The experiment's seed (non-negative).
+    n : int
+        How many seeds.
+
+    Returns
+    -------
+    list[int]
+        ``n`` non-negative Python ints below 2**63 (plain ints, so they go into task dicts, JSON
+        payloads and cache keys); pass each to :func:`rng`.
+
+    >>> spawn_seeds(0, 3) == spawn_seeds(0, 5)[:3]
+    True
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be a non-negative int, got {type(seed).__name__}")
+    if seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"n must be a non-negative int, got {type(n).__name__}")
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    children = np.random.SeedSequence(int(seed)).spawn(int(n))
+    return [int(c.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for c in children]

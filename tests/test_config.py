@@ -46,3 +46,35 @@ def test_deprecation_warnings_from_seqbook_are_errors():
 
     with pytest.raises(DeprecationWarning):
         warnings.warn_explicit("old API", DeprecationWarning, "seqbook/x.py", 1, module="seqbook.x")
+
+
+def test_spawn_seeds_are_deterministic_distinct_and_prefix_stable():
+    a = config.spawn_seeds(0, 8)
+    assert a == config.spawn_seeds(0, 8)
+    assert len(set(a)) == 8
+    assert all(isinstance(s, int) and 0 <= s < 2**63 for s in a)
+    assert config.spawn_seeds(0, 3) == a[:3]  # adding tasks keeps the old tasks' seeds
+    assert set(config.spawn_seeds(1, 8)).isdisjoint(a)
+    assert config.spawn_seeds(5, 0) == []
+    # the seeds are those of numpy's SeedSequence.spawn
+    child = np.random.SeedSequence(0).spawn(2)[1]
+    assert a[1] == int(child.generate_state(1, dtype=np.uint64)[0]) >> 1
+    # and give independent generators
+    x = config.rng(a[0]).normal(size=1000)
+    y = config.rng(a[1]).normal(size=1000)
+    assert abs(np.corrcoef(x, y)[0, 1]) < 0.15
+
+
+@pytest.mark.parametrize(
+    "seed, n, exc",
+    [
+        (-1, 3, ValueError),
+        (1.0, 3, TypeError),
+        (True, 3, TypeError),
+        (0, -2, ValueError),
+        (0, 2.0, TypeError),
+    ],
+)
+def test_spawn_seeds_rejects_bad_input(seed, n, exc):
+    with pytest.raises(exc):
+        config.spawn_seeds(seed, n)
