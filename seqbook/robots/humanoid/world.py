@@ -100,6 +100,34 @@ class HumanoidWorld:
         Hand centres [m].
     t : int
         Steps taken.
+
+    Notes
+    -----
+    The interface a closed-loop runner (``seqbook.loop``) uses, every array batched over ``B``:
+
+    * ``B`` — the number of worlds;
+    * ``reset(object_xy=None, q0=None)`` — a fresh episode (object at rest, arms at ``q0``);
+    * ``sense()`` — the sensation, shape (B, 10) in [0, 1]: head pan and tilt (vision) and the
+      8 arm joints (proprioception), scaled by ``scale_joints``; ``sense_ball()`` (B, 3) adds
+      the ball position scaled by ``ball_scale()`` (the 11-D input of Tani 2014's ball play);
+    * ``step(target_joints)`` — the command, arm joint targets [rad] of shape (B, 8) (or
+      (8,) for all) inside ``ARM_LIMITS`` (``unscale_joints(s)[..., 2:]`` turns a predicted
+      sensation ``s`` into one); returns the step's events, a dict of (B,) bool arrays with the
+      keys of ``EVENTS`` and ``held``;
+    * ``state()`` — a copy of everything, including the event counters ``n_<event>`` (B,);
+    * perturbations between steps: ``displace_object(...)``, ``displace_ball(...)``.
+
+    Examples
+    --------
+    >>> from seqbook.robots.humanoid import HOME, HumanoidWorld
+    >>> w = HumanoidWorld(3)
+    >>> w.sense().shape
+    (3, 10)
+    >>> ev = w.step(HOME)
+    >>> sorted(ev)
+    ['clap', 'cross', 'grasp', 'held', 'land', 'release', 'touch_left', 'touch_right']
+    >>> ev["held"].shape
+    (3,)
     """
 
     def __init__(
@@ -145,16 +173,14 @@ class HumanoidWorld:
         hz = self.half_extent[2]
         return np.where(self.on_table(xy), self.p.table_z + hz, hz)
 
-    def reset(self, object_xy=None, q0=None) -> None:
-        """Put the arms at ``q0`` and the object at rest at ``object_xy`` (see the class)."""
-        B = self.B
-        xy = DEFAULT_OBJECT_XY if object_xy is None else object_xy
-        xy = _as_float(xy, "object_xy", 2)
-        if xy.ndim > 2 or (xy.ndim == 2 and xy.shape[0] not in (1, B)):
-            raise ValueError(f"object_xy must have shape (2,) or ({B}, 2), got {xy.shape}")
-        xy = np.broadcast_to(xy, (B, 2)).copy()
+    def _check_table_xy(self, xy, n: int, name: str = "object_xy") -> np.ndarray:
+        """Object positions of shape (2,) or (1 or n, 2) on the table, as an (n, 2) copy."""
+        xy = _as_float(xy, name, 2)
+        if xy.ndim > 2 or (xy.ndim == 2 and xy.shape[0] not in (1, n)):
+            raise ValueError(f"{name} must have shape (2,) or ({n}, 2), got {xy.shape}")
+        xy = np.broadcast_to(xy, (n, 2)).copy()
         if not np.isfinite(xy).all():
-            raise ValueError("object_xy contains NaN or inf")
+            raise ValueError(f"{name} contains NaN or inf")
         h = self.half_extent
         (x0, x1), (y0, y1) = self.p.table_x, self.p.table_y
         inside = (
@@ -166,10 +192,16 @@ class HumanoidWorld:
         if not inside.all():
             b = int(np.argmin(inside))
             raise ValueError(
-                f"object_xy[{b}] = {xy[b].tolist()} puts the {self.obj} off the table "
+                f"{name}[{b}] = {xy[b].tolist()} puts the {self.obj} off the table "
                 f"(x in {self.p.table_x}, y in {self.p.table_y} for its centre minus/plus "
                 f"its half size {h[:2].tolist()})"
             )
+        return xy
+
+    def reset(self, object_xy=None, q0=None) -> None:
+        """Put the arms at ``q0`` and the object at rest at ``object_xy`` (see the class)."""
+        B = self.B
+        xy = self._check_table_xy(DEFAULT_OBJECT_XY if object_xy is None else object_xy, B)
         q = check_arm_joints(HOME if q0 is None else q0, "q0")
         if q.ndim > 2 or (q.ndim == 2 and q.shape[0] not in (1, B)):
             raise ValueError(f"q0 must have shape (8,) or ({B}, 8), got {q.shape}")
@@ -292,6 +324,124 @@ class HumanoidWorld:
         self.hands = hands_new
         self._track_head()
         return self._events(hands_new, onsets)
+
+    # ---------------------------------------------------------------- perturbations
+    def _worlds(self, worlds) -> np.ndarray:
+        """Indices (sorted, unique) of the worlds named by ``worlds`` (None: all)."""
+        if worlds is None:
+            return np.arange(self.B)
+        w = np.asarray(worlds)
+        if w.dtype == bool:
+            if w.shape != (self.B,):
+                raise ValueError(f"worlds as a mask must have shape ({self.B},), got {w.shape}")
+            return np.flatnonzero(w)
+        if w.dtype.kind not in "iu" or w.ndim > 1:
+            raise TypeError(
+                f"worlds must be None, an index, a list of indices or a bool mask of shape "
+                f"({self.B},), got {worlds!r}"
+            )
+        w = np.atleast_1d(w)
+        if w.size and (w.min() < -self.B or w.max() >= self.B):
+            raise ValueError(f"worlds must be indices in [0, {self.B}), got {w.tolist()}")
+        return np.unique(w % self.B)
+
+    def displace_object(self, offset=None, *, to=None, velocity=None, worlds=None) -> None:
+        """Move the object by hand, between two steps (a perturbation of the experimenter).
+
+        Exactly one of ``offset`` (a horizontal shift) and ``to`` (a new horizontal position)
+        is given. The object keeps its height above what it rests on: a resting object rests
+        at the new place (table top), a falling one keeps falling. A held object is taken out
+        of the hands (``held`` becomes False; no ``release`` event is counted, since the robot
+        did not let go) and falls from where it is put. Moving the object across the centre
+        line is not counted as a ``cross`` event. The head follows at the next step (the
+        sensation changes one step later, as a camera that tracks the object would see it).
+
+        Parameters
+        ----------
+        offset : array_like, shape (2,) or (n, 2), optional
+            Shift ``(dx, dy)`` [m] in the world frame (x forward, y to the robot's left).
+        to : array_like, shape (2,) or (n, 2), optional
+            New position ``(x, y)`` [m] of the object centre.
+        velocity : array_like, shape (2,) or (n, 2), optional
+            New horizontal velocity [m/s] (a ball only; a box has no sliding and is left at
+            rest). Default: the object is put down at rest (velocity 0).
+        worlds : int, sequence of int or bool array of shape (B,), optional
+            Which of the ``B`` worlds to perturb (default all); ``n`` is their number.
+
+        Raises
+        ------
+        ValueError
+            Neither or both of ``offset`` and ``to``; a new position off the table; a velocity
+            for a box; wrong shapes or NaN.
+
+        Examples
+        --------
+        >>> from seqbook.robots.humanoid import HumanoidWorld
+        >>> w = HumanoidWorld(2, object_xy=[0.16, 0.0])
+        >>> w.displace_object([0.0, 0.02], worlds=1)  # 2 cm to the left in world 1
+        >>> w.obj_pos[:, :2].round(3).tolist()
+        [[0.16, 0.0], [0.16, 0.02]]
+        """
+        if (offset is None) == (to is None):
+            raise ValueError("displace_object needs exactly one of offset= and to=")
+        idx = self._worlds(worlds)
+        n = idx.size
+        if n == 0:
+            return
+        if offset is not None:
+            d = _as_float(offset, "offset", 2)
+            if d.ndim > 2 or (d.ndim == 2 and d.shape[0] not in (1, n)):
+                raise ValueError(f"offset must have shape (2,) or ({n}, 2), got {d.shape}")
+            if not np.isfinite(d).all():
+                raise ValueError("offset contains NaN or inf")
+            xy = self._check_table_xy(self.obj_pos[idx, :2] + d, n, "the displaced object")
+        else:
+            xy = self._check_table_xy(to, n, "to")
+        v = np.zeros((n, 2))
+        if velocity is not None:
+            if self.obj != "ball":
+                raise ValueError(
+                    "velocity= is for a ball (a box does not slide); got a velocity for a box"
+                )
+            v = _as_float(velocity, "velocity", 2)
+            if v.ndim > 2 or (v.ndim == 2 and v.shape[0] not in (1, n)):
+                raise ValueError(f"velocity must have shape (2,) or ({n}, 2), got {v.shape}")
+            if not np.isfinite(v).all():
+                raise ValueError("velocity contains NaN or inf")
+            v = np.broadcast_to(v, (n, 2))
+        old = self.obj_pos[idx]
+        # height above what the object rests on, kept (0 for a resting object)
+        above = old[:, 2] - self.rest_z(old[:, :2])
+        self.obj_pos[idx, :2] = xy
+        self.obj_pos[idx, 2] = self.rest_z(xy) + above
+        resting = above <= 1e-9
+        self.obj_vel[idx, :2] = v
+        self.obj_vel[idx, 2] = np.where(resting, 0.0, self.obj_vel[idx, 2])
+        self.held[idx] = False
+        self.grip_offset[idx] = 0.0
+        y = xy[:, 1]
+        side_now = np.where(y > self.p.cross_band, 1.0, np.where(y < -self.p.cross_band, -1.0, 0.0))
+        self.side[idx] = np.where(side_now != 0, side_now, self.side[idx])
+
+    def displace_ball(self, offset=None, *, to=None, velocity=None, worlds=None) -> None:
+        """``displace_object`` for a ball world: shift or place the ball and optionally give it
+        a horizontal velocity [m/s] (the unexpected nudge of Tani 2014, §III-A, Fig. 4).
+
+        Examples
+        --------
+        >>> from seqbook.robots.humanoid import HOME, HumanoidWorld
+        >>> w = HumanoidWorld(1, obj="ball", object_xy=[0.2, 0.1])
+        >>> w.displace_ball(velocity=[0.0, -0.3], offset=[0.0, 0.0])
+        >>> for _ in range(10):
+        ...     _ = w.step(HOME)
+        >>> bool(w.obj_pos[0, 1] < 0.1)  # it rolled towards the centre line
+        True
+        """
+        if self.obj != "ball":
+            raise ValueError(
+                f"displace_ball needs a world with obj='ball', this one has {self.obj!r}"
+            )
+        self.displace_object(offset, to=to, velocity=velocity, worlds=worlds)
 
     # ---------------------------------------------------------------- the phases of a step
     def _check_target(self, target_joints) -> np.ndarray:
