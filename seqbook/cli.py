@@ -6,17 +6,36 @@ paper-vs-ours claims as text; with ``--json`` it prints exactly one JSON object 
 
     {"experiment": NAME, "scale": ..., "seed": ..., "seconds": ..., "metrics": {...}, "claims": [...]}
 
-Progress bars go to stderr. Exit codes: 0 success, 2 usage error or unknown experiment.
+An experiment that sweeps many independent runs (its ``run`` takes ``jobs``, ``scheduler`` and
+``cache_dir``, see :mod:`seqbook.parallel`) also accepts
+
+``--jobs N``
+    run the sweep's tasks on ``N`` local worker processes (``-1``: one per core; default 1);
+``--scheduler ADDRESS``
+    run them on the Dask cluster whose scheduler listens at ``ADDRESS`` (``tcp://host:8786``), or
+    on a new local one bound to 127.0.0.1 with ``--scheduler local`` (``--jobs`` workers);
+``--cache DIR``
+    write each finished task's result to ``DIR`` as it completes; the same command run again
+    (after Ctrl-C, a killed worker, a reboot) loads them and computes only the rest.
+
+Giving one of these to an experiment that does not sweep is a usage error.
+
+Progress bars (over the sweep's tasks) go to stderr. Exit codes: 0 success, 1 the run failed
+(a task raised, or the sweep was interrupted: rerun with the same ``--cache`` to resume),
+2 usage error or unknown experiment, 130 interrupted by Ctrl-C.
 """
 
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import sys
 import time
+from pathlib import Path
 
 from seqbook import config, experiments
+from seqbook.parallel import SweepError, SweepInterrupted
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -36,6 +55,25 @@ def _parser() -> argparse.ArgumentParser:
     )
     rp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     rp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    rp.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        metavar="N",
+        help="sweeping experiments: N local worker processes (-1: one per core; default 1)",
+    )
+    rp.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="sweeping experiments: a Dask scheduler address (tcp://host:8786), or 'local'",
+    )
+    rp.add_argument(
+        "--cache",
+        default=None,
+        metavar="DIR",
+        help="sweeping experiments: keep finished tasks in DIR; rerunning resumes",
+    )
     return p
 
 
@@ -59,6 +97,42 @@ def _fmt(v) -> str:
     return str(v)
 
 
+_SWEEP_FLAGS = {"jobs": "--jobs", "scheduler": "--scheduler", "cache_dir": "--cache"}
+
+
+def _sweeps(module) -> bool:
+    """Whether the experiment's ``run`` takes the sweep keywords of :mod:`seqbook.parallel`."""
+    params = inspect.signature(module.run).parameters
+    return all(name in params for name in _SWEEP_FLAGS)
+
+
+def _sweep_kwargs(module, args) -> dict:
+    """``jobs``/``scheduler``/``cache_dir`` for ``module.run``; ``ValueError`` on a misuse."""
+    given = {
+        "jobs": args.jobs,
+        "scheduler": args.scheduler,
+        "cache_dir": args.cache,
+    }
+    given = {k: v for k, v in given.items() if v is not None}
+    if not given:
+        return {}
+    if not _sweeps(module):
+        flags = ", ".join(_SWEEP_FLAGS[k] for k in given)
+        raise ValueError(
+            f"{args.name} does not run a sweep (its run() takes no jobs/scheduler/cache_dir), "
+            f"so {flags} would do nothing; drop {flags}"
+        )
+    jobs = given.get("jobs")
+    if jobs is not None and jobs < 1 and jobs != -1:
+        raise ValueError(f"--jobs must be >= 1, or -1 for one per core, got {jobs}")
+    if "scheduler" in given and not given["scheduler"].strip():
+        raise ValueError("--scheduler needs an address such as tcp://127.0.0.1:8786, or 'local'")
+    cache = given.get("cache_dir")
+    if cache is not None and Path(cache).exists() and not Path(cache).is_dir():
+        raise ValueError(f"--cache {cache}: exists and is not a folder")
+    return given
+
+
 def _cmd_reproduce(args) -> int:
     if args.name not in experiments.EXPERIMENTS:
         print(
@@ -76,8 +150,33 @@ def _cmd_reproduce(args) -> int:
         print(str(exc), file=sys.stderr)
         return 2
     module = experiments.get(args.name)
+    try:
+        sweep_kwargs = _sweep_kwargs(module, args)
+    except ValueError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
-    result = module.run(scale=scale, seed=args.seed, progress=True)
+    try:
+        result = module.run(scale=scale, seed=args.seed, progress=True, **sweep_kwargs)
+    except (SweepError, SweepInterrupted) as exc:
+        print(f"{args.name}: {exc}", file=sys.stderr)
+        if "cache_dir" in sweep_kwargs:
+            print(
+                f"finished tasks are kept in {sweep_kwargs['cache_dir']}; run the same command "
+                f"again to compute only the rest",
+                file=sys.stderr,
+            )
+        return 1
+    except KeyboardInterrupt:
+        hint = (
+            "; run the same command again to resume"
+            if "cache_dir" in sweep_kwargs
+            else " (with --cache DIR a rerun resumes)"
+            if _sweeps(module)
+            else ""
+        )
+        print(f"{args.name}: interrupted{hint}", file=sys.stderr)
+        return 130
     seconds = time.perf_counter() - t0
     payload = {
         "experiment": args.name,
