@@ -9,9 +9,43 @@ from seqbook.experiments import logistic_lyapunov
 def test_show_source_prints_plain_text_outside_a_notebook(capsys):
     src = seqbook.show_source(logistic_lyapunov.lyapunov_logistic)
     out = capsys.readouterr().out
-    assert "def lyapunov_logistic" in src and "def lyapunov_logistic" in out
+    assert "def lyapunov_logistic" in src.text and "def lyapunov_logistic" in out
+    assert str(src) == src.text and "def lyapunov_logistic" in src
     part = seqbook.show_source(logistic_lyapunov.lyapunov_logistic, lines=(1, 2))
-    assert part.count("\n") == 2
+    assert part.text.count("\n") == 2
+    html = part._repr_html_()
+    assert "lyapunov_logistic" in html and "<div" in html
+    capsys.readouterr()
+    part._ipython_display_()  # shown already: IPython's display of the cell's value adds nothing
+    assert capsys.readouterr().out == ""
+
+
+def test_a_cell_ending_in_show_source_has_exactly_one_output():
+    """Run a small notebook in a real kernel: one rich output per show_source, none duplicated."""
+    from nbclient import NotebookClient
+    from nbformat.v4 import new_code_cell, new_notebook
+
+    nb = new_notebook()
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.cells = [
+        new_code_cell(
+            "import seqbook as sb\nfrom seqbook.experiments import logistic_lyapunov as L"
+        ),
+        new_code_cell("sb.show_source(L.lyapunov_logistic)"),
+        new_code_cell("src = sb.show_source(L.lyapunov_logistic, lines=(1, 3))"),
+        new_code_cell("sb.show_source(L.run)\nsb.show_source(L.lyapunov_logistic)"),
+    ]
+    NotebookClient(nb, timeout=120, kernel_name="python3").execute()
+    counts = [len(c.outputs) for c in nb.cells[1:]]
+    assert counts == [1, 1, 2], [c.outputs for c in nb.cells[1:]]
+    for cell in nb.cells[1:]:
+        for out in cell.outputs:
+            assert out.output_type == "display_data", out
+            assert "text/html" in out.data and "def " in out.data["text/plain"]
 
 
 def test_show_source_errors():

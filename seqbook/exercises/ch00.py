@@ -3,20 +3,42 @@
 from __future__ import annotations
 
 from seqbook import config
-from seqbook.exercises import exercise
+from seqbook.exercises import exercise, integer
 
 
-@exercise("00.1", "The scale this notebook runs at")
+@exercise(
+    "00.1",
+    "The scale this notebook runs at",
+    section="The three scales",
+    hints=(
+        "the scale is read from the environment variable SEQBOOK_SCALE; `sb.config` has a "
+        "function that returns it",
+    ),
+)
 def _scale(answer):
     if not isinstance(answer, str):
-        raise TypeError(f"expected a string such as 'book', got {type(answer).__name__}")
+        raise TypeError(f"expected a string such as 'quick', got {type(answer).__name__}")
+    name = answer.strip().lower()
     actual = config.scale()
-    if answer == actual:
+    if name == actual:
         return True, f"the notebook runs at scale {actual!r}"
-    return False, f"you said {answer!r}, but config.scale() is {actual!r}"
+    if name not in config.SCALES:
+        return False, f"{answer!r} is not one of the book's scales ({', '.join(config.SCALES)})"
+    return False, f"{answer!r} is a scale of the book, but not the one this notebook runs at"
 
 
-@exercise("00.2", "How many scales the book knows")
+@exercise(
+    "00.2",
+    "How many scales the book knows",
+    section="The three scales",
+    hints=("count the entries of `sb.config.SCALES`",),
+)
 def _nscales(answer):
+    got = integer(answer, "how many scales")
     n = len(config.SCALES)
-    return answer == n, f"you said {answer!r}; the book knows {n}: {', '.join(config.SCALES)}"
+    if got == n:
+        return True, f"{n} scales: {', '.join(config.SCALES)}"
+    return (
+        False,
+        f"{got} is {'fewer' if got < n else 'more'} than the number of scales the book knows",
+    )
