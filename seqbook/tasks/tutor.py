@@ -278,123 +278,221 @@ def _roll(pusher: int, depth: float) -> tuple[Maker, Maker, Maker]:
     return align, push, back
 
 
+# ---------------------------------------------------------------------------------------------
+# the registry: one definition per primitive
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PrimitiveSpec:
+    """A registered primitive: its name, what the hands do, its parameters and its builder.
+
+    Attributes
+    ----------
+    name : str
+    what : str
+        What the hands do (one line, shown in the table of ``primitive``).
+    params : dict
+        Parameter names and their defaults (float, or str for a choice).
+    choices : dict
+        Allowed values of the string parameters.
+    build : callable
+        ``build(params: dict, seg) -> tuple of Segment``, where ``seg(make, duration,
+        joint_end=None, exact=False)`` makes a ``Segment`` whose duration is divided by the
+        primitive's ``speed``.
+    """
+
+    name: str
+    what: str
+    params: dict
+    choices: dict
+    build: Callable
+
+
+_REGISTRY: dict[str, PrimitiveSpec] = {}
+
+
+def _register(name: str, what: str, *, choices: dict | None = None, **params):
+    """Register the decorated builder as primitive ``name`` (names are unique)."""
+
+    def deco(build):
+        if name in _REGISTRY:
+            raise ValueError(f"primitive {name!r} is registered twice")
+        _REGISTRY[name] = PrimitiveSpec(name, what, dict(params), dict(choices or {}), build)
+        return build
+
+    return deco
+
+
+def _one(maker: Maker, duration: float, **kw):
+    """The builder of a one-segment primitive with a fixed maker."""
+    return lambda prm, seg: (seg(maker, duration, **kw),)
+
+
+for _name in ("approach", "reach"):
+    _register(_name, "to both sides of the object, 3 cm away (over the table edge)")(
+        _one(_approach, 1.6)
+    )
+_register("grasp", "in to the object's sides (squeezing 3 mm): the world grasps")(_one(_grasp, 0.8))
+
+
+@_register("lift", "both hands up", height=0.06)
+def _build_lift(prm, seg):
+    return (seg(_shift([0.0, 0.0, prm["height"]]), 1.0),)
+
+
+_register("put_down", "down until the held object rests on the table")(_one(_put_down, 1.0))
+
+_MOVES = {
+    "move_left": ("both hands to the left, +y (a held object follows)", (0, 1, 0), 0.10),
+    "move_right": ("both hands to the right, −y (a held object follows)", (0, -1, 0), 0.10),
+    "move_forward": ("both hands forward, +x", (1, 0, 0), 0.04),
+    "move_backward": ("both hands back, −x", (-1, 0, 0), 0.04),
+}
+for _name, (_what, _direction, _default) in _MOVES.items():
+
+    def _build_move(prm, seg, _direction=_direction):
+        d = prm["distance"]
+        return (seg(_shift([c * d for c in _direction]), 1.4),)
+
+    _register(_name, _what, distance=_default)(_build_move)
+
+
+@_register("release", "hands part sideways by ``part`` each", part=0.04)
+def _build_release(prm, seg):
+    return (seg(_release(prm["part"]), 0.8),)
+
+
+@_register("drop_ball", "release a lifted ball (it falls)", part=0.04)
+def _build_drop_ball(prm, seg):
+    return (seg(_release(prm["part"]), 0.5),)
+
+
+_register("home", "back to ``HOME`` over the table edge (in joint space)")(
+    _one(_home, 1.6, joint_end=hum.HOME)
+)
+_register("hover", "both hands above the object, ready to touch")(_one(_hover, 1.4))
+for _name, _hand in (("touch_left", 0), ("touch_right", 1)):
+
+    def _build_touch(prm, seg, _hand=_hand):
+        down, up = _touch(_hand)
+        return (seg(down, 0.8), seg(up, 0.7))
+
+    _register(_name, f"the {_name[6:]} hand taps the object's top, then hovers again")(_build_touch)
+_register("clap_ready", "hands in front of the chest, 5 cm apart")(_one(_clap_pose(0.05), 1.4))
+
+
+@_register("clap", "hands together and apart again")
+def _build_clap(prm, seg):
+    r = hum.WorldParams().hand_radius
+    return (seg(_clap_pose(r - 0.002), 0.5), seg(_clap_pose(0.05), 0.5))
+
+
+@_register(
+    "ball_ready",
+    "at ball height: the pusher touches the ball, the other waits 11 cm off centre",
+    choices={"pusher": ("left", "right")},
+    pusher="right",
+)
+def _build_ball_ready(prm, seg):
+    return (seg(_ball_ready(0 if prm["pusher"] == "left" else 1), 1.6),)
+
+
+for _name, _pusher in (("roll_left", 1), ("roll_right", 0)):
+
+    def _build_roll(prm, seg, _pusher=_pusher):
+        align, push, back = _roll(_pusher, prm["depth"])
+        return (seg(align, 0.3, exact=True), seg(push, 0.3, exact=True), seg(back, 0.6))
+
+    _register(
+        _name,
+        f"the {('left', 'right')[_pusher]} hand strikes the ball towards "
+        f"{'−y' if _pusher == 0 else '+y'}; the other hand catches it",
+        depth=0.05,
+    )(_build_roll)
+
+del _name, _hand, _pusher, _what, _direction, _default
+
+#: Names of the registered primitives, in registration order.
+PRIMITIVES = tuple(_REGISTRY)
+
+
+def _primitive_table() -> str:
+    """The reST table of the registered primitives (built from the registry)."""
+    head = ("name", "what the hands do", "parameters")
+    rows = [head] + [
+        (
+            s.name,
+            s.what,
+            ", ".join(
+                f"{k}={v!r}" if isinstance(v, str) else f"{k}={v:g}" for k, v in s.params.items()
+            ),
+        )
+        for s in _REGISTRY.values()
+    ]
+    width = [max(len(r[i]) for r in rows) for i in range(3)]
+    rule = "  ".join("=" * n for n in width)
+
+    def line(r):
+        return "  ".join(c.ljust(n) for c, n in zip(r, width, strict=True)).rstrip()
+
+    return "\n".join([rule, line(head), rule] + [line(r) for r in rows[1:]] + [rule])
+
+
 def primitive(name: str, **kwargs) -> Primitive:
     """A named primitive with its parameters.
 
-    ==================  ===========================================================  ==========
-    name                what the hands do                                            parameters
-    ==================  ===========================================================  ==========
-    approach / reach    to both sides of the object, 3 cm away (over the table edge)
-    grasp               in to the object's sides (squeezing 3 mm): the world grasps
-    lift                both hands up                                                height=0.06
-    put_down            down until the held object rests on the table
-    move_left/right     both hands sideways (the held object follows)                distance=0.10
-    move_forward/back   both hands along x                                           distance=0.04
-    release             hands part sideways by ``part`` each                         part=0.04
-    drop_ball           release a lifted ball (it falls)                             part=0.04
-    home                back to ``HOME`` over the table edge
-    hover               both hands above the object, ready to touch
-    touch_left/right    one hand taps the object's top, then hovers again
-    clap_ready          hands in front of the chest, 5 cm apart
-    clap                hands together and apart again
-    ball_ready          at ball height; the pusher touches the ball, the other hand  pusher="right"
-                        waits 11 cm from the centre line
-    roll_left/right     the right (left) hand, touching the ball, strikes it         depth=0.05
-                        towards +y (−y) and goes back; the other hand catches it
-    ==================  ===========================================================  ==========
+    The table is built from the registry (``PRIMITIVES``), so names cannot drift from it:
+
+    {table}
 
     Parameters
     ----------
     name : str
+        One of ``PRIMITIVES``.
     **kwargs
         The parameters of the table; durations scale with ``speed`` (default 1, >1 faster).
 
     Returns
     -------
     Primitive
+
+    Examples
+    --------
+    >>> from seqbook.tasks.tutor import primitive
+    >>> p = primitive("lift", height=0.04)
+    >>> p.name, len(p.segments), p.segments[0].duration
+    ('lift', 1, 1.0)
+    >>> primitive("touch_left", speed=2).segments[1].duration
+    0.35
     """
     speed = float(kwargs.pop("speed", 1.0))
     if not speed > 0:
         raise ValueError(f"speed must be > 0, got {speed}")
+    spec = _REGISTRY.get(name)
+    if spec is None:
+        raise ValueError(f"unknown primitive {name!r}: expected one of {sorted(PRIMITIVES)}")
 
     def seg(make, dur, joint_end=None, exact=False):
         return Segment(make, dur / speed, joint_end, exact)
 
-    def take(key, default):
-        v = float(kwargs.pop(key, default))
-        if not np.isfinite(v):
-            raise ValueError(f"{name}: {key} must be finite, got {v}")
-        return v
-
-    if name in ("approach", "reach"):
-        segs = (seg(_approach, 1.6),)
-    elif name == "grasp":
-        segs = (seg(_grasp, 0.8),)
-    elif name == "lift":
-        segs = (seg(_shift([0.0, 0.0, take("height", 0.06)]), 1.0),)
-    elif name == "put_down":
-        segs = (seg(_put_down, 1.0),)
-    elif name in ("move_left", "move_right", "move_forward", "move_backward"):
-        dflt = 0.10 if name in ("move_left", "move_right") else 0.04
-        d = take("distance", dflt)
-        axis = {
-            "move_left": [0, d, 0],
-            "move_right": [0, -d, 0],
-            "move_forward": [d, 0, 0],
-            "move_backward": [-d, 0, 0],
-        }[name]
-        segs = (seg(_shift(axis), 1.4),)
-    elif name in ("release", "drop_ball"):
-        segs = (seg(_release(take("part", 0.04)), 0.8 if name == "release" else 0.5),)
-    elif name == "home":
-        segs = (seg(_home, 1.6, hum.HOME),)
-    elif name == "hover":
-        segs = (seg(_hover, 1.4),)
-    elif name in ("touch_left", "touch_right"):
-        down, up = _touch(0 if name == "touch_left" else 1)
-        segs = (seg(down, 0.8), seg(up, 0.7))
-    elif name == "clap_ready":
-        segs = (seg(_clap_pose(0.05), 1.4),)
-    elif name == "clap":
-        r = hum.HumanoidWorld().p.hand_radius
-        segs = (seg(_clap_pose(r - 0.002), 0.5), seg(_clap_pose(0.05), 0.5))
-    elif name == "ball_ready":
-        side = kwargs.pop("pusher", "right")
-        if side not in ("left", "right"):
-            raise ValueError(f"ball_ready: pusher must be 'left' or 'right', got {side!r}")
-        segs = (seg(_ball_ready(0 if side == "left" else 1), 1.6),)
-    elif name in ("roll_left", "roll_right"):
-        align, push, back = _roll(1 if name == "roll_left" else 0, take("depth", 0.05))
-        segs = (seg(align, 0.3, exact=True), seg(push, 0.3, exact=True), seg(back, 0.6))
-    else:
-        raise ValueError(f"unknown primitive {name!r}: expected one of {sorted(PRIMITIVES)}")
+    prm = {}
+    for key, default in spec.params.items():
+        if key in spec.choices:
+            v = kwargs.pop(key, default)
+            if v not in spec.choices[key]:
+                allowed = " or ".join(repr(c) for c in spec.choices[key])
+                raise ValueError(f"{name}: {key} must be {allowed}, got {v!r}")
+        else:
+            v = float(kwargs.pop(key, default))
+            if not np.isfinite(v):
+                raise ValueError(f"{name}: {key} must be finite, got {v}")
+        prm[key] = v
     if kwargs:
         raise ValueError(f"primitive {name!r} got unexpected parameters {sorted(kwargs)}")
-    return Primitive(name, segs)
+    return Primitive(name, spec.build(prm, seg))
 
 
-PRIMITIVES = (
-    "approach",
-    "reach",
-    "grasp",
-    "lift",
-    "put_down",
-    "move_left",
-    "move_right",
-    "move_forward",
-    "move_backward",
-    "release",
-    "drop_ball",
-    "home",
-    "hover",
-    "touch_left",
-    "touch_right",
-    "clap_ready",
-    "clap",
-    "ball_ready",
-    "roll_left",
-    "roll_right",
-)
+primitive.__doc__ = primitive.__doc__.replace("{table}", _primitive_table().replace("\n", "\n    "))
+
 
 # Tasks of the papers as primitive chains (name or (name, params)).
 TASKS = {
