@@ -1,0 +1,218 @@
+"""Rendering executed chapters to HTML pages with one shared navigation.
+
+Each chapter goes through nbconvert's JupyterLab template (so every output looks as it does in
+JupyterLab: PNG figures, HTML animations, the meshcat scenes' ``<iframe srcdoc>`` pages) with the
+blocks that load code from the web replaced: MathJax comes from ``_static/mathjax`` (copied from
+the ``jupyter-server-mathjax`` package), require.js, the widget manager and mermaid are left out
+(widgets show their static fallback; every figure of the book is drawn statically first).
+"""
+
+from __future__ import annotations
+
+import html
+import shutil
+from pathlib import Path
+
+import jinja2
+
+STATIC = "_static"
+
+CHAPTER_TEMPLATE = r"""{%- extends 'index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{% block jupyter_widgets %}{% endblock jupyter_widgets %}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+{%- block html_head_js_mathjax -%}{{ resources.seqbook.mathjax }}{%- endblock html_head_js_mathjax -%}
+{% block extra_css %}<link rel="icon" href="data:,"><link rel="stylesheet" href="_static/book.css">{% endblock extra_css %}
+{%- block body_header -%}
+<body class="jp-Notebook seqbook-page" data-jp-theme-light="true" data-jp-theme-name="JupyterLab Light">
+{{ resources.seqbook.sidebar }}
+<main class="seqbook-main">
+{{ resources.seqbook.navbar }}
+{{ resources.seqbook.banner }}
+{%- endblock body_header -%}
+{% block body_footer %}
+{{ resources.seqbook.navbar }}
+</main>
+</body>
+{% endblock body_footer %}
+"""
+
+INDEX_TEMPLATE = jinja2.Template(
+    r"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1.0">
+<title>{{ title }}</title>
+<link rel="icon" href="data:,">
+<link rel="stylesheet" href="_static/book.css">
+</head>
+<body class="seqbook-page seqbook-index">
+{{ sidebar|safe }}
+<main class="seqbook-main">
+{{ navbar|safe }}
+<h1>{{ title }}</h1>
+<p class="seqbook-subtitle">{{ subtitle }}</p>
+<p>Every chapter is a Jupyter notebook, executed here at the <b>{{ scale }}</b> scale with its
+figures, animations, 3-D scenes and paper-vs-ours tables. The notebooks themselves are in the
+folder <code>chapters/</code> (<code>jupyter lab chapters/</code>); this copy reads without a
+kernel and without a network.</p>
+<h2>Contents</h2>
+<table class="seqbook-toc">
+<thead><tr><th>#</th><th>chapter</th><th>papers</th><th>ran ({{ scale }})</th></tr></thead>
+<tbody>
+{% for c in chapters %}<tr><td>{{ c.number }}</td><td><a href="{{ c.href }}">{{ c.title }}</a></td>
+<td>{{ c.papers }}</td><td>{{ c.ran }}</td></tr>
+{% endfor %}</tbody>
+</table>
+<p>{{ landed_note }}</p>
+</main>
+</body>
+</html>
+""",
+    autoescape=True,
+)
+
+BOOK_CSS = """
+:root { --seqbook-side: 17rem; }
+body.seqbook-page { margin: 0; padding: 0; font-family: system-ui, -apple-system, "Segoe UI",
+  Roboto, "Helvetica Neue", Arial, sans-serif; line-height: 1.5; color: #1f2328; }
+nav.seqbook-sidebar { position: fixed; top: 0; left: 0; bottom: 0; width: var(--seqbook-side);
+  overflow-y: auto; background: #f6f8fa; border-right: 1px solid #d0d7de; padding: 1rem 0.8rem;
+  box-sizing: border-box; font-size: 0.92rem; }
+nav.seqbook-sidebar .seqbook-booktitle { font-weight: 700; display: block; margin-bottom: 0.8rem;
+  color: #1f2328; text-decoration: none; }
+nav.seqbook-sidebar ol { list-style: none; padding: 0; margin: 0; }
+nav.seqbook-sidebar li { margin: 0.15rem 0; }
+nav.seqbook-sidebar li a { display: block; padding: 0.2rem 0.4rem; border-radius: 4px;
+  color: #0969da; text-decoration: none; }
+nav.seqbook-sidebar li a:hover { background: #eaeef2; }
+nav.seqbook-sidebar li.current a { background: #ddf4ff; color: #1f2328; font-weight: 600; }
+nav.seqbook-sidebar .num { display: inline-block; width: 1.7rem; color: #57606a; }
+main.seqbook-main { margin-left: var(--seqbook-side); padding: 1rem 2rem 3rem 2rem;
+  max-width: 64rem; box-sizing: border-box; }
+nav.seqbook-prevnext { display: flex; justify-content: space-between; gap: 1rem;
+  margin: 0.5rem 0 1rem 0; padding: 0.5rem 0; border-top: 1px solid #d0d7de;
+  border-bottom: 1px solid #d0d7de; font-size: 0.92rem; }
+nav.seqbook-prevnext a { color: #0969da; text-decoration: none; }
+nav.seqbook-prevnext .next { text-align: right; margin-left: auto; }
+.seqbook-banner { font-size: 0.85rem; color: #57606a; margin-bottom: 0.5rem; }
+.seqbook-banner.error { color: #cf222e; font-weight: 600; }
+table.seqbook-toc { border-collapse: collapse; }
+table.seqbook-toc td, table.seqbook-toc th { padding: 0.3rem 0.7rem; border-bottom: 1px solid #d0d7de;
+  text-align: left; vertical-align: top; }
+.seqbook-subtitle { font-size: 1.1rem; color: #57606a; }
+.jp-OutputArea-output iframe { max-width: 100%; }
+@media (max-width: 60rem) {
+  nav.seqbook-sidebar { position: static; width: auto; border-right: none;
+    border-bottom: 1px solid #d0d7de; }
+  main.seqbook-main { margin-left: 0; padding: 1rem; }
+}
+"""
+
+MATHJAX = r"""<script type="text/x-mathjax-config">
+MathJax.Hub.Config({
+  tex2jax: {inlineMath: [['$', '$'], ['\\(', '\\)']], displayMath: [['$$', '$$'], ['\\[', '\\]']],
+            processEscapes: true, processEnvironments: true},
+  displayAlign: 'center',
+  messageStyle: 'none',
+  // MathJax's blank test font is loaded from about:blank, which Chromium reports as a blocked
+  // load (a console error); a local() source that names no installed font is silent
+  'HTML-CSS': {availableFonts: [], webFont: 'STIX-Web', imageFont: null, preferredFont: null,
+               styles: {'@font-face': {'font-family': 'MathJax_Blank',
+                                       src: "local('MathJax_Blank_none')"}},
+               linebreaks: {automatic: true}},
+  TeX: {extensions: ['AMSmath.js', 'AMSsymbols.js']}
+});
+MathJax.Hub.Queue(function () { document.documentElement.setAttribute('data-mathjax', 'done'); });
+</script>
+<script src="_static/mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full"></script>
+"""
+
+
+def mathjax_source() -> Path:
+    """The MathJax 2.7 folder shipped by the ``jupyter-server-mathjax`` package."""
+    try:
+        import jupyter_server_mathjax
+    except ImportError as exc:  # pragma: no cover - listed in environment.txt
+        raise ImportError(
+            "the book renders its maths with the MathJax copy of the PyPI package "
+            "'jupyter-server-mathjax': pip install jupyter-server-mathjax"
+        ) from exc
+    src = Path(jupyter_server_mathjax.__file__).parent / "static"
+    if not (src / "MathJax.js").is_file():
+        raise FileNotFoundError(f"MathJax.js is missing from {src}")
+    return src
+
+
+def write_static(out: Path) -> None:
+    """``_static/book.css`` and ``_static/mathjax/`` (copied once; ~8 MB, no localisations)."""
+    static = out / STATIC
+    static.mkdir(parents=True, exist_ok=True)
+    (static / "book.css").write_text(BOOK_CSS, encoding="utf-8")
+    src = mathjax_source()
+    dst = static / "mathjax"
+    stamp = dst / ".source"
+    if stamp.is_file() and stamp.read_text() == str(src):
+        return
+    if dst.exists():
+        shutil.rmtree(dst)
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("localization", "*.py", "__pycache__"))
+    stamp.write_text(str(src))
+
+
+def sidebar(entries, current: str | None, book_title: str) -> str:
+    """The fixed table of contents: ``entries`` are ``(number, title, href)``."""
+    items = []
+    for number, title, href in entries:
+        cls = ' class="current"' if href == current else ""
+        items.append(
+            f'<li{cls}><a href="{html.escape(href)}"><span class="num">{number:02d}</span>'
+            f"{html.escape(title)}</a></li>"
+        )
+    return (
+        '<nav class="seqbook-sidebar" aria-label="table of contents">'
+        f'<a class="seqbook-booktitle" href="index.html">{html.escape(book_title)}</a>'
+        f"<ol>{''.join(items)}</ol></nav>"
+    )
+
+
+def prevnext(prev, nxt) -> str:
+    """Previous / next links; ``prev`` and ``nxt`` are ``(label, href)`` or ``None``."""
+    parts = []
+    if prev is not None:
+        parts.append(
+            f'<a class="prev" rel="prev" href="{html.escape(prev[1])}">← {html.escape(prev[0])}</a>'
+        )
+    if nxt is not None:
+        parts.append(
+            f'<a class="next" rel="next" href="{html.escape(nxt[1])}">{html.escape(nxt[0])} →</a>'
+        )
+    return f'<nav class="seqbook-prevnext" aria-label="previous and next">{"".join(parts)}</nav>'
+
+
+def chapter_html(nb, *, sidebar_html: str, navbar_html: str, banner_html: str, title: str) -> str:
+    """One chapter page: nbconvert's lab template with the book's head, sidebar and navigation."""
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter(
+        template_name="lab",
+        extra_loaders=[jinja2.DictLoader({"seqbook_chapter.html.j2": CHAPTER_TEMPLATE})],
+        exclude_input_prompt=True,
+        exclude_output_prompt=True,
+    )
+    exporter.template_file = "seqbook_chapter.html.j2"
+    nb = nb.copy()
+    nb.metadata = {**nb.metadata, "title": title}
+    body, _ = exporter.from_notebook_node(
+        nb,
+        resources={
+            "seqbook": {
+                "sidebar": sidebar_html,
+                "navbar": navbar_html,
+                "banner": banner_html,
+                "mathjax": MATHJAX,
+            }
+        },
+    )
+    return body
