@@ -254,3 +254,107 @@ def test_closed_loop_contract_used_as_is():
     np.testing.assert_allclose(res.exponents, math.log(0.25), atol=1e-9)
     fp = D.closed_loop_fixed_points(cl, n_starts=4)
     assert len(fp) == 1 and np.allclose(fp.x, 0) and fp.stable.all()
+
+
+# ---------------------------------------------------- known answer for the two subnetwork readings
+#: the maximum Lyapunov exponent of the Hénon map at a = 1.4, b = 0.3 (Sprott 2003, Table A.1)
+HENON_MLE = 0.41922
+
+
+def henon_driving_linear(rate: float = 0.5) -> ClosedLoop:
+    """A Hénon map (x, y) driving a contracting linear part z' = rate R z + (x, x) (R a rotation).
+
+    Nothing feeds back into the Hénon part, so its exponent is the Hénon map's own (0.41922);
+    a perturbation confined to z shrinks by exactly ``rate`` per step (|rate R| = rate).
+    """
+    th = 0.7
+    A = rate * np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+
+    def step(s):
+        x, y, z = s[:, 0], s[:, 1], s[:, 2:]
+        out = np.empty_like(s)
+        out[:, 0] = 1.0 - 1.4 * x**2 + y
+        out[:, 1] = 0.3 * x
+        out[:, 2:] = z @ A.T + x[:, None]
+        return out
+
+    def sample(n, r):
+        s = np.zeros((n, 4))
+        s[:, :2] = 0.1 + 0.01 * r.standard_normal((n, 2))
+        return s
+
+    return ClosedLoop(
+        step=step, n=4, groups={"driver": [0, 1], "driven": [2, 3]}, sample_state=sample
+    )
+
+
+def test_subnetwork_readings_known_answer_henon_driving_a_contraction():
+    cl = henon_driving_linear(0.5)
+    kw = dict(steps=60_000, transient=1000, n_samples=6, renorm_every=5)
+    res = {
+        (m, p): D.network_mle(cl, p, method=m, rng=rng(30), **kw).mean
+        for m in ("projection", "conditional")
+        for p in ("driver", "driven")
+    }
+    # the driver's exponent is the Hénon map's in both readings (nothing feeds back into it)
+    assert res["projection", "driver"] == pytest.approx(HENON_MLE, abs=0.01)
+    assert res["conditional", "driver"] == pytest.approx(HENON_MLE, abs=0.01)
+    # conditional: the driven part contracts at its own rate, ln 0.5, whatever drives it
+    assert res["conditional", "driven"] == pytest.approx(math.log(0.5), abs=1e-6)
+    # projection: the driver's perturbation leaks into the driven part, which then grows at the
+    # driver's rate -- the projection reading cannot tell the two parts apart
+    assert res["projection", "driven"] == pytest.approx(HENON_MLE, abs=0.01)
+    # and a faster contraction is seen only by the conditional reading
+    fast = henon_driving_linear(0.2)
+    cond = D.network_mle(fast, "driven", method="conditional", rng=rng(30), **kw).mean
+    proj = D.network_mle(fast, "driven", method="projection", rng=rng(30), **kw).mean
+    assert cond == pytest.approx(math.log(0.2), abs=1e-6)
+    assert proj == pytest.approx(HENON_MLE, abs=0.01)
+
+
+# ------------------------------------------------------------- every tool accepts a ClosedLoop
+def test_max_lyapunov_spectrum_and_newton_accept_a_closed_loop():
+    cl = S.chaotic_ctrnn(dt=0.05)
+    x0 = rng(40).standard_normal((2, 4))
+    kw = dict(steps=3000, transient=500, dt=0.05)
+    a = D.max_lyapunov(cl, x0, rng=rng(41), **kw)
+    b = D.max_lyapunov(cl.step, x0, rng=rng(41), **kw)
+    np.testing.assert_array_equal(a, b)
+    s1 = D.lyapunov_spectrum(cl, x0, rng=rng(42), **kw)
+    s2 = D.lyapunov_spectrum(cl.step, cl.jacobian, x0, rng=rng(42), **kw)
+    np.testing.assert_array_equal(s1, s2)
+
+    class Model:
+        def closed_loop_map(self):
+            return cl
+
+    np.testing.assert_array_equal(D.max_lyapunov(Model(), x0, rng=rng(41), **kw), b)
+    A = np.diag([0.5, -0.25])
+    lin = ClosedLoop(
+        step=lambda x: x @ A.T + 1.0, n=2, jacobian=lambda x: np.tile(A, (len(x), 1, 1))
+    )
+    x, ok, _ = D.newton(lin, [[3.0, 3.0]])
+    assert ok.all() and np.allclose(lin.step(x), x)
+    assert len(D.find_fixed_points(lin, [[0.0, 0.0], [5.0, 5.0]])) == 1
+
+
+def test_lyapunov_doors_refuse_bad_input():
+    cl = S.logistic(4.0)
+    for bad in (0, 0.0, -0.1, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="dt must be a finite number > 0"):
+            D.lyapunov_spectrum(cl.step, cl.jacobian, [[0.3]], steps=100, dt=bad)
+        with pytest.raises(ValueError, match="dt must be a finite number > 0"):
+            D.max_lyapunov(cl.step, [[0.3]], steps=100, dt=bad)
+        with pytest.raises(ValueError, match="dt must be a finite number > 0"):
+            D.network_mle(cl, "all", steps=100, n_samples=2, dt=bad)
+    with pytest.raises(TypeError, match="dt must be a real number"):
+        D.max_lyapunov(cl.step, [[0.3]], steps=100, dt="1")
+    with pytest.raises(ValueError, match="d0 must be a finite number > 0"):
+        D.max_lyapunov(cl.step, [[0.3]], steps=100, d0=0.0)
+    with pytest.raises(TypeError, match="step must be a function"):
+        D.max_lyapunov(3, [[0.3]], steps=100)
+    with pytest.raises(TypeError, match="rng must be a numpy.random.Generator"):
+        D.max_lyapunov(cl.step, [[0.3]], steps=100, rng=0)
+    no_jac = ClosedLoop(step=cl.step, n=1)
+    with pytest.raises(TypeError, match="jacobian must be a function"):
+        D.lyapunov_spectrum(no_jac, [[0.3]], steps=100)

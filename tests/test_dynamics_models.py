@@ -78,3 +78,34 @@ def test_closed_loop_fixed_points_of_a_contracting_ctrnn():
     # its largest multiplier is the exponent of the orbits that converge to it
     mle = D.network_mle(cl, "all", steps=21000, transient=1000, n_samples=3, renorm_every=5)
     np.testing.assert_allclose(mle.exponents, np.log(np.abs(fp.eigenvalues[0, 0])), atol=1e-3)
+
+
+def test_mtrnn_conditional_and_projection_exponents_at_a_stable_fixed_point():
+    """Known answers for both readings on a real MTRNN: near a stable fixed point x*, a separation
+    of the whole network grows at ln ρ(J) (projection, on any part that sees the leading mode);
+    a separation confined to one part, the rest held on the reference, at ln ρ(J_SS)."""
+    model = MTRNN(
+        [("out", 4, "softmax")],
+        n_fast=8,
+        n_slow=6,
+        tau_slow=20.0,
+        weight_scale=0.4,
+        rng=np.random.default_rng(3),
+    )
+    cl = model.closed_loop_map()
+    fp = D.closed_loop_fixed_points(cl, n_starts=8, rng=np.random.default_rng(4))
+    assert len(fp) == 1 and fp.stable.all()
+    J = cl.jacobian(fp.x)[0]
+    x0 = fp.x + 1e-3 * np.random.default_rng(5).standard_normal((3, cl.n))
+    kw = dict(steps=6000, transient=500, x0=x0, renorm_every=5, rng=np.random.default_rng(6))
+    whole = np.log(np.max(np.abs(np.linalg.eigvals(J))))
+    for part in ("slow", "fast"):
+        S = cl.groups[part]
+        own = np.log(np.max(np.abs(np.linalg.eigvals(J[np.ix_(S, S)]))))
+        cond = D.network_mle(cl, part, method="conditional", **kw)
+        proj = D.network_mle(cl, part, method="projection", **kw)
+        np.testing.assert_allclose(cond.exponents, own, atol=2e-3)
+        np.testing.assert_allclose(proj.exponents, whole, atol=2e-3)
+    # the two readings differ here: the parts are coupled both ways
+    S = cl.groups["fast"]
+    assert abs(np.log(np.max(np.abs(np.linalg.eigvals(J[np.ix_(S, S)])))) - whole) > 0.01

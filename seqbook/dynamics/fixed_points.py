@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seqbook.dynamics._checks import as_states, positive_int
+from seqbook.dynamics._checks import as_map, as_states, positive_int
 
 KINDS = ("map", "flow")
 
@@ -81,8 +81,9 @@ def newton(
 
     Parameters
     ----------
-    F : callable
-        The map ``F`` or the vector field ``f``; ``(B, n)`` → ``(B, n)``.
+    F : callable, ClosedLoop or model
+        The map ``F`` or the vector field ``f``; ``(B, n)`` → ``(B, n)``. A ``ClosedLoop`` (or
+        a model, through ``closed_loop_map()``) gives its ``step`` and its ``jacobian``.
     x0 : array_like, shape (B, n) or (n,)
         Starting points.
     jacobian : callable, optional
@@ -101,6 +102,7 @@ def newton(
     residual : ndarray, shape (B,)
     """
     kind = _check_kind(kind)
+    F, jacobian = as_map(F, jacobian, "F")
     x = as_states(x0, "x0")
     max_iter = positive_int(max_iter, "max_iter")
     res = np.full(x.shape[0], np.inf)
@@ -244,6 +246,7 @@ def find_fixed_points(
         Sorted by the first coordinate.
     """
     kind = _check_kind(kind)
+    F, jacobian = as_map(F, jacobian, "F")
     x, ok, res = newton(
         F, x0, jacobian=jacobian, kind=kind, tol=tol, max_iter=max_iter, max_step=max_step
     )

@@ -34,11 +34,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from seqbook._checks import check_generator
 from seqbook.dynamics._checks import (
     as_index,
+    as_map,
     as_states,
     check_finite_step,
     index_or_slice,
+    positive_float,
     positive_int,
 )
 
@@ -143,8 +146,10 @@ def max_lyapunov(
 
     Parameters
     ----------
-    step : callable
-        The map: ``step(x)`` with ``x`` of shape ``(M, n)`` returns shape ``(M, n)``. It is
+    step : callable, ClosedLoop or model
+        The map: ``step(x)`` with ``x`` of shape ``(M, n)`` returns shape ``(M, n)``; a
+        :class:`seqbook.nn.closed_loop.ClosedLoop` (or a model, through its
+        ``closed_loop_map()``) gives its ``step``. The map is
         called on a stack of ``M = (1 + n_separations) * B`` states: the ``B`` reference states
         first, then each block of ``B`` perturbed copies (row ``b`` of every block belongs to
         sample ``b``). A map with per-sample parameters can tile them with
@@ -173,14 +178,13 @@ def max_lyapunov(
     """
     from seqbook.config import rng as make_rng
 
+    step, _ = as_map(step)
     x0 = as_states(x0, "x0")
     renorm_every = positive_int(renorm_every, "renorm_every")
     n_separations = positive_int(n_separations, "n_separations")
     steps, transient = _check_steps(steps, transient, renorm_every)
-    if not (np.isfinite(d0) and d0 > 0):
-        raise ValueError(f"d0 must be a positive finite number, got {d0!r}")
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive finite number, got {dt!r}")
+    d0 = positive_float(d0, "d0")
+    dt = positive_float(dt, "dt")
     lam, _ = _benettin(
         step,
         x0,
@@ -189,7 +193,7 @@ def max_lyapunov(
         d0=float(d0),
         renorm_every=renorm_every,
         n_separations=n_separations,
-        rng=make_rng(0) if rng is None else rng,
+        rng=make_rng(0) if rng is None else check_generator("rng", rng),
         subnet=np.arange(x0.shape[1]),
         conditional=False,
         record=False,
@@ -238,8 +242,8 @@ def lyapunov_from_derivative(
 
 def lyapunov_spectrum(
     step: Callable[[np.ndarray], np.ndarray],
-    jacobian: Callable[[np.ndarray], np.ndarray],
-    x0,
+    jacobian: Callable[[np.ndarray], np.ndarray] | None = None,
+    x0=None,
     *,
     steps: int,
     transient: int = 0,
@@ -253,8 +257,10 @@ def lyapunov_spectrum(
 
     Parameters
     ----------
-    step : callable
-        ``step(x)``, ``x`` of shape ``(B, n)`` → ``(B, n)``.
+    step : callable, ClosedLoop or model
+        ``step(x)``, ``x`` of shape ``(B, n)`` → ``(B, n)``; or a ``ClosedLoop`` (or a model,
+        through ``closed_loop_map()``), whose ``jacobian`` is used: then call
+        ``lyapunov_spectrum(closed_loop, x0, steps=...)``.
     jacobian : callable
         ``jacobian(x)``, ``x`` of shape ``(B, n)`` → ``d step / d x`` of shape ``(B, n, n)``.
     x0 : array_like, shape (B, n) or (n,)
@@ -279,6 +285,17 @@ def lyapunov_spectrum(
     """
     from seqbook.config import rng as make_rng
 
+    if x0 is None and jacobian is not None and not callable(jacobian):
+        jacobian, x0 = None, jacobian  # lyapunov_spectrum(closed_loop, x0, ...)
+    step, jacobian = as_map(step, jacobian)
+    if not callable(jacobian):
+        raise TypeError(
+            "jacobian must be a function jacobian(x) -> (B, n, n) (a ClosedLoop without one "
+            f"cannot give a spectrum), got {type(jacobian).__name__}"
+        )
+    if x0 is None:
+        raise TypeError("lyapunov_spectrum needs the initial states x0")
+    dt = positive_float(dt, "dt")
     x = as_states(x0, "x0")
     B, n = x.shape
     k = n if n_exponents is None else positive_int(n_exponents, "n_exponents")
@@ -286,7 +303,7 @@ def lyapunov_spectrum(
         raise ValueError(f"n_exponents must be <= n = {n}, got {k}")
     reorth_every = positive_int(reorth_every, "reorth_every")
     steps, transient = _check_steps(steps, transient, reorth_every)
-    rng = make_rng(0) if rng is None else rng
+    rng = make_rng(0) if rng is None else check_generator("rng", rng)
     for _ in range(transient):
         x = step(x)
     check_finite_step(x, transient)
@@ -432,9 +449,9 @@ def network_mle(
         idx = as_index(subnet, cl.n, "subnet")
     renorm_every = positive_int(renorm_every, "renorm_every")
     steps, transient = _check_steps(steps, transient, renorm_every)
-    if not (np.isfinite(d0) and d0 > 0):
-        raise ValueError(f"d0 must be a positive finite number, got {d0!r}")
-    rng = make_rng(0) if rng is None else rng
+    d0 = positive_float(d0, "d0")
+    dt = positive_float(dt, "dt")
+    rng = make_rng(0) if rng is None else check_generator("rng", rng)
     if x0 is None:
         n_samples = positive_int(n_samples, "n_samples")
         if cl.sample_state is not None:
