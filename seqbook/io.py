@@ -191,3 +191,63 @@ def load(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, Any]
     meta["library_version"] = header.get("library_version")
     meta["format_version"] = header.get("format_version")
     return params, meta
+
+
+class Checkpointable:
+    """Mixin: ``save(path)`` / ``load(path)`` for any object that can be written as arrays + JSON.
+
+    A class provides two methods and gets ``save``/``load`` (through :func:`save` and :func:`load`:
+    npz + JSON header, never pickle)::
+
+        def to_checkpoint(self) -> tuple[dict[str, ndarray], dict]:   # (arrays, meta)
+        @classmethod
+        def from_checkpoint(cls, arrays, meta): ...                     # the inverse
+
+    ``meta`` gets ``"model_class": type(self).__name__`` unless it names one itself, and
+    :meth:`load` refuses a checkpoint of another class with a ``ValueError`` naming both (use
+    :meth:`check_checkpoint_class` in ``from_checkpoint`` for the same check).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> class Counter(Checkpointable):
+    ...     def __init__(self, n):
+    ...         self.n = np.asarray(n)
+    ...     def to_checkpoint(self):
+    ...         return {"n": self.n}, {}
+    ...     @classmethod
+    ...     def from_checkpoint(cls, arrays, meta):
+    ...         cls.check_checkpoint_class(meta)
+    ...         return cls(arrays["n"])
+    >>> path = Counter([1, 2]).save(os.path.join(tempfile.mkdtemp(), "c"))
+    >>> Counter.load(path).n
+    array([1, 2])
+    """
+
+    def to_checkpoint(self) -> tuple[dict[str, np.ndarray], dict]:  # pragma: no cover - abstract
+        raise NotImplementedError(f"{type(self).__name__} must define to_checkpoint()")
+
+    @classmethod
+    def from_checkpoint(cls, arrays: dict[str, np.ndarray], meta: dict):  # pragma: no cover
+        raise NotImplementedError(f"{cls.__name__} must define from_checkpoint(arrays, meta)")
+
+    @classmethod
+    def check_checkpoint_class(cls, meta: dict) -> None:
+        """``ValueError`` unless ``meta["model_class"]`` is this class's name."""
+        if meta.get("model_class") != cls.__name__:
+            raise ValueError(
+                f"checkpoint holds model_class {meta.get('model_class')!r}, expected {cls.__name__!r}"
+            )
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Save to ``path`` (``.npz`` appended if missing) with :func:`save`; returns the path."""
+        arrays, meta = self.to_checkpoint()
+        meta = dict(meta)
+        meta.setdefault("model_class", type(self).__name__)
+        return save(path, arrays, meta)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike):
+        """Load an object saved with :meth:`save` (``ValueError`` for a foreign checkpoint)."""
+        arrays, meta = load(path)
+        return cls.from_checkpoint(arrays, meta)

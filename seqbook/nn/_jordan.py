@@ -23,20 +23,22 @@ import numpy as np
 from scipy.special import expit, logit
 
 from seqbook.nn import init
-from seqbook.nn._base import ModelBase, observed_batch
+from seqbook.nn._base import ModelBase
 from seqbook.nn._checks import (
     check_dtype,
     check_finite_array,
     check_int,
-    check_mix,
+    check_mask01,
     check_tau,
     check_units,
 )
-from seqbook.nn._leaky import FEEDBACK_GRADS
 from seqbook.nn.activations import sigmoid_grad_from_a
 from seqbook.nn.batch import Batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.losses import mse
+from seqbook.nn.state import State
+
+__all__ = ["JordanNet"]
 
 
 class JordanNet(ModelBase):
@@ -56,6 +58,8 @@ class JordanNet(ModelBase):
         weight_scale: float = 1.0,
         dtype=np.float64,
         rng: np.random.Generator | None = None,
+        W_H_mask=None,
+        W_U_mask=None,
     ):
         from seqbook.config import rng as make_rng
 
@@ -86,12 +90,28 @@ class JordanNet(ModelBase):
             self.params["c0"] = np.zeros((self.n_seq, self.c0_units.size), dt)
         if self.n_pb:
             self.params["rho"] = np.zeros((self.n_seq, self.n_pb), dt)
-        self._cfg = {
-            "n_x": self.n_x, "n_hidden": self.n_h, "n_context": self.n_c, "n_pb": self.n_pb,
-            "alpha": self.alpha, "n_seq": self.n_seq, "c0_units": self.c0_units.tolist(),
-            "weight_scale": float(weight_scale), "dtype": str(dt),
-        }  # fmt: skip
+        self._cfg = dict(
+            n_x=self.n_x,
+            n_hidden=self.n_h,
+            n_context=self.n_c,
+            n_pb=self.n_pb,
+            alpha=self.alpha,
+            n_seq=self.n_seq,
+            c0_units=self.c0_units.tolist(),
+            weight_scale=float(weight_scale),
+            dtype=str(dt),
+        )
         self.config_arrays = {"tau": self.tau}
+        # connectivity masks (lesions): 0 = no connection, kept at 0 in training
+        self.W_H_mask = self.W_U_mask = None
+        if W_H_mask is not None:
+            self.W_H_mask = check_mask01("W_H_mask", W_H_mask, (self.n_h, n_in_h)).astype(dt)
+            self.params["W_H"] *= self.W_H_mask
+            self.config_arrays["W_H_mask"] = self.W_H_mask
+        if W_U_mask is not None:
+            self.W_U_mask = check_mask01("W_U_mask", W_U_mask, (self.n_b, self.n_h)).astype(dt)
+            self.params["W_U"] *= self.W_U_mask
+            self.config_arrays["W_U_mask"] = self.W_U_mask
 
     # ------------------------------------------------------------------ state helpers
     def _ctx_native(self, c_logit: np.ndarray) -> np.ndarray:
@@ -199,9 +219,9 @@ class JordanNet(ModelBase):
                 expit(UB[t + 1], out=AB[t + 1])
         return {"S": S, "H": H, "AU": AU, "AB": AB, "UB": UB, "pb": pb}
 
-    def _backward(self, c, dY, beta, feedback_grad, need_weights=True):
+    def _backward(self, cache, dY, *, beta, feedback_grad: str, need_weights: bool = True):
         """BPTT; dY (T, B, n_x) = dE/dy_t. Returns grads, dE/d(context logits at 0), dE/dpb."""
-        S, H, AU, AB = c["S"], c["H"], c["AU"], c["AB"]
+        S, H, AU, AB = cache["S"], cache["H"], cache["AU"], cache["AB"]
         T, B, nx = dY.shape
         nb, nh = self.n_b, self.n_h
         W_Hx, W_Hc, W_Hp = self._split()
@@ -251,7 +271,7 @@ class JordanNet(ModelBase):
             dW_H = np.empty_like(self.params["W_H"])
             dW_H[:, :nx] = dzh2.T @ S.reshape(TB, nx)
             dW_H[:, nx:nb] = dzh2.T @ AB[:T, :, nx:].reshape(TB, self.n_c)
-            dW_H[:, nb:] = sum_dzh.T @ c["pb"]
+            dW_H[:, nb:] = sum_dzh.T @ cache["pb"]
             grads = {
                 "W_H": dW_H,
                 "b_H": sum_dzh.sum(axis=0),
@@ -261,28 +281,39 @@ class JordanNet(ModelBase):
         return grads, dctx0, dpb
 
     def _loss_core(
-        self, X, Tg, step_w, dim_w, ctx_logit0, pb, beta, feedback_grad, need_weights, native=False
+        self,
+        X,
+        Tg,
+        *,
+        step_w,
+        dim_w,
+        context0,
+        pb,
+        beta,
+        feedback_grad: str,
+        need_weights: bool,
+        native: bool = False,
     ):
-        """Loss and grads; ``ctx_logit0`` are context logits (or the native state if ``native``)."""
-        state0 = self._state0(X[0], ctx_logit0 if native else self._ctx_native(ctx_logit0))
-        c = self._forward(X, state0, pb, beta)
-        Y = c["AB"][1:, :, : self.n_x]
+        """Loss and grads; ``context0`` are context logits (or the native state if ``native``).
+
+        Returns ``(loss, grads, dE/d context0, dE/d pb)``.
+        """
+        state0 = self._state0(X[0], context0 if native else self._ctx_native(context0))
+        cache = self._forward(X, state0, pb, beta)
+        Y = cache["AB"][1:, :, : self.n_x]
         w = step_w[..., None] if dim_w is None else step_w[..., None] * dim_w
         loss, dY = mse(Y, Tg, w)
         grads, dctx0, dpb = self._backward(
-            c, dY.astype(self.dtype), beta, feedback_grad, need_weights
+            cache,
+            dY.astype(self.dtype),
+            beta=beta,
+            feedback_grad=feedback_grad,
+            need_weights=need_weights,
         )
         if not self.integrate and not native:  # context logits → a_Bc(0) = σ(logit)
-            s0 = expit(ctx_logit0)
+            s0 = expit(context0)
             dctx0 = dctx0 * s0 * (1.0 - s0)
         return loss, grads, dctx0, dpb
-
-    def _prep_mix(self, mix, feedback_grad):
-        if feedback_grad not in FEEDBACK_GRADS:
-            raise ValueError(
-                f"feedback_grad must be one of {list(FEEDBACK_GRADS)}, got {feedback_grad!r}"
-            )
-        return check_mix(mix, self.n_x, self.n_x, self.dtype)
 
     # ------------------------------------------------------------------ public API
     def loss_and_grad(self, batch: Batch, mix=0.0, feedback_grad: str = "exact"):
@@ -305,13 +336,24 @@ class JordanNet(ModelBase):
         batch = self._check_batch(batch, self.n_x, self.n_x)
         beta = self._prep_mix(mix, feedback_grad)
         idx = self._check_index(batch.index, batch.B)
-        cl = self.context_logits(idx, batch.B)
+        context0 = self.context_logits(idx, batch.B)
         pb = self._pb(idx, batch.B)
+        step_w, dim_w = self._loss_weights(batch)
         loss, grads, dctx0, dpb = self._loss_core(
-            self._tb(batch.inputs, "X"), self._tb(batch.targets, "Tg"),
-            batch.mask.T.astype(self.dtype),
-            None, cl, pb, beta, feedback_grad, True,
-        )  # fmt: skip
+            self._tb(batch.inputs, "X"),
+            self._tb(batch.targets, "Tg"),
+            step_w=step_w,
+            dim_w=dim_w,
+            context0=context0,
+            pb=pb,
+            beta=beta,
+            feedback_grad=feedback_grad,
+            need_weights=True,
+        )
+        if self.W_H_mask is not None:
+            grads["W_H"] *= self.W_H_mask
+        if self.W_U_mask is not None:
+            grads["W_U"] *= self.W_U_mask
         if self.c0_units.size:
             gc = np.zeros_like(self.params["c0"])
             np.add.at(gc, idx, dctx0[:, self.c0_units])
@@ -328,10 +370,15 @@ class JordanNet(ModelBase):
         beta = self._prep_mix(mix, "exact")
         idx = self._check_index(batch.index, batch.B)
         X = self._tb(batch.inputs)
-        cl = self.context_logits(idx, batch.B)
-        c = self._forward(X, self._state0(X[0], self._ctx_native(cl)), self._pb(idx, batch.B), beta)
-        w = batch.mask.T[..., None]
-        return mse(c["AB"][1:, :, : self.n_x], self._tb(batch.targets), w)[0]
+        context0 = self.context_logits(idx, batch.B)
+        state0 = self._state0(X[0], self._ctx_native(context0))
+        cache = self._forward(X, state0, self._pb(idx, batch.B), beta)
+        if batch.weights is None:
+            w = batch.mask.T[..., None]
+        else:
+            step_w, dim_w = self._loss_weights(batch)
+            w = step_w[..., None] if dim_w is None else step_w[..., None] * dim_w
+        return mse(cache["AB"][1:, :, : self.n_x], self._tb(batch.targets), w)[0]
 
     def forward(self, inputs, index=None, c0=None, pb=None, mix=0.0) -> dict:
         """Run on given inputs (open loop when ``mix = 0``: the actual sensation is the input).
@@ -358,65 +405,296 @@ class JordanNet(ModelBase):
         X = check_finite_array("inputs", inputs, ndim=3, shape=(None, None, self.n_x))
         B = X.shape[0]
         beta = self._prep_mix(mix, "exact")
-        cl = self.context_logits(index, B, c0)
+        context0 = self.context_logits(index, B, c0)
         pbv = self._pb(index, B, pb)
         X = self._tb(X)
-        c = self._forward(X, self._state0(X[0], self._ctx_native(cl)), pbv, beta)
-        st = c["UB"] if self.integrate else c["AB"]
+        cache = self._forward(X, self._state0(X[0], self._ctx_native(context0)), pbv, beta)
+        st = cache["UB"] if self.integrate else cache["AB"]
         return {
-            "y": self._bt(c["AB"][1:, :, : self.n_x]),
-            "context": self._bt(c["AB"][:, :, self.n_x :]),
+            "y": self._bt(cache["AB"][1:, :, : self.n_x]),
+            "context": self._bt(cache["AB"][:, :, self.n_x :]),
             "state": self._bt(st),
-            "h": self._bt(c["H"]),
+            "h": self._bt(cache["H"]),
         }
 
-    def generate(self, x0, steps: int, index=None, c0=None, pb=None) -> dict:
-        """Closed loop: the predicted sensation is the next input. Returns as :meth:`forward`.
+    # ------------------------------------------------------------------ recognition hooks
+    _recognition_momentum = 0.9  # Tani et al. 2008, Eq. 5
+    _no_c0_message = "this model has no learned initial context (c0_units is empty)"
 
-        ``state[:, t + 1]`` equals ``closed_loop_map(...).step(state[:, t])``.
-        """
-        steps = check_int("steps", steps)
-        x0 = check_finite_array("x0", x0, ndim=2, shape=(None, self.n_x))
-        X = np.zeros((x0.shape[0], steps, self.n_x))
-        X[:, 0] = x0
-        return self.forward(X, index=index, c0=c0, pb=pb, mix=1.0)
+    def _neutral_c0(self, B: int) -> np.ndarray:
+        """Start of the recognition search: logit 0 (activation 0.5, the paper's neutral state)."""
+        return np.zeros((B, self.c0_units.size), self.dtype)
 
-    def _recognise(self, observed, mask, iterations, closed_loop, fit_c0, fit_pb, step_fn,
-                   c0_init=None, rho_init=None, index=None):  # fmt: skip
-        iterations = check_int("iterations", iterations)
-        batch, dim_w, step_w = observed_batch(observed, self.n_x, self.n_x, mask)
-        B = batch.B
-        mix = 1.0 if closed_loop else (0.0 if dim_w is None else 1.0 - dim_w)
-        beta = self._prep_mix(mix, "exact")
-        X, Tg = self._tb(batch.inputs), self._tb(batch.targets)
-        sw = step_w.T.astype(self.dtype)
-        dw = None if dim_w is None else dim_w.astype(self.dtype)
-        state = {}
-        if fit_c0:
-            state["c0"] = (
-                np.zeros((B, self.c0_units.size), self.dtype)
-                if c0_init is None
-                else check_finite_array("c0_init", c0_init, ndim=2, shape=(B, self.c0_units.size))
-            ).astype(self.dtype)
-        if fit_pb:
-            state["rho"] = (
-                np.zeros((B, self.n_pb), self.dtype)
-                if rho_init is None
-                else check_finite_array("rho_init", rho_init, ndim=2, shape=(B, self.n_pb))
-            ).astype(self.dtype)
-        hist = np.empty(iterations)
-        for it in range(iterations):
-            cl = self.context_logits(index, B, state["c0"] if fit_c0 else None)
-            pb = expit(state["rho"]) if fit_pb else self._pb(index, B)
-            loss, _, dctx0, dpb = self._loss_core(X, Tg, sw, dw, cl, pb, beta, "exact", False)
-            hist[it] = loss
-            g = {}
+    def _recognition_objective(self, problem: dict, *, fit_c0: bool, fit_pb: bool, index):
+        """``variables -> (loss, grads)`` of a recognition search over ``c0`` and/or ``rho``."""
+        B = problem["B"]
+
+        def objective(variables):
+            context0 = self.context_logits(index, B, variables["c0"] if fit_c0 else None)
+            pb = expit(variables["rho"]) if fit_pb else self._pb(index, B)
+            loss, _, dctx0, dpb = self._loss_core(
+                problem["X"],
+                problem["Tg"],
+                step_w=problem["step_w"],
+                dim_w=problem["dim_w"],
+                context0=context0,
+                pb=pb,
+                beta=problem["beta"],
+                feedback_grad="exact",
+                need_weights=False,
+            )
+            grads = {}
             if fit_c0:
-                g["c0"] = dctx0[:, self.c0_units]
+                grads["c0"] = dctx0[:, self.c0_units]
             if fit_pb:
-                g["rho"] = dpb * pb * (1.0 - pb)
-            step_fn(state, g)
-        return state, hist
+                grads["rho"] = dpb * pb * (1.0 - pb)
+            return loss, grads
+
+        return objective
+
+    def _new_rows(self, key: str, n: int) -> np.ndarray:
+        """Rows for :meth:`add_sequences`: logit 0 (context 0.5, PB 0.5)."""
+        return np.zeros((n, self.params[key].shape[1]), self.dtype)
+
+    # ------------------------------------------------------------------ step API
+    def initial_state(
+        self, index=None, B: int | None = None, *, c0=None, pb=None, context=None
+    ) -> State:
+        """The state before the first step: context, PB (the sensory state comes with x_0).
+
+        Parameters
+        ----------
+        index : int or array (B,), optional
+            Training sequences whose learned ``c0`` / PB to start from (default ``0..B-1``;
+            with neither ``index`` nor ``B``: every training sequence).
+        B : int, optional
+            Batch size (with a scalar ``index``: B copies of that sequence's start).
+        c0 : ndarray (B, len(c0_units)), optional
+            Context logits of the ``c0_units`` (as :meth:`forward`'s ``c0``).
+        pb : ndarray (n_pb,) or (B, n_pb), optional
+            PB values overriding ``σ(ρ[index])``.
+        context : ndarray (B, n_context), optional
+            The whole initial context in the engine's own terms: potentials u_Bc with
+            integration, activations a_Bc without (``forward(...)["state"][:, t, n_x:]``).
+
+        Returns
+        -------
+        State
+            ``context``, ``pb``; ``x_state``, ``a``, ``h``, ``y`` are ``None`` until the first
+            step, which sets the sensory state from its input as :meth:`forward` does
+            (``a_Bx(0) = x_0``).
+        """
+        if B is None and index is None:
+            for given in (c0, context, pb):
+                if given is not None and np.ndim(given) == 2:
+                    B = np.shape(given)[0]
+                    break
+        if index is None:
+            B = self.n_seq if B is None else B
+        else:
+            B = np.size(index) if B is None else B
+        if context is not None:
+            if c0 is not None:
+                raise ValueError("give c0 (the c0_units) or context (all context units), not both")
+            ctx = check_finite_array("context", context, ndim=2, shape=(B, self.n_c))
+            ctx = np.array(ctx, dtype=self.dtype)
+        else:
+            ctx = self._ctx_native(self.context_logits(index, B, c0))
+        pbv = np.array(self._pb(index, B, pb), dtype=self.dtype)
+        arrays = {"x_state": None, "context": ctx, "a": None, "h": None, "pb": pbv, "y": None}
+        return State(self, arrays)
+
+    def step(self, x, state: State, *, mix=None) -> tuple[np.ndarray, State]:
+        """One time step: read the sensation ``x`` (B, n_x), return ``(y_t, new state)``.
+
+        ``y_t = a_Bx(t+1)`` (B, n_x) is the prediction of the next sensation. With ``mix`` β
+        the hidden layer reads ``(1 - β) x + β a_Bx(t)`` (the own prediction), as
+        :meth:`forward` with ``mix``; ``x`` may be ``None`` when β = 1 everywhere after the first
+        step. The first step sets the sensory state from ``x`` (``a_Bx(0) = x_0``). Stepping T
+        times equals :meth:`forward` / :meth:`generate`. The given state is not changed.
+        """
+        state = self._check_state(state)
+        beta = None if mix is None else self._prep_mix(mix, "exact")
+        x = self._step_input(x, state, beta)
+        nx, B = self.n_x, state.B
+        if state.x_state is None:
+            bottom = self._state0(x, state.context)  # u_B(0) (or a_B(0)) from x_0
+            ab = expit(bottom) if self.integrate else bottom
+        else:
+            bottom = np.concatenate([state.x_state, state.context], axis=1)
+            ab = state.a
+        if x is None:
+            s = np.array(ab[:, :nx])
+        elif beta is not None:
+            # s_t = (1 - β) x_t + β a_Bx(t)
+            s = np.multiply(x, 1.0 - beta)
+            s += beta * ab[:, :nx]
+        else:
+            s = x
+        W_Hx, W_Hc, W_Hp = self._split()
+        const = self.params["b_H"] + state.pb @ W_Hp.T
+        # Tani et al. 2008, §3.1: h = σ(W_H [s; a_Bc; pb] + b_H), a_U = σ(W_U h + b_U)
+        h = np.matmul(s, W_Hx.T.copy())
+        h += const
+        if self.n_c:
+            h += np.matmul(ab[:, nx:], W_Hc.T.copy())
+        expit(h, out=h)
+        au = np.matmul(h, self.params["W_U"].T.copy())
+        au += np.tile(self.params["b_U"], (B, 1))
+        expit(au, out=au)
+        if self.integrate:
+            # Eq. 2-3: u_B(t+1) = u_B(t) - u_B(t)/τ + (a_U(t) - 0.5)/(α τ), a_B(t+1) = σ(u_B(t+1))
+            drive = np.subtract(au, 0.5)
+            drive *= self.k
+            bottom_next = np.multiply(bottom, self.decay)
+            bottom_next += drive
+            ab_next = expit(bottom_next)
+        else:
+            bottom_next = ab_next = au
+        y = np.array(ab_next[:, :nx])
+        arrays = {
+            "x_state": np.array(bottom_next[:, :nx]),
+            "context": np.array(bottom_next[:, nx:]),
+            "a": ab_next,
+            "h": h,
+            "pb": state.pb,
+            "y": y,
+        }
+        return y.copy(), State(self, arrays, t=state.t + 1)
+
+    def _units_layout(self) -> tuple[int, dict[str, np.ndarray]]:
+        nx, nb, nh = self.n_x, self.n_b, self.n_h
+        n = nb + nh + self.n_pb
+        groups = {
+            "all": np.arange(n),
+            "bottom": np.arange(nb),
+            "io": np.arange(nx),
+            "context": np.arange(nx, nb),
+            "hidden": np.arange(nb, nb + nh),
+        }
+        if self.c0_units.size:
+            groups["c0"] = nx + self.c0_units
+        if self.n_pb:
+            groups["pb"] = np.arange(nb + nh, n)
+        return n, groups
+
+    def _state_width(self, name: str) -> int:
+        return {"x_state": self.n_x, "context": self.n_c, "a": self.n_b, "h": self.n_h,
+                "pb": self.n_pb}[name]  # fmt: skip
+
+    def _unit_values(self, state: State, what: str) -> np.ndarray:
+        """Flat (B, n_b + n_h + n_pb) values; NaN where not defined (before the first step)."""
+        if what not in ("a", "u"):
+            raise ValueError(f"what must be 'a' (activations) or 'u' (potentials), got {what!r}")
+        B, nx, nb, nh = state.B, self.n_x, self.n_b, self.n_h
+        out = np.full((B, nb + nh + self.n_pb), np.nan, self.dtype)
+        if what == "u":
+            if not self.integrate:
+                raise ValueError(
+                    f"this {type(self).__name__} has a discrete bottom layer (integrate=False): "
+                    f"its units have no potentials; use what='a'"
+                )
+            if state.x_state is not None:
+                out[:, :nx] = state.x_state
+            out[:, nx:nb] = state.context
+            return out
+        if state.a is not None:
+            out[:, :nb] = state.a
+        else:
+            out[:, nx:nb] = expit(state.context) if self.integrate else state.context
+        if state.h is not None:
+            out[:, nb : nb + nh] = state.h
+        out[:, nb + nh :] = state.pb
+        return out
+
+    def get_units(self, state: State, group, what: str = "a") -> np.ndarray:
+        """Values of a unit group in ``state``: activations (``"a"``) or potentials (``"u"``).
+
+        Groups: ``"io"``, ``"context"``, ``"c0"``, ``"bottom"``, ``"hidden"`` (the last step's),
+        ``"pb"``, ``"all"``. Potentials exist for the bottom layer of an integrating model.
+        """
+        values = super().get_units(state, group, what)
+        if np.isnan(values).any():
+            raise ValueError(
+                f"group {group!r} is not defined in this state ({what!r} of the sensory or hidden "
+                f"units exists only after the first step, potentials only for the bottom layer)"
+            )
+        return values
+
+    def _write_units(self, state: State, idx, values, what: str) -> None:
+        nx, nb, nh = self.n_x, self.n_b, self.n_h
+        if what not in ("a", "u"):
+            raise ValueError(f"what must be 'a' (activations) or 'u' (potentials), got {what!r}")
+        if np.any((idx >= nb) & (idx < nb + nh)):
+            raise ValueError(
+                "the hidden units are recomputed from the bottom layer and the PB at every step: "
+                "set 'io', 'context' or 'pb' instead"
+            )
+        if what == "u" and not self.integrate:
+            raise ValueError(
+                "a discrete bottom layer (integrate=False) has no potentials; use what='a'"
+            )
+        if np.any(idx < nx) and state.x_state is None:
+            raise ValueError(
+                "the sensory units are set by the first input: step once before setting 'io'"
+            )
+        pb_idx = idx[idx >= nb + nh] - (nb + nh)
+        pb_vals = values[:, idx >= nb + nh]
+        b_idx = idx[idx < nb]
+        b_vals = values[:, idx < nb]
+        if pb_idx.size:
+            if what == "u":
+                raise ValueError(
+                    "the PB units have no potentials here; set their values with what='a'"
+                )
+            pb = np.array(state.pb)
+            pb[:, pb_idx] = pb_vals
+            state._set("pb", pb)
+        if not b_idx.size:
+            return
+        native = self.integrate and what == "a"  # activations of an integrating layer
+        if state.x_state is None:
+            ctx = np.array(state.context)
+            ctx[:, b_idx - nx] = logit(b_vals) if native else b_vals
+            state._set("context", ctx)
+            return
+        a = np.array(state.a)
+        if native:
+            a[:, b_idx] = b_vals  # the next step reads these activations (potentials unchanged)
+            state._set("a", a)
+            return
+        bottom = np.concatenate([state.x_state, state.context], axis=1)
+        bottom[:, b_idx] = b_vals
+        state._set("x_state", bottom[:, :nx])
+        state._set("context", bottom[:, nx:])
+        state._set("a", expit(bottom) if self.integrate else bottom.copy())
+
+    def _refresh_state(self, state: State) -> None:  # pragma: no cover - no state vector
+        pass
+
+    def _connectivity(self) -> np.ndarray:
+        """Flat 0/1 matrix ``C[dst, src]`` over [bottom, hidden, pb] units (W_H and W_U)."""
+        nb, nh = self.n_b, self.n_h
+        n = nb + nh + self.n_pb
+        C = np.zeros((n, n))
+        hid = slice(nb, nb + nh)
+        WHm = np.ones((nh, nb + self.n_pb)) if self.W_H_mask is None else self.W_H_mask
+        WUm = np.ones((nb, nh)) if self.W_U_mask is None else self.W_U_mask
+        C[hid, :nb] = WHm[:, :nb]
+        C[hid, nb + nh :] = WHm[:, nb:]
+        C[:nb, hid] = WUm
+        return C
+
+    def _with_connectivity(self, C: np.ndarray):
+        nb, nh = self.n_b, self.n_h
+        hid = slice(nb, nb + nh)
+        WHm = np.concatenate([C[hid, :nb], C[hid, nb + nh :]], axis=1)
+        WUm = C[:nb, hid]
+        arrays, meta = self.to_checkpoint()
+        arrays["const.W_H_mask"], arrays["const.W_U_mask"] = WHm, WUm
+        arrays["W_H"] = arrays["W_H"] * WHm
+        arrays["W_U"] = arrays["W_U"] * WUm
+        return type(self).from_checkpoint(arrays, meta)
 
     def _closed_loop(self, pb, c0_groups) -> ClosedLoop:
         nb, nx = self.n_b, self.n_x
@@ -455,5 +733,11 @@ class JordanNet(ModelBase):
         if self.c0_units.size:
             groups["c0"] = nx + self.c0_units
         names = "bottom potentials u_B = [u_Bx; u_Bc]" if integ else "activations [y; c]"
-        return ClosedLoop(step=step, n=nb, groups=groups, jacobian=jacobian,
-                          sample_state=sample_state, names=names)  # fmt: skip
+        return ClosedLoop(
+            step=step,
+            n=nb,
+            groups=groups,
+            jacobian=jacobian,
+            sample_state=sample_state,
+            names=names,
+        )

@@ -21,14 +21,14 @@ from __future__ import annotations
 import numpy as np
 
 from seqbook.nn import activations as act
-from seqbook.nn._base import ModelBase, observed_batch
-from seqbook.nn._checks import check_finite_array, check_int, check_mix
+from seqbook.nn._base import FEEDBACK_GRADS, ModelBase
+from seqbook.nn._checks import check_finite_array
 from seqbook.nn.batch import Batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.losses import output_loss
-from seqbook.nn.optim import make_optimizer
+from seqbook.nn.state import State
 
-FEEDBACK_GRADS = ("exact", "paper")
+__all__ = ["FEEDBACK_GRADS", "LeakyNet"]
 
 
 class LeakyNet(ModelBase):
@@ -142,22 +142,23 @@ class LeakyNet(ModelBase):
         return J
 
     def _weights(self):
+        """``(W/τ, W_in/τ, b/τ)``: the weights divided by the receiving unit's τ (masked)."""
         p = self.params
         W = p["W"] if self.W_mask is None else p["W"] * self.W_mask
         W_in = p["W_in"] if self.W_in_mask is None else p["W_in"] * self.W_in_mask
-        it = self.inv_tau[:, None]
-        return W * it, W_in * it, p["b"] * self.inv_tau
+        inv_tau = self.inv_tau[:, None]
+        return W * inv_tau, W_in * inv_tau, p["b"] * self.inv_tau
 
-    def initial_state(self, index=None, B: int | None = None) -> np.ndarray:
-        """Initial potentials ``u_{-1}`` of the sequences ``index``, shape (B, N).
-
-        Units in ``c0_units`` take the learned ``params["c0"][index]``; the others ``u0``.
-        """
+    def _initial_potentials(self, index=None, B: int | None = None, c0=None) -> np.ndarray:
+        """``u_{-1}`` (B, N): learned ``c0[index]`` (or the given ``c0``) on ``c0_units``, ``u0`` elsewhere."""
         if index is None:
             B = self.n_seq if B is None else B
         idx = self._check_index(index, B if B is not None else np.size(index))
         u = np.repeat(self.u0[None, :].astype(self.dtype), idx.size, axis=0)
-        if self.c0_units.size:
+        if c0 is not None:
+            c0 = check_finite_array("c0", c0, ndim=2, shape=(idx.size, self.c0_units.size))
+            u[:, self.c0_units] = c0
+        elif self.c0_units.size:
             u[:, self.c0_units] = self.params["c0"][idx]
         return u
 
@@ -174,8 +175,10 @@ class LeakyNet(ModelBase):
         """
         T, B, n_in = X.shape
         N, dt = self.N, self.dtype
-        Ws, Wins, bs = self._weights()
-        WhT = np.ascontiguousarray(np.concatenate([Ws, Wins, bs[:, None]], axis=1).T)
+        W_over_tau, W_in_over_tau, b_over_tau = self._weights()
+        WhT = np.ascontiguousarray(
+            np.concatenate([W_over_tau, W_in_over_tau, b_over_tau[:, None]], axis=1).T
+        )
         decay = np.tile(self.decay, (B, 1))  # (B, N): a full array multiplies faster than (N,)
         H = self._buf("H", (T + 1, B, N + n_in + 1))
         U = self._buf("U", (T, B, N))
@@ -224,12 +227,14 @@ class LeakyNet(ModelBase):
             Y = A[:, :, : self.n_out]
         return dict(U=U, A=A, H=H, Z=Z, Y=Y, Xt=Xt, u_init=u_init, a_init=a_init)
 
-    def _backward(self, c: dict, dZ: np.ndarray, beta, feedback_grad: str, need_weights=True):
+    def _backward(
+        self, cache: dict, dZ: np.ndarray, *, beta, feedback_grad: str, need_weights: bool = True
+    ):
         """BPTT (Tani 2014, Eq. 6-8). ``dZ`` (T, B, n_out) = dE/dz from the loss."""
-        U, A, Y = c["U"], c["A"], c["Y"]
+        U, A, Y = cache["U"], cache["A"], cache["Y"]
         T, B, N = U.shape
         no = self.n_out
-        Ws, Wins, _ = self._weights()
+        W_over_tau, W_in_over_tau, _ = self._weights()
         decay = np.tile(self.decay, (B, 1))
         dense = self.readout == "dense"
         exact = beta is not None and feedback_grad == "exact"
@@ -243,7 +248,7 @@ class LeakyNet(ModelBase):
         dy_fb = None
         for t in range(T - 1, -1, -1):
             # Tani 2014, Eq. 7: error from step t+1 through W (with the 1/τ_k of the receiver)
-            np.matmul(delta, Ws, out=da)
+            np.matmul(delta, W_over_tau, out=da)
             if dense:
                 if dy_fb is not None:
                     DZ[t] += self._out_backward(Y[t], dy_fb)
@@ -260,10 +265,10 @@ class LeakyNet(ModelBase):
             dUt += tmp
             delta = dUt
             # the path through the fed-back prediction: x~_t = (1-β) x_t + β y_{t-1}
-            dy_fb = (delta @ Wins) * beta if (exact and t > 0) else None
+            dy_fb = (delta @ W_in_over_tau) * beta if (exact and t > 0) else None
         # Tani 2014, Eq. 8: error at the initial state u_{-1}
-        np.matmul(delta, Ws, out=da)
-        a0 = c["a_init"]
+        np.matmul(delta, W_over_tau, out=da)
+        a0 = cache["a_init"]
         du_init = self._act_backward(da, a0, self._fprime(a0), np.empty_like(da))
         du_init += decay * delta
         grads = {}
@@ -271,7 +276,7 @@ class LeakyNet(ModelBase):
             TB = T * B
             # Tani 2014, Eq. 6: dE/dw_ij = sum_t (1/τ_i) dE/du_{i,t} a_{j,t-1}; the same product
             # with h_t = [a_{t-1}; x~_t; 1] gives W, W_in and b together
-            dWh = dU.reshape(TB, N).T @ c["H"][:T].reshape(TB, -1)
+            dWh = dU.reshape(TB, N).T @ cache["H"][:T].reshape(TB, -1)
             dWh *= self.inv_tau[:, None]
             dW, dW_in = np.ascontiguousarray(dWh[:, :N]), np.ascontiguousarray(dWh[:, N:-1])
             if self.W_mask is not None:
@@ -285,12 +290,7 @@ class LeakyNet(ModelBase):
         return grads, du_init
 
     # ------------------------------------------------------------------ public API
-    def _prep_mix(self, mix, feedback_grad):
-        if feedback_grad not in FEEDBACK_GRADS:
-            raise ValueError(
-                f"feedback_grad must be one of {list(FEEDBACK_GRADS)}, got {feedback_grad!r}"
-            )
-        return check_mix(mix, self.n_in, self.n_out, self.dtype)
+    _generate_keys = ("u", "a", "y")
 
     def forward(self, inputs, index=None, u_init=None, mix=0.0) -> dict:
         """Run the network on given inputs.
@@ -313,21 +313,35 @@ class LeakyNet(ModelBase):
         X = check_finite_array("inputs", inputs, ndim=3, shape=(None, None, self.n_in))
         B = X.shape[0]
         beta = self._prep_mix(mix, "exact")
-        u0 = self.initial_state(index, B) if u_init is None else self._check_u_init(u_init, B)
-        c = self._forward(self._tb(X), u0, beta)
+        u0 = self._initial_potentials(index, B) if u_init is None else self._check_u_init(u_init, B)
+        cache = self._forward(self._tb(X), u0, beta)
         return {
-            "u": self._bt(c["U"]),
-            "a": self._bt(c["A"]),
-            "z": self._bt(c["Z"]),
-            "y": self._bt(c["Y"]),
-            "x": self._bt(c["Xt"]),
+            "u": self._bt(cache["U"]),
+            "a": self._bt(cache["A"]),
+            "z": self._bt(cache["Z"]),
+            "y": self._bt(cache["Y"]),
+            "x": self._bt(cache["Xt"]),
         }
 
-    def _loss_core(self, X, Tg, step_w, dim_w, u_init, beta, feedback_grad, need_weights=True):
-        c = self._forward(X, u_init, beta)
-        loss, dZ = output_loss(c["Z"], c["Y"], Tg, self.out_groups, step_w, dim_w)
+    def _loss_core(
+        self,
+        X,
+        Tg,
+        *,
+        step_w,
+        dim_w,
+        u_init,
+        beta,
+        feedback_grad: str,
+        need_weights: bool = True,
+    ):
+        """Forward, loss and BPTT on (T, B, ·) arrays: ``(loss, grads, dE/du_{-1})``."""
+        cache = self._forward(X, u_init, beta)
+        loss, dZ = output_loss(cache["Z"], cache["Y"], Tg, self.out_groups, step_w, dim_w)
         dZ = dZ.astype(self.dtype, copy=False)
-        grads, du_init = self._backward(c, dZ, beta, feedback_grad, need_weights)
+        grads, du_init = self._backward(
+            cache, dZ, beta=beta, feedback_grad=feedback_grad, need_weights=need_weights
+        )
         return loss, grads, du_init
 
     def _check_targets(self, batch: Batch):
@@ -349,6 +363,7 @@ class LeakyNet(ModelBase):
         Parameters
         ----------
         batch : Batch
+            With ``weights``, each step (and dim) counts with its weight.
         mix : float or ndarray (n_in,)
             Closed-loop mix β (needs n_in == n_out). With ``feedback_grad="exact"`` the gradient
             includes the path through the fed-back prediction (equals finite differences);
@@ -365,15 +380,16 @@ class LeakyNet(ModelBase):
         self._check_targets(batch)
         beta = self._prep_mix(mix, feedback_grad)
         idx = self._check_index(batch.index, batch.B)
-        u0 = self.initial_state(idx)
+        u0 = self._initial_potentials(idx)
+        step_w, dim_w = self._loss_weights(batch)
         loss, grads, du_init = self._loss_core(
             self._tb(batch.inputs, "X"),
             self._tb(batch.targets, "Tg"),
-            batch.mask.T.astype(self.dtype),
-            None,
-            u0,
-            beta,
-            feedback_grad,
+            step_w=step_w,
+            dim_w=dim_w,
+            u_init=u0,
+            beta=beta,
+            feedback_grad=feedback_grad,
         )
         if self.c0_units.size:
             g = np.zeros_like(self.params["c0"])
@@ -385,101 +401,172 @@ class LeakyNet(ModelBase):
         """Loss only (same definition as :meth:`loss_and_grad`)."""
         batch = self._check_batch(batch, self.n_in, self.n_out)
         beta = self._prep_mix(mix, "exact")
-        c = self._forward(self._tb(batch.inputs), self.initial_state(batch.index), beta)
+        cache = self._forward(self._tb(batch.inputs), self._initial_potentials(batch.index), beta)
+        if batch.weights is None:
+            step_w, dim_w = batch.mask.T, None
+        else:
+            step_w, dim_w = self._loss_weights(batch)
         loss, _ = output_loss(
-            c["Z"], c["Y"], self._tb(batch.targets), self.out_groups, batch.mask.T, None
+            cache["Z"], cache["Y"], self._tb(batch.targets), self.out_groups, step_w, dim_w
         )
         return loss
 
-    def generate(self, x0, steps: int, index=None, u_init=None) -> dict:
-        """Closed-loop generation: the prediction ``y_t`` is the next input (needs n_in == n_out).
+    # ------------------------------------------------------------------ recognition hooks
+    def _neutral_c0(self, B: int) -> np.ndarray:
+        """Start of the recognition search: the fixed ``u0`` of the c0 units."""
+        return np.repeat(self.u0[None, self.c0_units], B, axis=0)
 
-        Parameters
-        ----------
-        x0 : ndarray, shape (B, n_in)
-            First input.
-        steps : int
-        index, u_init : see :meth:`forward`
-
-        Returns
-        -------
-        dict
-            ``"u"``, ``"a"`` (B, steps, N), ``"y"`` (B, steps, n_out). ``u[:, t]`` equals
-            ``closed_loop_map().step(u[:, t-1])`` for t >= 1.
-        """
-        steps = check_int("steps", steps)
-        x0 = check_finite_array("x0", x0, ndim=2, shape=(None, self.n_in))
-        X = np.zeros((x0.shape[0], steps, self.n_in))
-        X[:, 0] = x0
-        out = self.forward(X, index=index, u_init=u_init, mix=1.0)
-        return {"u": out["u"], "a": out["a"], "y": out["y"]}
-
-    def infer_initial_state(
-        self,
-        observed,
-        mask=None,
-        iterations: int = 200,
-        lr: float = 0.05,
-        closed_loop: bool = False,
-        optimizer: str = "adam",
-        c0_init=None,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Recognition: fit ``c0`` of each observed sequence with the weights frozen (Eq. 8).
-
-        Parameters
-        ----------
-        observed : Batch or ndarray (B, T, n_out)
-            Observed sequences (an array gives the next-step batch ``s[:-1] -> s[1:]``).
-        mask : ndarray (n_out,) or (B, T), optional
-            Observed output dims (1 = counts) or counted time steps. With a dims mask and
-            ``closed_loop=False``, unobserved input dims are fed from the network's own
-            prediction (β = 1 there), observed ones from the data.
-        iterations : int
-        lr : float
-        closed_loop : bool
-            Feed the own prediction back on every dim (pure generation from ``c0``).
-        optimizer : "adam" or "sgd"
-        c0_init : ndarray (B, n_c0), optional
-            Start (default: the fixed ``u0`` of those units, i.e. the neutral state).
-
-        Returns
-        -------
-        c0 : ndarray, shape (B, n_c0)
-        history : ndarray, shape (iterations,)
-            Loss before each update.
-        """
-        if not self.c0_units.size:
-            raise ValueError("this model has no learned initial-state units (c0_units is empty)")
-        iterations = check_int("iterations", iterations)
-        batch, dim_w, step_w = observed_batch(observed, self.n_in, self.n_out, mask)
-        B = batch.B
-        mix = 0.0
-        if self.n_in == self.n_out:
-            if closed_loop:
-                mix = 1.0
-            elif dim_w is not None:
-                mix = 1.0 - dim_w
-        beta = self._prep_mix(mix, "exact")
-        c0 = (
-            np.repeat(self.u0[None, self.c0_units], B, axis=0).astype(self.dtype)
-            if c0_init is None
-            else check_finite_array("c0_init", c0_init, ndim=2, shape=(B, self.c0_units.size))
-        ).astype(self.dtype)
-        state = {"c0": c0}
-        opt = make_optimizer(optimizer, lr)
-        X, Tg, sw = self._tb(batch.inputs), self._tb(batch.targets), step_w.T.astype(self.dtype)
-        dw = None if dim_w is None else dim_w.astype(self.dtype)
+    def _recognition_objective(self, problem: dict, *, fit_c0: bool, fit_pb: bool, index):
+        """``variables -> (loss, grads)`` of the recognition search (weights frozen)."""
+        B = problem["B"]
         u0 = np.repeat(self.u0[None, :], B, axis=0).astype(self.dtype)
-        hist = np.empty(iterations)
-        for it in range(iterations):
-            u0[:, self.c0_units] = state["c0"]
-            loss, _, du = self._loss_core(X, Tg, sw, dw, u0, beta, "exact", need_weights=False)
-            hist[it] = loss
-            opt.step(state, {"c0": du[:, self.c0_units]})
-        return state["c0"], hist
+        units = self.c0_units
+
+        def objective(variables):
+            u0[:, units] = variables["c0"]
+            loss, _, du = self._loss_core(
+                problem["X"],
+                problem["Tg"],
+                step_w=problem["step_w"],
+                dim_w=problem["dim_w"],
+                u_init=u0,
+                beta=problem["beta"],
+                feedback_grad="exact",
+                need_weights=False,
+            )
+            return loss, {"c0": du[:, units]}
+
+        return objective
+
+    # ------------------------------------------------------------------ step API
+    def initial_state(
+        self, index=None, B: int | None = None, *, c0=None, pb=None, context=None
+    ) -> State:
+        """The state before the first step: initial potentials ``u_{-1}`` and ``a_{-1} = f(u_{-1})``.
+
+        Parameters
+        ----------
+        index : int or array (B,), optional
+            Training sequences whose learned ``c0`` to start from (default ``0..B-1``; with
+            neither ``index`` nor ``B``: every training sequence).
+        B : int, optional
+            Batch size (with a scalar ``index``: B copies of that sequence's start).
+        c0 : ndarray (B, len(c0_units)), optional
+            Initial potentials of the ``c0_units`` (e.g. found by :meth:`infer_initial_state`).
+        pb : None
+            These models have no parametric bias.
+        context : ndarray (B, N), optional
+            The whole initial potential ``u_{-1}`` (e.g. ``forward(...)["u"][:, t]`` to resume
+            after step t).
+
+        Returns
+        -------
+        State
+            Arrays ``u``, ``a`` (B, N) and ``y = None``. Indexing the state indexes ``u``, as
+            for the (B, N) array this method used to return (``state[:, units] = c0``).
+        """
+        if pb is not None:
+            raise ValueError(f"{type(self).__name__} has no parametric bias: pb must be None")
+        if context is not None:
+            if c0 is not None:
+                raise ValueError("give c0 (the c0_units) or context (all units), not both")
+            ctx = np.asarray(context)
+            u = self._check_u_init(context, ctx.shape[0] if B is None and ctx.ndim == 2 else B)
+            u = np.array(u, dtype=self.dtype)
+        else:
+            if B is None and index is None and c0 is not None:
+                B = np.shape(c0)[0]
+            u = self._initial_potentials(index, B, c0)
+        return self._new_state(u)
+
+    def _new_state(self, u: np.ndarray, y=None, t: int = 0) -> State:
+        return State(self, {"u": u, "a": self._act(u), "y": y}, t=t, vector="u")
+
+    def step(self, x, state: State, *, mix=None) -> tuple[np.ndarray, State]:
+        """One time step of Eq. 3: read input ``x`` (B, n_in), return ``(y_t, new state)``.
+
+        ``y_t`` (B, n_out) is the prediction of the next input. With ``mix`` β (scalar or per
+        input dim) the input is ``(1 - β) x + β y_{t-1}`` (the previous prediction held by the
+        state; the first step always reads ``x``), exactly as :meth:`forward` with ``mix``;
+        ``x`` may be ``None`` when β = 1 everywhere (pure generation). Stepping T times equals
+        :meth:`forward` / :meth:`generate` on the same inputs. The given state is not changed.
+        """
+        state = self._check_state(state)
+        beta = None if mix is None else self._prep_mix(mix, "exact")
+        x = self._step_input(x, state, beta)
+        B, N, dense = state.B, self.N, self.readout == "dense"
+        y_prev = state.y
+        if x is None:
+            x_used = np.array(y_prev)
+        elif beta is not None and y_prev is not None:
+            # the fed-back input: x~_t = (1 - β) x_t + β y_{t-1}
+            x_used = np.multiply(x, 1.0 - beta)
+            x_used += beta * y_prev
+        else:
+            x_used = x
+        W_over_tau, W_in_over_tau, b_over_tau = self._weights()
+        WhT = np.ascontiguousarray(
+            np.concatenate([W_over_tau, W_in_over_tau, b_over_tau[:, None]], axis=1).T
+        )
+        h = np.empty((B, N + self.n_in + 1), self.dtype)
+        h[:, :N] = state.a
+        h[:, N:-1] = x_used
+        h[:, -1] = 1.0
+        # Tani 2014, Eq. 3: u_t = (1 - 1/τ) u_{t-1} + (W a_{t-1} + W_in x~_t + b)/τ
+        u = np.matmul(h, WhT)
+        u += state.u * np.tile(self.decay, (B, 1))
+        a = self._act(u)
+        if dense:
+            z = np.matmul(a, self.params["W_out"].T)
+            z += self.params["b_out"]
+            y = self._out(z)
+        else:
+            y = a[:, : self.n_out].copy()
+        new = State(self, {"u": u, "a": a, "y": y}, t=state.t + 1, vector="u")
+        return y.copy(), new
+
+    def _units_layout(self) -> tuple[int, dict[str, np.ndarray]]:
+        groups = {"all": np.arange(self.N)}
+        groups.update(self._named_groups())
+        return self.N, groups
+
+    def _named_groups(self) -> dict[str, np.ndarray]:  # pragma: no cover - per model
+        return {}
+
+    def _state_width(self, name: str) -> int:
+        return self.N
+
+    def _unit_values(self, state: State, what: str) -> np.ndarray:
+        if what not in ("a", "u"):
+            raise ValueError(f"what must be 'a' (activations) or 'u' (potentials), got {what!r}")
+        return state.a if what == "a" else state.u
+
+    def _write_units(self, state: State, idx, values, what: str) -> None:
+        arr = self._unit_values(state, what)
+        arr[:, idx] = values
+        if what == "u":
+            self._refresh_state(state)
+
+    def _refresh_state(self, state: State) -> None:
+        """After ``u`` was written: ``a = f(u)``."""
+        state._set("a", self._act(state.u))
+
+    def _connectivity(self) -> np.ndarray:
+        """(N, N) 0/1 matrix: ``C[dst, src] = 1`` where unit src drives unit dst (``W_mask``)."""
+        return np.ones((self.N, self.N)) if self.W_mask is None else np.array(self.W_mask, float)
+
+    def _with_connectivity(self, C: np.ndarray):
+        arrays, meta = self.to_checkpoint()
+        arrays["const.W_mask"] = C
+        arrays["W"] = arrays["W"] * C
+        return type(self).from_checkpoint(arrays, meta)
+
+    def _new_rows(self, key: str, n: int) -> np.ndarray:
+        """Rows for :meth:`add_sequences`: the neutral start ``u0`` of the c0 units."""
+        return self._neutral_c0(n)
 
     def _closed_loop(self, x_const, groups: dict, names: str) -> ClosedLoop:
-        Ws, Wins, bs = self._weights()
+        W_over_tau, W_in_over_tau, b_over_tau = self._weights()
         decay = self.decay
         dense = self.readout == "dense"
         feedback = x_const is None
@@ -490,7 +577,7 @@ class LeakyNet(ModelBase):
             )
         if not feedback:
             x = check_finite_array("x", x_const, ndim=1, shape=(self.n_in,), dtype=self.dtype)
-            drive = x @ Wins.T + bs
+            drive = x @ W_in_over_tau.T + b_over_tau
         N = self.N
         params = self.params
 
@@ -503,26 +590,26 @@ class LeakyNet(ModelBase):
         def step(u):
             u = np.asarray(u, dtype=self.dtype)
             a = self._act(u)
-            nxt = decay * u + a @ Ws.T
-            nxt += (_y(u, a) @ Wins.T + bs) if feedback else drive
+            nxt = decay * u + a @ W_over_tau.T
+            nxt += (_y(u, a) @ W_in_over_tau.T + b_over_tau) if feedback else drive
             return nxt
 
         def jacobian(u):
             u = np.asarray(u, dtype=self.dtype)
             a = self._act(u)
             Ja = self._act_jacobian(u, a)
-            J = np.matmul(Ws, Ja)
+            J = np.matmul(W_over_tau, Ja)
             if feedback:
                 if dense:
                     y = _y(u, a)
                     Jy = np.matmul(self._out_jacobian(y), params["W_out"]) @ Ja
                 else:
                     Jy = Ja[:, : self.n_out, :]
-                J += np.matmul(Wins, Jy)
+                J += np.matmul(W_in_over_tau, Jy)
             J[:, np.arange(N), np.arange(N)] += decay
             return J
 
-        u_ref = self.initial_state(np.arange(self.n_seq))
+        u_ref = self._initial_potentials(np.arange(self.n_seq))
 
         def sample_state(n, rng):
             """Learned initial states (random sequence) plus N(0, 1) noise on every unit."""

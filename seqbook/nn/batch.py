@@ -7,6 +7,9 @@ A ``Batch`` holds B sequences of (up to) T steps::
     mask    (B, T)         1 where a step counts in the loss, 0 for padding
     index   (B,)           which training sequence each row is (selects its learned
                            initial state c0 / parametric bias)
+    weights (B, T) or (B, T, n_out), optional
+                           real-valued loss weights >= 0 per step (or per step and output
+                           dim), multiplying the mask: a step counts ``mask * weight`` times
 
 :func:`pad_batch` builds one from lists of unequal-length arrays; :func:`next_step_batch` builds
 the usual next-step-prediction batch (``inputs = s[:-1]``, ``targets = s[1:]``) from whole
@@ -20,17 +23,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seqbook.nn._checks import check_finite_array
+from seqbook.nn._checks import check_finite_array, check_weights
 
 
 @dataclass
 class Batch:
-    """Validated container of padded sequences (see the module docstring for shapes)."""
+    """Validated container of padded sequences (see the module docstring for shapes).
+
+    The loss counts entry (b, t, i) with weight ``mask[b, t] * weights[b, t(, i)]``: the MSE is
+    the weighted mean over the counted entries; the KL of a softmax group is weighted per unit
+    and averaged over the counted steps (the mask). ``mask`` is 0/1 (padding); ``weights`` are
+    any finite numbers >= 0 (NaN and negative weights are refused).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> b = Batch(np.zeros((2, 5, 1)), np.ones((2, 5, 1)), weights=np.linspace(0, 1, 5) * np.ones((2, 1)))
+    >>> b.B, b.T, b.weights.shape
+    (2, 5, (2, 5))
+    """
 
     inputs: np.ndarray
     targets: np.ndarray
     mask: np.ndarray | None = None
     index: np.ndarray | None = None
+    weights: np.ndarray | None = None
 
     def __post_init__(self):
         self.inputs = check_finite_array("inputs", self.inputs, ndim=3, shape=(None, None, None))
@@ -56,6 +73,10 @@ class Batch:
             if idx.size and idx.min() < 0:
                 raise ValueError(f"index must be non-negative, got {idx.tolist()}")
             self.index = idx.astype(int)
+        if self.weights is not None:
+            w = np.asarray(self.weights)
+            shape = (B, T) if w.ndim == 2 else (B, T, self.targets.shape[2])
+            self.weights = check_weights("weights", w, shape)
 
     @property
     def B(self) -> int:
@@ -75,7 +96,8 @@ class Batch:
     def subset(self, rows) -> Batch:
         """A batch of the given rows (same index values)."""
         rows = np.asarray(rows)
-        return Batch(self.inputs[rows], self.targets[rows], self.mask[rows], self.index[rows])
+        w = None if self.weights is None else self.weights[rows]
+        return Batch(self.inputs[rows], self.targets[rows], self.mask[rows], self.index[rows], w)
 
 
 def _stack_padded(name: str, seqs: Sequence, T: int) -> np.ndarray:

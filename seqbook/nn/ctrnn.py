@@ -147,6 +147,12 @@ class CTRNN(LeakyNet):
             self.config_arrays["W_in_mask"] = self.W_in_mask
         self._setup_engine()
 
+    def _named_groups(self) -> dict[str, np.ndarray]:
+        groups = {"hidden": np.arange(self.N)}
+        if self.c0_units.size:
+            groups["c0"] = self.c0_units
+        return groups
+
     def closed_loop_map(self, x=None) -> ClosedLoop:
         """The autonomous map on the potentials ``u`` (shape (N,)).
 
@@ -161,7 +167,4 @@ class CTRNN(LeakyNet):
             Groups: ``"all"``, ``"hidden"`` (all units) and ``"c0"`` (the learned-initial-state
             units, if any). ``sample_state``: a learned initial state plus N(0, 1) noise.
         """
-        groups = {"hidden": np.arange(self.N)}
-        if self.c0_units.size:
-            groups["c0"] = self.c0_units
-        return self._closed_loop(x, groups, "membrane potentials u")
+        return self._closed_loop(x, self._named_groups(), "membrane potentials u")

@@ -18,7 +18,6 @@ import numpy as np
 
 from seqbook.nn._jordan import JordanNet
 from seqbook.nn.closed_loop import ClosedLoop
-from seqbook.nn.optim import make_optimizer
 
 
 class JordanCTRNN(JordanNet):
@@ -47,6 +46,10 @@ class JordanCTRNN(JordanNet):
         Gain of the Glorot-uniform initial weights.
     dtype : float32 or float64
     rng : numpy.random.Generator, optional
+    W_H_mask : 0/1 array (n_hidden, n_x + n_context), optional
+        Connectivity of ``W_H`` (0 = cut; kept at 0 in training). See :meth:`lesioned`.
+    W_U_mask : 0/1 array (n_x + n_context, n_hidden), optional
+        Connectivity of ``W_U``.
     """
 
     def __init__(
@@ -61,54 +64,26 @@ class JordanCTRNN(JordanNet):
         weight_scale: float = 1.0,
         dtype=np.float64,
         rng: np.random.Generator | None = None,
+        W_H_mask=None,
+        W_U_mask=None,
     ):
         super().__init__(
-            n_x, n_hidden, n_context, 0, True, tau, alpha, n_seq, c0_units, weight_scale, dtype, rng
+            n_x=n_x,
+            n_hidden=n_hidden,
+            n_context=n_context,
+            n_pb=0,
+            integrate=True,
+            tau=tau,
+            alpha=alpha,
+            n_seq=n_seq,
+            c0_units=c0_units,
+            weight_scale=weight_scale,
+            dtype=dtype,
+            rng=rng,
+            W_H_mask=W_H_mask,
+            W_U_mask=W_U_mask,
         )
         self.config = {k: v for k, v in self._cfg.items() if k != "n_pb"}
-
-    def infer_initial_state(
-        self,
-        observed,
-        mask=None,
-        iterations: int = 200,
-        lr: float = 0.05,
-        closed_loop: bool = False,
-        optimizer: str = "adam",
-        c0_init=None,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Recognition: search the initial context with the weights frozen (Eq. 5).
-
-        Parameters
-        ----------
-        observed : Batch or ndarray (B, T, n_x)
-            Observed sequences (an array gives the next-step batch ``s[:-1] -> s[1:]``).
-        mask : ndarray (n_x,) or (B, T), optional
-            Observed dims (e.g. vision only) or counted steps. With a dims mask and
-            ``closed_loop=False`` the unobserved dims are fed from the own prediction (their
-            values at step 0 still set the initial sensory state ``a_Bx(0)``).
-        iterations : int
-        lr : float
-        closed_loop : bool
-            Feed the own prediction back on every dim (generation from the initial context).
-        optimizer : "adam" or "sgd" (momentum 0.9, Eq. 5)
-        c0_init : ndarray (B, len(c0_units)), optional
-            Start; default 0 (activation 0.5, the paper's neutral (0.5, 0.5)).
-
-        Returns
-        -------
-        c0 : ndarray (B, len(c0_units))
-            Context logits; ``scipy.special.expit(c0)`` are the activations.
-        history : ndarray (iterations,)
-        """
-        if not self.c0_units.size:
-            raise ValueError("this model has no learned initial context (c0_units is empty)")
-        opt = make_optimizer(optimizer, lr, **({"momentum": 0.9} if optimizer == "sgd" else {}))
-        state, hist = self._recognise(
-            observed, mask, iterations, closed_loop, True, False,
-            lambda st, g: opt.step(st, g), c0_init=c0_init,
-        )  # fmt: skip
-        return state["c0"], hist
 
     def closed_loop_map(self) -> ClosedLoop:
         """The autonomous map on the bottom potentials ``u_B = [u_Bx; u_Bc]`` (closed loop).

@@ -212,6 +212,8 @@ class MTRNN(LeakyNet):
             g["c0"] = self.c0_units
         return g
 
+    _named_groups = groups
+
     def closed_loop_map(self, x=None) -> ClosedLoop:
         """The autonomous map on the potentials ``u`` (own prediction fed back unless ``x``).
 

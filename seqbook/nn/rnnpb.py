@@ -40,6 +40,7 @@ from seqbook.nn._checks import check_finite_array, check_int
 from seqbook.nn._jordan import JordanNet
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.optim import make_optimizer
+from seqbook.nn.state import State
 
 
 class RNNPB(JordanNet):
@@ -65,6 +66,9 @@ class RNNPB(JordanNet):
     weight_scale : float
     dtype : float32 or float64
     rng : numpy.random.Generator, optional
+    W_H_mask, W_U_mask : 0/1 arrays, optional
+        Connectivity of ``W_H`` (n_hidden, n_x + n_context + n_pb) and ``W_U`` (see
+        :meth:`lesioned`).
     """
 
     def __init__(
@@ -81,12 +85,26 @@ class RNNPB(JordanNet):
         weight_scale: float = 1.0,
         dtype=np.float64,
         rng: np.random.Generator | None = None,
+        W_H_mask=None,
+        W_U_mask=None,
     ):
         check_int("n_pb", n_pb, 1)
         super().__init__(
-            n_x, n_hidden, n_context, n_pb, integrate, tau, alpha, n_seq, c0_units, weight_scale,
-            dtype, rng,
-        )  # fmt: skip
+            n_x=n_x,
+            n_hidden=n_hidden,
+            n_context=n_context,
+            n_pb=n_pb,
+            integrate=integrate,
+            tau=tau,
+            alpha=alpha,
+            n_seq=n_seq,
+            c0_units=c0_units,
+            weight_scale=weight_scale,
+            dtype=dtype,
+            rng=rng,
+            W_H_mask=W_H_mask,
+            W_U_mask=W_U_mask,
+        )
         self.config = dict(self._cfg, integrate=self.integrate)
 
     @property
@@ -107,7 +125,9 @@ class RNNPB(JordanNet):
         k_b: float = 0.0,
         rho_init=None,
         index=None,
-    ) -> tuple[np.ndarray, np.ndarray]:
+        *,
+        return_path: bool = False,
+    ):
         """Recognition by PB regression: fit ρ of each observed sequence, weights frozen.
 
         Each iteration: ``Δρ = -lr ∂E/∂ρ (+ m Δρ_prev) + k_b (pb_target - σ(ρ))`` (with
@@ -135,28 +155,48 @@ class RNNPB(JordanNet):
             Start (default 0, PB = 0.5).
         index : array (B,), optional
             Learned initial context to use (only if the model has ``c0``).
+        return_path : bool
+            Also return the search path.
 
         Returns
         -------
         pb : ndarray (B, n_pb)
         history : ndarray (iterations,)
             Loss before each update.
+        path : ndarray (iterations + 1, B, n_pb)
+            Only with ``return_path=True``: the PB before each update and after the last
+            (``path[i]`` gave ``history[i]``; ``path[-1]`` is the result).
         """
         opt = make_optimizer(
             optimizer, lr, **({"momentum": momentum} if optimizer == "sgd" else {})
         )
         pull = self._pull(pb_target, k_b)
 
-        def step(state, g):
-            opt.step(state, g)
+        def update(variables, grads):
+            opt.step(variables, grads)
             if pull is not None:
-                state["rho"] += pull(expit(state["rho"]))
+                # binding (Sugita & Tani 2005): Δρ += k_b (pb_target - σ(ρ))
+                variables["rho"] += pull(expit(variables["rho"]))
 
-        state, hist = self._recognise(
-            observed, mask, iterations, closed_loop, False, True, step, rho_init=rho_init,
-            index=index,
-        )  # fmt: skip
-        return expit(state["rho"]), hist
+        iterations = check_int("iterations", iterations)
+        problem = self._recognition_problem(observed, mask, closed_loop)
+        B = problem["B"]
+        rho = (
+            np.zeros((B, self.n_pb), self.dtype)
+            if rho_init is None
+            else check_finite_array("rho_init", rho_init, ndim=2, shape=(B, self.n_pb))
+        ).astype(self.dtype)
+        variables = {"rho": rho}
+        objective = self._recognition_objective(problem, fit_c0=False, fit_pb=True, index=index)
+        hist, path = self._search(
+            variables,
+            objective,
+            update,
+            iterations,
+            path_of=(lambda v: expit(v["rho"])) if return_path else None,
+        )
+        pb = expit(variables["rho"])
+        return (pb, hist, path) if return_path else (pb, hist)
 
     def _pull(self, pb_target, k_b):
         if not (np.isfinite(k_b) and k_b >= 0):
@@ -237,7 +277,7 @@ class OnlinePBRegressor:
     -------
     >>> reg = OnlinePBRegressor(net, window=30, passes=50, lr=0.1)  # doctest: +SKIP
     >>> for t in range(T):                                         # doctest: +SKIP
-    ...     pb_t = reg.step(x[:, t])
+    ...     pb_t, y_next = reg.step(x[:, t])
     """
 
     def __init__(
@@ -266,13 +306,30 @@ class OnlinePBRegressor:
         self.reset()
 
     def reset(self) -> None:
-        """Forget the observed history."""
+        """Forget the observed history (and the running state)."""
         self.obs: deque = deque(maxlen=self.window + 1)
         self.ctx: deque = deque(maxlen=self.window + 1)  # native context aligned with obs
         self.rho = None
+        self.state = None
 
-    def step(self, x: np.ndarray) -> np.ndarray:
-        """Add observation ``x`` (B, n_x) and return the updated PB, shape (B, n_pb)."""
+    @property
+    def pb(self) -> np.ndarray | None:
+        """The current PB, shape (B, n_pb) (``None`` before the first step)."""
+        return None if self.rho is None else expit(self.rho)
+
+    def step(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Add observation ``x`` (B, n_x); return the updated PB and the prediction of the next step.
+
+        Returns
+        -------
+        pb : ndarray (B, n_pb)
+            The PB after this step's regression.
+        y_next : ndarray (B, n_x)
+            The model's prediction of the next observation, made with the new PB from the
+            model's running state after ``x`` (what a robot acts on while the PB adapts).
+            The state is kept in :attr:`state` (a :class:`seqbook.nn.State` whose ``y`` is
+            ``y_next``).
+        """
         m = self.model
         x = check_finite_array("x", x, ndim=2, shape=(None, m.n_x), dtype=m.dtype)
         B = x.shape[0]
@@ -284,43 +341,76 @@ class OnlinePBRegressor:
             self.rho = np.log(p0 / (1 - p0)).astype(m.dtype)
             self.ctx.append(m._ctx_native(np.zeros((B, m.n_c), m.dtype)))
             self.obs.append(x)
-            return expit(self.rho)
+            pb = expit(self.rho)
+            state = m.initial_state(0, B, pb=pb, context=self.ctx[0])
+            y_next, self.state = m.step(x, state, mix=self._mix())
+            return pb, y_next
         if x.shape[0] != self.rho.shape[0]:
             raise ValueError(f"x must have {self.rho.shape[0]} rows (streams), got {x.shape[0]}")
         self.obs.append(x)
         seq = np.stack(list(self.obs), axis=1)  # (B, W+1, n_x)
         c0 = self.ctx[0]
-        mix = 0.0
-        dim_w = None
-        if self.mask is not None:
-            dim_w = np.asarray(self.mask, dtype=float)
-            if dim_w.shape != (m.n_x,):
-                raise ValueError(f"mask must have shape ({m.n_x},), got {dim_w.shape}")
-            mix = 1.0 - dim_w
+        mix, dim_w = self._mix(), self._dim_weight()
         beta = m._prep_mix(mix, "exact")
         X = m._tb(seq[:, :-1])
         Tg = m._tb(seq[:, 1:])
         sw = np.ones(X.shape[:2], m.dtype)
-        state = {"rho": self.rho}
+        variables = {"rho": self.rho}
         opt = make_optimizer(self.optimizer, self.lr)
         pull = m._pull(self.pb_target, self.k_b)
         for _ in range(self.passes):
-            pb = expit(state["rho"])
-            _, _, _, dpb = m._loss_core(X, Tg, sw, dim_w, c0, pb, beta, "exact", False, True)
-            opt.step(state, {"rho": dpb * pb * (1.0 - pb)})
+            pb = expit(variables["rho"])
+            _, _, _, dpb = m._loss_core(
+                X,
+                Tg,
+                step_w=sw,
+                dim_w=dim_w,
+                context0=c0,
+                pb=pb,
+                beta=beta,
+                feedback_grad="exact",
+                need_weights=False,
+                native=True,
+            )
+            opt.step(variables, {"rho": dpb * pb * (1.0 - pb)})
             if pull is not None:
-                state["rho"] += pull(expit(state["rho"]))
-        self.rho = state["rho"]
+                variables["rho"] += pull(expit(variables["rho"]))
+        self.rho = variables["rho"]
         # re-run the window with the new PB and record the context at every observation
         pb = expit(self.rho)
         state0 = m._state0(X[0], c0)
-        c = m._forward(X, state0, pb, beta)
-        ctx = c["UB"][:, :, m.n_x :] if m.integrate else c["AB"][:, :, m.n_x :]
+        cache = m._forward(X, state0, pb, beta)
+        bottom = cache["UB"] if m.integrate else cache["AB"]
+        ctx = bottom[:, :, m.n_x :]
         # copies: the forward pass reuses its work arrays on the next call
         self.ctx = deque([ctx[t].copy() for t in range(ctx.shape[0])], maxlen=self.window + 1)
-        return expit(self.rho)
+        # the running state at the newest observation, then one step on it: the prediction
+        last = bottom[-1]
+        arrays = {
+            "x_state": np.array(last[:, : m.n_x]),
+            "context": np.array(last[:, m.n_x :]),
+            "a": np.array(cache["AB"][-1]),
+            "h": np.array(cache["H"][-1]),
+            "pb": np.array(pb),
+            "y": np.array(cache["AB"][-1][:, : m.n_x]),
+        }
+        state = State(m, arrays, t=len(self.obs) - 1)
+        y_next, self.state = m.step(x, state, mix=mix)
+        return pb, y_next
+
+    def _dim_weight(self):
+        if self.mask is None:
+            return None
+        dim_w = np.asarray(self.mask, dtype=float)
+        if dim_w.shape != (self.model.n_x,):
+            raise ValueError(f"mask must have shape ({self.model.n_x},), got {dim_w.shape}")
+        return dim_w
+
+    def _mix(self):
+        dim_w = self._dim_weight()
+        return 0.0 if dim_w is None else 1.0 - dim_w
 
     def run(self, observations: np.ndarray) -> np.ndarray:
         """Feed (B, T, n_x) observations step by step; PB after each step, shape (B, T, n_pb)."""
         obs = check_finite_array("observations", observations, ndim=3)
-        return np.stack([self.step(obs[:, t]) for t in range(obs.shape[1])], axis=1)
+        return np.stack([self.step(obs[:, t])[0] for t in range(obs.shape[1])], axis=1)
