@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 
 from seqbook import config, experiments
+from seqbook.book import commands as book_commands
 from seqbook.parallel import SweepError, SweepInterrupted
 
 
@@ -45,6 +46,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="list the experiments with one-line descriptions")
+    book_commands.add_subcommands(sub)  # book, check-exercises
     rp = sub.add_parser("reproduce", help="run one experiment and print its metrics and claims")
     rp.add_argument("name", help="experiment name (see `list`)")
     rp.add_argument(
@@ -208,6 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     if args.command == "list":
         return _cmd_list()
+    if args.command in book_commands.COMMANDS:
+        return book_commands.run(args)
     return _cmd_reproduce(args)
 
 
