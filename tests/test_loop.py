@@ -140,6 +140,68 @@ def test_bad_agents_worlds_and_arguments():
 
 
 # ---------------------------------------------------------------------------------------------
+# the scripted tutor through the runner
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "task,n,kw",
+    [
+        ("lift", 3, {}),
+        ("move_left", 2, {"object_xy": [0.22, -0.05]}),
+        ("alternate_touch_8x", 2, {}),
+        ("ball_roll", 2, {"obj": "ball"}),
+        ("lift_3x", 2, {"gain": 0.5}),
+    ],
+)
+def test_tutor_through_the_runner_gives_exactly_the_demonstrations(task, n, kw):
+    d = tutor.demonstrations(task, n, np.random.default_rng(11), **kw)
+    agent, world = L.tutor_agent(task, n, np.random.default_rng(11), **kw)
+    T = agent.policy.plan.T
+    assert T == d.sense.shape[1]
+    ep = L.run(agent, world, T)
+    assert np.array_equal(ep.sensation[:, :T], d.sense)
+    assert np.array_equal(ep.commands, d.targets)
+    assert np.array_equal(ep.world["obj_pos"][:, :T], d.obj_pos)
+    assert np.array_equal(ep.world["hands"][:, :T], d.hands)
+    assert np.array_equal(ep.events["held"], d.held)
+    for e in hum.EVENTS:
+        assert np.array_equal(ep.events[e], d.events[e]), e
+    assert np.array_equal(ep.agent["label"], d.labels)
+    assert np.array_equal(ep.agent["cart"], d.cart)
+    assert np.array_equal(ep.agent["ik_error"], d.ik_error)
+    assert agent.label_names == d.label_names
+    for k, v in d.final.items():
+        assert np.array_equal(ep.final[k], v), k
+    if task == "ball_roll":
+        assert np.array_equal(ep.world["obj_pos"][:, :T], d.obj_pos)
+        ep_b = L.run(*L.tutor_agent(task, n, np.random.default_rng(11), **kw), T, sense="ball")
+        assert np.array_equal(ep_b.sensation[:, :T, :3], d.ball)
+
+
+def test_a_tutor_taking_over_plans_from_the_scene_it_finds():
+    d = tutor.demonstrations("lift", 2, np.random.default_rng(5))
+    agent, world = L.tutor_agent("lift", 2, np.random.default_rng(5))
+    T = d.sense.shape[1]
+    # the robot waits at home for 4 steps (the world does not change), then the tutor starts
+    ep = L.run(L.switch(still(), agent, 4, reset_b=True), world, 4 + T)
+    assert np.array_equal(ep.commands[:, 4:], d.targets)
+    assert np.array_equal(ep.sensation[:, 4 : 4 + T], d.sense)
+    # moved object: the tutor, starting later, grasps it where it now is
+    agent, world = L.tutor_agent("lift", 2, np.random.default_rng(5))
+    hook = L.displace_object(2, [0.0, 0.03])
+    ep = L.run(L.switch(still(), agent, 4, reset_b=True), world, 4 + T, hooks=[hook])
+    assert ep.count("grasp").tolist() == [1, 1] and ep.final["held"].all()
+    assert np.allclose(ep.world["obj_pos"][:, 4, 1] - d.obj_pos[:, 0, 1], 0.03)
+
+
+def test_tutor_agent_refuses_a_world_of_another_size():
+    agent, _ = L.tutor_agent("lift", 2, np.random.default_rng(0))
+    with pytest.raises(ValueError, match="B=3 worlds; this tutor plans B=2"):
+        L.run(agent, hum.HumanoidWorld(3), 2)
+    with pytest.raises(TypeError, match="TutorPolicy"):
+        L.TutorAgent(still())
+
+
+# ---------------------------------------------------------------------------------------------
 # blend and switch
 # ---------------------------------------------------------------------------------------------
 def _const(q, name):

@@ -7,7 +7,8 @@ This package sits above :mod:`seqbook.nn`, :mod:`seqbook.robots` and :mod:`seqbo
   batched over the world's robots; records sensations, commands, the world's events and state,
   and what the agent and the hooks record.
 * agents (:mod:`seqbook.loop.agents`): :class:`ModelAgent` (a network and its two adapters,
-  :func:`humanoid_agent` for the humanoid), :class:`ControllerAgent` (an evolved CTRNN
+  :func:`humanoid_agent` for the humanoid), :func:`tutor_agent` (the humanoid's scripted tutor
+  and its world, reproducing ``tasks.tutor.demonstrations`` exactly), :class:`ControllerAgent` (an evolved CTRNN
   controller in the maze), :class:`FunctionAgent`, the scripted tutors of :mod:`seqbook.tasks`,
   and :func:`blend` / :func:`switch` of two agents;
 * hooks (:mod:`seqbook.loop.hooks`): :func:`perturb`, :func:`displace_object`,
@@ -30,11 +31,13 @@ from seqbook.loop.agents import (
     FunctionAgent,
     ModelAgent,
     Switch,
+    TutorAgent,
     arm_targets,
     blend,
     humanoid_agent,
     leaves,
     switch,
+    tutor_agent,
 )
 from seqbook.loop.episode import Episode
 from seqbook.loop.hooks import (
@@ -64,6 +67,7 @@ __all__ = [
     "ModelAgent",
     "ObjectsEnv",
     "Switch",
+    "TutorAgent",
     "arm_targets",
     "as_env",
     "batch_of",
@@ -81,4 +85,5 @@ __all__ = [
     "sensor_noise",
     "set_pose",
     "switch",
+    "tutor_agent",
 ]

@@ -37,11 +37,13 @@ __all__ = [
     "FunctionAgent",
     "ModelAgent",
     "Switch",
+    "TutorAgent",
     "arm_targets",
     "blend",
     "humanoid_agent",
     "leaves",
     "switch",
+    "tutor_agent",
 ]
 
 
@@ -318,6 +320,80 @@ def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs)
     return ModelAgent(
         model, None, lambda y: arm_targets(np.asarray(y)[:, head:], clip=clip), **kwargs
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# the scripted tutor
+# ---------------------------------------------------------------------------------------------
+class TutorAgent:
+    """The humanoid's scripted tutor (:class:`seqbook.tasks.tutor.TutorPolicy`) as an agent that
+    also records what it planned: ``label`` (the primitive executed, an index into
+    ``label_names``; for analysis only), ``cart`` (B, 2, 3) the Cartesian hand command,
+    ``ik_error`` (B,) and ``done`` (B,).
+
+    A ``TutorPolicy`` is an agent by itself; this wrapper adds the records. Make both the agent
+    and its world with :func:`tutor_agent`.
+    """
+
+    def __init__(self, policy, *, name: str = "tutor"):
+        from seqbook.tasks.tutor import TutorPolicy
+
+        if not isinstance(policy, TutorPolicy):
+            raise TypeError(f"policy must be a TutorPolicy, got {type(policy).__name__}")
+        self.policy, self.name = policy, name
+        self.label_names = policy.plan.label_names
+
+    def reset(self, world) -> None:
+        self.policy.reset(world)
+
+    def act(self, t: int, sensation: np.ndarray) -> np.ndarray:
+        return self.policy.act(t, sensation)
+
+    def record(self) -> dict:
+        p = self.policy
+        return {"label": p.label, "cart": p.cart, "ik_error": p.ik_error, "done": p.done}
+
+    def __repr__(self) -> str:
+        return f"TutorAgent({self.policy!r})"
+
+
+def tutor_agent(task, n: int, rng: np.random.Generator, *, ik_iter: int = 30, **variation):
+    """A scripted tutor for ``n`` demonstrations of ``task`` and the world it was planned for.
+
+    ``run(agent, world, T)`` with ``T = agent.policy.plan.T`` gives exactly
+    ``seqbook.tasks.tutor.demonstrations(task, n, rng, **variation)`` for the same ``rng``
+    state: ``episode.sensation[:, :T]`` is ``demos.sense``, ``episode.commands`` is
+    ``demos.targets``, the events, labels, hands and object positions agree bit for bit.
+
+    Parameters
+    ----------
+    task : str or list
+        A key of ``seqbook.tasks.tutor.TASKS`` or a list of primitives.
+    n : int
+    rng : numpy.random.Generator
+    ik_iter : int
+    **variation
+        ``obj``, ``object_xy``, ``object_sigma``, ``timing``, ``noise``, ``gain``,
+        ``world_params`` (see ``plan_demonstrations``).
+
+    Returns
+    -------
+    agent : TutorAgent
+    world : HumanoidWorld
+
+    Examples
+    --------
+    >>> from seqbook.config import rng
+    >>> from seqbook.loop import run
+    >>> agent, world = tutor_agent("lift", 2, rng(0))
+    >>> ep = run(agent, world, agent.policy.plan.T)
+    >>> ep.final["held"].tolist(), ep.count("grasp").tolist()
+    ([True, True], [1, 1])
+    """
+    from seqbook.tasks.tutor import TutorPolicy, plan_demonstrations
+
+    plan = plan_demonstrations(task, n, rng, **variation)
+    return TutorAgent(TutorPolicy(plan, ik_iter=ik_iter)), plan.make_world()
 
 
 # ---------------------------------------------------------------------------------------------
