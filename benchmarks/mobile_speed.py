@@ -69,25 +69,53 @@ def time_twin(maze, B, steps, closed_loop, repeats=3):
     return B * steps / best
 
 
-def main(argv=None):
+TARGET = 50.0  # the twin's robot-steps/s over pymunk's with one robot
+
+
+def main(argv=None) -> list[dict]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=300)
     args = ap.parse_args(argv)
     maze = make_maze()
     print(f"# mobile robot, maze with {len(maze.walls)} walls, {args.steps} steps of 0.1 s")
     print(f"# {platform.processor() or platform.machine()}, numpy {np.__version__}")
-    print("| controller | simulator | robots | robot-steps/s | vs pymunk 1 robot |")
-    print("|---|---|---:|---:|---:|")
+    rows = []
     for closed in (False, True):
         name = "CTRNN (closed loop)" if closed else "constant wheels"
         ref = time_pymunk(maze, 1, args.steps, closed)
-        rows = [
+        for sim, B, rate in [
             ("pymunk", 1, ref),
             ("pymunk, one space", 100, time_pymunk(maze, 100, args.steps // 3, closed)),
             ("numpy twin", 640, time_twin(maze, 640, args.steps, closed)),
-        ]
-        for sim, B, rate in rows:
-            print(f"| {name} | {sim} | {B} | {rate:,.0f} | {rate / ref:.1f}x |")
+        ]:
+            rows.append(
+                {
+                    "controller": name,
+                    "simulator": sim,
+                    "robots": B,
+                    "rate": rate,
+                    "ratio": rate / ref,
+                }
+            )
+    print(markdown(rows))
+    return rows
+
+
+def markdown(rows: list[dict]) -> str:
+    """The README table of ``rows``."""
+    lines = [
+        "| controller | simulator | robots | robot-steps/s | vs pymunk, 1 robot | target: twin ≥ 50× |",
+        "|---|---|---:|---:|---:|---|",
+    ]
+    for r in rows:
+        mark = (
+            ("met" if r["ratio"] >= TARGET else "missed") if r["simulator"] == "numpy twin" else "–"
+        )
+        lines.append(
+            f"| {r['controller']} | {r['simulator']} | {r['robots']} | {r['rate']:,.0f} | "
+            f"{r['ratio']:.1f}× | {mark} |"
+        )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

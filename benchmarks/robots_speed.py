@@ -70,7 +70,33 @@ def main(argv=None) -> list[dict]:
             f"{r['function']:<24} {r['batched']:>17.3g} {r['loop']:>14.3g} "
             f"{r['batched'] / r['loop']:>7.1f} {tgt:>8}{ok}"
         )
+    print()
+    print(markdown(rows))
     return rows
+
+
+def _e(x: float) -> str:
+    """``4.6e5`` style."""
+    mant, exp = f"{x:.1e}".split("e")
+    return f"{mant}e{int(exp)}"
+
+
+def markdown(rows: list[dict]) -> str:
+    """The README table of ``rows``."""
+    lines = [
+        "| function | batched [conf/s] | per-config loop [conf/s] | ratio | target |",
+        "|---|---:|---:|---:|---|",
+    ]
+    for r in rows:
+        if r["target"] is None:
+            mark = "–"
+        else:
+            mark = f"≥ {_e(r['target'])}, " + ("met" if r["batched"] >= r["target"] else "missed")
+        lines.append(
+            f"| {r['function']} | {_e(r['batched'])} | {_e(r['loop'])} | "
+            f"{r['batched'] / r['loop']:.0f} | {mark} |"
+        )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,78 @@
+"""CI time: ``bash .ci/run`` in a fresh clone of the committed tree, its phases timed.
+
+The clone (``git clone`` of this repository's ``HEAD`` into a temporary folder) is what CI sees:
+uncommitted files are not in it. ``.ci/run`` makes a fresh virtual environment, installs
+``environment.txt``, lints and runs the whole test suite at the quick scale; it prints the seconds
+since its start after each phase, which this script reads. Target: ≤ 30 min on 2 cores.
+
+Run: ``python benchmarks/ci_time.py``
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGET_MIN = 30.0
+
+
+def main(argv=None) -> dict:
+    with tempfile.TemporaryDirectory(prefix="seqbook-ci-") as tmp:
+        clone = Path(tmp, "repo")
+        subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=clone, capture_output=True, text=True
+        ).stdout.strip()
+        env = {k: v for k, v in os.environ.items() if k != "SEQBOOK_SCALE"}
+        env["CI"] = "true"
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            ["bash", ".ci/run"], cwd=clone, env=env, capture_output=True, text=True
+        )
+        total = time.perf_counter() - t0
+    out = proc.stdout + proc.stderr
+    phases = {k: int(v) for k, v in re.findall(r"^(install|lint|tests): (\d+) s", out, re.M)}
+    m = re.search(r"(\d+) passed", out)
+    row = {
+        "commit": head,
+        "seconds": total,
+        "exit": proc.returncode,
+        "install": phases.get("install"),
+        "lint": phases.get("lint"),
+        "tests": phases.get("tests"),
+        "passed": int(m.group(1)) if m else None,
+    }
+    if proc.returncode != 0:
+        print(out[-3000:], file=sys.stderr)
+    print(markdown(row))
+    return row
+
+
+def markdown(r: dict) -> str:
+    def phase(a, b):
+        if r.get(a) is None or (b and r.get(b) is None):
+            return "–"
+        return f"{(r[a] - (r[b] if b else 0)) / 60:.1f}"
+
+    ok = r["exit"] == 0
+    mark = ("met" if r["seconds"] / 60 <= TARGET_MIN else "missed") if ok else "CI failed"
+    return "\n".join(
+        [
+            "| commit | install [min] | lint [min] | tests [min] | tests passed | total [min] | "
+            "target ≤ 30 min |",
+            "|---|---:|---:|---:|---:|---:|---|",
+            f"| {r['commit']} | {phase('install', None)} | {phase('lint', 'install')} | "
+            f"{phase('tests', 'lint')} | {r['passed'] if r['passed'] is not None else '–'} | "
+            f"{r['seconds'] / 60:.1f} | {mark} |",
+        ]
+    )
+
+
+if __name__ == "__main__":
+    main()
