@@ -1,7 +1,9 @@
 """seqbook.nn — recurrent models with hand-written BPTT, optimisers and gradient checks.
 
-Models (each: ``params`` dict, ``forward``, ``loss_and_grad(batch) -> (loss, grads)``,
-``generate``, recognition, ``closed_loop_map() -> ClosedLoop``, ``save``/``load``):
+Models (the contract of :mod:`seqbook.nn.contract`: ``params`` dict, ``forward``,
+``loss_and_grad(batch) -> (loss, grads)``, ``generate``, the step API ``initial_state`` /
+``step`` with a :class:`State`, unit groups for hooks, recognition, ``closed_loop_map() ->
+ClosedLoop``, ``save``/``load``, a ``__repr__``):
 
 * :class:`CTRNN` — leaky-integrator units, per-unit τ (τ = 1: Elman), learned initial states.
 * :class:`JordanCTRNN` — Tani, Nishimoto & Paine (2008) §3.1: integrated bottom layer, learned
@@ -14,6 +16,21 @@ Models (each: ``params`` dict, ``forward``, ``loss_and_grad(batch) -> (loss, gra
 Building blocks: :class:`Batch`, :func:`pad_batch`, :func:`next_step_batch`; :class:`SGD`
 (the papers' momentum rule), :class:`Adam`; :func:`fit`; :func:`gradcheck`; ``activations``,
 ``losses``, ``init``; :class:`ClosedLoop` (the contract with ``seqbook.dynamics``).
+
+Example
+-------
+>>> import numpy as np
+>>> import seqbook.nn as nn
+>>> t = np.arange(31)
+>>> seqs = 0.8 * np.stack([np.sin(2 * np.pi * t / 15), np.cos(2 * np.pi * t / 15)], -1)[None]
+>>> net = nn.CTRNN(2, 10, 2, tau=2.0, n_seq=1, c0_units=[0, 1], rng=np.random.default_rng(0))
+>>> history = nn.fit(net, nn.next_step_batch(seqs), nn.Adam(0.02), epochs=300)
+>>> bool(history[-1] < 0.05 * history[0])
+True
+>>> state = net.initial_state(index=[0])
+>>> y, state = net.step(seqs[:, 0], state)
+>>> np.allclose(y, net.forward(seqs[:, :1], index=[0])["y"][:, 0])
+True
 """
 
 from seqbook.nn import activations, init, losses
@@ -25,6 +42,7 @@ from seqbook.nn.jordan_ctrnn import JordanCTRNN
 from seqbook.nn.mtrnn import MTRNN
 from seqbook.nn.optim import SGD, Adam
 from seqbook.nn.rnnpb import RNNPB, OnlinePBRegressor
+from seqbook.nn.state import State
 from seqbook.nn.train import fit
 
 __all__ = [
@@ -35,6 +53,7 @@ __all__ = [
     "RNNPB",
     "SGD",
     "Adam",
+    "State",
     "Batch",
     "ClosedLoop",
     "activations",

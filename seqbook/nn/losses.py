@@ -79,8 +79,8 @@ def kl_softmax(
         Softmax group sizes, summing to ``n``.
     step_weight : ndarray, shape (T, B)
         1 where a time step counts.
-    dim_weight : ndarray, shape (n,), optional
-        Per-unit weights (e.g. 0 for a group that is not observed).
+    dim_weight : ndarray, shape (n,) or (T, B, n), optional
+        Per-unit weights (e.g. 0 for a group that is not observed), or per step and unit.
     y : ndarray, shape (T, B, n), optional
         ``softmax_groups(z, sizes)`` if already computed (the forward pass has it).
 
@@ -100,7 +100,8 @@ def kl_softmax(
     loss = 0.0
     for t0 in range(0, z.shape[0], BLOCK_STEPS):
         blk = slice(t0, t0 + BLOCK_STEPS)
-        loss += _kl_block(z[blk], target[blk], sizes, step_weight[blk], dim_weight, y[blk], dz[blk])
+        dw = dim_weight if dim_weight is None or dim_weight.ndim == 1 else dim_weight[blk]
+        loss += _kl_block(z[blk], target[blk], sizes, step_weight[blk], dw, y[blk], dz[blk])
     dz /= total
     return loss / total, dz
 
@@ -157,7 +158,10 @@ def output_loss(
         ``kind`` in ``OUTPUT_KINDS``. MSE over all ``linear``/``sigmoid`` units together, plus KL
         over the ``softmax`` groups.
     step_weight : ndarray, shape (T, B)
-    dim_weight : ndarray, shape (n_out,), optional
+    dim_weight : ndarray, shape (n_out,) or (T, B, n_out), optional
+        Weights per output unit, or per step and unit (real-valued loss weights, >= 0). The MSE
+        normaliser is the sum of ``step_weight * dim_weight`` over the elementwise units; KL is
+        averaged over ``sum(step_weight)``.
 
     Returns
     -------
@@ -174,13 +178,16 @@ def output_loss(
     el = [(sl, kind) for sl, kind, _ in runs if kind != "softmax"]
     if el:
         # one MSE over all elementwise units together
-        total = float(step_weight.sum()) * sum(float(dw[sl].sum()) for sl, _ in el)
+        if dw.ndim == 1:
+            total = float(step_weight.sum()) * sum(float(dw[sl].sum()) for sl, _ in el)
+        else:  # step x dim weights
+            total = sum(float((step_weight[..., None] * dw[..., sl]).sum()) for sl, _ in el)
         total = total if total > 0 else 1.0
         for sl, kind in el:
             err = y[..., sl] - target[..., sl]
             diff = err * step_weight[..., None]  # the weighted error w (y - y*)
             if dim_weight is not None:
-                diff *= dw[sl]
+                diff *= dw[..., sl]
             loss += float(np.vdot(diff, err)) / total
             d = np.multiply(diff, 2.0 / total, out=dz[..., sl])
             if kind == "sigmoid":
@@ -190,7 +197,7 @@ def output_loss(
         if kind == "softmax":
             l_k, dz[..., sl] = kl_softmax(
                 z[..., sl], target[..., sl], sizes, step_weight,
-                None if dim_weight is None else dw[sl], y[..., sl],
+                None if dim_weight is None else dw[..., sl], y[..., sl],
             )  # fmt: skip
             loss += l_k
     return loss, dz

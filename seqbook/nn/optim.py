@@ -98,7 +98,9 @@ class SGD(_Optimizer):
         keys = self._keys(params, grads, keys)
         s = self._scale(grads, keys)
         for k in keys:
-            st = self.state.setdefault(k, {"dw": np.zeros_like(params[k])})
+            st = self.state.get(k)
+            if st is None or st["dw"].shape != params[k].shape:  # new, or grown (add_sequences)
+                st = self.state[k] = {"dw": np.zeros_like(params[k])}
             dw = st["dw"]
             # Tani et al. 2008, Eq. 4: Δw(n+1) = -η ∂E/∂w + m Δw(n)
             dw *= self.momentum
@@ -146,9 +148,13 @@ class Adam(_Optimizer):
         keys = self._keys(params, grads, keys)
         s = self._scale(grads, keys)
         for k in keys:
-            st = self.state.setdefault(
-                k, {"m": np.zeros_like(params[k]), "v": np.zeros_like(params[k]), "t": 0}
-            )
+            st = self.state.get(k)
+            if st is None or st["m"].shape != params[k].shape:  # new, or grown (add_sequences)
+                st = self.state[k] = {
+                    "m": np.zeros_like(params[k]),
+                    "v": np.zeros_like(params[k]),
+                    "t": 0,
+                }
             g = grads[k] * s if s != 1.0 else grads[k]
             st["t"] += 1
             st["m"] *= self.beta1
