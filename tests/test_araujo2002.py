@@ -6,15 +6,12 @@ import numpy as np
 import pytest
 
 import seqbook.experiments as E
+from seqbook import config
+from seqbook.experiments import Result
+from seqbook.experiments import araujo2002 as A
 from seqbook.robots import puma560 as pm
+from seqbook.selforg import continuation, recall, trajectory_mse
 from seqbook.tasks import araujo, arm
-
-METRICS = (
-    "open_neurons_used", "open_recall_mse", "fig8_recall_mse", "fig8_mse_5_of_49_dead",
-    "fig8_mse_first_winners_dead", "fig8_mse_second_winners_dead", "fig8_crossing_resolved",
-    "noise_mse_table", "ik_mapping_joint_error", "train_seconds", "bptt_rnn_seconds",
-    "bptt_rnn_final_mse", "bptt_rnn_midway_recall_mse", "selforg_midway_recall_mse",
-)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -27,10 +24,14 @@ def test_registered():
     assert E.get("araujo2002").DESCRIPTION
 
 
-def test_metric_names_and_key_facts(result):
+def test_run_returns_exactly_the_declared_metrics_and_claims(result):
+    E.check_declared(A, result)
+    for c in result.claims:
+        assert c["source"].startswith("Araújo & Barreto 2002, §"), c["id"]
+
+
+def test_key_facts(result):
     m = result.metrics
-    for name in METRICS:
-        assert name in m, name
     assert m["open_neurons_used"] == 28
     assert m["open_recall_mse"] < 1e-20
     assert m["fig8_crossing_resolved"] is True
@@ -38,17 +39,106 @@ def test_metric_names_and_key_facts(result):
               m["fig8_mse_second_winners_dead"]]  # fmt: skip
     assert np.all(np.diff(faults) > 0), faults
     assert faults[-1] < 1e-3  # the third winners still recall the eight (within ~3 cm RMS)
-    assert m["selforg_midway_recall_mse"] < 1e-20
-    assert m["bptt_rnn_midway_recall_mse"] > 1e-4
+    assert np.all(np.diff(m["fault_joint_mse"]) > 0) and np.all(np.diff(m["fault_torque_mse"]) > 0)
+    assert m["fault_order_seed_fraction"]["context"] >= 0.8
     assert m["ik_mapping_joint_error"] < 1e-20
     assert m["bptt_rnn_final_mse"] <= 1.05 * m["bptt_rnn_target_mse"]
+    for cid in ("open_neurons", "open_exact", "incremental", "crossing", "depth0_fails",
+                "fault_order", "fault_joints_torques", "ik_mapping", "midway"):  # fmt: skip
+        assert result.claim(cid)["holds"], result.claim(cid)
+    assert result.to_json_dict()["metrics"]["open_neurons_used"] == 28
+
+
+def test_midway_same_window_for_both_networks(result):
+    m = result.metrics
+    # the network continues the stored trajectories exactly from state 4 with states 1-3 as past
+    np.testing.assert_allclose(
+        result.arrays["selforg_midway"][:, 1:, :3], result.arrays["open_desired"][:, 5:, :3],
+        atol=1e-12,
+    )  # fmt: skip
+    assert m["selforg_midway_recall_mse"] < 1e-20
+    # the RNN, given the same window, still misses by more than 1 cm RMS; the window helps it
+    assert m["bptt_rnn_midway_recall_mse"] > 1e-4
+    assert m["bptt_rnn_midway_recall_mse"] < m["bptt_rnn_midway_no_window_mse"]
+    mid = result.arrays["bptt_midway"]
+    want = result.arrays["open_desired"][:, 5:, :3]
+    assert np.mean(np.sum((mid[..., :3] - want) ** 2, -1)) == pytest.approx(
+        m["bptt_rnn_midway_recall_mse"], rel=1e-12
+    )
+
+
+def test_noise_table_is_the_recall_it_says(result):
+    m = result.metrics
     t = m["noise_mse_table"]
     mse = np.asarray(t["mse"])
-    assert mse.shape == (3, 5, len(t["sigma2"]))
-    assert np.all(np.isfinite(mse)) and np.all(mse >= 0)
-    assert np.asarray(t["curve_mean"]).shape == (3, 5)
-    assert [c["holds"] for c in result.claims][:3] == [True, True, True]
-    assert result.to_json_dict()["metrics"]["open_neurons_used"] == 28
+    assert mse.shape == (3, 5, len(t["sigma2"])) and t["sigma2"][0] == 0.0
+    # at σ² = 0 the entry is the noise-free recall of one lap (with the same network)
+    seeds = config.spawn_seeds(0, 15)
+    for i, n in enumerate(t["n_states"]):
+        for k, K in enumerate(t["K"]):
+            x = araujo.figure_eight(n).states()
+            net = A.make_net(K * n + 10, K, seeds[i * 5 + k])
+            net.learn(x, closed=True)
+            r = recall(net, x[0], n - 1, plant=A.puma_plant, **A.NOISE_RECALL)
+            want = trajectory_mse(r.states[1:, :3], continuation(x, 0, n - 1, True)[:, :3])
+            assert mse[i, k, 0] == pytest.approx(want, rel=1e-9, abs=1e-30)
+    # noise raises the error of high K by orders of magnitude; the slopes say the same
+    assert mse[1, 2:, -1].mean() > 100 * mse[1, 2:, 0].mean()
+    sl = m["noise_slope_by_K"]
+    assert set(sl) == {1, 2, 3, 4, 5}
+    slope, _ = A.line_fit(t["sigma2"], mse[1, 4])
+    assert sl[5] == pytest.approx(slope) and sl[5] > 0
+    assert list(m["fig10_k_pattern"]) == [25, 49, 97]
+    np.testing.assert_allclose(m["fig10_k_pattern"][97], mse[2].mean(axis=1))
+
+
+def test_line_fit():
+    s, r2 = A.line_fit([0.0, 1.0, 2.0], [1.0, 3.0, 5.0])
+    assert s == pytest.approx(2.0) and r2 == pytest.approx(1.0)
+    s, r2 = A.line_fit([0.0, 1.0, 2.0], [1.0, 1.0, 1.0])
+    assert s == 0.0 and np.isnan(r2)
+
+
+# ------------------------------------------------------------------ broken ingredients
+def test_depth_zero_breaks_the_crossing():
+    assert A.crossing_check(0)["resolved"]
+    broken = A.crossing_check(0, depth=0)
+    assert not broken["resolved"] and broken["mse"] > 1e-3
+
+
+def test_k1_breaks_the_fault_ordering():
+    good = A.fault_seed(0, rules=("context",))["context"]["p"]
+    assert np.all(np.diff(good) > 0)
+    bad = A.fault_seed(0, K=1, rules=("context",))["context"]["p"]
+    assert not np.all(np.diff(bad) > 0), bad  # no second winners: nothing takes over
+
+
+def test_radius_zero_is_the_sensory_rule_and_breaks_the_fault_ordering(result):
+    sweep = result.metrics["context_radius_sweep"]
+    assert sweep["0.0"] == pytest.approx(result.metrics["fig8_faults_sensory_recognition"])
+    assert not np.all(np.diff(sweep["0.0"]) > 0)
+    assert np.all(np.diff(sweep["0.1"]) > 0)
+
+
+def test_no_exclusion_breaks_incremental_learning():
+    good = A.incremental_learning(0)
+    assert max(good["after"]) < 1e-20 and good["weights_change"] == 0.0
+    # without the stored neurons' responsibilities the new trajectory takes them over
+    bad = A.incremental_learning(0, forget_responsibility=True)
+    assert max(bad["before"]) < 1e-20
+    assert bad["weights_change"] > 0.01 and max(bad["after"]) > 1e-6
+
+
+def test_noise_off_breaks_the_noise_claims(monkeypatch):
+    monkeypatch.setattr(A, "noisy_sensor", lambda s2, span, rng: lambda x: x)
+    res = Result()
+    cfg = dict(A.settings("quick"), trials=2)
+    A._noise_part(res, cfg, 0, False, {"jobs": 1, "scheduler": None, "cache_dir": None})
+    m = res.metrics
+    assert all(v == 0.0 for v in m["noise_slope_by_K"].values())
+    assert not A.k_pattern_holds(m["noise_slope_by_K"])
+    assert not A.k_pattern_holds(m["noise_slope_by_states_and_K"][25])
+    assert all(np.isnan(v) for v in m["noise_linearity_r2_by_K"].values())
 
 
 def test_open_trajectories_share_final_state():
