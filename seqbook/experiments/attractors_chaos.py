@@ -4,9 +4,10 @@ Every number that the chapter compares with a paper or with a known answer is co
 with the tools of :mod:`seqbook.dynamics` on the reference systems of
 :mod:`seqbook.dynamics.systems`:
 
-1. the pitchfork of ``x <- tanh(w x)`` at ``w = 1`` and the choice of a branch by the initial
-   state when the gain rises slowly through it (the reading of goal-directed branching in
-   Tani, Nishimoto & Paine 2008, §6.1, Fig. 20);
+1. the pitchfork of ``x <- tanh(w x)`` at ``w = 1``, and the choice of a branch by a goal
+   context when the gain rises slowly through it, after an approach shared by every goal (the
+   reading of goal-directed branching in Tani, Nishimoto & Paine 2008, §6.1, Fig. 20; the
+   context that fades too early loses the goal, as with their halved τ, §3.3);
 2. the period-doubling points ``r_1 .. r_5`` of the logistic map and Feigenbaum's ``delta``
    (Feigenbaum 1978);
 3. the Lyapunov exponent of the logistic map against ``r`` by the two-trajectory method
@@ -21,9 +22,10 @@ with the tools of :mod:`seqbook.dynamics` on the reference systems of
 6. the entropy rate of the logistic map at ``r = 4`` (partition at ``x = 1/2``) against
    ``lambda = ln 2`` (Pesin's identity), and the cell transitions of the chaotic CTRNN.
 
-Random streams: ``seed + 4`` for the logistic and CTRNN estimates (initial states and
-separations, drawn in the order of the sections), ``seed`` for the weights of the slow/fast
-network and ``seed + 1`` for its MLE samples (the same samples for every reading and level).
+Random streams: ``seed + 5`` for the starts and contexts of the goal branching, ``seed + 4`` for
+the logistic and CTRNN estimates (initial states and separations, drawn in the order of the
+sections), ``seed`` for the weights of the slow/fast network and ``seed + 1`` for its MLE samples
+(the same samples for every reading and level).
 ``seed = 0`` gives the numbers printed in chapter 04.
 """
 
@@ -49,7 +51,7 @@ from seqbook.dynamics import (
     transition_matrix,
 )
 from seqbook.dynamics import systems as S
-from seqbook.experiments import Result
+from seqbook.experiments import OURS, Result
 
 DESCRIPTION = (
     "Chapter 04: pitchfork and branch choice, period doubling, Lyapunov exponents of maps and "
@@ -75,13 +77,16 @@ def tanh_map(x, w):
     return np.tanh(w * x)
 
 
-def pitchfork(w_grid: np.ndarray) -> tuple[dict, dict]:
+def pitchfork(w_grid: np.ndarray, F=tanh_map) -> tuple[dict, dict]:
     """Continue the origin of ``x <- tanh(w x)`` over ``w_grid`` and the upper branch back.
 
     Parameters
     ----------
     w_grid : ndarray, shape (K,)
         Increasing self-weights.
+    F : callable
+        The map ``F(x, w)`` (default :func:`tanh_map`; the tests pass a map whose symmetry is
+        broken, which has a fold instead of a pitchfork).
 
     Returns
     -------
@@ -92,10 +97,14 @@ def pitchfork(w_grid: np.ndarray) -> tuple[dict, dict]:
         ``pitchfork_w_grid`` (K,), ``pitchfork_origin_x`` (K,), ``pitchfork_origin_stable`` (K,),
         ``pitchfork_upper_w`` (K,), ``pitchfork_upper_x`` (K,) (the upper branch, decreasing w).
     """
-    origin = continue_natural(tanh_map, [0.0], w_grid)
-    upper = continue_natural(tanh_map, [1.0], w_grid[::-1])
-    bif = origin.bifurcations[0]
-    metrics = {"pitchfork_w": float(bif.p), "pitchfork_is_branch_point": bif.type == "branch point"}
+    origin = continue_natural(F, [0.0], w_grid)
+    upper = continue_natural(F, [1.0], w_grid[::-1])
+    bifs = origin.bifurcations
+    bif = bifs[0] if bifs else None
+    metrics = {
+        "pitchfork_w": float(bif.p) if bif is not None else float("nan"),
+        "pitchfork_is_branch_point": bif is not None and bif.type == "branch point",
+    }
     arrays = {
         "pitchfork_w_grid": origin.p,
         "pitchfork_origin_x": origin.x[:, 0],
@@ -106,30 +115,102 @@ def pitchfork(w_grid: np.ndarray) -> tuple[dict, dict]:
     return metrics, arrays
 
 
-def branch_selection(x0: np.ndarray, w_t: np.ndarray) -> tuple[dict, dict]:
-    """Run ``x_t = tanh(w_t x_{t-1})`` with a slowly rising gain for a batch of initial states.
+#: goal branching (section 2): the context's time constant, its coupling into the behaviour
+#: unit, and the shorter time constant with which the context fades before the branch point
+CONTEXT_TAU, CONTEXT_COUPLING, CONTEXT_TAU_SHORT = 10.0, 0.05, 1.2
+
+
+def goal_branching(
+    x0: np.ndarray,
+    c0: np.ndarray,
+    w_t: np.ndarray,
+    *,
+    coupling: float = CONTEXT_COUPLING,
+    tau_c: float = CONTEXT_TAU,
+) -> np.ndarray:
+    """A behaviour unit ``x`` and a goal context ``c`` while the gain rises through the pitchfork.
+
+    ``x_t = tanh(w_t x_{t-1} + coupling c_{t-1})`` and ``c_t = (1 - 1/tau_c) c_{t-1}``: before the
+    branch point (``w < 1``) every run converges to the same shared state near 0 (the common
+    "approach" of Tani et al. 2008, §3.3); past it, ``x`` falls onto one of the two branches.
+    Which one is *not* forced by a symmetry of the map: the sensory start ``x0`` and the context
+    ``c0`` are drawn independently and their signs disagree in about half of the runs. If the
+    context still carries the goal when ``w`` reaches 1, its sign decides; if it has faded
+    (small ``tau_c``) or does not reach ``x`` (``coupling = 0``), the remnant of ``x0`` decides.
 
     Parameters
     ----------
-    x0 : ndarray, shape (B,)
-        Initial "context" states.
+    x0, c0 : ndarray, shape (B,)
+        Initial behaviour state and initial context (the goal) of each run.
     w_t : ndarray, shape (T,)
-        The gain at every step (rising through the pitchfork at 1).
+        The gain at every step (rising through 1).
+    coupling, tau_c : float
+        Coupling of the context into ``x`` and the context's time constant (>= 1).
+
+    Returns
+    -------
+    ndarray, shape (T, B)
+        ``x_t`` of every run.
+    """
+    x = np.array(x0, dtype=float)
+    c = np.array(c0, dtype=float)
+    if x.shape != c.shape or x.ndim != 1:
+        raise ValueError(f"x0 and c0 must be 1-D of the same length, got {x.shape} and {c.shape}")
+    if not tau_c >= 1.0:
+        raise ValueError(f"tau_c must be >= 1, got {tau_c!r}")
+    traj = np.empty((w_t.size, x.size))
+    for t in range(w_t.size):
+        x = np.tanh(w_t[t] * x + coupling * c)
+        c = (1.0 - 1.0 / tau_c) * c
+        traj[t] = x
+    return traj
+
+
+def branch_selection(
+    rng: np.random.Generator, B: int = 48, w_t: np.ndarray | None = None
+) -> tuple[dict, dict]:
+    """Which branch the runs of :func:`goal_branching` take: by context, by sensory start.
+
+    Draws ``x0 ~ U(-0.3, 0.3)`` and ``c0 = ±U(0.3, 1)`` (independent signs) from ``rng``, and
+    runs the slow context (``tau_c`` = :data:`CONTEXT_TAU`), a fast one
+    (:data:`CONTEXT_TAU_SHORT`) and an uncoupled one with the same draws.
 
     Returns
     -------
     metrics : dict
-        ``branch_by_initial_sign``: fraction of states that end on the branch of their sign.
+        ``branch_by_context`` (fraction of runs that end on the branch of ``sign c0``),
+        ``branch_context_disagrees`` (fraction with ``sign x0 != sign c0``),
+        ``branch_by_context_short_tau`` and ``branch_by_context_uncoupled`` (the same fraction
+        with the fading and with the uncoupled context), ``branch_by_x0_uncoupled``.
     arrays : dict
-        ``goal_w_t`` (T,), ``goal_x0`` (B,), ``goal_traj`` (T, B).
+        ``goal_w_t`` (T,), ``goal_x0``, ``goal_c0`` (B,), ``goal_traj`` (T, B) of the slow
+        context, ``goal_traj_short`` (T, B).
     """
-    x = np.array(x0, dtype=float)
-    traj = np.empty((w_t.size, x.size))
-    for t in range(w_t.size):
-        x = np.tanh(w_t[t] * x)
-        traj[t] = x
-    same = float(np.mean(np.sign(traj[-1]) == np.sign(x0)))
-    return {"branch_by_initial_sign": same}, {"goal_w_t": w_t, "goal_x0": x0, "goal_traj": traj}
+    w_t = np.linspace(0.5, 2.0, 80) if w_t is None else np.asarray(w_t, dtype=float)
+    x0 = rng.uniform(-0.3, 0.3, B)
+    c0 = rng.choice([-1.0, 1.0], B) * rng.uniform(0.3, 1.0, B)
+    slow = goal_branching(x0, c0, w_t)
+    short = goal_branching(x0, c0, w_t, tau_c=CONTEXT_TAU_SHORT)
+    none = goal_branching(x0, c0, w_t, coupling=0.0)
+
+    def by(traj, ref):
+        return float(np.mean(np.sign(traj[-1]) == np.sign(ref)))
+
+    metrics = {
+        "branch_by_context": by(slow, c0),
+        "branch_context_disagrees": float(np.mean(np.sign(x0) != np.sign(c0))),
+        "branch_by_context_short_tau": by(short, c0),
+        "branch_by_context_uncoupled": by(none, c0),
+        "branch_by_x0_uncoupled": by(none, x0),
+    }
+    arrays = {
+        "goal_w_t": w_t,
+        "goal_x0": x0,
+        "goal_c0": c0,
+        "goal_traj": slow,
+        "goal_traj_short": short,
+    }
+    return metrics, arrays
 
 
 def period_doubling_points(k_max: int = 5) -> np.ndarray:
@@ -298,14 +379,15 @@ def ctrnn_chaos(
 
 
 def subnetwork_mle(
-    n_samples: int, steps: int, seed: int = 0, progress: bool = False
+    n_samples: int, steps: int, seed: int = 0, progress: bool = False, **network
 ) -> tuple[dict, dict]:
     """MLE of the slow and the fast level of a slow/fast network, in both readings.
 
     The network is :func:`seqbook.dynamics.systems.slow_fast_network` with the paper's sizes and
     time constants (30 + 30 units, ``tau = 100`` and ``20``; Tani 2014, §III-D); its weights are
     drawn from ``seed``, the initial states and separations from ``seed + 1`` (the same for
-    every reading and level).
+    every reading and level). ``network`` overrides keyword arguments of ``slow_fast_network``
+    (e.g. ``core=0.5 * CHAOTIC_W``, a core that is not chaotic: the tests use it).
 
     Returns
     -------
@@ -316,7 +398,8 @@ def subnetwork_mle(
         ``subnet_{method}_{part}_exponents`` (n_samples,) and ``_history``
         (steps / 10, n_samples): running estimates after every renormalisation.
     """
-    net = S.slow_fast_network(30, 30, tau_slow=100.0, tau_fast=20.0, rng=config.rng(seed))
+    kw = {"tau_slow": 100.0, "tau_fast": 20.0, "rng": config.rng(seed), **network}
+    net = S.slow_fast_network(30, 30, **kw)
     jobs = [(m, p) for m in ("projection", "conditional") for p in ("slow", "fast")]
     if progress:
         from tqdm.auto import tqdm
@@ -386,20 +469,80 @@ def symbolic_entropy(n_sym: int, ctrnn_orbit: np.ndarray) -> tuple[dict, dict]:
     return metrics, arrays
 
 
+#: the metric keys of :func:`run`, in the order they are computed
+METRICS: tuple[str, ...] = (
+    "pitchfork_w", "pitchfork_is_branch_point",
+    "branch_by_context", "branch_context_disagrees", "branch_by_context_short_tau",
+    "branch_by_context_uncoupled", "branch_by_x0_uncoupled",
+    "r1", "r2", "r3", "r4", "r5", "feigenbaum_delta",
+    "lyapunov_r4", "lyapunov_r4_std", "lyapunov_agreement_median", "lyapunov_agreement_max",
+    "lyapunov_curves_finite",
+    "ctrnn_lambda1", "ctrnn_lambda2", "ctrnn_lambda3", "ctrnn_lambda4", "ctrnn_mle",
+    "ctrnn_mle_std", "ctrnn_mle_half_dt", "ctrnn_spectrum_sum", "ctrnn_mean_divergence",
+    "ctrnn_kaplan_yorke", "ctrnn_spectrum_finite",
+    *(f"subnet_{m}_{p}_{s}" for m in ("projection", "conditional") for p in ("slow", "fast")
+      for s in ("mean", "fraction_positive")),
+    "subnet_exponents_finite",
+    "entropy_rate_r4", "entropy_rate_r3_5", "ctrnn_cell_transitions",
+    "n_lyapunov_steps", "n_spectrum_steps", "n_mle_samples", "n_mle_steps", "n_symbols",
+)  # fmt: skip
+#: the claim ids of :func:`run`, in table order
+CLAIMS: tuple[str, ...] = (
+    "pitchfork_at_w1",
+    "branch_by_context",
+    "fading_context_loses_goal",
+    "period_doubling_r1_r2",
+    "feigenbaum_delta",
+    "lyapunov_r4_ln2",
+    "ctrnn_chaos",
+    "qr_matches_benettin",
+    "not_an_euler_artefact",
+    "volume_contraction",
+    "subnet_projection_signs",
+    "subnet_conditional_signs",
+    "entropy_rate_pesin",
+)
+
+_TANI08 = "Tani, Nishimoto & Paine 2008"
+
+
 def _add_claims(res: Result) -> None:
+    """The claims of chapter 04, decided from ``res.metrics`` alone (the tests feed it the
+    metrics of broken ingredients and check that the claims then fail)."""
     m = res.metrics
+    w = m["pitchfork_w"]
     res.add_claim(
-        "x ← tanh(w x): pitchfork at w = 1 (Tani 2008 §6.1 reading of branching)",
+        "x ← tanh(w x): the origin loses stability in a pitchfork (branch point) at w = 1",
         1.0,
-        round(m["pitchfork_w"], 8),
-        m["pitchfork_is_branch_point"] and abs(m["pitchfork_w"] - 1) < 1e-6,
+        round(w, 8) if math.isfinite(w) else "no bifurcation",
+        bool(m["pitchfork_is_branch_point"]) and abs(w - 1) < 1e-6,
+        id="pitchfork_at_w1",
+        source=f"{_TANI08}, §6.1, Fig. 20 (branching as a pitchfork); w = 1 from the "
+        "linearisation, Strogatz §3.4",
+        criterion="continuation detects a branch point (not a fold) with |w − 1| < 1e-6",
     )
-    same = m["branch_by_initial_sign"]
+    by_c, disagree = m["branch_by_context"], m["branch_context_disagrees"]
     res.add_claim(
-        "the initial state selects the branch (Tani 2008 §6.1, Fig. 20)",
-        "by initial state",
-        f"{100 * same:.0f} % by sign of x₀",
-        same == 1.0,
+        "the goal context, not the sensory start, selects the branch after a shared approach",
+        "the initial context state selects the goal",
+        f"{100 * by_c:.0f} % by context; the start disagreed with it in {100 * disagree:.0f} %; "
+        f"uncoupled context: {100 * m['branch_by_context_uncoupled']:.0f} %",
+        by_c == 1.0 and disagree >= 0.25,
+        id="branch_by_context",
+        source=f"{_TANI08}, §3.3 (Fig. 4, 6) and §6.1, Fig. 20",
+        criterion="every run ends on the branch of sign(c0), and sign(x0) ≠ sign(c0) in ≥ 25 % "
+        "of the runs (so the sensory start cannot be what decides)",
+    )
+    short = m["branch_by_context_short_tau"]
+    res.add_claim(
+        f"a context that fades before the branch point loses the goal (τ_c = {CONTEXT_TAU_SHORT:g} "
+        f"instead of {CONTEXT_TAU:g})",
+        "τ less than half the normal value: goals not achieved",
+        f"{100 * short:.0f} % by context",
+        short < 0.9,
+        id="fading_context_loses_goal",
+        source=f"{_TANI08}, §3.3 (the τ trade-off)",
+        criterion="fraction of runs on the branch of sign(c0) < 90 % with the fast context",
     )
     r1, r2 = m["r1"], m["r2"]
     res.add_claim(
@@ -407,21 +550,31 @@ def _add_claims(res: Result) -> None:
         "3, 3.449490",
         f"{r1:.6f}, {r2:.6f}",
         abs(r1 - 3) < 1e-6 and abs(r2 - 1 - math.sqrt(6)) < 1e-6,
+        id="period_doubling_r1_r2",
+        source="known answer: Strogatz, Nonlinear Dynamics and Chaos, §10.2",
+        criterion="|r₁ − 3| < 1e-6 and |r₂ − (1 + √6)| < 1e-6",
     )
     r345 = [m["r3"], m["r4"], m["r5"]]
     res.add_claim(
-        "logistic r₃, r₄, r₅ and Feigenbaum's δ (Feigenbaum 1978)",
+        "logistic r₃, r₄, r₅ and Feigenbaum's δ from the last three",
         f"{R_KNOWN[2]:.6f}, {R_KNOWN[3]:.6f}, {R_KNOWN[4]:.6f}; δ = {FEIGENBAUM_DELTA}",
         ", ".join(f"{r:.6f}" for r in r345) + f"; δ ≈ {m['feigenbaum_delta']:.4f}",
         all(abs(r - k) < 1e-6 for r, k in zip(r345, R_KNOWN[2:]))
-        and abs(m["feigenbaum_delta"] - 4.669) < 0.1,
+        and abs(m["feigenbaum_delta"] - FEIGENBAUM_DELTA) < 0.005,
+        id="feigenbaum_delta",
+        source="known answer: Feigenbaum 1978; r₃–r₅ as tabulated in Strogatz §10.2",
+        criterion="|r_k − table| < 1e-6 (k = 3, 4, 5) and |δ − 4.669202| < 0.005",
     )
     lam4 = m["lyapunov_r4"]
     res.add_claim(
-        "logistic λ(r = 4) = ln 2 (Benettin estimate)",
+        "logistic λ(r = 4) = ln 2 (two-trajectory estimate)",
         round(LN2, 6),
         round(lam4, 6),
         abs(lam4 - LN2) < 0.01 * LN2,
+        id="lyapunov_r4_ln2",
+        source="known answer (Strogatz §10.5); method: Benettin et al. 1980, as in Tani 2014, "
+        "appendix",
+        criterion="|λ(4) − ln 2| < 1 % of ln 2",
     )
     lam1, lam2 = m["ctrnn_lambda1"], m["ctrnn_lambda2"]
     res.add_claim(
@@ -429,27 +582,48 @@ def _add_claims(res: Result) -> None:
         "λ₁ > 0, λ₂ = 0",
         f"λ₁ = {lam1:.3f}, λ₂ = {lam2:+.4f}",
         lam1 > 0.1 and abs(lam2) < 0.02,
+        id="ctrnn_chaos",
+        source="Beer 1995 (chaos in small CTRNNs); λ₂ = 0 along the flow, Strogatz §10.5",
+        criterion="λ₁ > 0.1 and |λ₂| < 0.02 per unit time (QR spectrum)",
     )
     res.add_claim(
-        "QR spectrum agrees with the Benettin MLE",
+        "QR spectrum agrees with the two-trajectory MLE",
         "equal",
         f"{lam1:.3f} vs {m['ctrnn_mle']:.3f}",
         abs(lam1 - m["ctrnn_mle"]) < 0.02,
+        id="qr_matches_benettin",
+        source=OURS,
+        criterion="|λ₁(QR) − MLE(two-trajectory)| < 0.02",
     )
     res.add_claim(
         "the CTRNN's chaos is not an Euler artefact: MLE at dt = 0.02 and at dt = 0.01",
         "equal",
         f"{m['ctrnn_mle']:.3f} vs {m['ctrnn_mle_half_dt']:.3f}",
         abs(m["ctrnn_mle"] - m["ctrnn_mle_half_dt"]) < 0.03,
+        id="not_an_euler_artefact",
+        source=OURS,
+        criterion="|MLE(dt) − MLE(dt/2)| < 0.03",
+    )
+    res.add_claim(
+        "the exponents sum to the mean divergence of the flow (volumes contract)",
+        "Σλ = ⟨div f⟩ < 0",
+        f"{m['ctrnn_spectrum_sum']:.3f} vs {m['ctrnn_mean_divergence']:.3f}",
+        abs(m["ctrnn_spectrum_sum"] - m["ctrnn_mean_divergence"]) < 0.05
+        and m["ctrnn_mean_divergence"] < 0,
+        id="volume_contraction",
+        source="known answer (Liouville; Strogatz §9.2)",
+        criterion="|Σλ − ⟨div f⟩| < 0.05 and ⟨div f⟩ < 0",
     )
     paper = (
         f"{PAPER_MLE['slow'][0]:+.6f} ({100 * PAPER_MLE['slow'][1]:.0f} %), "
         f"−{abs(PAPER_MLE['fast'][0]):.6f} ({100 * PAPER_MLE['fast'][1]:.0f} %)"
     )
-    for method, label in (
-        ("projection", "projection reading (Tani 2014 appendix)"),
-        ("conditional", "conditional reading"),
-    ):
+    for method, label, cid, src in (
+        ("projection", "projection reading", "subnet_projection_signs",
+         "Tani 2014, §III-D and appendix (the reading as written)"),
+        ("conditional", "conditional reading", "subnet_conditional_signs",
+         "Tani 2014, §III-D (the sign pattern); the reading: Pecora & Carroll 1990"),
+    ):  # fmt: skip
         s_mean = m[f"subnet_{method}_slow_mean"]
         f_mean = m[f"subnet_{method}_fast_mean"]
         s_pos = m[f"subnet_{method}_slow_fraction_positive"]
@@ -459,6 +633,9 @@ def _add_claims(res: Result) -> None:
             paper,
             f"{s_mean:+.6f} ({100 * s_pos:.0f} %), {f_mean:+.6f} ({100 * f_pos:.0f} %)",
             s_mean > 0 and f_mean < 0,
+            id=cid,
+            source=src,
+            criterion="mean slow-level exponent > 0 and mean fast-level exponent < 0",
         )
     h = m["entropy_rate_r4"]
     res.add_claim(
@@ -466,6 +643,9 @@ def _add_claims(res: Result) -> None:
         round(LN2, 4),
         round(h, 4),
         abs(h - LN2) < 0.02,
+        id="entropy_rate_pesin",
+        source="known answer (Pesin's identity; the partition at x = 1/2 is generating)",
+        criterion="|h(L = 8) − ln 2| < 0.02 nats",
     )
 
 
@@ -506,7 +686,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
             bar.update(1)
 
     m1, a1 = pitchfork(np.linspace(0.2, 2.0, 91))
-    m2, a2 = branch_selection(np.linspace(-0.3, 0.3, 24), np.linspace(0.5, 2.0, 80))
+    m2, a2 = branch_selection(config.rng(seed + 5))
     done({**m1, **m2}, {**a1, **a2})
 
     rs = period_doubling_points(5)
