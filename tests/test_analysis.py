@@ -103,6 +103,20 @@ def test_silhouette_bad_input():
         an.silhouette_score(X, [0, 0, 1, 1], metric="cosine")
 
 
+def test_purity_known_counts():
+    prim = np.repeat(["reach", "grasp", "lift"], [10, 5, 5])
+    gate = np.r_[[0] * 8 + [1] * 2, [1] * 5, [2] * 4 + [0]]
+    r = an.purity(prim, gate)
+    assert r.overall == pytest.approx((8 + 5 + 4) / 20)
+    assert r.per_label == {"grasp": 1.0, "lift": 0.8, "reach": 0.8}
+    assert r.usual == {"grasp": 1, "lift": 2, "reach": 0}
+    # one gate for everything is "pure" per primitive, but not the other way round
+    assert an.purity(prim, np.zeros(20, int)).overall == 1.0
+    assert an.purity(np.zeros(20, int), prim).overall == 0.5
+    with pytest.raises(ValueError, match=r"assignments must have shape \(20,\)"):
+        an.purity(prim, gate[:5])
+
+
 # ----------------------------------------------------------------------------- PCA
 
 

@@ -1,6 +1,7 @@
 """Analysis helpers shared by the chapters (numpy and scipy only).
 
-- :mod:`~seqbook.analysis.clustering`: silhouette of a labelling (initial states / PB by task);
+- :mod:`~seqbook.analysis.clustering`: silhouette of a labelling (initial states / PB by task)
+  and the purity of assignments (dominant gate per primitive);
 - :mod:`~seqbook.analysis.components`: principal components of unit activity;
 - :mod:`~seqbook.analysis.probes`: linear probes with held-out accuracy (logistic, ridge) and
   a ridge regression probe;
@@ -11,7 +12,7 @@
 - :mod:`~seqbook.analysis.segments`: per-step labels as ``(start, stop, label)`` segments.
 """
 
-from seqbook.analysis.clustering import silhouette_samples, silhouette_score
+from seqbook.analysis.clustering import Purity, purity, silhouette_samples, silhouette_score
 from seqbook.analysis.components import PCA, pca
 from seqbook.analysis.periodicity import Periodicity, find_period, is_periodic
 from seqbook.analysis.probes import (
@@ -39,6 +40,7 @@ __all__ = [
     "LinearProbe",
     "Periodicity",
     "ProbeResult",
+    "Purity",
     "RegressionProbeResult",
     "TemplateClassifier",
     "autocorrelation",
@@ -50,6 +52,7 @@ __all__ = [
     "pairwise_shape_distances",
     "pca",
     "probe",
+    "purity",
     "regression_probe",
     "resample",
     "resample_all",

@@ -1,4 +1,4 @@
-"""Silhouette of labelled points: how well a set of vectors clusters by a given labelling.
+"""Silhouette and purity: how well a set of vectors, or a set of assignments, follows a labelling.
 
 For point ``i`` in cluster ``C``, let ``a_i`` be its mean distance to the other members of
 ``C`` and ``b_i`` the smallest mean distance to the members of another cluster. Its silhouette
@@ -11,12 +11,19 @@ Chapter 05 compares two labellings of the *same* initial-context vectors: by goa
 position. The labelling with the higher score is the one the map is organised by (Tani,
 Nishimoto & Paine 2008, Fig. 6).
 
+:func:`purity` compares two labellings of the same samples instead: for each class of the
+first (a primitive), the share of its samples that fall in its most common class of the
+second (the expert whose gate is open most). Chapter 06 scores the experts' division of labour
+with it; chapter 07 the task-neuron map by turn.
+
 All points are handled at once: the pairwise distances are computed in blocks of rows, and
 a block's summed distances to every cluster come from one product with the one-hot matrix of
 the labels.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -134,4 +141,67 @@ def silhouette_score(X, labels, *, metric: str = "euclidean") -> float:
     return float(np.mean(silhouette_samples(X, labels, metric=metric)))
 
 
-__all__ = ["silhouette_samples", "silhouette_score"]
+@dataclass(frozen=True)
+class Purity:
+    """Outcome of :func:`purity`.
+
+    Attributes
+    ----------
+    overall : float
+        Fraction of all samples whose assignment is the usual one of their label.
+    per_label : dict
+        The same fraction within each label.
+    usual : dict
+        The most common assignment of each label (ties: the smallest assignment).
+    """
+
+    overall: float
+    per_label: dict
+    usual: dict
+
+
+def purity(labels, assignments) -> Purity:
+    """How consistently each label is given one assignment.
+
+    Parameters
+    ----------
+    labels : array_like, shape (n_samples,)
+        The reference classes (e.g. the tutor's primitive at every step; never seen by the
+        network).
+    assignments : array_like, shape (n_samples,)
+        What the model did with each sample (e.g. the index of the dominant gate).
+
+    Returns
+    -------
+    Purity
+        ``overall = 1`` when every label always gets the same assignment. Two labels may share
+        one assignment; to penalise that too, also compute ``purity(assignments, labels)``
+        (the usual "cluster purity").
+
+    Examples
+    --------
+    >>> primitive = ["reach"] * 4 + ["lift"] * 4
+    >>> gate = [0, 0, 0, 1, 2, 2, 2, 2]
+    >>> r = purity(primitive, gate)
+    >>> r.overall, r.per_label, r.usual
+    (0.875, {'lift': 1.0, 'reach': 0.75}, {'lift': 2, 'reach': 0})
+    """
+    lab = np.asarray(labels)
+    if lab.ndim != 1 or lab.size == 0:
+        raise ValueError(f"labels must be a non-empty 1-D sequence, got shape {lab.shape}")
+    lab_classes, lab_codes = as_labels(lab, lab.size, "labels")
+    asg_classes, asg_codes = as_labels(assignments, lab.size, "assignments")
+    counts = np.zeros((lab_classes.size, asg_classes.size), dtype=int)
+    np.add.at(counts, (lab_codes, asg_codes), 1)
+    best = counts.argmax(axis=1)
+    hits = counts[np.arange(lab_classes.size), best]
+    per = hits / counts.sum(axis=1)
+    names = [c.item() for c in lab_classes]
+    return Purity(
+        overall=float(hits.sum() / lab.size),
+        per_label={n: float(f) for n, f in zip(names, per)},
+        usual={n: asg_classes[b].item() for n, b in zip(names, best)},
+    )
+
+
+__all__ = ["Purity", "purity", "silhouette_samples", "silhouette_score"]
