@@ -231,8 +231,6 @@ def test_unit_groups_and_unknown_groups(kind):
     state = m.initial_state([0, 1, 2])
     _, state = m.step(inputs(kind)[:, 0], state)
     for name, idx in groups.items():
-        if name == "hidden" and kind in ("ctrnn", "ctrnn_softmax"):
-            pass
         v = m.get_units(state, name)
         assert v.shape == (3, idx.size)
     with pytest.raises(ValueError, match=r"unknown unit group 'nope' of \w+: expected one of \["):
