@@ -21,17 +21,106 @@ def test_registered():
 
 
 def test_quick_run_measures_everything(quick):
+    from seqbook.experiments import CLAIM_KEYS, check_declared
+
+    check_declared(bb, quick)
     m = quick.metrics
     assert m["gradcheck_max_rel_error"] < 1e-6
     for key in ("open_trained_closed_loop_rmse", "closed_trained_closed_loop_rmse"):
-        assert len(m[key]) == 4 and np.all(np.isfinite(m[key]))
-    assert np.isfinite(m["recognised_rmse"])
-    assert len(m["decay_slope_per_step"]) == len(m["decay_taus"])
+        assert len(m[key]) == 4 and all(0 < v < 1 for v in m[key])
+    # the quick scale trains too little for the claims, but what it computes is consistent:
+    # the swapped initial states regenerate the wrong sequence, far from its own
+    assert min(m["swapped_c0_closed_loop_rmse"]) > max(m["closed_trained_closed_loop_rmse"])
     assert quick.arrays["lag_nmse"].shape == (2, 2, 1)
-    assert len(quick.claims) == 8
-    assert quick.claims[0]["holds"]
-    # the decay claim is a property of the untrained networks and holds at every scale
-    assert quick.claims[6]["holds"]
+    assert np.all((quick.arrays["lag_nmse"] > 0) & (quick.arrays["lag_nmse"] < 10))
+    assert m["loop_seeds"] == [0]
+    assert len(m["closed_vs_open_training_per_seed"]) == 1
+    assert quick.claim_ids == bb.CLAIMS
+    for c in quick.claims:
+        assert set(c) == set(CLAIM_KEYS) and c["source"] and c["criterion"]
+    # the gradient and the decay claims are properties of the code and the untrained networks:
+    # they hold at every scale
+    assert quick.claim("gradient_exact")["holds"]
+    assert quick.claim("slow_units_carry_error")["holds"]
+
+
+# ------------------------------------------------------------- each headline claim can fail
+def _claims_with(quick, **changes):
+    from seqbook.experiments import Result
+
+    res = Result()
+    res.metrics.update(quick.metrics)
+    res.metrics.update(changes)
+    bb._add_claims(res)
+    return res
+
+
+def test_gradient_claim_fails_for_a_wrong_gradient(quick):
+    from seqbook.nn import gradcheck, worst
+
+    rng = config.rng(0)
+    net = bb.initial_state_net(0)
+    batch = bb.next_step_batch(bb.sequences(12)[:, :8])
+
+    def wrong(p):  # the backward pass without the leak term would be off by more; 1 % suffices
+        loss, g = net.loss_and_grad(batch)
+        return loss, {k: 1.01 * v for k, v in g.items()}
+
+    err = worst(gradcheck(wrong, net.params, rng, n_entries=4))
+    claim = _claims_with(quick, gradcheck_max_rel_error=err).claim("gradient_exact")
+    assert err > 1e-3 and not claim["holds"]
+
+
+def test_initial_state_claims_fail_without_training_or_with_one_shared_c0(quick):
+    seqs = bb.sequences(60)
+    net, _ = bb.train_initial_states(seqs, 1.0, 3, seed=0)  # (almost) untrained
+    own = bb.closed_loop_rmse(net, seqs)
+    res = _claims_with(quick, closed_trained_closed_loop_rmse=own.tolist())
+    assert not res.claim("own_initial_state_regenerates")["holds"]
+    # one c0 shared by all sequences: a swap changes nothing, so it cannot select
+    net.params["c0"][:] = net.params["c0"].mean(axis=0)
+    own = bb.closed_loop_rmse(net, seqs)
+    swapped = bb.closed_loop_rmse(net, seqs, index=np.array([1, 0, 3, 2]))
+    res = _claims_with(
+        quick,
+        closed_trained_closed_loop_rmse=own.tolist(),
+        swapped_c0_closed_loop_rmse=swapped.tolist(),
+    )
+    assert not res.claim("initial_state_selects")["holds"]
+
+
+def test_loop_claims_fail_when_their_ingredient_is_removed(quick):
+    # compounding is about open-loop training: a closed-loop-trained net does not compound 3x
+    res = _claims_with(quick, open_trained_compound_per_seed=[1.4, 2.0])
+    assert not res.claim("open_loop_errors_compound")["holds"]
+    # the same training twice: ratio 1, below the margin
+    res = _claims_with(quick, closed_vs_open_training_per_seed=[1.0, 1.0, 1.0])
+    assert not res.claim("closed_loop_training_helps")["holds"]
+    # one lucky seed of four is not a majority
+    res = _claims_with(quick, closed_vs_open_training_per_seed=[2.0, 0.8, 0.9, 1.1])
+    assert not res.claim("closed_loop_training_helps")["holds"]
+    res = _claims_with(quick, closed_vs_open_training_per_seed=[2.0, 1.3, 0.9])
+    assert res.claim("closed_loop_training_helps")["holds"]
+
+
+def test_recognition_claim_fails_without_the_search(quick):
+    seqs = bb.sequences(60)
+    net, _ = bb.train_initial_states(seqs, 1.0, 200, seed=0)
+    u = net.initial_state(np.array([0]))
+    u[:, bb.C0_UNITS] = 0.0  # the neutral start, never searched
+    rmse = float(bb.closed_loop_rmse(net, seqs[2:3], u_init=u)[0])
+    nearest = int(np.argmin(np.linalg.norm(net.params["c0"], axis=1)))
+    res = _claims_with(quick, recognised_rmse=rmse, recognised_c0_nearest=nearest)
+    assert not res.claim("recognition_by_initial_state")["holds"]
+
+
+def test_tau_claims_fail_when_every_unit_has_the_same_tau(quick):
+    x = config.rng(3).standard_normal((41, 1))
+    slopes = [bb.decay_slope(bb.error_decay(bb.decay_network(2.0), x, 40)) for _ in range(5)]
+    res = _claims_with(quick, decay_slope_per_step=slopes)
+    assert not res.claim("slow_units_carry_error")["holds"]
+    res = _claims_with(quick, lag_taus=[1.0, 1.0], longest_lag=[20.0, 20.0])
+    assert not res.claim("slow_units_longer_lags")["holds"]
 
 
 def test_sequences_share_their_first_point():
@@ -62,6 +151,10 @@ def test_error_decay_without_recurrence_is_the_leak():
     net.params["W"][:] = 0.0
     d = bb.error_decay(net, config.rng(0).standard_normal((21, 1)), 20)
     np.testing.assert_allclose(d / d[0], 0.75 ** np.arange(20), rtol=1e-10)
+    # with recurrence the share is not the leak alone (the test above could not pass by accident)
+    rec = bb.decay_network(4.0, seed=0, n_hidden=8)
+    d2 = bb.error_decay(rec, config.rng(0).standard_normal((21, 1)), 20)
+    assert np.max(np.abs(d2 / d2[0] - 0.75 ** np.arange(20))) > 1e-3
     assert bb.decay_slope(d) == pytest.approx(np.log(0.75), rel=1e-9)
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from seqbook import config
-from seqbook.experiments import Result
+from seqbook.experiments import OURS, Result
 from seqbook.nn import CTRNN, SGD, Adam, Batch, fit, gradcheck, next_step_batch, worst
 
 DESCRIPTION = "BPTT in a CTRNN: gradient check, initial states, open/closed loop, τ vs memory"
@@ -248,10 +248,64 @@ def longest_lag(lags, nmse: np.ndarray, threshold: float = 0.5) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- experiment
+#: closed- vs open-loop training: the closed-loop-trained network must have a closed-loop RMSE
+#: at least this factor lower, in more than half of the seeds
+CLOSED_LOOP_MARGIN = 1.25
+#: open-loop training: the closed-loop error must exceed the one-step error by this factor
+COMPOUND_FACTOR = 3.0
+
+#: the metric keys of :func:`run`
+METRICS: tuple[str, ...] = (
+    "gradcheck_max_rel_error",
+    *(f"gradcheck_rel_error_{k}" for k in ("W", "W_in", "b", "W_out", "b_out", "c0")),
+    "open_trained_closed_loop_rmse", "open_trained_open_loop_rmse",
+    "closed_trained_closed_loop_rmse", "closed_trained_open_loop_rmse",
+    "swapped_c0_closed_loop_rmse",
+    "recognised_rmse", "recognised_c0_distance", "recognised_c0_nearest",
+    "loop_seeds", "open_trained_compound_per_seed", "closed_vs_open_training_per_seed",
+    "open_trained_closed_over_open_loop_rmse", "closed_loop_error_ratio_open_vs_closed_training",
+    "decay_taus", "decay_slope_per_step",
+    "lag_taus", "lags", "lag_median_nmse", "longest_lag",
+)  # fmt: skip
+#: the claim ids of :func:`run`, in table order
+CLAIMS: tuple[str, ...] = (
+    "gradient_exact",
+    "own_initial_state_regenerates",
+    "initial_state_selects",
+    "open_loop_errors_compound",
+    "closed_loop_training_helps",
+    "recognition_by_initial_state",
+    "slow_units_carry_error",
+    "slow_units_longer_lags",
+)
+
+_TANI08 = "Tani, Nishimoto & Paine 2008"
+
+
+def _loop_pair(seqs: np.ndarray, epochs: int, seed: int, progress=False) -> dict:
+    """Train open- and closed-loop once each from ``seed``; the four RMSE vectors and the nets."""
+    out = {}
+    for name, mix in (("open", 0.0), ("closed", 1.0)):
+        net, hist = train_initial_states(seqs, mix, epochs, seed, progress)
+        out[name] = {
+            "net": net,
+            "history": hist,
+            "closed_loop": closed_loop_rmse(net, seqs),
+            "open_loop": open_loop_rmse(net, seqs),
+        }
+    return out
+
+
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
-    """All measurements of chapter 03 at ``scale``."""
+    """All measurements of chapter 03 at ``scale``.
+
+    Sizes (quick / book / paper): initial-state training 500 / 2000 / 5000 epochs, trained open-
+    and closed-loop from 1 / 4 / 6 seeds; error decay over 40 / 100 / 200 steps; lag sweep over
+    2 / 6 / 7 lags, 2 / 3 / 3 values of τ, 1 / 6 / 10 seeds, 60 / 500 / 1000 epochs.
+    """
     scale = config.check_scale(scale)
     epochs_is, rec_iters = config.by_scale((500, 150), (2000, 300), (5000, 600), scale)
+    n_loop_seeds = config.by_scale(1, 4, 6, scale)
     lags = config.by_scale([5, 20], [5, 10, 20, 40, 80, 160], [5, 10, 20, 40, 80, 160, 320], scale)
     taus_lag = config.by_scale([1.0, 4.0], [1.0, 4.0, 10.0], [1.0, 4.0, 10.0], scale)
     # six seeds at book scale: with three, round-off-level changes flipped the verdict
@@ -263,6 +317,16 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     k_max = config.by_scale(40, 100, 200, scale)
     res = Result()
     m = res.metrics
+    stages = n_loop_seeds + 3
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=stages, desc="bptt_basics", leave=False)
+
+    def done():
+        if bar is not None:
+            bar.update(1)
 
     # 1. gradient check
     report = gradient_check(seed)
@@ -270,23 +334,36 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     for k, r in report.items():
         m[f"gradcheck_rel_error_{k}"] = r["rel_error"]
 
-    # 2. initial states, open vs closed loop, recognition
+    # 2. initial states, open vs closed loop (several seeds), recognition
     seqs = sequences(60)
-    nets, hists = {}, {}
-    for name, mix in (("open", 0.0), ("closed", 1.0)):
-        nets[name], hists[name] = train_initial_states(seqs, mix, epochs_is, seed, progress)
-        own = closed_loop_rmse(nets[name], seqs)
-        m[f"{name}_trained_closed_loop_rmse"] = own.tolist()
-        m[f"{name}_trained_open_loop_rmse"] = open_loop_rmse(nets[name], seqs).tolist()
-        res.arrays[f"history_{name}"] = hists[name]
-        res.arrays[f"generated_{name}"] = nets[name].generate(
+    loop_seeds = list(range(seed, seed + n_loop_seeds))
+    pairs = []
+    for s_ in loop_seeds:
+        pairs.append(_loop_pair(seqs, epochs_is, s_))
+        done()
+    first = pairs[0]
+    for name in ("open", "closed"):
+        m[f"{name}_trained_closed_loop_rmse"] = first[name]["closed_loop"].tolist()
+        m[f"{name}_trained_open_loop_rmse"] = first[name]["open_loop"].tolist()
+        res.arrays[f"history_{name}"] = first[name]["history"]
+        res.arrays[f"generated_{name}"] = first[name]["net"].generate(
             seqs[:, 0], seqs.shape[1] - 1, index=np.arange(4)
         )["y"]
-    net = nets["closed"]
+    net = first["closed"]["net"]
     swapped = closed_loop_rmse(net, seqs, index=np.array([1, 0, 3, 2]))
     m["swapped_c0_closed_loop_rmse"] = swapped.tolist()
     res.arrays["c0"] = net.params["c0"].copy()
     res.arrays["sequences"] = seqs
+    m["loop_seeds"] = loop_seeds
+    m["open_trained_compound_per_seed"] = [
+        float(np.mean(p["open"]["closed_loop"]) / np.mean(p["open"]["open_loop"])) for p in pairs
+    ]
+    m["closed_vs_open_training_per_seed"] = [
+        float(np.mean(p["open"]["closed_loop"]) / np.mean(p["closed"]["closed_loop"]))
+        for p in pairs
+    ]
+    m["open_trained_closed_over_open_loop_rmse"] = m["open_trained_compound_per_seed"][0]
+    m["closed_loop_error_ratio_open_vs_closed_training"] = m["closed_vs_open_training_per_seed"][0]
     # recognition: a noisy copy of sequence 2, weights frozen, c0 searched from the neutral state
     rng = config.rng(seed + 7)
     observed = seqs[2:3] + 0.02 * rng.standard_normal(seqs[2:3].shape)
@@ -306,79 +383,112 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     # 3. error decay through time
     x = config.rng(seed + 3).standard_normal((k_max + 1, 1))
     decay = np.stack([error_decay(decay_network(tau, seed), x, k_max) for tau in taus_decay])
-    slopes = [decay_slope(d) for d in decay]
     m["decay_taus"] = taus_decay
-    m["decay_slope_per_step"] = slopes
+    m["decay_slope_per_step"] = [decay_slope(d) for d in decay]
     res.arrays["decay_norms"] = decay
     res.arrays["decay_distance"] = np.arange(1, k_max + 1)
+    done()
 
     # 4. τ and the longest learnable lag
     nmse = lag_sweep(lags, taus_lag, seeds_lag, epochs_lag, progress=progress)
-    longest = longest_lag(np.asarray(lags), nmse)
     m["lag_taus"] = taus_lag
     m["lags"] = list(lags)
     m["lag_median_nmse"] = np.median(nmse, axis=2).tolist()
-    m["longest_lag"] = longest.tolist()
+    m["longest_lag"] = longest_lag(np.asarray(lags), nmse).tolist()
     res.arrays["lag_nmse"] = nmse
+    done()
+    if bar is not None:
+        bar.close()
+    _add_claims(res)
+    return res
 
-    # ------------------------------------------------------------------ claims
+
+def _add_claims(res: Result) -> None:
+    """The claims of chapter 03, decided from ``res.metrics`` alone (the tests feed it the
+    metrics of broken ingredients and check that the claims then fail)."""
+    m = res.metrics
+    err = m["gradcheck_max_rel_error"]
     res.add_claim(
-        "hand-written BPTT equals the finite-difference gradient (max rel. error < 1e-6)",
-        "exact gradient (Tani 2014, Eq. 6-8)",
-        f"{m['gradcheck_max_rel_error']:.1e}",
-        m["gradcheck_max_rel_error"] < 1e-6,
+        "hand-written BPTT (Tani 2014, Eq. 6-8) equals the finite-difference gradient",
+        "exact gradient",
+        f"max. rel. error {err:.1e}",
+        err < 1e-6,
+        id="gradient_exact",
+        source=OURS,
+        criterion="max. relative error over 12 sampled entries of every parameter < 1e-6",
     )
     own = np.array(m["closed_trained_closed_loop_rmse"])
     res.add_claim(
-        "each learned initial state regenerates its own sequence in closed loop (RMSE < 0.05)",
-        "Tani et al. 2008, §3.1",
+        "each learned initial state regenerates its own sequence in closed loop",
+        "each goal generated from its initial context",
         "RMSE " + ", ".join(f"{v:.3f}" for v in own),
         bool(np.all(own < 0.05)),
+        id="own_initial_state_regenerates",
+        source=f"{_TANI08}, §3.1 (Training) and §3.3, Fig. 4",
+        criterion="closed-loop RMSE < 0.05 for all four sequences (seed 0, closed-loop training)",
     )
+    swapped = np.array(m["swapped_c0_closed_loop_rmse"])
     res.add_claim(
-        "the initial state, not the (shared) first input, selects the sequence: a swapped c0 "
-        "gives at least 5x the error",
-        "Tani et al. 2008, §3.1",
-        f"swapped min {swapped.min():.3f} vs own max {own.max():.3f}",
+        "the initial state, not the shared first input, selects the sequence",
+        "the initial context state map is organised by goal",
+        f"swapped c0: min RMSE {swapped.min():.3f}; own: max {own.max():.3f}",
         bool(swapped.min() > 5 * own.max()),
+        id="initial_state_selects",
+        source=f"{_TANI08}, §3.3, Fig. 6",
+        criterion="smallest RMSE with a swapped c0 > 5 × the largest RMSE with its own c0",
     )
-    open_cl = np.array(m["open_trained_closed_loop_rmse"])
-    open_ol = np.array(m["open_trained_open_loop_rmse"])
-    compound = float(np.mean(open_cl) / np.mean(open_ol))
-    m["open_trained_closed_over_open_loop_rmse"] = compound
+    compound = np.array(m["open_trained_compound_per_seed"])
     res.add_claim(
-        "after open-loop-only training the closed-loop error is several times (> 3x) the "
-        "one-step error: fed-back errors compound",
-        "teacher forcing vs generation (Tani et al. 2008, §3.1)",
-        f"closed / open-loop RMSE {compound:.1f}",
-        compound > 3.0,
+        "after open-loop-only training the closed-loop error is several times the one-step "
+        "error: fed-back errors compound",
+        "—",
+        "closed / one-step RMSE " + ", ".join(f"{v:.1f}" for v in compound),
+        bool(np.all(compound > COMPOUND_FACTOR)),
+        id="open_loop_errors_compound",
+        source=OURS,
+        criterion=f"closed-loop / one-step RMSE > {COMPOUND_FACTOR:g} in every one of "
+        f"{compound.size} seed(s)",
     )
-    ratio = float(np.mean(open_cl) / np.mean(own))
-    m["closed_loop_error_ratio_open_vs_closed_training"] = ratio
+    ratio = np.array(m["closed_vs_open_training_per_seed"])
+    won = float(np.mean(ratio >= CLOSED_LOOP_MARGIN))
     res.add_claim(
         "training in closed loop gives a lower closed-loop error than open-loop training",
-        "closed-loop mix in training (Tani 2014, §II-B)",
-        f"closed-loop RMSE, open- / closed-loop-trained: {ratio:.2f}",
-        ratio > 1.0,
+        "—",
+        "open- / closed-loop-trained closed-loop RMSE " + ", ".join(f"{v:.2f}" for v in ratio),
+        won > 0.5,
+        id="closed_loop_training_helps",
+        source=OURS,
+        criterion=f"ratio ≥ {CLOSED_LOOP_MARGIN:g} in more than half of {ratio.size} seed(s)",
     )
     res.add_claim(
-        "recognition (weights frozen, c0 searched) regenerates the observed sequence "
-        "(RMSE < 0.1) near its learned c0",
-        "Tani et al. 2008, §3.1",
+        "recognition (weights frozen, c0 searched) regenerates the observed sequence near its "
+        "learned c0",
+        "the search converges to the right goal cluster",
         f"RMSE {m['recognised_rmse']:.3f}, nearest c0 = sequence {m['recognised_c0_nearest']}",
         m["recognised_rmse"] < 0.1 and m["recognised_c0_nearest"] == 2,
+        id="recognition_by_initial_state",
+        source=f"{_TANI08}, §3.1 (Generation and recognition) and §3.3, Fig. 7",
+        criterion="closed-loop RMSE < 0.1 and the nearest learned c0 is the observed sequence's",
     )
+    taus, slopes = m["decay_taus"], np.array(m["decay_slope_per_step"])
     res.add_claim(
         "larger τ carries the error further back: the decay per step shrinks as τ grows",
-        "Tani 2014, Eq. 6-7",
-        "slopes " + ", ".join(f"τ={t:g}: {s:.3f}" for t, s in zip(taus_decay, slopes)),
-        bool(np.all(np.diff(slopes) > 0)),
+        "error back-propagates with a small decay rate when τ is large",
+        "slopes " + ", ".join(f"τ={t:g}: {v:.3f}" for t, v in zip(taus, slopes)),
+        bool(np.all(np.diff(slopes) > 0) and abs(slopes[0]) > 5 * abs(slopes[-1])),
+        id="slow_units_carry_error",
+        source="Tani 2014, §II-B, Eq. 7 and the text below it",
+        criterion=f"ln-norm slope per step rises with τ, and |slope(τ={taus[0]:g})| > 5 × "
+        f"|slope(τ={taus[-1]:g})| (the estimate 1 - (1 - ρ)/τ predicts {taus[-1] / taus[0]:g} ×)",
     )
-    slow_best = float(max(longest[1:]))
+    longest = np.array(m["longest_lag"])
     res.add_claim(
         "slow units (τ > 1) learn longer lags than the Elman network (τ = 1)",
-        "Tani 2014, Eq. 6-7 (with the papers' gradient descent)",
-        "longest lag " + ", ".join(f"τ={t:g}: {v:g}" for t, v in zip(taus_lag, longest)),
-        slow_best > longest[0],
+        "slow dynamics enable learning of long-term correlations",
+        "longest lag " + ", ".join(f"τ={t:g}: {v:g}" for t, v in zip(m["lag_taus"], longest)),
+        bool(longest[1:].max() > longest[0]),
+        id="slow_units_longer_lags",
+        source="Tani 2014, §II-B, below Eq. 7",
+        criterion="longest lag (nMSE < 0.5 in most seeds; lags double) of the best τ > 1 exceeds "
+        "that of τ = 1, trained with gradient descent with momentum",
     )
-    return res
