@@ -487,6 +487,25 @@ def test_resample_square_corners_repeats_and_pen_coordinate():
     assert an.resample_all([sq, sq[::-1]], 9).shape == (2, 9, 2)
 
 
+def test_resample_batch_equals_one_by_one():
+    rng = np.random.default_rng(20)
+    batch = rng.normal(size=(40, 30, 3)).cumsum(axis=1)
+    batch[:, 10:13] = batch[:, 10:11]  # a pen at rest for a few steps
+    batch[:, -2:] = batch[:, -3:-2]  # and at the end
+    together = an.resample_all(batch, 17, arc_dims=(0, 1))
+    one_by_one = np.stack([an.resample(p, 17, arc_dims=(0, 1)) for p in batch])
+    np.testing.assert_allclose(together, one_by_one, atol=1e-10)
+    # ragged lists mix lengths; each path keeps its first and last point
+    ragged = [batch[0], batch[1, :20], batch[2, :25]]
+    r = an.resample_all(ragged, 9)
+    np.testing.assert_allclose(r[:, 0], [p[0] for p in ragged])
+    np.testing.assert_allclose(r[:, -1], [p[-1] for p in ragged])
+    dead = batch.copy()
+    dead[3] = 1.0
+    with pytest.raises(ValueError, match=r"paths \[3\] have zero length"):
+        an.resample_all(dead, 9)
+
+
 def test_shape_distance_known_offsets_and_normalisation():
     t = np.linspace(0, 1, 60)
     a = np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t)], axis=1)

@@ -16,8 +16,9 @@ Features are standardised on the training part by default (``standardize=True``)
 ``alpha`` suits units of any scale. :func:`regression_probe` does the same for a continuous
 target with ridge regression and reports the held-out ``R^2``.
 
-Splits are stratified: every class with at least two samples has members on both sides; a
-class with a single sample stays in training.
+Splits are stratified: every class with at least two samples has members on both sides. With
+one split a class with a single sample stays in training; with ``n_folds`` every sample is held
+out once, so a class with a single sample is always missed (its label was never trained on).
 """
 
 from __future__ import annotations

@@ -83,30 +83,79 @@ def resample(path, n_points: int, *, arc_dims=None) -> np.ndarray:
     """
     p = _as_path(path)
     n_points = positive_int(n_points, "n_points", minimum=2)
+    return _resample_batch(p[None], n_points, _arc_dims(arc_dims, p.shape[1]))[0]
+
+
+def _arc_dims(arc_dims, d: int) -> np.ndarray:
     if arc_dims is None:
-        dims = np.arange(p.shape[1])
-    else:
-        dims = np.asarray(arc_dims, dtype=int).ravel()
-        if dims.size == 0 or dims.min() < -p.shape[1] or dims.max() >= p.shape[1]:
-            raise ValueError(
-                f"arc_dims must index coordinates 0 .. {p.shape[1] - 1} of the path, got {arc_dims}"
-            )
-    seg = np.linalg.norm(np.diff(p[:, dims], axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    if s[-1] <= 0:
-        raise ValueError("path has zero length (all its points coincide): nothing to resample")
-    keep = np.concatenate([[True], seg > 0])  # drop repeated points: s must increase
-    s, p = s[keep], p[keep]
-    targets = np.linspace(0.0, s[-1], n_points)
-    # index of the segment holding each target, and the position within it
-    j = np.clip(np.searchsorted(s, targets, side="right") - 1, 0, s.size - 2)
-    w = ((targets - s[j]) / (s[j + 1] - s[j]))[:, None]
-    return (1.0 - w) * p[j] + w * p[j + 1]
+        return np.arange(d)
+    dims = np.asarray(arc_dims, dtype=int).ravel()
+    if dims.size == 0 or dims.min() < -d or dims.max() >= d:
+        raise ValueError(
+            f"arc_dims must index coordinates 0 .. {d - 1} of the path, got {arc_dims}"
+        )
+    return dims
+
+
+def _resample_batch(P: np.ndarray, n_points: int, dims: np.ndarray) -> np.ndarray:
+    """Resample equally long paths ``P`` of shape (B, T, d) at once: (B, n_points, d)."""
+    B, T, _ = P.shape
+    seg = np.linalg.norm(np.diff(P[:, :, dims], axis=1), axis=2)  # (B, T - 1)
+    s = np.concatenate([np.zeros((B, 1)), np.cumsum(seg, axis=1)], axis=1)
+    length = s[:, -1]
+    if np.any(length <= 0):
+        bad = np.flatnonzero(length <= 0)
+        which = "path" if B == 1 else f"path(s) {bad.tolist()}"
+        raise ValueError(f"{which} has zero length (all points coincide): nothing to resample")
+    u = s / length[:, None]  # arc length as a fraction, 0 .. 1 along each path
+    targets = np.linspace(0.0, 1.0, n_points)
+    # one sorted search for all paths: path b's fractions are shifted to [2b, 2b + 1]
+    offset = 2.0 * np.arange(B)
+    j = np.searchsorted(
+        (u + offset[:, None]).ravel(), (targets + offset[:, None]).ravel(), side="right"
+    )
+    j = np.clip(j.reshape(B, n_points) - 1 - T * np.arange(B)[:, None], 0, T - 2)
+    # u[j] <= target < u[j + 1]: zero-length segments (repeated points) are never chosen,
+    # except at the very end, where the weight is then 0 and the point the last one
+    u0 = np.take_along_axis(u, j, axis=1)
+    u1 = np.take_along_axis(u, j + 1, axis=1)
+    den = u1 - u0
+    w = np.where(den > 0, (targets[None] - u0) / np.where(den > 0, den, 1.0), 0.0)[..., None]
+    p0 = np.take_along_axis(P, j[..., None], axis=1)
+    p1 = np.take_along_axis(P, j[..., None] + 1, axis=1)
+    return (1.0 - w) * p0 + w * p1
 
 
 def resample_all(paths, n_points: int, *, arc_dims=None) -> np.ndarray:
-    """:func:`resample` every path of a batch or list: shape ``(B, n_points, d)``."""
-    return np.stack([resample(p, n_points, arc_dims=arc_dims) for p in _as_paths(paths)])
+    """:func:`resample` every path of a batch or list: shape ``(B, n_points, d)``.
+
+    Parameters
+    ----------
+    paths : ndarray, shape (B, T, d), or list of array_like, shape (T_i, d)
+        Paths of equal length are resampled together in one vectorised pass.
+    n_points : int
+    arc_dims : sequence of int, optional
+        As :func:`resample`.
+
+    Returns
+    -------
+    ndarray, shape (B, n_points, d)
+    """
+    items = _as_paths(paths)
+    n_points = positive_int(n_points, "n_points", minimum=2)
+    dims = _arc_dims(arc_dims, items[0].shape[1])
+    out = np.empty((len(items), n_points, items[0].shape[1]))
+    lengths = np.array([p.shape[0] for p in items])
+    for T in np.unique(lengths):  # one batch per distinct length
+        idx = np.flatnonzero(lengths == T)
+        try:
+            out[idx] = _resample_batch(np.stack([items[i] for i in idx]), n_points, dims)
+        except ValueError:
+            bad = [int(i) for i in idx if np.all(items[i] == items[i][:1])]
+            raise ValueError(
+                f"paths {bad} have zero length (all points coincide): nothing to resample"
+            ) from None
+    return out
 
 
 def normalize(shapes, mode: str = "center_scale") -> np.ndarray:

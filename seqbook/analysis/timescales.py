@@ -155,7 +155,8 @@ def autocorrelation_time(
     -------
     float for a 1-D ``x``, else ndarray, shape (n_units,)
         ``inf`` where ``rho`` does not decay within ``max_lag`` (the unit is slower than the
-        window can tell), NaN for a constant unit.
+        window can tell), NaN for a constant unit. Values below one step only say that the
+        unit forgets within a step (white noise gives a few tenths).
 
     Examples
     --------
