@@ -548,6 +548,57 @@ class MazeWorld:
             out = out + self.sensor_noise * self.rng.standard_normal(out.shape)
         return out
 
+    def set_poses(self, poses, rows=None) -> None:
+        """Put robots ``rows`` (default all) at ``poses`` ((n, 3) or (3,)), at rest.
+
+        A perturbation between steps (the experimenter picks the robot up and puts it down):
+        the bodies move, their velocities are zeroed and pymunk's spatial index is updated. A
+        pose that overlaps a wall or leaves the maze is refused with a ``ValueError`` and no
+        robot moves. Contacts are re-evaluated by pymunk at the next step (a robot put
+        against a wall counts a collision then; one taken away from a wall leaves it).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from seqbook.robots.mobile import MazeWorld, make_maze
+        >>> maze = make_maze()
+        >>> w = MazeWorld(maze, np.tile(maze.home, (2, 1)))
+        >>> w.set_poses(maze.home + [0.0, 0.1, 0.3], rows=[1])
+        >>> w.poses.round(3).tolist()[1]
+        [0.0, 0.1, 1.871]
+        """
+        if rows is None:
+            rows = np.arange(self.n_robots)
+        else:
+            r = np.asarray(rows)
+            if r.dtype == bool:
+                if r.shape != (self.n_robots,):
+                    raise ValueError(
+                        f"rows as a mask must have shape ({self.n_robots},), got {r.shape}"
+                    )
+                r = np.flatnonzero(r)
+            r = np.atleast_1d(r)
+            if r.dtype.kind not in "iu" or r.ndim != 1:
+                raise TypeError(f"rows must be None, indices or a bool mask, got {rows!r}")
+            if r.size and (r.min() < 0 or r.max() >= self.n_robots):
+                raise ValueError(
+                    f"rows must be robot indices in [0, {self.n_robots}), got {r.tolist()}"
+                )
+            if np.unique(r).size != r.size:
+                raise ValueError(f"rows must not repeat a robot, got {r.tolist()}")
+            rows = r
+        p = np.asarray(poses, dtype=float)
+        if p.shape not in ((3,), (rows.size, 3)):
+            raise ValueError(f"poses must have shape (3,) or ({rows.size}, 3), got {p.shape}")
+        p = check_poses(
+            np.broadcast_to(p, (rows.size, 3)), self.walls, self.robot.radius, self.maze
+        )
+        for i, (x, y, th) in zip(rows, p, strict=True):
+            b = self.bodies[int(i)]
+            b.position, b.angle = (float(x), float(y)), float(th)
+            b.velocity, b.angular_velocity = (0.0, 0.0), 0.0
+            self.space.reindex_shapes_for_body(b)
+
     def step(self, wheels) -> None:
         """Advance one time step with wheel speeds ``wheels`` (B, 2) in m/s."""
         self._wheels[:] = check_wheels(wheels, self.n_robots, self.robot.max_speed)

@@ -41,7 +41,7 @@ from seqbook.robots.mobile import (
     make_maze,
 )
 
-__all__ = ["BatchMaze", "run"]
+__all__ = ["BatchMaze", "MazeRobots", "run"]
 
 _FAR = 1e9  # coordinates of the padding wall, out of every robot's reach
 
@@ -214,6 +214,10 @@ class BatchMaze:
         return check_poses(poses, self.walls, self.robot.radius, self.maze)
 
     # ------------------------------------------------------------------ stepping
+    def robots(self, poses) -> MazeRobots:
+        """B robots at ``poses`` (B, 3) in this maze, to be stepped one step at a time."""
+        return MazeRobots(self, poses)
+
     def run(
         self,
         controller: Callable,
@@ -251,27 +255,17 @@ class BatchMaze:
         if sensor_noise > 0 and rng is None:
             raise ValueError("sensor_noise > 0 needs an rng (numpy Generator)")
         spec = self.robot
-        p0 = self.check_poses(poses)
-        B, S = p0.shape[0], spec.n_sensors
-        dt, slop, beta = spec.dt, spec.collision_slop, spec.bias_coef
-        half_b, vmax = 0.5 * spec.wheel_base, spec.max_speed * (1 + 1e-9)
-        xy = np.ascontiguousarray(p0[:, :2].T)  # (2, B)
-        th = p0[:, 2].copy()
-        v = np.zeros((2, B))  # velocity after the contact solve
-        vb = np.zeros((2, B))  # overlap-correcting bias velocity
-        w = np.zeros(B)
-        cos_th, sin_th = np.cos(th), np.sin(th)
-        cell = self._cells(xy[0], xy[1])
-        was_touching = np.zeros(B, dtype=bool)
-        collisions = np.zeros(B, dtype=int)
+        robots = MazeRobots(self, poses)
+        B, S = robots.B, spec.n_sensors
+        vmax = spec.max_speed * (1 + 1e-9)
         out_p = np.empty((n_steps + 1, B, 3))
         out_s = np.empty((n_steps, B, S)) if record else None
         out_w = np.empty((n_steps, B, 2)) if record else None
         out_c = np.empty((n_steps, B), dtype=bool)
-        out_p[0] = p0
+        out_p[0] = robots.poses
         with np.errstate(divide="ignore", invalid="ignore"):
             for t in range(n_steps):
-                s = self._sensors(xy, cos_th, sin_th, cell).T
+                s = robots._read()
                 if sensor_noise > 0:
                     s = s + sensor_noise * rng.standard_normal(s.shape)
                 wheels = np.asarray(controller(s), dtype=float)
@@ -280,33 +274,15 @@ class BatchMaze:
                 if record:
                     out_s[t] = s
                     out_w[t] = wheels
-                # 1. positions: x += (v + v_bias) dt, theta += omega dt
-                xy += (v + vb) * dt
-                th += w * dt
-                cos_th, sin_th = np.cos(th), np.sin(th)
-                # 2. contacts at the new positions
-                cell = self._cells(xy[0], xy[1])
-                touch, nx, ny, overlap = self._contacts(xy, cell)
-                # 3. velocity from the wheels: v = (v_l + v_r) / 2, omega = (v_r - v_l) / b
-                speed = 0.5 * (wheels[:, 0] + wheels[:, 1])
-                w = (wheels[:, 1] - wheels[:, 0]) / (2 * half_b)
-                v = np.stack([speed * cos_th, speed * sin_th])
-                vb = np.zeros((2, B))
-                # 4. contact solve for the robots that touch a wall
-                any_touch = touch.any(axis=0)
-                collisions += any_touch & ~was_touching
-                was_touching = any_touch
-                out_c[t] = any_touch
-                rows = np.flatnonzero(any_touch)
-                if rows.size:
-                    self._solve(rows, touch, nx, ny, overlap, v, vb, beta * (overlap - slop) / dt)
-                out_p[t + 1, :, :2] = xy.T
-                out_p[t + 1, :, 2] = th
+                robots._advance(wheels)
+                out_c[t] = robots.in_contact
+                out_p[t + 1, :, :2] = robots.xy.T
+                out_p[t + 1, :, 2] = robots.th
         return {
             "poses": out_p,
             "sensors": out_s,
             "wheels": out_w,
-            "collisions": collisions,
+            "collisions": robots.collisions,
             "in_contact": out_c,
         }
 
@@ -368,6 +344,155 @@ class BatchMaze:
                 jn[k] = new
                 ux, uy = ux + d * nk_x, uy + d * nk_y
         v[0, many], v[1, many], vb[0, many], vb[1, many] = ux, uy, qx, qy
+
+
+class MazeRobots:
+    """B robots of a :class:`BatchMaze`, stepped one step at a time.
+
+    The state ``BatchMaze.run`` advances (``run`` is built on this class): positions ``xy``
+    (2, B) [m], headings ``th`` (B,) [rad], the velocity ``v`` (2, B) and the
+    overlap-correcting bias velocity ``vb`` (2, B) [m/s] left by the last contact solve, the
+    turn rate ``w`` (B,) [rad/s], and the contact bookkeeping.
+
+    The world interface for a closed-loop runner: ``B``; ``sensors()`` — the 8 proximity
+    readings (B, 8) in [0, 1]; ``step(wheels)`` — wheel speeds (B, 2) [m/s], returns the
+    events ``{"collision": onset of a wall contact, "in_contact": touching a wall}`` (B,)
+    bool; ``poses`` (B, 3); ``collisions`` (B,) counts; the perturbation
+    ``set_poses(poses, rows=None)``.
+
+    Parameters
+    ----------
+    maze : BatchMaze
+    poses : ndarray, shape (B, 3)
+        Initial poses ``(x, y, theta)`` (checked against the walls).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from seqbook.robots.mobile_batch import BatchMaze
+    >>> maze = BatchMaze()
+    >>> robots = maze.robots(np.tile(maze.maze.home, (3, 1)))
+    >>> robots.sensors().shape
+    (3, 8)
+    >>> ev = robots.step(np.full((3, 2), 0.1))
+    >>> sorted(ev), robots.poses.shape
+    (['collision', 'in_contact'], (3, 3))
+    """
+
+    def __init__(self, maze: BatchMaze, poses):
+        if not isinstance(maze, BatchMaze):
+            raise TypeError(f"maze must be a BatchMaze, got {type(maze).__name__}")
+        self.maze = maze
+        p0 = maze.check_poses(poses)
+        self.B = p0.shape[0]
+        self.xy = np.ascontiguousarray(p0[:, :2].T)  # (2, B)
+        self.th = p0[:, 2].copy()
+        self.v = np.zeros((2, self.B))  # velocity after the contact solve
+        self.vb = np.zeros((2, self.B))  # overlap-correcting bias velocity
+        self.w = np.zeros(self.B)
+        self._cos, self._sin = np.cos(self.th), np.sin(self.th)
+        self._cell = maze._cells(self.xy[0], self.xy[1])
+        self.was_touching = np.zeros(self.B, dtype=bool)
+        self.collisions = np.zeros(self.B, dtype=int)
+        self.in_contact = np.zeros(self.B, dtype=bool)
+
+    def __repr__(self) -> str:
+        return f"MazeRobots(B={self.B}, walls={len(self.maze.walls)})"
+
+    @property
+    def poses(self) -> np.ndarray:
+        """Current poses ``(x, y, theta)``, shape (B, 3)."""
+        return np.concatenate([self.xy.T, self.th[:, None]], axis=1)
+
+    def set_poses(self, poses, rows=None) -> None:
+        """Put robots ``rows`` (default all) at ``poses`` ((n, 3) or (3,)), at rest.
+
+        A perturbation between steps: the robots' velocities and bias velocities are zeroed
+        (the first step from there moves them with the wheels' speed, as from a start). A pose
+        that overlaps a wall or leaves the maze is refused with a ``ValueError`` and nothing
+        moves. The contact counter is not changed: a robot put against a wall counts a
+        collision at its next step, as one that drove there would.
+        """
+        rows = _rows(rows, self.B)
+        p = np.asarray(poses, dtype=float)
+        if p.shape not in ((3,), (rows.size, 3)):
+            raise ValueError(f"poses must have shape (3,) or ({rows.size}, 3), got {p.shape}")
+        p = self.maze.check_poses(np.broadcast_to(p, (rows.size, 3)))
+        self.xy[:, rows] = p[:, :2].T
+        self.th[rows] = p[:, 2]
+        self.v[:, rows] = 0.0
+        self.vb[:, rows] = 0.0
+        self.w[rows] = 0.0
+        self._cos, self._sin = np.cos(self.th), np.sin(self.th)
+        self._cell = self.maze._cells(self.xy[0], self.xy[1])
+
+    def sensors(self) -> np.ndarray:
+        """Proximity readings in [0, 1], shape (B, n_sensors) (see ``MazeWorld.sensors``)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self._read()
+
+    def _read(self) -> np.ndarray:
+        """``sensors()`` inside the caller's errstate: the transposed (S, B) readings, as
+        ``BatchMaze.run`` hands them to its controller (the memory layout decides the
+        rounding of a controller's products)."""
+        return self.maze._sensors(self.xy, self._cos, self._sin, self._cell).T
+
+    def step(self, wheels) -> dict:
+        """Advance one time step with wheel speeds (B, 2) [m/s]; returns the events."""
+        spec = self.maze.robot
+        wheels = check_wheels(wheels, self.B, spec.max_speed)
+        before = self.collisions.copy()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self._advance(wheels)
+        return {"collision": self.collisions > before, "in_contact": self.in_contact.copy()}
+
+    def _advance(self, wheels: np.ndarray) -> None:
+        """One step of the twin (pymunk's order, see the module); call inside an errstate."""
+        m = self.maze
+        spec = m.robot
+        dt, slop, beta = spec.dt, spec.collision_slop, spec.bias_coef
+        half_b = 0.5 * spec.wheel_base
+        # 1. positions: x += (v + v_bias) dt, theta += omega dt
+        self.xy += (self.v + self.vb) * dt
+        self.th += self.w * dt
+        cos_th, sin_th = np.cos(self.th), np.sin(self.th)
+        self._cos, self._sin = cos_th, sin_th
+        # 2. contacts at the new positions
+        cell = m._cells(self.xy[0], self.xy[1])
+        self._cell = cell
+        touch, nx, ny, overlap = m._contacts(self.xy, cell)
+        # 3. velocity from the wheels: v = (v_l + v_r) / 2, omega = (v_r - v_l) / b
+        speed = 0.5 * (wheels[:, 0] + wheels[:, 1])
+        self.w = (wheels[:, 1] - wheels[:, 0]) / (2 * half_b)
+        self.v = np.stack([speed * cos_th, speed * sin_th])
+        self.vb = np.zeros((2, self.B))
+        # 4. contact solve for the robots that touch a wall
+        any_touch = touch.any(axis=0)
+        self.collisions += any_touch & ~self.was_touching
+        self.was_touching = any_touch
+        self.in_contact = any_touch
+        rows = np.flatnonzero(any_touch)
+        if rows.size:
+            m._solve(rows, touch, nx, ny, overlap, self.v, self.vb, beta * (overlap - slop) / dt)
+
+
+def _rows(rows, B: int) -> np.ndarray:
+    """Robot indices (sorted, unique) from None (all), an index, indices or a bool mask."""
+    if rows is None:
+        return np.arange(B)
+    r = np.asarray(rows)
+    if r.dtype == bool:
+        if r.shape != (B,):
+            raise ValueError(f"rows as a mask must have shape ({B},), got {r.shape}")
+        return np.flatnonzero(r)
+    r = np.atleast_1d(r)
+    if r.dtype.kind not in "iu" or r.ndim != 1:
+        raise TypeError(f"rows must be None, indices or a bool mask of shape ({B},), got {rows!r}")
+    if r.size and (r.min() < 0 or r.max() >= B):
+        raise ValueError(f"rows must be robot indices in [0, {B}), got {r.tolist()}")
+    if np.unique(r).size != r.size:
+        raise ValueError(f"rows must not repeat a robot, got {r.tolist()}")
+    return r
 
 
 def _lcp2(b1, b2, c):
