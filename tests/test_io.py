@@ -116,3 +116,30 @@ def test_bad_names(tmp_path):
         io.save(tmp_path / "m", {"__header__": np.zeros(1)}, {})
     with pytest.raises(TypeError, match="dict of arrays"):
         io.save(tmp_path / "m", [np.zeros(1)], {})
+
+
+def test_checkpointable_mixin_saves_loads_and_refuses_foreign_classes(tmp_path):
+    from seqbook.io import Checkpointable
+
+    class Memory(Checkpointable):
+        def __init__(self, w, name="m"):
+            self.w, self.name = np.asarray(w, dtype=float), name
+
+        def to_checkpoint(self):
+            return {"w": self.w}, {"name": self.name}
+
+        @classmethod
+        def from_checkpoint(cls, arrays, meta):
+            cls.check_checkpoint_class(meta)
+            return cls(arrays["w"], meta["name"])
+
+    class Other(Memory):
+        pass
+
+    path = Memory([[1.0, 2.0]], "seq").save(tmp_path / "mem")
+    assert path.suffix == ".npz"
+    back = Memory.load(path)
+    assert back.name == "seq" and np.array_equal(back.w, [[1.0, 2.0]])
+    assert io.read_header(path)["model_class"] == "Memory"
+    with pytest.raises(ValueError, match=r"checkpoint holds model_class 'Memory', expected 'Other'"):
+        Other.load(path)
