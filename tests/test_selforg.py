@@ -210,9 +210,9 @@ def test_bad_input_errors():
     net = SequenceMemory(10, 2)
     with pytest.raises(ValueError, match="learned nothing"):
         recall(net, np.zeros(2), 3)
-    with pytest.raises(ValueError, match=r"shape \(L, 2\)"):
+    with pytest.raises(ValueError, match=r"shape \(\?, 2\), got \(4, 3\)"):
         net.learn(np.zeros((4, 3)))
-    with pytest.raises(ValueError, match="NaN"):
+    with pytest.raises(ValueError, match="finite, got nan"):
         net.learn(np.array([[0.0, np.nan], [1.0, 1.0]]))
     with pytest.raises(ValueError, match="closed"):
         net.learn(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]), closed=True)
@@ -234,3 +234,105 @@ def test_bad_input_errors():
         encode(3)
     with pytest.raises(ValueError, match="alphabet"):
         encode("AB1")
+
+
+# ------------------------------------------------------------------ the doors (#12.7)
+def test_eps_zero_is_refused_at_construction_with_the_reason():
+    with pytest.raises(ValueError, match=r"eps must be > 0.*bit for bit.*e\.g\. 1e-6"):
+        SequenceMemory(10, 2, eps=0.0)
+    with pytest.raises(ValueError, match="eps"):
+        SequenceMemory(10, 2, eps=-1e-3)
+    with pytest.raises(TypeError, match="eps must be a real number"):
+        SequenceMemory(10, 2, eps="small")
+
+
+def test_recall_from_a_start_far_from_everything_says_so():
+    seq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    # many free neurons with random weights: only the three that store items may recognise
+    net = SequenceMemory(50, 2, depth=1, rng=0)
+    net.learn(seq)
+    r = recall(net, np.array([0.05, 0.95]), 2)
+    stored = set(net.winners[0][:, 0].tolist())
+    assert r.winner[0] in stored  # never a neuron that stores nothing
+    # scaled units: the data span [0, 1] in both components; the nearest stored state is (1, 1)
+    # or (0, 0) at distance ~0.95, so the start is far from all of them
+    assert r.start_distance == pytest.approx(min(np.hypot(0.05, 0.95), np.hypot(0.95, 0.05)))
+    assert recall(net, seq[0], 2).start_distance == pytest.approx(0.0, abs=1e-12)
+    # the nearest stored state is the last one (no successor): the run ends at step 0, and the
+    # result says which neuron recognised the start and how far it was
+    r_end = recall(net, np.array([1.2, 1.1]), 3)
+    assert r_end.ended == 0 and r_end.winner[0] == net.winners[0][2, 0]
+    assert r_end.start_distance == pytest.approx(np.hypot(0.2, 0.1), rel=1e-9)
+    assert r_end.output.tolist() == [-1, -1, -1]
+    # every neuron that stores something disabled: nobody recognises, winner -1, ended 0
+    broken = net.copy()
+    broken.disable(net.winners[0][:, 0])
+    r_none = recall(broken, seq[0], 2)
+    assert r_none.ended == 0 and r_none.winner.tolist() == [-1, -1]
+    assert np.isinf(r_none.start_distance)
+
+
+def test_recall_fixed_context_of_the_wrong_length():
+    net = SequenceMemory(10, 2, depth=1, rng=0)
+    net.learn(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))
+    with pytest.raises(ValueError, match=r"c_f must have shape \(\?*.*2\)"):
+        recall(net, np.zeros(2), 2, c_f=np.zeros(3))
+    with pytest.raises(ValueError, match=r"c_f must have shape \(2,\) or \(2, 2\)"):
+        recall(net, np.zeros((2, 2)), 2, c_f=np.zeros((3, 2)))
+    ok = recall(net, np.zeros(2), 2, c_f=np.array([1.0, 1.0]))
+    np.testing.assert_allclose(ok.commands, [[1.0, 0.0], [1.0, 1.0]])
+
+
+def test_learn_of_a_3d_array_names_the_shape_or_takes_a_stack():
+    net = SequenceMemory(40, 2, depth=1, rng=0)
+    with pytest.raises(ValueError, match=r"got an array of shape \(2, 3, 4, 2\)"):
+        net.learn(np.zeros((2, 3, 4, 2)))
+    with pytest.raises(ValueError, match=r"shape \(\?, 2\), got \(4, 3\)"):
+        net.learn(np.zeros((2, 4, 3)))
+    stack = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], [[0.5, 0.5], [0.2, 0.1], [1.0, 1.0]]])
+    out = net.learn(stack)
+    assert len(out) == 2 and net.n_used == 5  # the shared last state is stored once
+    with pytest.raises(TypeError, match=r"got str"):
+        net.learn("ABC")
+
+
+def test_later_learn_outside_the_first_scaling_is_refused():
+    net = SequenceMemory(40, 2, depth=1, rng=0)
+    net.learn(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))
+    before = (net.W_s.copy(), net.M.copy(), net.n_used)
+    with pytest.raises(ValueError, match=r"outside the scaling .* components \[1\].*fit_scaling"):
+        net.learn(np.array([[0.5, 0.5], [0.5, 10.0]]))
+    # the refused call changed nothing
+    np.testing.assert_array_equal(net.W_s, before[0])
+    np.testing.assert_array_equal(net.M, before[1])
+    assert net.n_used == before[2] and len(net.sequences) == 1
+    # inside the first range it learns; with the scaling fitted on everything first, too
+    net.learn(np.array([[0.5, 0.5], [0.2, 0.9]]))
+    wide = SequenceMemory(40, 2, depth=1, rng=0)
+    wide.fit_scaling(np.array([[0.0, 0.0], [1.0, 10.0]]))
+    wide.learn(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))
+    wide.learn(np.array([[0.5, 0.5], [0.5, 10.0]]))
+    assert wide.n_used == 5
+
+
+def test_a_refused_first_learn_leaves_no_scaling_behind():
+    net = SequenceMemory(10, 2, rng=0)
+    with pytest.raises(ValueError, match="closed"):
+        net.learn(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]), closed=True)
+    assert net.lo is None and net.n_used == 0
+
+
+def test_repr_names_sizes_and_state():
+    net = SequenceMemory(20, 3, K=2, depth=2, rng=0)
+    assert repr(net).startswith("SequenceMemory(N=20, d=3, K=2, depth D=2")
+    assert "W (20, 12) = [W_s 3 | W_f 3 | W_v 6]" in repr(net) and "0 sequence(s)" in repr(net)
+    net.learn(toy_figure_eight(9), closed=True)
+    assert "1 sequence(s) learned, 16 neurons used" in repr(net)  # 2 x 9 − 2 reused
+
+
+def test_checkpoint_via_the_shared_mixin_refuses_a_foreign_file(tmp_path):
+    from seqbook import io
+
+    path = io.save(tmp_path / "other.npz", {"W": np.zeros((2, 2))}, {"model_class": "CTRNN"})
+    with pytest.raises(ValueError, match="SequenceMemory"):
+        SequenceMemory.load(path)

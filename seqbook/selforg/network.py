@@ -32,26 +32,25 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from seqbook import config
+from seqbook._checks import (
+    check_choice,
+    check_finite_array,
+    check_indices,
+    check_integer,
+    check_scalar,
+)
+from seqbook.io import Checkpointable
 
 FIXED_CONTEXTS = ("auto", "first", "last", "none")
 SCALINGS = ("minmax", "none")
 
 
 def _as_index(values, n: int, name: str) -> np.ndarray:
-    """Integer indices into ``range(n)`` from indices or a boolean mask."""
-    arr = np.asarray(values)
-    if arr.dtype == bool:
-        if arr.shape != (n,):
-            raise ValueError(f"{name}: a boolean mask must have shape ({n},), got {arr.shape}")
-        return np.flatnonzero(arr)
-    if arr.ndim != 1 or (arr.size and not np.issubdtype(arr.dtype, np.integer)):
-        raise TypeError(f"{name}: expected a 1-D array of integer indices or a mask, got {arr!r}")
-    if arr.size and (arr.min() < 0 or arr.max() >= n):
-        raise ValueError(f"{name}: indices must lie in [0, {n}), got {arr.tolist()}")
-    return np.unique(arr.astype(int))
+    """Sorted unique integer indices into ``range(n)`` from indices or a boolean mask."""
+    return check_indices(name, values, n, allow_duplicates=True)
 
 
-class SequenceMemory:
+class SequenceMemory(Checkpointable):
     """Self-organising memory of temporal sequences with fixed and time-varying context.
 
     Parameters
@@ -76,9 +75,10 @@ class SequenceMemory:
     lam : float
         Gain of the lateral rule (Eq. 9).
     eps : float
-        Similarity radius of the choice function during training (Eq. 2), in scaled units.
-        Pick it a little above the numerical noise of the data, so that an item that repeats
-        reuses the neuron that stored it.
+        Similarity radius of the choice function during training (Eq. 2), in scaled units,
+        ``> 0``. Pick it a little above the numerical noise of the data, so that an item that
+        repeats reuses the neuron that stored it (with ``eps = 0`` only bit-for-bit repeats
+        would, so it is refused).
     fixed_context : {"auto", "first", "last", "none"}
         Which item serves as the fixed context ``c_f``. ``"auto"`` [recon]: the last item
         (the target) of an open sequence, the first item of a closed one.
@@ -89,7 +89,8 @@ class SequenceMemory:
         ``"minmax"`` [recon]: every component is mapped to [0, 1] with the minimum and range of
         the first data learned (a component whose range is below ``min_span`` is only shifted,
         so that round-off in a constant component is not blown up). The scaling is stored with
-        the network and applied to every later input.
+        the network and applied to every later input. A later ``learn()`` whose data fall
+        outside the first scaling is refused (call ``fit_scaling`` on all the data first).
     min_span : float
         Smallest range (original units) that is scaled; default 1e-9.
     g : callable, optional
@@ -124,6 +125,19 @@ class SequenceMemory:
         The learned sequences (original units), for reference and error measures.
     closed : list of bool
         Whether each learned sequence was treated as closed.
+    stores : ndarray of bool, shape (N,)
+        True for the neurons that won for at least one item (they hold something).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from seqbook.selforg import SequenceMemory, recall
+    >>> net = SequenceMemory(6, 2, depth=1, rng=0)
+    >>> _ = net.learn(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))
+    >>> net.n_used
+    3
+    >>> recall(net, np.array([0.0, 0.0]), 2).commands.tolist()
+    [[1.0, 0.0], [1.0, 1.0]]
     """
 
     def __init__(
@@ -148,34 +162,32 @@ class SequenceMemory:
         on_overwrite: str = "error",
         rng: np.random.Generator | int | None = 0,
     ):
-        for name, v in (("n_neurons", n_neurons), ("dim", dim), ("K", K), ("depth", depth)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-                raise TypeError(f"{name} must be an integer, got {type(v).__name__}")
-        if n_neurons < 1 or dim < 1:
-            raise ValueError(f"n_neurons and dim must be >= 1, got {n_neurons} and {dim}")
+        n_neurons = check_integer("n_neurons", n_neurons, minimum=1)
+        dim = check_integer("dim", dim, minimum=1)
+        K = check_integer("K", K)
         if not 1 <= K <= n_neurons:
             raise ValueError(f"K must lie in [1, n_neurons={n_neurons}], got {K}")
-        if depth < 0:
-            raise ValueError(f"depth must be >= 0, got {depth}")
-        for name, v in (("a_max", a_max), ("eta", eta), ("lam", lam)):
-            if not np.isfinite(v) or v <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {v}")
+        depth = check_integer("depth", depth, minimum=0)
+        a_max = check_scalar("a_max", a_max, minimum=0.0, min_inclusive=False)
+        eta = check_scalar("eta", eta, minimum=0.0, min_inclusive=False)
+        lam = check_scalar("lam", lam, minimum=0.0, min_inclusive=False)
+        a_min = check_scalar("a_min", a_min)
         if not (0 < a_min <= a_max):
             raise ValueError(f"a_min must lie in (0, a_max={a_max}], got {a_min}")
-        if not np.isfinite(beta) or beta < 0:
-            raise ValueError(f"beta must be a non-negative finite number, got {beta}")
-        if not eps >= 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
-        if fixed_context not in FIXED_CONTEXTS:
+        beta = check_scalar("beta", beta, minimum=0.0)
+        eps = check_scalar("eps", eps)
+        if eps <= 0:
             raise ValueError(
-                f"fixed_context must be one of {FIXED_CONTEXTS}, got {fixed_context!r}"
+                f"eps must be > 0 (scaled units), got {eps}: with eps = 0 a repeated or shared "
+                "state reuses its neuron only if it equals the stored one bit for bit, so states "
+                "that differ by round-off (from inverse kinematics, say) are stored again and "
+                "the network runs out of neurons; use a radius a little above the data's "
+                "round-off, e.g. 1e-6"
             )
-        if scaling not in SCALINGS:
-            raise ValueError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
-        if not (np.isfinite(min_span) and min_span >= 0):
-            raise ValueError(f"min_span must be a non-negative number, got {min_span}")
-        if on_overwrite not in ("error", "warn"):
-            raise ValueError(f"on_overwrite must be 'error' or 'warn', got {on_overwrite!r}")
+        check_choice("fixed_context", fixed_context, FIXED_CONTEXTS)
+        check_choice("scaling", scaling, SCALINGS)
+        min_span = check_scalar("min_span", min_span, minimum=0.0)
+        check_choice("on_overwrite", on_overwrite, ("error", "warn"))
         self.N, self.d, self.K, self.D = int(n_neurons), int(dim), int(K), int(depth)
         self.a_max, self.a_min, self.eta = float(a_max), float(a_min), float(eta)
         self.beta, self.lam, self.eps = float(beta), float(lam), float(eps)
@@ -207,7 +219,20 @@ class SequenceMemory:
         self.winners: list[np.ndarray] = []
         self.sequences: list[np.ndarray] = []
         self.closed: list[bool] = []
+        self.stores = np.zeros(self.N, dtype=bool)
         self.n_overwrites = 0
+
+    def __repr__(self) -> str:
+        n_in = self.d + self.d_f + self.d_v
+        fc = self.fixed_context
+        return (
+            f"SequenceMemory(N={self.N}, d={self.d}, K={self.K}, depth D={self.D}, "
+            f"fixed_context={fc!r}, eps={self.eps:g}, beta={self.beta:g}, "
+            f"a=[{self.a_min:g}, {self.a_max:g}]; W ({self.N}, {n_in}) = [W_s {self.d} | "
+            f"W_f {self.d_f} | W_v {self.d_v}], M ({self.N}, {self.N}); "
+            f"{len(self.sequences)} sequence(s) learned, {self.n_used} neurons used, "
+            f"{int(np.count_nonzero(~self.alive))} disabled)"
+        )
 
     # ------------------------------------------------------------------ activations, scaling
     @property
@@ -259,12 +284,20 @@ class SequenceMemory:
         list of ndarray, shape (L_j, K)
             The winners, by rank, of every item (also appended to ``self.winners``).
         """
-        if isinstance(sequences, np.ndarray) and sequences.ndim == 2:
-            sequences = [sequences]
+        if isinstance(sequences, np.ndarray):
+            if sequences.ndim == 2:
+                sequences = [sequences]
+            elif sequences.ndim == 3:
+                sequences = list(sequences)  # (n_seq, L, d): sequences of equal length
+            else:
+                raise ValueError(
+                    f"sequences must be an array of shape (L, {self.d}) or (n_seq, L, {self.d}), "
+                    f"or a list of (L, {self.d}) arrays; got an array of shape {sequences.shape}"
+                )
         if not isinstance(sequences, (list, tuple)) or not sequences:
             raise TypeError(
-                "sequences must be an array of shape (L, d) or a non-empty list of such arrays, "
-                f"got {type(sequences).__name__}"
+                f"sequences must be an array of shape (L, {self.d}) or (n_seq, L, {self.d}), or a "
+                f"non-empty list of (L, {self.d}) arrays, got {type(sequences).__name__}"
             )
         seqs = [self._check_states(s, f"sequences[{j}]") for j, s in enumerate(sequences)]
         if isinstance(closed, (bool, np.bool_)):
@@ -274,25 +307,52 @@ class SequenceMemory:
             raise ValueError(
                 f"closed must have one flag per sequence ({len(seqs)}), got {len(closed)}"
             )
-        if self.lo is None:
+        fresh = self.lo is None
+        if fresh:
             self.fit_scaling(np.concatenate(seqs))
+        elif self.scaling == "minmax":
+            self._check_within_scaling(seqs)
+        # every sequence is checked before any is learned (a refused call changes nothing)
+        zs = []
+        try:
+            for j, (seq, cl) in enumerate(zip(seqs, closed)):
+                if len(seq) < (3 if cl else 2):
+                    raise ValueError(
+                        f"sequences[{j}] must have at least {3 if cl else 2} states, got {len(seq)}"
+                    )
+                z = self.scale(seq)
+                if cl and np.linalg.norm(z[-1] - z[0]) > self.eps:
+                    raise ValueError(
+                        f"sequences[{j}] is marked closed, but its last state differs from its "
+                        f"first by {np.linalg.norm(z[-1] - z[0]):.3g} (scaled units) > "
+                        f"eps = {self.eps}"
+                    )
+                zs.append(z)
+        except ValueError:
+            if fresh:
+                self.lo = self.span = None
+            raise
         out = []
-        for j, (seq, cl) in enumerate(zip(seqs, closed)):
-            if len(seq) < (3 if cl else 2):
-                raise ValueError(
-                    f"sequences[{j}] must have at least {3 if cl else 2} states, got {len(seq)}"
-                )
-            z = self.scale(seq)
-            if cl and np.linalg.norm(z[-1] - z[0]) > self.eps:
-                raise ValueError(
-                    f"sequences[{j}] is marked closed, but its last state differs from its first "
-                    f"by {np.linalg.norm(z[-1] - z[0]):.3g} (scaled units) > eps = {self.eps}"
-                )
+        for seq, z, cl in zip(seqs, zs, closed):
             out.append(self._learn_one(z, bool(cl)))
             self.sequences.append(seq.copy())
             self.closed.append(bool(cl))
         self.winners.extend(out)
         return out
+
+    def _check_within_scaling(self, seqs: list[np.ndarray], tol: float = 1e-9) -> None:
+        """Refuse data outside the [0, 1] box of the stored scaling (it would be silently far
+        from every stored weight and from the random initial weights)."""
+        z = self.scale(np.concatenate(seqs))
+        out = (z < -tol) | (z > 1 + tol)
+        if out.any():
+            comps = np.flatnonzero(out.any(axis=0)).tolist()
+            raise ValueError(
+                f"the new data fall outside the scaling fixed by the first learn() in components "
+                f"{comps} (scaled values from {z.min():.3g} to {z.max():.3g}, expected [0, 1]); "
+                "call net.fit_scaling(all the data) before the first learn(), or build a new "
+                "network"
+            )
 
     def _fixed_context(self, z: np.ndarray, closed: bool) -> np.ndarray:
         if self.fixed_context == "none":
@@ -333,7 +393,7 @@ class SequenceMemory:
                 raise RuntimeError(
                     f"fewer than K = {self.K} working neurons are left (N = {self.N})"
                 )
-            taken = (self.f[win] > 1.0) & (D_s[win] > self.eps)
+            taken = self.stores[win] & (D_s[win] > self.eps)
             if taken.any():
                 self.n_overwrites += int(taken.sum())
                 msg = (
@@ -361,6 +421,7 @@ class SequenceMemory:
             if a_prev is not None:
                 self._link(win, a_rank, winners[t - 1], a_rank)
             winners[t] = win
+            self.stores[win] = True
             a_prev = a
         if closed:
             # close the cycle: the last item's winners precede the second item's [recon]
@@ -388,7 +449,7 @@ class SequenceMemory:
     @property
     def n_used(self) -> int:
         """The number of neurons that store at least one item."""
-        return int(np.count_nonzero(self.f > 1.0))
+        return int(np.count_nonzero(self.stores))
 
     def copy(self) -> SequenceMemory:
         """A deep copy (e.g. to disable neurons without touching the original)."""
@@ -399,14 +460,19 @@ class SequenceMemory:
             raise TypeError(
                 f"{name} must be an array of shape (L, {self.d}), got {type(x).__name__}"
             )
-        x = np.asarray(x, dtype=float)
-        if x.ndim != 2 or x.shape[1] != self.d:
-            raise ValueError(f"{name} must have shape (L, {self.d}), got {x.shape}")
-        if not np.all(np.isfinite(x)):
-            raise ValueError(f"{name} contains NaN or inf")
-        return x
+        # shape (L, d), finite
+        return check_finite_array(name, x, ndim=2, shape=(None, self.d)).astype(float, copy=False)
 
     # ------------------------------------------------------------------ save / load
+    def to_checkpoint(self) -> tuple[dict[str, np.ndarray], dict]:
+        """The state as ``(arrays, meta)`` for ``seqbook.io`` (no custom ``g``)."""
+        return self.to_params()
+
+    @classmethod
+    def from_checkpoint(cls, arrays: dict, meta: dict) -> SequenceMemory:
+        """Rebuild a network from ``to_checkpoint()`` output (see :meth:`from_params`)."""
+        return cls.from_params(arrays, meta)
+
     def to_params(self) -> tuple[dict[str, np.ndarray], dict]:
         """The state as ``(params, meta)`` for ``seqbook.io.save`` (no custom ``g``)."""
         if self.g is not _exp_neg:
@@ -414,6 +480,7 @@ class SequenceMemory:
         params = {
             "W_s": self.W_s, "W_f": self.W_f, "W_v": self.W_v, "M": self.M, "f": self.f,
             "alive": self.alive.astype(np.int8), "ctx": self.ctx,
+            "stores": self.stores.astype(np.int8),
             "lo": self.lo if self.lo is not None else np.zeros(0),
             "span": self.span if self.span is not None else np.zeros(0),
         }  # fmt: skip
@@ -421,7 +488,7 @@ class SequenceMemory:
             params[f"winners_{j}"] = w
             params[f"sequence_{j}"] = s
         meta = {
-            "model": "SequenceMemory",
+            "model_class": "SequenceMemory",
             "n_neurons": self.N, "dim": self.d, "K": self.K, "depth": self.D,
             "a_max": self.a_max, "a_min": self.a_min, "eta": self.eta, "beta": self.beta,
             "lam": self.lam, "eps": self.eps, "fixed_context": self.fixed_context,
@@ -433,10 +500,10 @@ class SequenceMemory:
     @classmethod
     def from_params(cls, params: dict, meta: dict) -> SequenceMemory:
         """Rebuild a network from ``to_params()`` output."""
-        if meta.get("model") != "SequenceMemory":
-            raise ValueError(
-                f"expected a SequenceMemory checkpoint, got model {meta.get('model')!r}"
-            )
+        # "model": the key of checkpoints written before the shared Checkpointable mixin
+        kind = meta.get("model_class", meta.get("model"))
+        if kind != "SequenceMemory":
+            raise ValueError(f"expected a SequenceMemory checkpoint, got model_class {kind!r}")
         net = cls(
             meta["n_neurons"], meta["dim"], K=meta["K"], depth=meta["depth"],
             a_max=meta["a_max"], a_min=meta["a_min"], eta=meta["eta"], beta=meta["beta"],
@@ -456,22 +523,12 @@ class SequenceMemory:
         net.sequences = [np.asarray(params[f"sequence_{j}"], dtype=float) for j in range(n_seq)]
         net.closed = [bool(c) for c in meta["closed"]]
         net.n_overwrites = int(meta["n_overwrites"])
+        if "stores" in params:
+            net.stores = np.asarray(params["stores"]).astype(bool)
+        else:  # older checkpoints: the winners say which neurons hold something
+            for w in net.winners:
+                net.stores[np.asarray(w, dtype=int).ravel()] = True
         return net
-
-    def save(self, path) -> None:
-        """Save to ``path`` with ``seqbook.io.save`` (npz + JSON header, no pickle)."""
-        from seqbook import io
-
-        params, meta = self.to_params()
-        io.save(path, params, meta)
-
-    @classmethod
-    def load(cls, path) -> SequenceMemory:
-        """Load a network saved with :meth:`save`."""
-        from seqbook import io
-
-        params, meta = io.load(path)
-        return cls.from_params(params, meta)
 
 
 def _exp_neg(d: np.ndarray) -> np.ndarray:

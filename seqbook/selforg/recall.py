@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from seqbook._checks import check_choice, check_finite_array, check_integer, check_scalar
 from seqbook.selforg.network import SequenceMemory, _as_index
 
 WINDOWS = ("successor", "literal")
@@ -43,7 +44,8 @@ class Recall:
     commands : ndarray, shape (B, T, d)
         The network's outputs ``w_{r*}^s`` (the current state is repeated once a run ended).
     winner : ndarray of int, shape (B, T)
-        The neuron ``i*`` that recognised the sensed state at each step (-1 once ended).
+        The neuron ``i*`` that recognised the sensed state at each step, also at the step at
+        which the run ended (-1 after it). Only working neurons that store an item recognise.
     output : ndarray of int, shape (B, T)
         The neuron ``r*`` whose stored state was sent (-1 once ended).
     ended : ndarray of int, shape (B,)
@@ -55,6 +57,11 @@ class Recall:
         The candidate with the second-highest output (-1 if none or ended).
     y : ndarray, shape (B, T, 2)
         The outputs ``y`` of ``output`` and ``runner_up`` (Eq. 10).
+    start_distance : ndarray, shape (B,)
+        Distance (scaled units, on the searched components) from the start to the stored state
+        of the neuron that recognised it: 0 when recall starts at a stored state; large when
+        the start is far from everything the network holds (recall then continues from the
+        nearest stored state, or ends at once if that has no successor).
     """
 
     states: np.ndarray
@@ -66,6 +73,7 @@ class Recall:
     tie: np.ndarray
     runner_up: np.ndarray
     y: np.ndarray
+    start_distance: np.ndarray
 
     def squeeze(self) -> Recall:
         """The same recall without the batch axis (for a batch of one)."""
@@ -153,44 +161,39 @@ def recall(
     """
     if not isinstance(net, SequenceMemory):
         raise TypeError(f"net must be a SequenceMemory, got {type(net).__name__}")
-    if net.lo is None:
+    if net.lo is None or not net.stores.any():
         raise ValueError("net has learned nothing yet: call net.learn(...) first")
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
-    if recognise not in RECOGNISE:
-        raise ValueError(f"recognise must be one of {RECOGNISE}, got {recognise!r}")
-    if window not in WINDOWS:
-        raise ValueError(f"window must be one of {WINDOWS}, got {window!r}")
-    if not eps >= 0:
-        raise ValueError(f"eps must be >= 0, got {eps}")
-    if not context_radius >= 0:
-        raise ValueError(f"context_radius must be >= 0, got {context_radius}")
-    start = np.asarray(start, dtype=float)
-    single = start.ndim == 1
-    x = start[None] if single else start
-    if x.ndim != 2 or x.shape[1] != net.d:
-        raise ValueError(f"start must have shape ({net.d},) or (B, {net.d}), got {start.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ValueError("start contains NaN or inf")
+    n_steps = check_integer("n_steps", n_steps, minimum=1)
+    check_choice("recognise", recognise, RECOGNISE)
+    check_choice("window", window, WINDOWS)
+    eps = check_scalar("eps", eps, minimum=0.0) if np.isfinite(eps) else _check_inf("eps", eps)
+    context_radius = check_scalar("context_radius", context_radius, minimum=0.0)
+    start = np.asarray(start, dtype=float) if not isinstance(start, str) else start
+    x = check_finite_array("start", start, shape=(..., net.d))
+    single = x.ndim == 1
+    x = x[None] if single else x
+    if x.ndim != 2:
+        raise ValueError(f"start must have shape ({net.d},) or (B, {net.d}), got {x.shape}")
     B, d, D, T = x.shape[0], net.d, net.D, int(n_steps)
     P = _search_mask(net, search)
     P_v = np.tile(P[net.ctx], D)  # the same projection on every tap of the delay line
     n_c = len(net.ctx)
     W_s, W_f, W_v = net.W_s, net.W_f, net.W_v
     dead = ~net.alive
-
+    # only working neurons that store an item recognise (the others hold random weights)
+    blind = dead | ~net.stores
     if np.all(dead):
         raise RuntimeError("every neuron is disabled")
 
     def winners_of(z, hist=None):
         D_s = _distances(z, W_s, P)  # Eq. (15): distance on the projected components
         C = np.where(D_s <= eps, D_s, net.f[None] * D_s)  # Eq. (2) at recall
-        C[:, dead] = np.inf
+        C[:, blind] = np.inf
         if hist is None or recognise == "sensory" or D == 0:
             return np.argmin(C, axis=1)
         # our extension: of the neurons (about) as near as the nearest, the one whose own
         # stored context matches the present delay line c_v(t)
-        near = C <= C.min(axis=1, keepdims=True) + context_radius
+        near = np.isfinite(C) & (C <= C.min(axis=1, keepdims=True) + context_radius)
         D_own = _distances(hist.reshape(len(z), D * n_c), W_v, P_v)
         return np.argmin(np.where(near, D_own, np.inf), axis=1)
 
@@ -207,6 +210,8 @@ def recall(
     sensed[:, 0] = x
     z = net.scale(x)
     i0 = winners_of(z)
+    nobody = np.all(blind)  # every neuron that stores something is disabled
+    start_distance = np.full(B, np.inf) if nobody else np.linalg.norm((z - W_s[i0]) * P, axis=1)
     # the delay line, most recent first: hist[:, k] = s(t-1-k) on the context components
     if history is None:
         hist = W_v[i0].reshape(B, D, n_c).copy()
@@ -224,7 +229,13 @@ def recall(
     elif c_f is None:
         cf = W_f[i0].copy()
     else:
-        cf = np.broadcast_to(net.scale(np.asarray(c_f, dtype=float)), (B, d)).copy()
+        cf_in = check_finite_array("c_f", c_f, shape=(..., d))
+        if cf_in.ndim not in (1, 2) or (cf_in.ndim == 2 and cf_in.shape[0] not in (1, B)):
+            raise ValueError(
+                f"c_f must have shape ({d},) or ({B}, {d}) (one fixed context per run), "
+                f"got {cf_in.shape}"
+            )
+        cf = np.broadcast_to(net.scale(cf_in), (B, d)).copy()
     # Eq. (10), first factor: the fixed context does not change during recall
     g_f = net.g(_distances(cf, W_f, P)) if net.d_f else np.ones((B, net.N))
     done = np.zeros(B, dtype=bool)
@@ -232,6 +243,7 @@ def recall(
     a_star = net.a_max
     for t in range(T):
         i_star = winners_of(z, hist)
+        was_done = done.copy()
         if window == "successor":
             win = np.concatenate([z[:, None, net.ctx], hist[:, : D - 1]], axis=1)
         else:
@@ -240,6 +252,8 @@ def recall(
         # Eq. (10): y_r = g(D_f,r) g(D_v,r) M[r, i*] a_i*
         y = g_f * g_v * net.M[:, i_star].T * a_star
         y[:, dead] = 0.0
+        if nobody:
+            y[:] = 0.0
         r_star = np.argmax(y, axis=1)
         y_best = y[rows, r_star]
         done |= y_best <= 0.0
@@ -254,7 +268,7 @@ def recall(
             runner_up[:, t] = np.where(has2, r2, -1)
             y_top[:, t, 1] = np.where(has2, y2[rows, r2], 0.0)
         y_top[:, t, 0] = np.where(done, 0.0, y_best)
-        winner[:, t] = np.where(done, -1, i_star)
+        winner[:, t] = np.where(was_done | nobody, -1, i_star)
         output[:, t] = np.where(done, -1, r_star)
         cmd = np.where(done[:, None], states[:, t], net.unscale(W_s[r_star]))
         commands[:, t] = cmd
@@ -267,8 +281,16 @@ def recall(
         if D:
             hist = np.concatenate([z[:, None, net.ctx], hist[:, :-1]], axis=1)
         z = net.scale(seen)
-    out = Recall(states, sensed, commands, winner, output, ended, tie, runner_up, y_top)
+    out = Recall(
+        states, sensed, commands, winner, output, ended, tie, runner_up, y_top, start_distance
+    )
     return out.squeeze() if single else out
+
+
+def _check_inf(name: str, value) -> float:
+    if value == np.inf:
+        return np.inf
+    raise ValueError(f"{name} must be a number >= 0 or inf, got {value!r}")
 
 
 def lookup(net: SequenceMemory, query: np.ndarray, search) -> np.ndarray:
@@ -296,7 +318,9 @@ def lookup(net: SequenceMemory, query: np.ndarray, search) -> np.ndarray:
     if not np.all(np.isfinite(q[:, P])):
         raise ValueError("query contains NaN or inf in the searched components")
     D_s = _distances(net.scale(q), net.W_s, P)
-    D_s[:, ~net.alive | (net.f <= 1.0)] = np.inf  # only neurons that store something
+    D_s[:, ~net.alive | ~net.stores] = np.inf  # only working neurons that store something
+    if not np.isfinite(D_s).any():
+        raise ValueError("no working neuron stores anything: learn first, or enable neurons")
     out = net.unscale(net.W_s[np.argmin(D_s, axis=1)])
     return out[0] if single else out
 
