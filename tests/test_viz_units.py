@@ -122,6 +122,22 @@ def test_gate_openings_stacked_or_lines(ax):
         units.gate_openings(ax, g + 1.0)
 
 
+def test_autocorrelations_marks_the_times(ax):
+    k = np.arange(50)
+    rho = np.stack([0.9**k, 0.5**k], axis=1)
+    tau = -1 / np.log([0.9, 0.5])
+    units.autocorrelations(ax, rho, labels=["slow", "fast"], tau=[tau[0], np.inf])
+    data = [ln for ln in ax.lines if ln.get_linestyle() == "-"]
+    markers = [ln for ln in ax.lines if ln.get_marker() == "o"]
+    assert len(data) == 2 and len(markers) == 1  # no marker for an undecayed unit
+    assert markers[0].get_xdata()[0] == pytest.approx(tau[0])
+    assert markers[0].get_ydata()[0] == pytest.approx(np.exp(-1))
+    assert ax.get_ylabel() == r"autocorrelation $\rho(k)$" and ax.get_xlabel() == "lag $k$"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["slow", "fast", "$1/e$"]
+    with pytest.raises(ValueError, match=r"tau must have shape \(2,\)"):
+        units.autocorrelations(ax, rho, tau=[1.0])
+
+
 def test_segment_spans_bad_input(ax):
     with pytest.raises(ValueError, match="style must be"):
         units.segment_spans(ax, LABELS, style="dots")

@@ -9,6 +9,7 @@ MTRNN under a sequence of primitives (Tani 2014, Fig. 14). These functions draw 
 - :func:`raster`: activity of many units as a heat map (time on x, unit on y, a colour bar);
 - :func:`time_courses`: a few signals as lines (joints, vision, PB, a handful of units);
 - :func:`gate_openings`: gate values in ``[0, 1]`` (stacked when they sum to one);
+- :func:`autocorrelations`: ``rho(k)`` of units with the ``1/e`` level and their times;
 - :func:`primitive_figure`: stacked panels on one time axis, aligned colour bars, the segments
   named once on top and shaded in every panel.
 
@@ -411,6 +412,67 @@ def gate_openings(
     return ax
 
 
+def autocorrelations(
+    ax,
+    rho,
+    *,
+    dt: float = 1.0,
+    time_unit: str = "step",
+    labels=None,
+    tau=None,
+    colors=None,
+    title: str | None = None,
+):
+    """Autocorrelation of units against lag, with the ``1/e`` level and each unit's time.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    rho : array_like, shape (n_lags,) or (n_lags, n_units)
+        From :func:`seqbook.analysis.autocorrelation` (lag 0 first).
+    dt : float
+        Time per lag.
+    labels : sequence of str, optional
+        One per unit (e.g. ``["slow", "fast"]`` for group means); default ``unit 1, ...``.
+    tau : array_like, shape (n_units,), optional
+        Autocorrelation times in lags (e.g. from ``autocorrelation_time``), marked on the
+        ``1/e`` line; infinite or NaN values are not marked.
+    colors : sequence of colours, optional
+
+    Returns
+    -------
+    ax
+    """
+    R = _as_series(rho, "rho")
+    dt = _check_dt(dt)
+    L, n = R.shape
+    if labels is None:
+        labels = [f"unit {i + 1}" for i in range(n)]
+    elif len(labels) != n:
+        raise ValueError(f"labels must name the {n} units, got {len(labels)} names")
+    if tau is not None:
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        if tau.shape != (n,):
+            raise ValueError(f"tau must have shape ({n},), one time per unit, got {tau.shape}")
+    colors = [f"C{i % 10}" for i in range(n)] if colors is None else list(colors)
+    k = dt * np.arange(L)
+    for i in range(n):
+        ax.plot(k, R[:, i], lw=1.4, color=colors[i], label=labels[i])
+        if tau is not None and np.isfinite(tau[i]):
+            ax.plot([tau[i] * dt], [np.exp(-1.0)], "o", ms=6, color=colors[i], mec="k", zorder=3)
+    ax.axhline(np.exp(-1.0), color="0.4", lw=1, ls="--", label="$1/e$")
+    ax.axhline(0.0, color="0.7", lw=0.8)
+    ax.set_xlim(0, k[-1] if L > 1 else 1)
+    ax.set_xlabel("lag $k$" if time_unit == "step" and dt == 1.0 else f"lag ({time_unit})")
+    ax.set_ylabel(r"autocorrelation $\rho(k)$")
+    if n <= 8:
+        ax.legend(fontsize=9, frameon=False)
+    if title:
+        ax.set_title(title)
+    _style(ax)
+    return ax
+
+
 _KINDS = ("lines", "raster", "gates")
 
 
@@ -542,6 +604,7 @@ def _side_legend(fig, cell, ax) -> None:
 
 __all__ = [
     "as_segments",
+    "autocorrelations",
     "gate_openings",
     "primitive_figure",
     "raster",
