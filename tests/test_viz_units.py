@@ -127,7 +127,8 @@ def test_autocorrelations_marks_the_times(ax):
     rho = np.stack([0.9**k, 0.5**k], axis=1)
     tau = -1 / np.log([0.9, 0.5])
     units.autocorrelations(ax, rho, labels=["slow", "fast"], tau=[tau[0], np.inf])
-    data = [ln for ln in ax.lines if ln.get_linestyle() == "-"]
+    data = [ln for ln in ax.lines if ln.get_label() in ("slow", "fast")]
+    np.testing.assert_array_equal(data[1].get_ydata(), rho[:, 1])
     markers = [ln for ln in ax.lines if ln.get_marker() == "o"]
     assert len(data) == 2 and len(markers) == 1  # no marker for an undecayed unit
     assert markers[0].get_xdata()[0] == pytest.approx(tau[0])
