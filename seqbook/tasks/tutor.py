@@ -1017,7 +1017,8 @@ def demonstrations(
         Source of the variation.
     obj : {"box", "ball"}
     object_xy : array_like, shape (2,) or (n, 2), optional
-        Nominal object positions (default ``DEFAULT_OBJECT_XY``; see ``OBJECT_POSITIONS``).
+        Nominal object positions (default ``DEFAULT_OBJECT_XY``; named positions of the
+        papers: ``seqbook.tasks.positions``).
     object_sigma : float
         Standard deviation [m] of the jitter added to each object position (x and y).
     timing : float
