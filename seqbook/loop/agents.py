@@ -92,12 +92,16 @@ class ModelAgent:
         Share of the own prediction in the input, per input dim (0 = the world's sensation).
     index, c0, pb, context
         Passed to ``model.initial_state`` (which trained sequence's initial state / PB, or
-        explicit values).
+        explicit values). With ``index=None`` robot ``b`` starts from training sequence ``b``.
+    initial : seqbook.nn.State, optional
+        Start from this state instead (a copy; e.g. ``agent.state`` of an earlier run, to
+        resume or branch it). A state of another model or batch size is refused.
     input_groups : dict of str to indices, optional
         Names of input dims (for ``cut_sense("vision")``); default: the world's sensation groups
         when ``to_input`` is the identity.
     record_states : bool
-        Record the units of every group after each step as ``"units.<group>"`` (activations).
+        Record the activations of all units after each step as ``"units"`` (B, T, n_units),
+        indexed by ``model.unit_groups()``.
     name : str
 
     Examples
@@ -106,7 +110,7 @@ class ModelAgent:
     >>> from seqbook.robots.humanoid import HumanoidWorld
     >>> from seqbook.loop import run
     >>> net = nn.JordanCTRNN(10, 8, 4, rng=np.random.default_rng(0))
-    >>> ep = run(humanoid_agent(net), HumanoidWorld(2), 5)
+    >>> ep = run(humanoid_agent(net, index=0), HumanoidWorld(2), 5)
     >>> ep.agent["y"].shape, ep.commands.shape
     ((2, 5, 10), (2, 5, 8))
     """
@@ -122,6 +126,7 @@ class ModelAgent:
         c0=None,
         pb=None,
         context=None,
+        initial=None,
         input_groups: dict | None = None,
         record_states: bool = False,
         name: str = "model",
@@ -148,6 +153,15 @@ class ModelAgent:
             raise ValueError(f"mix must lie in [0, 1] (per input dim), got {m}")
         self.base_mix = m
         self.init = {"index": index, "c0": c0, "pb": pb, "context": context}
+        if initial is not None:
+            if not hasattr(initial, "for_model") or not hasattr(initial, "B"):
+                raise TypeError(
+                    f"initial must be a seqbook.nn.State (from model.initial_state or a "
+                    f"recorded run), got {type(initial).__name__}"
+                )
+            if any(v is not None for v in self.init.values()):
+                raise ValueError("give initial (a whole state) or index/c0/pb/context, not both")
+        self.initial = initial
         self.input_groups = None if input_groups is None else {
             k: np.asarray(v, dtype=int).reshape(-1) for k, v in input_groups.items()
         }  # fmt: skip
@@ -159,10 +173,33 @@ class ModelAgent:
 
     # ------------------------------------------------------------------ the loop
     def reset(self, world) -> None:
-        """A fresh model state for the ``B`` robots of ``world``; the mix back to ``mix``."""
+        """A fresh model state for the ``B`` robots of ``world`` (or a copy of ``initial``);
+        the mix back to ``mix``."""
         self.B = batch_of(world)
-        kw = {k: v for k, v in self.init.items() if v is not None and k != "index"}
-        self.state = self.model.initial_state(self.init["index"], self.B, **kw)
+        if self.initial is not None:
+            st = self.initial
+            if st.model is not self.model:
+                raise ValueError(
+                    f"{self.name}: initial is a state of another model ({st.model_name}); "
+                    f"expected a state of this {type(self.model).__name__} (move it with "
+                    "state.for_model(model))"
+                )
+            if st.B != self.B:
+                raise ValueError(
+                    f"{self.name}: initial holds a batch of {st.B}, the world has B={self.B} robots"
+                )
+            self.state = st.copy()
+        else:
+            kw = {k: v for k, v in self.init.items() if v is not None and k != "index"}
+            try:
+                self.state = self.model.initial_state(self.init["index"], self.B, **kw)
+            except ValueError as e:
+                hint = (
+                    " (with index=None robot b starts from training sequence b; pass index=)"
+                    if self.init["index"] is None
+                    else ""
+                )
+                raise ValueError(f"{self.name}: {e}{hint}") from None
         self.mix = self.base_mix.copy()
         self.x = self.y = None
 
@@ -195,8 +232,7 @@ class ModelAgent:
     def record(self) -> dict:
         out = {"x": self.x, "y": self.y}
         if self.record_states:
-            for g in self.unit_groups():
-                out[f"units.{g}"] = self.get_units(g)
+            out["units"] = self.get_units("all")
         return out
 
     # ------------------------------------------------------------------ units (for the hooks)
@@ -204,9 +240,19 @@ class ModelAgent:
         """The model's named unit groups (``model.unit_groups()``)."""
         return self.model.unit_groups()
 
-    def check_group(self, group: str) -> np.ndarray:
-        """Unit indices of ``group``; an unknown name is a ``ValueError`` naming the known."""
+    def check_group(self, group) -> np.ndarray:
+        """Unit indices of ``group`` (a name or indices); an unknown name is a ``ValueError``
+        naming the known ones."""
         groups = self.unit_groups()
+        if not isinstance(group, str):
+            n = len(groups["all"])
+            idx = np.asarray(group).reshape(-1)
+            if idx.dtype.kind not in "iu" or idx.size == 0 or idx.min() < 0 or idx.max() >= n:
+                raise ValueError(
+                    f"{self.name}: units must be a group name in {sorted(groups)} or indices in "
+                    f"[0, {n}), got {group!r}"
+                )
+            return idx.astype(int)
         if group not in groups:
             raise ValueError(
                 f"{self.name}: {type(self.model).__name__} has no unit group {group!r}; "
@@ -214,15 +260,19 @@ class ModelAgent:
             )
         return np.asarray(groups[group])
 
-    def get_units(self, group: str, what: str = "a") -> np.ndarray:
+    def get_units(self, group, what: str = "a") -> np.ndarray:
         """Activations (``what="a"``) or potentials (``"u"``) of ``group`` now, (B, n_group)."""
-        self.check_group(group)
-        return np.array(self.model.get_units(self.state, group, what=what))
+        g = group if isinstance(group, str) else self.check_group(group)
+        if isinstance(group, str):
+            self.check_group(group)
+        return np.array(self.model.get_units(self.state, g, what=what))
 
-    def set_units(self, group: str, values, what: str = "a") -> None:
+    def set_units(self, group, values, what: str = "a") -> None:
         """Overwrite the units of ``group`` in the state carried into the next step."""
-        self.check_group(group)
-        self.state = self.model.set_units(self.state, group, values, what=what)
+        g = group if isinstance(group, str) else self.check_group(group)
+        if isinstance(group, str):
+            self.check_group(group)
+        self.state = self.model.set_units(self.state, g, values, what=what)
 
     def input_dims(self, dims) -> np.ndarray:
         """Input dim indices from indices or a group name (``input_groups`` or the world's)."""
@@ -327,9 +377,9 @@ def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs)
 # ---------------------------------------------------------------------------------------------
 class TutorAgent:
     """The humanoid's scripted tutor (:class:`seqbook.tasks.tutor.TutorPolicy`) as an agent that
-    also records what it planned: ``label`` (the primitive executed, an index into
-    ``label_names``; for analysis only), ``cart`` (B, 2, 3) the Cartesian hand command,
-    ``ik_error`` (B,) and ``done`` (B,).
+    also records what it planned: ``targets`` (B, 8) its joint targets (in a blend: its part),
+    ``label`` (the primitive executed, an index into ``label_names``; for analysis only),
+    ``cart`` (B, 2, 3) the Cartesian hand command, ``ik_error`` (B,) and ``done`` (B,).
 
     A ``TutorPolicy`` is an agent by itself; this wrapper adds the records. Make both the agent
     and its world with :func:`tutor_agent`.
@@ -347,11 +397,18 @@ class TutorAgent:
         self.policy.reset(world)
 
     def act(self, t: int, sensation: np.ndarray) -> np.ndarray:
-        return self.policy.act(t, sensation)
+        self.targets = self.policy.act(t, sensation)
+        return self.targets
 
     def record(self) -> dict:
         p = self.policy
-        return {"label": p.label, "cart": p.cart, "ik_error": p.ik_error, "done": p.done}
+        return {
+            "targets": self.targets,
+            "label": p.label,
+            "cart": p.cart,
+            "ik_error": p.ik_error,
+            "done": p.done,
+        }
 
     def __repr__(self) -> str:
         return f"TutorAgent({self.policy!r})"

@@ -27,8 +27,8 @@ class Episode:
         ``pose``, ...): the ground truth for judging a behaviour, never a sensation.
     agent : dict of ndarray, shape (B, T, ...)
         What the agent recorded at each step: for a model agent its input ``x`` and
-        prediction ``y``, and (``record_states``) its units after the step as
-        ``"units.<group>"``; blended and switched agents prefix their parts with ``a.`` / ``b.``.
+        prediction ``y``, and (``record_states``) the activations of its units after the step
+        as ``"units"`` (indexed by ``model.unit_groups()``); blended and switched agents prefix their parts with ``a.`` / ``b.``.
         Steps on which a part did not act hold NaN.
     hooks : dict of ndarray, shape (B, T, ...)
         What the hooks recorded (e.g. the noise drawn), keyed ``"<hook>.<name>"``.
