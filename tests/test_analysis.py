@@ -393,7 +393,7 @@ def test_find_period_known_sequences():
     assert r.fractions[7] == 1.0 and r.fractions[:3].max() < 0.5
     # a transient of 3 steps, then period 3
     r = an.find_period([9, 9, 9] + [1, 2, 3] * 10)
-    assert (r.period, r.onset) == (3, 3)
+    assert (r.period, r.onset, r.cycle) == (3, 3, [1, 2, 3])
     assert r.fraction == pytest.approx(27 / 30)
     # labels, integers and characters give the same answer
     s = np.array(["L", "C", "R", "C"] * 8)
@@ -431,7 +431,7 @@ def test_find_period_random_sequences_and_batch():
     periodic = np.tile([0, 2, 1, 1, 2], 60)
     batch = np.stack([periodic, s[0]])
     rb = an.find_period(batch)
-    assert rb.period[0] == 5 and rb.fraction[0] == 1.0
+    assert rb.period[0] == 5 and rb.fraction[0] == 1.0 and rb.cycle[0] == [0, 2, 1, 1, 2]
     assert rb.period[1] == an.find_period(s[0]).period
     np.testing.assert_array_equal(an.is_periodic(batch), [True, False])
 

@@ -28,8 +28,8 @@ from seqbook.analysis._checks import nonnegative_float, positive_int
 _BLOCK = 1 << 24  # booleans compared at once (batch x periods x steps)
 
 
-def _as_codes(symbols) -> tuple[np.ndarray, bool]:
-    """Symbols of any comparable kind (a string is a sequence of characters) as int ``(B, T)``."""
+def _as_codes(symbols) -> tuple[np.ndarray, bool, np.ndarray]:
+    """Symbols of any kind (a str is a sequence of characters) as int ``(B, T)``, and the kinds."""
     if isinstance(symbols, str):
         symbols = list(symbols)
     s = np.asarray(symbols)
@@ -42,9 +42,9 @@ def _as_codes(symbols) -> tuple[np.ndarray, bool]:
         raise ValueError("symbols must not contain NaN or inf")
     if s.dtype.kind == "O":
         raise TypeError("symbols must be numbers or strings of one kind, got an object array")
-    _, codes = np.unique(s, return_inverse=True)
+    kinds, codes = np.unique(s, return_inverse=True)
     codes = codes.reshape(s.shape)
-    return np.atleast_2d(codes), s.ndim == 1
+    return np.atleast_2d(codes), s.ndim == 1, kinds
 
 
 @dataclass(frozen=True)
@@ -64,6 +64,8 @@ class Periodicity:
         ``(T - onset) / T``: the share of the sequence that is an exact cycle.
     fractions : ndarray, shape (max_period,) or (B, max_period)
         ``fraction(p)`` for ``p = 1 .. max_period`` (for a periodogram-like plot).
+    cycle : list, or list of lists for a batch
+        The last ``period`` symbols, in the caller's symbols (the cycle the sequence ends in).
     """
 
     period: int | np.ndarray
@@ -71,6 +73,7 @@ class Periodicity:
     onset: int | np.ndarray
     tail_fraction: float | np.ndarray
     fractions: np.ndarray
+    cycle: list
 
 
 def find_period(
@@ -111,8 +114,10 @@ def find_period(
     >>> r = find_period("CCRLRLRLRLRLRLRLRLRL")
     >>> int(r.period), int(r.onset), float(r.tail_fraction), round(float(r.fraction), 3)
     (2, 2, 0.9, 0.889)
+    >>> r.cycle
+    ['R', 'L']
     """
-    codes, single = _as_codes(symbols)
+    codes, single, kinds = _as_codes(symbols)
     B, T = codes.shape
     min_repeats = positive_int(min_repeats, "min_repeats", minimum=2)
     p_max = T // min_repeats
@@ -149,11 +154,12 @@ def find_period(
     # a mismatch of s_t with s_{t-p} means the exact cycle starts after t - p
     onset = np.where(lb >= 0, lb - period + 1, 0)
     tail = (T - onset) / T
+    cycle = [[kinds[c].item() for c in codes[b, T - period[b] :]] for b in range(B)]
     if single:
         return Periodicity(
-            int(period[0]), float(frac[0]), int(onset[0]), float(tail[0]), fractions[0]
+            int(period[0]), float(frac[0]), int(onset[0]), float(tail[0]), fractions[0], cycle[0]
         )
-    return Periodicity(period, frac, onset, tail, fractions)
+    return Periodicity(period, frac, onset, tail, fractions, cycle)
 
 
 def is_periodic(
