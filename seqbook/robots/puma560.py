@@ -40,6 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from seqbook._checks import check_bool
+
 __all__ = [
     "position",
     "rne",
@@ -145,17 +147,25 @@ SEGMENT_RADII = np.array([0.09, 0.07, 0.055, 0.05, 0.04, 0.025])
 HAND_LENGTH = 0.06
 
 
+_QUANTITY = {
+    "qd": ("joint velocities", "velocity"),
+    "qdd": ("joint accelerations", "acceleration"),
+}
+
+
 def _as_config(q, name: str = "q") -> np.ndarray:
-    """Float array of shape (..., 6) with finite values, else ValueError/TypeError."""
+    """Float array of shape (..., 6) with finite values, else ValueError/TypeError.
+
+    The message names what the argument holds: angles for ``q``, velocities for ``qd``,
+    accelerations for ``qdd``."""
+    what, one = _QUANTITY.get(name, ("joint angles", "angle"))
     try:
         q = np.asarray(q, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(
-            f"{name} must be an array of joint angles, got {type(q).__name__}"
-        ) from None
+        raise TypeError(f"{name} must be an array of {what}, got {type(q).__name__}") from None
     if q.ndim == 0 or q.shape[-1] != DOF:
         raise ValueError(
-            f"{name} must have shape (..., {DOF}) (one angle per joint), got shape {q.shape}"
+            f"{name} must have shape (..., {DOF}) (one {one} per joint), got shape {q.shape}"
         )
     bad = ~np.isfinite(q)
     if bad.any():
@@ -673,7 +683,17 @@ class Puma560:
         -------
         tau : ndarray, shape (..., 6)
             Joint torques [N m].
+
+        Raises
+        ------
+        TypeError
+            ``motor`` or ``friction`` not a bool (``None`` or ``"yes"`` would silently mean
+            False or True).
+        ValueError
+            ``q``, ``qd``, ``qdd`` of the wrong shape or with NaN/inf; a bad ``gravity``.
         """
+        motor = check_bool("motor", motor)
+        friction = check_bool("friction", friction)
         q, qd, qdd = np.broadcast_arrays(
             _as_config(q), _as_config(qd, "qd"), _as_config(qdd, "qdd")
         )
@@ -753,6 +773,7 @@ class Puma560:
         Column j is the RNE torque for q̈ = e_j with no gravity and no velocity; with
         ``motor=True`` the reflected rotor inertias ``G² Jm`` are on the diagonal.
         """
+        motor = check_bool("motor", motor)
         q = _as_config(q)
         qq = np.broadcast_to(q[..., None, :], q.shape[:-1] + (DOF, DOF))
         eye = np.broadcast_to(np.eye(DOF), qq.shape)
