@@ -259,6 +259,26 @@ def test_hooks_pick_their_agent_in_a_blend():
         L.run(L.blend(a, b, 0.5), world(), 1, hooks=[L.clamp("pb", 0.9, agent="third")])
 
 
+def test_pb_regressor_acts_on_its_prediction_while_the_pb_adapts():
+    net = nn.RNNPB(11, 9, 6, 2, n_seq=2, rng=np.random.default_rng(3))
+    make = lambda: nn.OnlinePBRegressor(net, window=5, passes=3, lr=0.5)  # noqa: E731
+    agent = L.humanoid_agent(make(), sense="ball")
+    assert isinstance(agent, L.PBRegressorAgent)
+    w = hum.HumanoidWorld(2, obj="ball", object_xy=[0.2, 0.05])
+    hook = L.displace_ball(4, [0.0, 0.0], velocity=[0.0, -0.3], worlds=[1])
+    ep = L.run(agent, w, 10, sense="ball", hooks=[hook])
+    # the same regressor fed the recorded sensations gives the same PB and predictions
+    reg = make()
+    out = [reg.step(ep.agent["x"][:, t]) for t in range(10)]
+    assert np.array_equal(np.stack([o[0] for o in out], 1), ep.agent["pb"])
+    assert np.array_equal(np.stack([o[1] for o in out], 1), ep.agent["y"])
+    assert np.array_equal(ep.commands, L.arm_targets(ep.agent["y"][:, :, 3:]))
+    assert ep.agent["pb"].shape == (2, 10, 2) and np.all(ep.agent["pb"][:, 0] == 0.5)
+    assert not np.array_equal(ep.agent["pb"][0, 6:], ep.agent["pb"][1, 6:])  # the nudge shows
+    with pytest.raises(TypeError, match="OnlinePBRegressor"):
+        L.PBRegressorAgent(net)
+
+
 # ---------------------------------------------------------------------------------------------
 # developmental tutoring: a network and the tutor blended
 # ---------------------------------------------------------------------------------------------

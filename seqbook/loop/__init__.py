@@ -7,7 +7,8 @@ This package sits above :mod:`seqbook.nn`, :mod:`seqbook.robots` and :mod:`seqbo
   batched over the world's robots; records sensations, commands, the world's events and state,
   and what the agent and the hooks record.
 * agents (:mod:`seqbook.loop.agents`): :class:`ModelAgent` (a network and its two adapters,
-  :func:`humanoid_agent` for the humanoid), :func:`tutor_agent` (the humanoid's scripted tutor
+  :func:`humanoid_agent` for the humanoid), :class:`PBRegressorAgent` (an RNNPB regressing its
+  PB online while it acts), :func:`tutor_agent` (the humanoid's scripted tutor
   and its world, reproducing ``tasks.tutor.demonstrations`` exactly), :class:`ControllerAgent` (an evolved CTRNN
   controller in the maze), :class:`FunctionAgent`, the scripted tutors of :mod:`seqbook.tasks`,
   and :func:`blend` / :func:`switch` of two agents;
@@ -30,6 +31,7 @@ from seqbook.loop.agents import (
     ControllerAgent,
     FunctionAgent,
     ModelAgent,
+    PBRegressorAgent,
     Switch,
     TutorAgent,
     arm_targets,
@@ -66,6 +68,7 @@ __all__ = [
     "MazeEnv",
     "ModelAgent",
     "ObjectsEnv",
+    "PBRegressorAgent",
     "Switch",
     "TutorAgent",
     "arm_targets",

@@ -36,6 +36,7 @@ __all__ = [
     "ControllerAgent",
     "FunctionAgent",
     "ModelAgent",
+    "PBRegressorAgent",
     "Switch",
     "TutorAgent",
     "arm_targets",
@@ -313,6 +314,58 @@ class ModelAgent:
         return f"{m[0]:g}" if np.all(m == m[0]) else np.array2string(m, precision=2)
 
 
+class PBRegressorAgent:
+    """An RNNPB that recognises its intention while it acts: an
+    :class:`~seqbook.nn.OnlinePBRegressor` as an agent (Tani 2014, §III-A).
+
+    Each step: ``x = to_input(sensation)``; ``pb, y = regressor.step(x)`` (the PB regressed over
+    the recent window, then the prediction of the next step made with it); ``command =
+    to_command(y)``. Records ``x``, ``y`` and ``pb`` (B, n_pb).
+
+    Parameters
+    ----------
+    regressor : OnlinePBRegressor
+    to_input, to_command : callable, optional
+        As for :class:`ModelAgent`.
+    name : str
+    """
+
+    def __init__(self, regressor, to_input=None, to_command=None, *, name: str = "pb regressor"):
+        if not (callable(getattr(regressor, "step", None)) and hasattr(regressor, "model")):
+            raise TypeError(
+                f"regressor must be an OnlinePBRegressor, got {type(regressor).__name__}"
+            )
+        self.regressor, self.name = regressor, name
+        self.model = regressor.model
+        self.n_in = int(self.model.n_in)
+        self.to_input = _identity if to_input is None else to_input
+        self.to_command = _identity if to_command is None else to_command
+        self._cmd_args = min(_arity(self.to_command), 2)
+
+    def reset(self, world) -> None:
+        self.B = batch_of(world)
+        self.regressor.reset()
+        self.x = self.y = self.pb = None
+
+    def act(self, t: int, sensation: np.ndarray) -> np.ndarray:
+        x = np.asarray(self.to_input(sensation), dtype=float)
+        if x.shape != (self.B, self.n_in):
+            raise ValueError(
+                f"{self.name}: to_input returned shape {x.shape}; the model expects its input "
+                f"of shape (B={self.B}, n_in={self.n_in})"
+            )
+        self.pb, y = self.regressor.step(x)
+        self.x, self.y = x, y
+        return self.to_command(y, sensation) if self._cmd_args >= 2 else self.to_command(y)
+
+    def record(self) -> dict:
+        return {"x": self.x, "y": self.y, "pb": self.pb}
+
+    def __repr__(self) -> str:
+        r = self.regressor
+        return f"PBRegressorAgent(window={r.window}, passes={r.passes}, lr={r.lr})"
+
+
 def arm_targets(s, *, clip: bool = True) -> np.ndarray:
     """Scaled arm joints (B, 8) in [0, 1] → arm joint targets [rad] (``ARM_LIMITS``).
 
@@ -338,7 +391,7 @@ def arm_targets(s, *, clip: bool = True) -> np.ndarray:
     return np.clip(q, lo, hi) if clip else q
 
 
-def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs) -> ModelAgent:
+def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs):
     """A :class:`ModelAgent` for the humanoid: the model predicts the next sensation and its arm
     part, unscaled, is the arm joint target (Tani, Nishimoto & Paine 2008, §4: "the predicted
     joint angles are sent to the robot as target positions").
@@ -347,7 +400,8 @@ def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs)
     ----------
     model
         A model whose input and output are the world's sensation (``n_in = n_out`` = 10 for
-        ``sense="joints"``, 11 for ``sense="ball"``).
+        ``sense="joints"``, 11 for ``sense="ball"``), or an ``OnlinePBRegressor`` of such an
+        RNNPB (then a :class:`PBRegressorAgent` is returned).
     sense : {"joints", "ball"}
         The world's sensation (see :class:`seqbook.loop.HumanoidEnv`): the arm joints are the
         last 8 dims in both.
@@ -359,17 +413,24 @@ def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs)
     n = {"joints": 10, "ball": 11}.get(sense)
     if n is None:
         raise ValueError(f"sense must be 'joints' or 'ball', got {sense!r}")
+    regressor = None
+    if not callable(getattr(model, "initial_state", None)) and hasattr(model, "model"):
+        regressor, model = model, model.model  # an OnlinePBRegressor
     if int(model.n_in) != n or int(getattr(model, "n_out", n)) != n:
         raise ValueError(
             f"sense={sense!r} needs a model with {n} inputs and outputs, got n_in={model.n_in}, "
             f"n_out={getattr(model, 'n_out', '?')}"
         )
     head = n - 8
+
+    def to_command(y):
+        return arm_targets(np.asarray(y)[:, head:], clip=clip)
+
+    if regressor is not None:
+        return PBRegressorAgent(regressor, None, to_command, **kwargs)
     groups = {"vision" if sense == "joints" else "ball": np.arange(head), "arm": np.arange(head, n)}
     kwargs.setdefault("input_groups", groups)
-    return ModelAgent(
-        model, None, lambda y: arm_targets(np.asarray(y)[:, head:], clip=clip), **kwargs
-    )
+    return ModelAgent(model, None, to_command, **kwargs)
 
 
 # ---------------------------------------------------------------------------------------------
