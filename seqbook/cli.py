@@ -160,6 +160,9 @@ def _cmd_reproduce(args) -> int:
     t0 = time.perf_counter()
     try:
         result = module.run(scale=scale, seed=args.seed, progress=True, **sweep_kwargs)
+    except ConnectionError as exc:
+        print(f"{args.name}: {exc}", file=sys.stderr)
+        return 1
     except (SweepError, SweepInterrupted) as exc:
         print(f"{args.name}: {exc}", file=sys.stderr)
         if "cache_dir" in sweep_kwargs:

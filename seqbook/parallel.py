@@ -64,6 +64,8 @@ __all__ = [
     "task_key",
 ]
 
+#: how long to wait for a Dask scheduler given by its address
+CONNECT_TIMEOUT = "30s"
 CACHE_FORMAT = "seqbook-sweep-result"
 CACHE_VERSION = 1
 
@@ -409,7 +411,14 @@ def _open_scheduler(scheduler, n_workers: int):
             cluster.close()
 
         return client, close
-    client = Client(scheduler, timeout="30s")
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise ConnectionError(
+            f"cannot reach the Dask scheduler at {scheduler!r} within {CONNECT_TIMEOUT} ({exc}); "
+            f"start it (`dask scheduler`) and its workers (`dask worker {scheduler}`), or use "
+            f"scheduler='local' for a cluster on this machine"
+        ) from None
     return client, client.close
 
 

@@ -148,3 +148,18 @@ def test_scheduler_local_runs_on_a_loopback_dask_cluster(fake, tmp_path, capsys)
     assert cli.main(argv + ["--scheduler", "local", "--jobs", "2"]) == 0
     assert json.loads(capsys.readouterr().out)["metrics"] == plain
     assert fake.calls[-1]["scheduler"] == "local"
+
+
+def test_unreachable_scheduler_exits_1_with_a_clear_message(fake, monkeypatch, capsys):
+    pytest.importorskip("dask.distributed")
+    import socket
+
+    import seqbook.parallel as par
+
+    monkeypatch.setattr(par, "CONNECT_TIMEOUT", "1s")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    argv = ["reproduce", "fake_sweep", "--scale", "quick", "--scheduler", f"tcp://127.0.0.1:{port}"]
+    assert cli.main(argv) == 1
+    assert "cannot reach the Dask scheduler" in capsys.readouterr().err

@@ -291,3 +291,19 @@ def test_task_keys_are_canonical():
     a = np.arange(4.0)
     assert task_key(simulate, {"w": a}) == task_key(simulate, {"w": a.copy()})
     assert task_key(simulate, {"w": a}) != task_key(simulate, {"w": a + 1})
+
+
+def test_unreachable_scheduler_is_a_clear_connection_error(monkeypatch):
+    pytest.importorskip("dask.distributed")
+    import socket
+
+    import seqbook.parallel as par
+
+    monkeypatch.setattr(par, "CONNECT_TIMEOUT", "1s")
+    with socket.socket() as s:  # a loopback port that nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(
+        ConnectionError, match=rf"cannot reach the Dask scheduler at 'tcp://127.0.0.1:{port}'"
+    ):
+        sweep(simulate, TASKS[:1], scheduler=f"tcp://127.0.0.1:{port}")
