@@ -186,3 +186,11 @@ def test_bad_scale():
 def test_period_doubling_points_bad_k():
     with pytest.raises(ValueError, match="k_max"):
         AC.period_doubling_points(1)
+
+
+def test_kaplan_yorke_dimension_known_answers():
+    # Lorenz attractor exponents (Sprott 2003): 0.9056, 0, -14.5723 -> 2.0621
+    assert AC.kaplan_yorke_dimension([0.9056, 0.0, -14.5723]) == pytest.approx(2.0621, abs=1e-4)
+    assert AC.kaplan_yorke_dimension([-0.1, -0.5]) == 0.0  # a stable fixed point
+    assert AC.kaplan_yorke_dimension([0.0, -1.0]) == 1.0  # a limit cycle
+    assert AC.kaplan_yorke_dimension([0.3, 0.1]) == 2.0  # expanding in every direction

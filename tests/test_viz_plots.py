@@ -41,3 +41,38 @@ def test_claims_table_text_and_html():
     s = str(t)
     assert "x < 1" in s and "✓" in s and "✗" in s
     assert "<table>" in t._repr_html_()
+
+
+def test_book_style_sets_readable_sizes_and_restores():
+    import matplotlib as mpl
+
+    old = plots.book_style()
+    try:
+        for key in ("xtick.labelsize", "ytick.labelsize", "legend.fontsize", "font.size"):
+            assert float(mpl.rcParams[key]) >= 9, key
+    finally:
+        mpl.rcParams.update(old)
+
+
+def test_trajectory_arrows_show_the_direction_of_travel():
+    from seqbook.viz import rnn
+
+    ph = np.linspace(0, 2 * np.pi, 40)
+    circle = np.stack([np.sin(ph), 1 - np.cos(ph)], axis=1)
+    mirrored = circle * [-1, 1]
+    fig, (a, b) = plt.subplots(1, 2)
+    rnn.trajectory_2d(a, circle)
+    rnn.trajectory_2d(b, mirrored)
+    arrows_a = [t for t in a.texts if getattr(t, "arrow_patch", None) is not None]
+    arrows_b = [t for t in b.texts if getattr(t, "arrow_patch", None) is not None]
+    assert len(arrows_a) == len(arrows_b) == 4
+    # each arrow points from xytext to xy: along the path; the mirrored circle's point the other way
+    da = np.array([np.subtract(t.xy, t.xyann) for t in arrows_a])
+    db = np.array([np.subtract(t.xy, t.xyann) for t in arrows_b])
+    np.testing.assert_allclose(db[:, 0], -da[:, 0])
+    np.testing.assert_allclose(db[:, 1], da[:, 1])
+    assert np.all(np.abs(da[:, 0]) > 0)
+    none = plt.figure().add_subplot()
+    rnn.trajectory_2d(none, circle, arrows=0)
+    assert not none.texts
+    plt.close("all")

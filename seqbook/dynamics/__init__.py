@@ -38,6 +38,7 @@ from seqbook.dynamics.lyapunov import (
     lyapunov_spectrum,
     max_lyapunov,
     network_mle,
+    renormalised_growth,
 )
 from seqbook.dynamics.symbolic import (
     block_entropy,
@@ -74,6 +75,7 @@ __all__ = [
     "newton",
     "numerical_jacobian",
     "orbit_diagram",
+    "renormalised_growth",
     "sample_markov_chain",
     "stationary_distribution",
     "symbolize",

@@ -59,7 +59,7 @@ def _check_steps(steps, transient, renorm_every: int = 1) -> tuple[int, int]:
     return steps, transient
 
 
-def _benettin(
+def renormalised_growth(
     step: Callable[[np.ndarray], np.ndarray],
     x0: np.ndarray,
     *,
@@ -73,7 +73,22 @@ def _benettin(
     conditional: bool,
     record: bool,
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Core of the two-trajectory estimate. Returns (log growth sums (B, m), history or None)."""
+    """The renormalised two-trajectory estimate itself (Benettin et al. 1980), for both readings.
+
+    ``max_lyapunov`` and ``network_mle`` check their arguments and call this. It follows ``B``
+    reference orbits and ``n_separations`` perturbed copies of each, stacked into one batch so
+    that one call of ``step`` advances them all; every ``renorm_every`` steps it adds
+    ``ln(|dX| / |dX_prev|)`` on the measured components ``subnet`` and pulls each copy back to
+    distance ``d0``. With ``conditional=True`` the copies differ from the reference only on
+    ``subnet``: after every step the rest of each copy is overwritten with the reference's.
+
+    Returns
+    -------
+    exponents : ndarray, shape (B, n_separations)
+        Per step (divide by ``dt`` for a flow).
+    history : ndarray, shape (n_renorm, n_separations, B), or None
+        Running estimates after every renormalisation (``record=True``).
+    """
     B, n = x0.shape
     m = n_separations
     x = x0.copy()
@@ -185,7 +200,7 @@ def max_lyapunov(
     steps, transient = _check_steps(steps, transient, renorm_every)
     d0 = positive_float(d0, "d0")
     dt = positive_float(dt, "dt")
-    lam, _ = _benettin(
+    lam, _ = renormalised_growth(
         step,
         x0,
         steps=steps,
@@ -459,7 +474,7 @@ def network_mle(
         else:
             x0 = rng.standard_normal((n_samples, cl.n))
     x0 = as_states(x0, "x0", n=cl.n)
-    lam, hist = _benettin(
+    lam, hist = renormalised_growth(
         cl.step,
         x0,
         steps=steps,
@@ -482,8 +497,12 @@ def network_mle(
     )
 
 
+#: the former private name of :func:`renormalised_growth`
+_benettin = renormalised_growth
+
 __all__ = [
     "max_lyapunov",
+    "renormalised_growth",
     "lyapunov_from_derivative",
     "lyapunov_spectrum",
     "network_mle",

@@ -364,7 +364,8 @@ def ctrnn_chaos(
             "ctrnn_mle_half_dt": float(mle_fine.mean()),
             "ctrnn_spectrum_sum": float(spec.sum(axis=1).mean()),
             "ctrnn_mean_divergence": div,
-            "ctrnn_kaplan_yorke": float(2 + lam[0] / abs(lam[2])),
+            # Kaplan-Yorke: j + (λ1 + ... + λj) / |λ_{j+1}|, j the largest with a sum >= 0 (here 2)
+            "ctrnn_kaplan_yorke": kaplan_yorke_dimension(lam),
             "ctrnn_spectrum_finite": bool(np.all(np.isfinite(spec))),
         }
     )
@@ -376,6 +377,22 @@ def ctrnn_chaos(
         "ctrnn_mle_samples": mle,
     }
     return metrics, arrays
+
+
+def kaplan_yorke_dimension(exponents) -> float:
+    """The Kaplan-Yorke (Lyapunov) dimension ``j + (λ_1 + ... + λ_j) / |λ_{j+1}|``.
+
+    ``j`` is the largest number of exponents (sorted decreasing) whose sum is still >= 0; the
+    dimension is 0 if ``λ_1 < 0`` and the full dimension ``n`` if all partial sums are >= 0.
+    """
+    lam = np.sort(np.asarray(exponents, dtype=float))[::-1]
+    sums = np.cumsum(lam)
+    if sums[0] < 0:
+        return 0.0
+    j = int(np.max(np.flatnonzero(sums >= 0))) + 1
+    if j == lam.size:
+        return float(lam.size)
+    return float(j + sums[j - 1] / abs(lam[j]))
 
 
 def subnetwork_mle(

@@ -7,6 +7,32 @@ from __future__ import annotations
 
 import numpy as np
 
+#: the book's figure settings: every text at least 9 pt (ticks included), mathtext for symbols
+BOOK_STYLE = {
+    "font.size": 10,
+    "axes.titlesize": 11,
+    "axes.labelsize": 10,
+    "xtick.labelsize": 9,
+    "ytick.labelsize": 9,
+    "legend.fontsize": 9,
+    "figure.titlesize": 12,
+    "figure.dpi": 100,
+    "savefig.dpi": 150,
+    "axes.formatter.use_mathtext": True,
+}
+
+
+def book_style() -> dict:
+    """Apply :data:`BOOK_STYLE` to matplotlib (call it once at the top of a chapter).
+
+    Returns the previous values of the changed settings, so a caller can restore them.
+    """
+    import matplotlib as mpl
+
+    old = {k: mpl.rcParams[k] for k in BOOK_STYLE}
+    mpl.rcParams.update(BOOK_STYLE)
+    return old
+
 
 def loss_curve(
     ax,

@@ -15,6 +15,34 @@ def _as_2d(name: str, x) -> np.ndarray:
     return a
 
 
+def direction_arrows(ax, path, *, n: int = 4, colour: str = "C0", size: float = 14.0):
+    """Arrow heads along a 2-D path, pointing the way it is travelled (``n`` of them, evenly
+    spaced in time and away from the start). Returns the list of annotations."""
+    path = _as_2d("path", path)
+    T = path.shape[0]
+    if T < 3 or n < 1:
+        return []
+    out = []
+    for k in np.linspace(0, T - 2, n + 2)[1:-1].astype(int):
+        a, b = path[k], path[k + 1]
+        if np.allclose(a, b):
+            continue
+        out.append(
+            ax.annotate(
+                "",
+                xy=b,
+                xytext=a,
+                arrowprops={
+                    "arrowstyle": "-|>",
+                    "color": colour,
+                    "lw": 1.5,
+                    "mutation_scale": size,
+                },
+            )  # fmt: skip
+        )
+    return out
+
+
 def trajectory_2d(
     ax,
     target,
@@ -24,18 +52,24 @@ def trajectory_2d(
     label: str = "network",
     unit: str = "a.u.",
     colour: str = "C0",
+    arrows: int = 4,
 ):
-    """A 2-D sequence in the plane: teacher (solid, start marked) and generated (dashed).
+    """A 2-D sequence in the plane: teacher (solid, start marked, arrows for the direction of
+    travel) and generated (dashed).
 
     Parameters
     ----------
     ax : matplotlib Axes
     target : array_like, shape (T, 2)
     generated : array_like, shape (T', 2), optional
+    arrows : int
+        Arrow heads along the teacher's path (0: none). A circle run one way and the same circle
+        run the other way differ only in them.
     """
     target = _as_2d("target", target)
     ax.plot(target[:, 0], target[:, 1], color=colour, lw=2, alpha=0.45, label="teacher")
     ax.plot(target[0, 0], target[0, 1], "ko", ms=5, label="start")
+    direction_arrows(ax, target, n=arrows, colour=colour)
     if generated is not None:
         g = _as_2d("generated", generated)
         ax.plot(g[:, 0], g[:, 1], color=colour, ls="--", lw=1.3, label=label)
