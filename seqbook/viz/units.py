@@ -159,6 +159,15 @@ def segment_spans(
     -------
     list of matplotlib patches
         One per segment, each with ``gid == "segment"`` (as are the names and boundaries).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> spans = segment_spans(ax, ["reach"] * 5 + ["grasp"] * 3 + ["lift"] * 8)
+    >>> len(spans), [t.get_text() for t in ax.texts]
+    (3, ['reach', 'grasp', 'lift'])
+    >>> plt.close(fig)
     """
     if style not in ("shade", "band"):
         raise ValueError(f"style must be 'shade' or 'band', got {style!r}")
@@ -229,7 +238,7 @@ def raster(
     ----------
     ax : matplotlib Axes
     activity : array_like, shape (T, n_units)
-        E.g. ``episode`` slow units, ``(T, 20)``; NaN cells are left blank.
+        E.g. the 20 slow units of an episode, ``(T, 20)``; NaN cells are left blank.
     dt, t0 : float
         Time per step and of step 0.
     time_unit : str
@@ -247,6 +256,17 @@ def raster(
     -------
     ax
         The image is ``ax.images[-1]``; its colour bar ``ax.images[-1].colorbar``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> fig, ax = plt.subplots()
+    >>> a = np.random.default_rng(0).uniform(size=(40, 6))  # 40 steps of 6 units
+    >>> ax = raster(ax, a, segments=[(0, 15, "UD"), (15, 40, "LR")])
+    >>> ax.images[-1].colorbar.ax.get_ylabel()
+    'activation $a_i(t)$'
+    >>> plt.close(fig)
     """
     A = _as_series(activity, "activity")
     dt = _check_dt(dt)
@@ -322,6 +342,17 @@ def time_courses(
     Returns
     -------
     ax
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> fig, ax = plt.subplots()
+    >>> pb = np.linspace([0.2, 0.8], [0.7, 0.3], 30)  # PB moving through a switch
+    >>> ax = time_courses(ax, pb, symbol="p", ylabel="PB", segments=["play 1"] * 12 + ["play 2"] * 18)
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['$p_{1}$', '$p_{2}$']
+    >>> plt.close(fig)
     """
     X = _as_series(x, "x")
     dt = _check_dt(dt)
@@ -376,6 +407,17 @@ def gate_openings(
     Returns
     -------
     ax
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> fig, ax = plt.subplots()
+    >>> s = np.linspace(0, 1, 50)[:, None]
+    >>> ax = gate_openings(ax, np.hstack([1 - s, s]))  # expert 1 hands over to expert 2
+    >>> len(ax.collections)  # stacked: the rows sum to one
+    2
+    >>> plt.close(fig)
     """
     G = _as_series(g, "g")
     finite = G[np.isfinite(G)]
@@ -442,6 +484,18 @@ def autocorrelations(
     Returns
     -------
     ax
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> fig, ax = plt.subplots()
+    >>> k = np.arange(60)
+    >>> rho = np.stack([0.95**k, 0.6**k], axis=1)
+    >>> ax = autocorrelations(ax, rho, labels=["slow", "fast"], tau=-1 / np.log([0.95, 0.6]))
+    >>> print(ax.get_ylabel())
+    autocorrelation $\\rho(k)$
+    >>> plt.close(fig)
     """
     R = _as_series(rho, "rho")
     dt = _check_dt(dt)
@@ -511,6 +565,20 @@ def primitive_figure(
     -------
     fig, axes : Figure, list of Axes
         ``axes[i]`` is row ``i``; colour bars sit in a separate column so the rows stay aligned.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> joints, slow = rng.normal(size=(80, 3)), rng.uniform(size=(80, 10))
+    >>> fig, axes = primitive_figure(
+    ...     [{"kind": "lines", "data": joints, "ylabel": "joints", "symbol": r"\\theta"},
+    ...      {"kind": "raster", "data": slow, "ylabel": "slow units"}],
+    ...     segments=[(0, 30, "reach"), (30, 80, "lift")])
+    >>> len(axes), axes[1].images[0].colorbar is not None
+    (2, True)
+    >>> plt.close(fig)
     """
     if not isinstance(panels, (list, tuple)) or not panels:
         raise ValueError("panels must be a non-empty list of dicts with 'kind' and 'data'")
