@@ -10,6 +10,15 @@ Public names
 ``sigmoid, sigmoid_grad_from_a, tanh, tanh_grad_from_a, linear, softmax_groups,
 log_softmax_groups, softmax_groups_backward, group_reduce, group_expand, ACTIVATIONS,
 check_activation, apply, grad_from_a``
+
+Example
+-------
+>>> import numpy as np
+>>> a = softmax_groups(np.array([[0.0, 0.0, 1.0, 1.0, 1.0]]), [2, 3])   # two groups
+>>> a.round(3)
+array([[0.5  , 0.5  , 0.333, 0.333, 0.333]])
+>>> float(tanh_grad_from_a(np.tanh(0.0)))
+1.0
 """
 
 from __future__ import annotations

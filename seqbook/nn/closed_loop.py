@@ -5,6 +5,17 @@ autonomous dynamics (closed loop: its own prediction fed back as input, no exter
 as a map on the full internal state vector, batched over many states at once. ``seqbook.dynamics``
 (fixed points, bifurcations, Lyapunov exponents) works on a ``ClosedLoop`` without knowing which
 model is behind it.
+
+Example
+-------
+>>> import numpy as np
+>>> from seqbook.nn import CTRNN
+>>> cl = CTRNN(2, 5, 2, tau=3.0).closed_loop_map()
+>>> cl.n, sorted(cl.groups)
+(5, ['all', 'hidden'])
+>>> u = np.zeros((4, 5))
+>>> cl.step(u).shape, cl.jacobian(u).shape
+((4, 5), (4, 5, 5))
 """
 
 from __future__ import annotations

@@ -17,11 +17,26 @@ Parameters (``model.params``)
 
 Example
 -------
->>> rng = seqbook.config.rng(0)                                     # doctest: +SKIP
->>> net = CTRNN(2, 20, 2, tau=4.0, n_seq=3, c0_units=range(4), rng=rng)  # doctest: +SKIP
->>> batch = next_step_batch(seqs)                                   # doctest: +SKIP
->>> history = fit(net, batch, Adam(0.01), epochs=500)               # doctest: +SKIP
->>> out = net.generate(seqs[:, 0], steps=99, index=[0, 1, 2])       # doctest: +SKIP
+Three circles of different speeds, learned from one initial state each, and regenerated in
+closed loop from their first point:
+
+>>> import numpy as np
+>>> from seqbook import config
+>>> from seqbook.nn import CTRNN, Adam, fit, next_step_batch
+>>> t = np.arange(41)[None, :, None]
+>>> w = np.array([1.0, 1.5, 2.0])[:, None, None] * 2 * np.pi / 40
+>>> seqs = 0.8 * np.concatenate([np.sin(w * t), np.cos(w * t)], axis=-1)   # (3, 41, 2)
+>>> net = CTRNN(2, 16, 2, tau=2.0, n_seq=3, c0_units=range(4), rng=config.rng(0))
+>>> net
+CTRNN(n_in=2, n_hidden=16, n_out=2, activation='tanh', readout='linear', n_seq=3, c0_units=[0, 1, 2, 3], weight_scale=1.0, dtype=float64)
+  tau: 2 (all 16 units)
+  params (350 numbers): W (16, 16), W_in (16, 2), b (16,), W_out (2, 16), b_out (2,), c0 (3, 4)
+>>> history = fit(net, next_step_batch(seqs), Adam(0.01), epochs=300, loss_kwargs={"mix": 0.5})
+>>> bool(history[-1] < 0.1 * history[0])
+True
+>>> out = net.generate(seqs[:, 0], steps=40, index=[0, 1, 2])
+>>> out["y"].shape
+(3, 40, 2)
 """
 
 from __future__ import annotations

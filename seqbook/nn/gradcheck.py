@@ -1,7 +1,15 @@
 """Gradient checks by central differences.
 
->>> report = gradcheck(lambda p: model.loss_and_grad(batch), model.params, rng)  # doctest: +SKIP
->>> worst(report) < 1e-6                                                           # doctest: +SKIP
+>>> import numpy as np
+>>> from seqbook.nn import CTRNN, next_step_batch
+>>> rng = np.random.default_rng(0)
+>>> model = CTRNN(2, 5, 2, tau=2.0, n_seq=2, c0_units=[0], rng=rng)
+>>> batch = next_step_batch(rng.normal(size=(2, 8, 2)))
+>>> report = gradcheck(lambda p: model.loss_and_grad(batch), model.params, rng)
+>>> sorted(report) == sorted(model.params)
+True
+>>> bool(worst(report) < 1e-6)
+True
 
 ``fun`` must read the *same* ``params`` dict that is passed (the check perturbs its entries in
 place and restores them). For every parameter a random subset of entries is perturbed by ``±eps``;

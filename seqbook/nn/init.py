@@ -3,6 +3,13 @@
 Public names
 ------------
 ``uniform, normal, glorot_uniform, scaled_recurrent``
+
+Example
+-------
+>>> import numpy as np
+>>> W = glorot_uniform((3, 4), np.random.default_rng(0))
+>>> W.shape, bool(np.abs(W).max() <= np.sqrt(6 / 7))
+((3, 4), True)
 """
 
 from __future__ import annotations

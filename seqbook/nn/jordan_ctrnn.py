@@ -10,6 +10,22 @@ Parameters (``model.params``)
 ``W_H`` (n_hidden, n_x + n_context), ``b_H`` (n_hidden,), ``W_U`` (n_x + n_context, n_hidden),
 ``b_U`` (n_x + n_context,), ``c0`` (n_seq, len(c0_units)) — the initial *potentials* (logits)
 of the adapted context units; 0 is the neutral activation 0.5.
+
+Example
+-------
+Two sequences from two learned initial contexts; recognition finds which one was shown:
+
+>>> import numpy as np
+>>> t = np.arange(26)[None, :, None]
+>>> seqs = 0.5 + 0.3 * np.concatenate([np.sin(t / 4 + [[[0.0]], [[2.0]]]), np.cos(t / 4 + [[[0.0]], [[2.0]]])], -1)
+>>> from seqbook.nn import Adam, fit, next_step_batch
+>>> net = JordanCTRNN(2, 12, 6, tau=2.0, alpha=0.1, n_seq=2, rng=np.random.default_rng(0))
+>>> history = fit(net, next_step_batch(seqs), Adam(0.02), epochs=300)
+>>> bool(history[-1] < 0.2 * history[0])
+True
+>>> c0, hist = net.infer_initial_state(seqs[1:], iterations=150, lr=0.1)
+>>> int(np.argmin(np.linalg.norm(net.params["c0"] - c0, axis=1)))
+1
 """
 
 from __future__ import annotations

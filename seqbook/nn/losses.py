@@ -15,6 +15,13 @@ units of each softmax group and over the groups, then averaged over the counted 
 Public names
 ------------
 ``mse, kl_softmax, output_loss, OUTPUT_KINDS``
+
+Example
+-------
+>>> import numpy as np
+>>> loss, dy = mse(np.array([[1.0, 2.0]]), np.array([[0.0, 2.0]]), np.array([[1.0, 1.0]]))
+>>> loss, dy
+(0.5, array([[1., 0.]]))
 """
 
 from __future__ import annotations

@@ -24,6 +24,23 @@ Unit order in ``u``: ``[io groups..., fast, slow]``.
 Parameters (``model.params``)
 -----------------------------
 ``W`` (N, N), ``W_in`` (N, n_in), ``b`` (N,), ``c0`` (n_seq, len(c0_units)).
+
+Example
+-------
+Two softmax groups, fast and slow context; the level connectivity keeps slow and I/O apart:
+
+>>> import numpy as np
+>>> net = MTRNN([("vision", 4, "softmax"), ("proprio", 3, "softmax")], n_fast=6, n_slow=3,
+...             n_seq=2, rng=np.random.default_rng(0))
+>>> sorted(net.unit_groups())
+['all', 'c0', 'fast', 'io', 'proprio', 'slow', 'vision']
+>>> g = net.unit_groups()
+>>> bool(np.all(net.params["W"][np.ix_(g["io"], g["slow"])] == 0))
+True
+>>> x0 = np.full((2, 7), [0.25] * 4 + [1 / 3] * 3)
+>>> y = net.generate(x0, steps=10, index=[0, 1])["y"]            # (B, steps, n_io)
+>>> np.allclose(y[..., :4].sum(-1), 1) and np.allclose(y[..., 4:].sum(-1), 1)
+True
 """
 
 from __future__ import annotations

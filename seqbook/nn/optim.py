@@ -10,9 +10,15 @@ gradients are scaled down to that norm before the update (the caller's grads are
 
 Example
 -------
+>>> import numpy as np
+>>> params = {"w": np.array([1.0, -2.0])}
 >>> opt = SGD(lr=0.1, momentum=0.9, clip=1.0)
->>> loss, grads = model.loss_and_grad(batch)   # doctest: +SKIP
->>> opt.step(model.params, grads)              # doctest: +SKIP
+>>> opt.step(params, {"w": np.array([3.0, 4.0])})   # |g| = 5 > clip: scaled to norm 1
+>>> params["w"]
+array([ 0.94, -2.08])
+>>> opt.step(params, {"w": np.zeros(2)})            # momentum carries on: Δw = 0.9 Δw
+>>> params["w"]
+array([ 0.886, -2.152])
 """
 
 from __future__ import annotations

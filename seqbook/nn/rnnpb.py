@@ -27,6 +27,17 @@ Parameters (``model.params``)
 -----------------------------
 ``W_H`` (n_hidden, n_x + n_context + n_pb), ``b_H``, ``W_U`` (n_x + n_context, n_hidden), ``b_U``,
 ``rho`` (n_seq, n_pb); ``c0`` (n_seq, len(c0_units)) only if ``c0_units`` is given.
+
+Example
+-------
+>>> import numpy as np
+>>> net = RNNPB(2, 8, 4, 2, n_seq=3, rng=np.random.default_rng(0))
+>>> net.pb.shape                                       # σ(ρ): 0.5 before training
+(3, 2)
+>>> obs = np.random.default_rng(1).uniform(0.2, 0.8, size=(1, 10, 2))
+>>> pb, history, path = net.regress_pb(obs, iterations=20, lr=0.5, return_path=True)
+>>> pb.shape, path.shape, bool(history[-1] <= history[0])
+((1, 2), (21, 1, 2), True)
 """
 
 from __future__ import annotations
@@ -275,9 +286,16 @@ class OnlinePBRegressor:
 
     Example
     -------
-    >>> reg = OnlinePBRegressor(net, window=30, passes=50, lr=0.1)  # doctest: +SKIP
-    >>> for t in range(T):                                         # doctest: +SKIP
+    A robot acts on the prediction while its PB adapts to what it sees:
+
+    >>> import numpy as np
+    >>> net = RNNPB(2, 8, 4, 2, n_seq=1, rng=np.random.default_rng(0))
+    >>> x = np.random.default_rng(1).uniform(0.2, 0.8, size=(1, 6, 2))
+    >>> reg = OnlinePBRegressor(net, window=4, passes=5, lr=0.1)
+    >>> for t in range(x.shape[1]):
     ...     pb_t, y_next = reg.step(x[:, t])
+    >>> pb_t.shape, y_next.shape, reg.state.t
+    ((1, 2), (1, 2), 5)
     """
 
     def __init__(
