@@ -289,7 +289,7 @@ def raster(
     elif n <= 10:
         ax.set_yticks(np.arange(1, n + 1))
     else:
-        ax.yaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=2))
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=5, integer=True, min_n_ticks=2))
     ax.set_xlabel(_time_label(time_unit, dt))
     ax.set_ylabel(ylabel)
     if colorbar:
