@@ -228,3 +228,31 @@ def plot_arm_postures(ax3d, segments, path=None, every: int = 1, color="tab:blue
     ax3d.set_ylabel("$y$ [m]")
     ax3d.set_zlabel("$z$ [m]")
     ax3d.tick_params(labelsize=SMALL)
+
+
+def meshcat_path(vis, p, name: str = "path", color: int = 0x222222, frame: bool = True):
+    """Draw a wrist path ``p`` (n, 3) [m] as a line in a meshcat scene, mark its start and, with
+    ``frame``, aim the camera so that the arm's base and the whole path are in view.
+
+    The path is drawn once (it does not move); the start is a small sphere.
+    """
+    import meshcat.geometry as g
+
+    from seqbook.viz import meshcat as mv
+
+    p = np.asarray(p, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 2:
+        raise ValueError(f"p must have shape (n >= 2, 3), got {p.shape}")
+    vis[name]["line"].set_object(
+        g.Line(g.PointsGeometry(p.T), g.LineBasicMaterial(color=color, linewidth=2))
+    )
+    vis[name]["start"].set_object(g.Sphere(0.015), g.MeshLambertMaterial(color=color))
+    vis[name]["start"].set_transform(np.block([[np.eye(3), p[0][:, None]], [np.zeros(3), 1.0]]))
+    if frame:
+        # the box that holds the base (origin, shoulder at ~0.67 m) and the path
+        lo = np.minimum(p.min(axis=0), [0.0, 0.0, 0.0])
+        hi = np.maximum(p.max(axis=0), [0.0, 0.0, 0.8])
+        centre = 0.5 * (lo + hi)
+        size = float(np.linalg.norm(hi - lo))
+        mv.set_camera(vis, target=tuple(centre), offset=(1.3 * size, 0.55 * size, 0.5 * size))
+    return vis
