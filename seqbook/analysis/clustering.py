@@ -29,7 +29,7 @@ import numpy as np
 
 from seqbook.analysis._checks import as_labels, as_samples
 
-_BLOCK = 2048  # rows of the distance matrix held at once (2048 x n floats)
+_BLOCK = 1 << 22  # distances held at once (32 MB): rows per block = _BLOCK // n_samples
 
 
 def _distance_block(X: np.ndarray, rows: slice, sq: np.ndarray) -> np.ndarray:
@@ -95,8 +95,9 @@ def silhouette_samples(X, labels, *, metric: str = "euclidean") -> np.ndarray:
     else:
         sq = np.einsum("ij,ij->i", X, X)
         dsum = np.empty((n, k))
-        for start in range(0, n, _BLOCK):
-            rows = slice(start, min(start + _BLOCK, n))
+        step = max(1, _BLOCK // n)
+        for start in range(0, n, step):
+            rows = slice(start, min(start + step, n))
             dsum[rows] = _distance_block(X, rows, sq) @ onehot
     own = size[codes]
     idx = np.arange(n)
