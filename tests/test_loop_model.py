@@ -211,8 +211,10 @@ def test_lesion_equals_running_the_lesioned_model():
     cut = [("context", "hidden")]
     cut_net = net.lesioned(cut=cut)
     direct = L.run(L.humanoid_agent(cut_net, index=0), world(), T)
-    hooked = L.run(L.humanoid_agent(net, index=0), world(), T, hooks=[L.lesion(cut)])
+    agent = L.humanoid_agent(net, index=0)
+    hooked = L.run(agent, world(), T, hooks=[L.lesion(cut)])
     assert np.array_equal(hooked.agent["y"], direct.agent["y"])
+    assert agent.model is net and agent.state.model is net  # intact again after the run
     free = L.run(L.humanoid_agent(net, index=0), world(), T)
     later = L.run(L.humanoid_agent(net, index=0), world(), T, hooks=[L.lesion(cut, at_step=5)])
     assert np.array_equal(later.agent["y"][:, :5], free.agent["y"][:, :5])
@@ -320,6 +322,53 @@ def test_controller_units_hooks():
         L.run(L.ControllerAgent(ctl()), env(), 1, hooks=[L.clamp([7], 0.5)])
     with pytest.raises(ValueError, match="no unit group 'bottleneck'"):
         L.run(L.ControllerAgent(ctl()), env(), 1, hooks=[L.clamp("bottleneck", 0.5)])
+
+
+def _bottleneck(B, seed):
+    from seqbook.robots.controllers import CTRNNController, bottleneck_layout
+
+    lay = bottleneck_layout()
+    rng = np.random.default_rng(seed)
+    N = lay.n_neurons
+    W_out = np.zeros((B, 2, N))
+    W_out[:, 0, 0] = W_out[:, 1, 1] = 4.0
+    return CTRNNController(
+        rng.normal(0, 1.0, (B, N, N)), rng.normal(0, 1.0, (B, N, 8)), rng.normal(0, 0.5, (B, N)),
+        np.full((B, N), 3.0), W_out, np.full((B, 2), -1.0), 0.2, layout=lay,
+    )  # fmt: skip
+
+
+def test_bottleneck_controller_clamp_and_lesion_through_the_runner():
+    maze = mobile.make_maze()
+    B = 3
+    poses = np.tile(maze.home, (B, 1))
+    env = lambda: L.MazeEnv(BatchMaze(maze), poses=poses)  # noqa: E731
+    agent = L.ControllerAgent(_bottleneck(B, 0))
+    free = L.run(agent, env(), 30)
+    bn = agent.unit_groups()["bottleneck"]
+    held = L.run(agent, env(), 30, hooks=[L.clamp("bottleneck", [0.2, 0.8], start=5, stop=20)])
+    a = 0.5 * (1 + np.tanh(0.5 * held.agent["u"][:, :, bn]))
+    assert np.allclose(a[:, 4:19], [0.2, 0.8], atol=1e-12)
+    assert not np.allclose(a[:, 21:], [0.2, 0.8])
+    assert np.array_equal(held.commands[:, :5], free.commands[:, :5])
+    # the controller is released after the run: the same agent runs as before
+    again = L.run(agent, env(), 30)
+    assert np.array_equal(again.commands, free.commands)
+    # a clamp to the end is released too
+    L.run(agent, env(), 10, hooks=[L.clamp("bottleneck", [0.2, 0.8])])
+    assert np.array_equal(L.run(agent, env(), 30).commands, free.commands)
+    # lesion from the start equals the lesioned controller; the agent gets its network back
+    cut = [("lower", "bottleneck")]
+    les = L.run(agent, env(), 30, hooks=[L.lesion(cut)])
+    direct = L.run(L.ControllerAgent(_bottleneck(B, 0).lesioned(cut=cut)), env(), 30)
+    assert np.array_equal(les.commands, direct.commands)
+    assert np.array_equal(les.agent["u"], direct.agent["u"])
+    assert np.array_equal(L.run(agent, env(), 30).commands, free.commands)
+    late = L.run(agent, env(), 30, hooks=[L.lesion([("sensors", "lower")], at_step=10)])
+    assert np.array_equal(late.commands[:, :10], free.commands[:, :10])
+    assert not np.array_equal(late.commands[:, 11:], free.commands[:, 11:])
+    with pytest.raises(ValueError, match="no unit group 'middle'"):
+        L.run(agent, env(), 1, hooks=[L.lesion([("middle", "upper")])])
 
 
 # ---------------------------------------------------------------------------------------------

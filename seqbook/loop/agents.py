@@ -521,9 +521,12 @@ class ControllerAgent:
     """A :class:`~seqbook.robots.controllers.CTRNNController` (B networks) driving B maze robots.
 
     ``reset`` calls ``controller.reset()``; ``act(t, s)`` is ``controller(s)``; ``record`` keeps
-    the potentials ``u`` (B, N) after the step. The unit hooks (:func:`seqbook.loop.clamp`,
-    :func:`seqbook.loop.noise`) reach the controller's potentials through ``get_units`` /
-    ``set_units``, with the groups ``"all"`` and those the controller names.
+    the potentials ``u`` (B, N) after the step. The unit hooks reach the controller's neurons
+    by its groups (``"all"`` and those of its layout, e.g. ``bottleneck_layout()``'s
+    ``"lower"``, ``"bottleneck"``, ``"upper"``, ``"task"``) or by indices: :func:`~seqbook.loop.clamp`
+    uses ``CTRNNController.clamp`` (held inside each Euler step), :func:`~seqbook.loop.lesion`
+    ``CTRNNController.lesioned`` (``"sensors"`` / ``"motors"`` as source / destination too),
+    :func:`~seqbook.loop.noise` the potentials.
     """
 
     def __init__(self, controller, *, name: str = "controller", record_units: bool = True):
@@ -553,24 +556,22 @@ class ControllerAgent:
         return {"u": self.controller.u.copy()} if self.record_units else {}
 
     def unit_groups(self) -> dict:
-        c = self.controller
-        groups = {"all": np.arange(c.u.shape[1])}
-        named = getattr(c, "groups", None)
-        if callable(named):
-            named = named()
-        if isinstance(named, dict):
-            groups.update({k: np.asarray(v, dtype=int) for k, v in named.items()})
-        return groups
+        """The controller's named neuron groups (``"all"`` included)."""
+        groups = getattr(self.controller, "groups", None)
+        if isinstance(groups, dict):
+            return groups
+        return {"all": np.arange(self.controller.u.shape[1])}
 
     def check_group(self, group) -> np.ndarray:
+        """Neuron indices of ``group`` (a name or indices); unknown names are refused."""
+        groups = self.unit_groups()
         if isinstance(group, str):
-            groups = self.unit_groups()
             if group not in groups:
                 raise ValueError(
                     f"{self.name}: the controller has no unit group {group!r}; its groups are "
                     f"{sorted(groups)} (or pass unit indices)"
                 )
-            return groups[group]
+            return np.asarray(groups[group])
         idx = np.asarray(group).reshape(-1)
         N = self.controller.u.shape[1]
         if idx.dtype.kind not in "iu" or idx.size == 0 or idx.min() < 0 or idx.max() >= N:
@@ -578,15 +579,15 @@ class ControllerAgent:
         return idx.astype(int)
 
     def get_units(self, group, what: str = "u") -> np.ndarray:
+        """Potentials (``what="u"``) or activations (``"a"``) of a group now, (B, g)."""
         idx = self.check_group(group)
+        if what not in ("u", "a"):
+            raise ValueError(f"what must be 'u' or 'a', got {what!r}")
         u = self.controller.u[:, idx]
-        if what == "u":
-            return u.copy()
-        if what == "a":
-            return 0.5 * (1.0 + np.tanh(0.5 * u))
-        raise ValueError(f"what must be 'u' or 'a', got {what!r}")
+        return u.copy() if what == "u" else 0.5 * (1.0 + np.tanh(0.5 * u))
 
     def set_units(self, group, values, what: str = "u") -> None:
+        """Overwrite a group's potentials (or activations) now."""
         idx = self.check_group(group)
         v = np.broadcast_to(np.asarray(values, dtype=float), (self.B, idx.size))
         if what == "a":
@@ -596,6 +597,20 @@ class ControllerAgent:
         elif what != "u":
             raise ValueError(f"what must be 'u' or 'a', got {what!r}")
         self.controller.u[:, idx] = v
+
+    def clamp_units(self, group, values, what: str = "a") -> None:
+        """Hold a group inside the controller's own step (``CTRNNController.clamp``): the
+        clamped values replace the potentials after every Euler step, before the motors read
+        them."""
+        idx = self.check_group(group)
+        self.controller.clamp(idx if not isinstance(group, str) else group, values, what=what)
+
+    def unclamp_units(self, group) -> None:
+        self.controller.unclamp(group if isinstance(group, str) else self.check_group(group))
+
+    def lesion(self, cut) -> None:
+        """Continue with ``controller.lesioned(cut)`` (same potentials and clamps)."""
+        self.controller = self.controller.lesioned(cut=cut)
 
     def __repr__(self) -> str:
         c = self.controller

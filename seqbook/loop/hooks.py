@@ -12,8 +12,10 @@ runner calls them in this order at every step ``t``:
 4. ``command(t, c) -> c`` — change the command before the world executes it.
 
 ``start(env, agent)`` runs once after the agent's reset (checks: an unknown unit group, a world
-without the perturbation asked for — a ``ValueError`` before the first step). ``record()``
-returns per-step arrays (B, ...) kept in ``Episode.hooks``.
+without the perturbation asked for — a ``ValueError`` before the first step), ``end(env,
+agent)`` once after the last step (a lesion or a controller's clamp is undone there, so the
+agent is unchanged for the next run). ``record()`` returns per-step arrays (B, ...) kept in
+``Episode.hooks``.
 
 The hooks here:
 
@@ -77,6 +79,9 @@ class Hook:
 
     def command(self, t: int, c: np.ndarray) -> np.ndarray:
         return c
+
+    def end(self, env, agent) -> None:
+        pass
 
     def record(self) -> dict:
         return {}
@@ -247,6 +252,8 @@ class _Clamp(Hook):
     def start(self, env, agent) -> None:
         self.agent = _target(agent, f"clamp({self.group!r})", "set_units", self.who)
         idx = self.agent.check_group(self.group)
+        self._inside = callable(getattr(self.agent, "clamp_units", None))
+        self._clamped = False
         self.held = None
         if self.values is not None:
             try:
@@ -260,15 +267,31 @@ class _Clamp(Hook):
     def _hold(self) -> None:
         if self.held is None:  # fix the group at the values it has when the clamp starts
             self.held = self.agent.get_units(self.group, what=self.what)
-        self.agent.set_units(self.group, self.held, what=self.what)
+        if self._inside:
+            # a controller holds the group inside its own step, until released
+            self.agent.clamp_units(self.group, self.held, what=self.what)
+            self._clamped = True
+        else:
+            self.agent.set_units(self.group, self.held, what=self.what)
+
+    def _release(self) -> None:
+        if self._inside and self._clamped:
+            self.agent.unclamp_units(self.group)
+            self._clamped = False
 
     def before_step(self, t: int, env, agent) -> None:
-        if _in(t, self.start_, self.stop):
+        if _in(t, self.start_, self.stop) and (t == self.start_ or not self._inside):
             self._hold()
 
     def after_act(self, t: int, env, agent) -> None:
         if _in(t + 1, self.start_, self.stop):
             self._hold()
+        elif self.stop is not None and t + 1 == self.stop:
+            self._release()
+
+    def end(self, env, agent) -> None:
+        if self._inside and self._clamped:
+            self._release()
 
 
 def clamp(group, values=None, *, start: int = 0, stop: int | None = None, what: str = "a",
@@ -381,13 +404,14 @@ class _Lesion(Hook):
 
     def start(self, env, agent) -> None:
         self.agent = _target(agent, "lesion", "set_units", self.who)
+        self.original = None
+        is_model = callable(getattr(self.agent, "replace_model", None))
         for src, dst in self.cut:
-            self.agent.check_group(src)
-            self.agent.check_group(dst)
-        if self.cut and not (
-            callable(getattr(self.agent, "replace_model", None))
-            or callable(getattr(getattr(self.agent, "controller", None), "lesioned", None))
-        ):
+            if is_model or src != "sensors":
+                self.agent.check_group(src)
+            if is_model or dst != "motors":
+                self.agent.check_group(dst)
+        if self.cut and not (is_model or callable(getattr(self.agent, "lesion", None))):
             raise ValueError(f"lesion: {self.agent!r} cannot have connections cut")
         if self.clamp is not None:
             self.clamp.start(env, agent)
@@ -396,15 +420,30 @@ class _Lesion(Hook):
         if t == self.at and self.cut:
             a = self.agent
             if hasattr(a, "replace_model"):
+                self.original = a.model
                 a.replace_model(a.model.lesioned(cut=self.cut))
             else:
-                a.controller = a.controller.lesioned(cut=self.cut)
+                self.original = a.controller
+                a.lesion(self.cut)
         if self.clamp is not None:
             self.clamp.before_step(t, env, agent)
 
     def after_act(self, t: int, env, agent) -> None:
         if self.clamp is not None:
             self.clamp.after_act(t, env, agent)
+
+    def end(self, env, agent) -> None:
+        if self.clamp is not None:
+            self.clamp.end(env, agent)
+        original, self.original = self.original, None
+        if original is None:
+            return
+        a = self.agent  # the intact network again, in the state the lesioned one reached
+        if hasattr(a, "replace_model"):
+            a.replace_model(original)
+        else:
+            original.u = a.controller.u.copy()
+            a.controller = original
 
 
 def lesion(cut=(), *, fix=None, at_step: int = 0, agent=None) -> Hook:
@@ -421,6 +460,9 @@ def lesion(cut=(), *, fix=None, at_step: int = 0, agent=None) -> Hook:
         Tani 2014, §III-D) — a :func:`clamp` without values.
     at_step : int
     agent : agent or str, optional
+
+    The lesion lasts for the run: at its end the agent gets its intact network back (in the
+    state the lesioned one reached).
     """
     return _Lesion(cut, fix, at_step, agent)
 

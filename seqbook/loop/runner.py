@@ -139,29 +139,34 @@ def run(
         from tqdm.auto import tqdm
 
         steps = tqdm(steps, desc="loop", leave=False)
-    for t in steps:
-        for h in before:
-            h.before_step(t, env, agent)
-        s = env.sense()
-        for h in on_sense:
-            s = h.sensation(t, s)
-        if snaps is not None:
-            snaps.put(t, env.snapshot())
-        sensation[:, t] = s
-        c = env.check_command(agent.act(t, s), who)
-        for h in after:
-            h.after_act(t, env, agent)
-        for h in on_cmd:
-            c = env.check_command(h.command(t, c), f"hook {h!r}")
-        commands[:, t] = c
-        if agent_rec is not None and has_record:
-            agent_rec.put(t, agent.record())
-        if hook_rec is not None:
-            for h in hooks:
-                r = h.record() if callable(getattr(h, "record", None)) else {}
-                if r:
-                    hook_rec.put(t, r, prefix=f"{getattr(h, 'name', type(h).__name__)}.")
-        events.put(t, env.step(c))
+    try:
+        for t in steps:
+            for h in before:
+                h.before_step(t, env, agent)
+            s = env.sense()
+            for h in on_sense:
+                s = h.sensation(t, s)
+            if snaps is not None:
+                snaps.put(t, env.snapshot())
+            sensation[:, t] = s
+            c = env.check_command(agent.act(t, s), who)
+            for h in after:
+                h.after_act(t, env, agent)
+            for h in on_cmd:
+                c = env.check_command(h.command(t, c), f"hook {h!r}")
+            commands[:, t] = c
+            if agent_rec is not None and has_record:
+                agent_rec.put(t, agent.record())
+            if hook_rec is not None:
+                for h in hooks:
+                    r = h.record() if callable(getattr(h, "record", None)) else {}
+                    if r:
+                        hook_rec.put(t, r, prefix=f"{getattr(h, 'name', type(h).__name__)}.")
+            events.put(t, env.step(c))
+    finally:  # a lesion or a controller clamp is undone even when a step fails
+        for h in hooks:
+            if callable(getattr(h, "end", None)):
+                h.end(env, agent)
     s = env.sense()
     if snaps is not None:
         snaps.put(n_steps, env.snapshot())
