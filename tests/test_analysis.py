@@ -324,6 +324,14 @@ def test_autocorrelation_direct_formula():
         ]
     )
     np.testing.assert_allclose(rho, c / c[0], atol=1e-12)
+    # blocks of one sequence and one unit pool to the same numbers
+    full = an.autocorrelation(x, max_lag=5)
+    old = timescales._BLOCK
+    try:
+        timescales._BLOCK = 64  # the padded length: one (sequence, unit) pair per block
+        np.testing.assert_allclose(an.autocorrelation(x, max_lag=5), full, atol=1e-12)
+    finally:
+        timescales._BLOCK = old
     # one unit given as (T,) equals the same unit in a (T, n) array
     np.testing.assert_allclose(
         an.autocorrelation(x[0, :, 1]), an.autocorrelation(x[0])[:, 1], atol=1e-12

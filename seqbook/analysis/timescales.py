@@ -25,6 +25,8 @@ import numpy as np
 
 from seqbook.analysis._checks import positive_int
 
+_BLOCK = 1 << 22  # FFT points transformed at once (sequences x units x padded steps)
+
 
 def _as_activity(x) -> tuple[np.ndarray, bool]:
     """``x`` as ``(B, T, n)`` float64 and whether the caller gave a single unit ``(T,)``."""
@@ -48,15 +50,24 @@ def _as_activity(x) -> tuple[np.ndarray, bool]:
 
 
 def _autocov(arr: np.ndarray, max_lag: int) -> np.ndarray:
-    """Pooled autocovariance sums for lags ``0 .. max_lag``, shape (max_lag + 1, n)."""
+    """Pooled autocovariance for lags ``0 .. max_lag``, shape (max_lag + 1, n)."""
     B, T, n = arr.shape
-    z = arr - arr.mean(axis=1, keepdims=True)
     nfft = 1 << int(np.ceil(np.log2(2 * T - 1)))
-    f = np.fft.rfft(z, n=nfft, axis=1)
-    acov = np.fft.irfft(f * np.conj(f), n=nfft, axis=1)[:, : max_lag + 1]  # (B, L, n)
+    total = np.zeros((max_lag + 1, n))
+    # blocks of (sequences x units) small enough to transform at once
+    per_block = max(1, _BLOCK // nfft)
+    units = min(n, per_block)
+    seqs = max(1, per_block // units)
+    for b0 in range(0, B, seqs):
+        for j0 in range(0, n, units):
+            z = arr[b0 : b0 + seqs, :, j0 : j0 + units]
+            z = z - z.mean(axis=1, keepdims=True)
+            f = np.fft.rfft(z, n=nfft, axis=1)
+            acov = np.fft.irfft(f * np.conj(f), n=nfft, axis=1)[:, : max_lag + 1]
+            total[:, j0 : j0 + units] += acov.sum(axis=0)
     # the estimator 1/(T - k) sum_t z_t z_{t+k}, pooled over sequences (unbiased but for the
     # mean, which each sequence estimates itself)
-    return acov.sum(axis=0) / (B * (T - np.arange(max_lag + 1)))[:, None]
+    return total / (B * (T - np.arange(max_lag + 1)))[:, None]
 
 
 def autocorrelation(x, max_lag: int | None = None) -> np.ndarray:
