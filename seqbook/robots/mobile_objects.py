@@ -20,8 +20,9 @@ arm angle (see :data:`OBSERVATION_NAMES`, :func:`observation_bounds`).
 The simulation also judges what a behaviour did (:meth:`ObjectsWorld.events`): which object
 the arm *pointed* at (the arm's ray meets it while the arm is held still for 1 s), which object
 the body *pushed* (touched and moved by more than 5 cm) and which object the arm *struck*
-(touched while swinging faster than 2 rad/s). :func:`tutor` returns scripted controllers for
-point / push / hit at each object; :func:`run_objects` runs one episode in a fresh space.
+(touched while swinging faster than 2 rad/s). :func:`run_objects` runs one episode in a fresh
+space; the scripted tutors for point / push / hit live in :mod:`seqbook.tasks.objects`
+(``seqbook.robots.mobile_objects.tutor`` still finds them).
 """
 
 from __future__ import annotations
@@ -42,7 +43,6 @@ __all__ = [
     "ObjectsScene",
     "ObjectsWorld",
     "observation_bounds",
-    "tutor",
     "run_objects",
 ]
 
@@ -159,9 +159,18 @@ class ObjectsWorld:
         Start pose (default: home).
     arm_angle : float
         Start arm angle (default: rest, ``pi``).
+    objects : array_like, shape (3, 2), optional
+        Start positions of the left, centre and right object [m] (default
+        ``scene.object_positions()``; e.g. jittered by ``seqbook.tasks.objects.varied_start``).
     """
 
-    def __init__(self, scene: ObjectsScene | None = None, pose=None, arm_angle: float = np.pi):
+    def __init__(
+        self,
+        scene: ObjectsScene | None = None,
+        pose=None,
+        arm_angle: float = np.pi,
+        objects=None,
+    ):
         self.scene = sc = scene or ObjectsScene()
         spec = sc.robot
         pose = sc.home if pose is None else np.asarray(pose, dtype=float)
@@ -173,7 +182,20 @@ class ObjectsWorld:
         if not (x0 + spec.radius <= pose[0] <= x1 - spec.radius
                 and y0 + spec.radius <= pose[1] <= y1 - spec.radius):  # fmt: skip
             raise ValueError(f"pose {pose[:2]} puts the robot inside or beyond the arena walls")
-        obj0 = sc.object_positions()
+        obj0 = sc.object_positions() if objects is None else np.array(objects, dtype=float)
+        if obj0.shape != (3, 2) or not np.all(np.isfinite(obj0)):
+            raise ValueError(
+                f"objects must be finite (x, y) of the left, centre and right object, shape "
+                f"(3, 2), got {np.shape(objects)}"
+            )
+        r_o = sc.object_radius
+        inside = (obj0[:, 0] - r_o >= x0) & (obj0[:, 0] + r_o <= x1)
+        inside &= (obj0[:, 1] - r_o >= y0) & (obj0[:, 1] + r_o <= y1)
+        if not inside.all():
+            raise ValueError(f"objects {obj0.tolist()} must lie inside the arena {sc.arena}")
+        apart = np.linalg.norm(obj0[:, None] - obj0[None], axis=-1) + 1e9 * np.eye(3)
+        if apart.min() < 2 * r_o:
+            raise ValueError(f"objects {obj0.tolist()} overlap each other")
         gap = np.linalg.norm(obj0 - pose[:2], axis=1).min()
         if gap < spec.radius + sc.object_radius:
             raise ValueError(f"pose {pose[:2]} overlaps an object (centre distance {gap:.3f} m)")
@@ -393,89 +415,24 @@ class ObjectsWorld:
 
 
 # --------------------------------------------------------------------------- tutors
-def tutor(behaviour: str, target: str, scene: ObjectsScene | None = None) -> Callable:
-    """A scripted controller ``f(world) -> (v_left, v_right, arm_rate)`` for one behaviour.
+def __getattr__(name: str):
+    """``tutor`` moved to :mod:`seqbook.tasks.objects` (robots hold worlds, tasks hold tutors);
+    the old path keeps working through this lazy re-export (no import at module load, so
+    ``robots`` does not depend on ``tasks``)."""
+    if name == "tutor":
+        from seqbook.tasks.objects import tutor  # noqa: PLC0415 (the re-export stub)
 
-    point: turn to face the object, raise the arm straight ahead and hold it;
-    push: turn to the object, drive into it with the arm at rest and push it 0.2 m on;
-    hit: turn to the object, stop 0.12 m from its centre (out of body reach), raise the arm
-    to the left, swing it fast across the front and bring it back to rest.
-
-    Parameters
-    ----------
-    behaviour : {"point", "push", "hit"}
-    target : str
-        A place (left, centre, right) or a colour of ``scene``.
-    """
-    sc = scene or ObjectsScene()
-    if behaviour not in BEHAVIOURS:
-        raise ValueError(f"unknown behaviour {behaviour!r}: expected one of {BEHAVIOURS}")
-    i = sc.object_index(target)
-    spec = sc.robot
-    vmax, b = spec.max_speed, spec.wheel_base
-    state = {"phase": "turn", "t_phase": 0, "contact_at": None}
-
-    def arm_to(world, phi):
-        return float(np.clip(8.0 * (phi - world.arm_angle), -sc.arm_max_rate, sc.arm_max_rate))
-
-    def drive(v, omega):
-        # (v_l, v_r) for forward speed v and turn rate omega, scaled into the wheel limits
-        vl, vr = v - omega * b / 2, v + omega * b / 2
-        s = max(1.0, abs(vl) / vmax, abs(vr) / vmax)
-        return vl / s, vr / s
-
-    def control(world):
-        x, y, th = world.pose
-        goal = world.object_positions[i]
-        to = goal - np.array([x, y])
-        dist = float(np.hypot(*to))
-        err = float(_wrap(np.arctan2(to[1], to[0]) - th))
-        ph = state["phase"]
-        state["t_phase"] += 1
-        omega = float(np.clip(6.0 * err, -3.0, 3.0))
-        if ph == "turn":
-            cmd = (*drive(0.0, omega), arm_to(world, np.pi))
-            if abs(err) < np.deg2rad(1.0):
-                state["phase"], state["t_phase"] = ("aim" if behaviour == "point" else "go"), 0
-            return cmd
-        if behaviour == "point":
-            return (*drive(0.0, omega), arm_to(world, 0.0))
-        if behaviour == "push":
-            if ph == "go":
-                if state["contact_at"] is None and world.body_contact[i]:
-                    state["contact_at"] = world.pose[:2].copy()
-                pushed = (
-                    0.0
-                    if state["contact_at"] is None
-                    else float(np.linalg.norm(world.pose[:2] - state["contact_at"]))
-                )
-                if pushed > 0.2:
-                    state["phase"] = "done"
-                return (*drive(0.12, omega), arm_to(world, np.pi))
-            return (0.0, 0.0, arm_to(world, np.pi))
-        # hit
-        stop = sc.arm_length - 0.03
-        if ph == "go":
-            if dist <= stop:
-                state["phase"], state["t_phase"] = "raise", 0
-                return (0.0, 0.0, arm_to(world, np.pi))
-            v = float(np.clip(2.0 * (dist - stop), 0.02, 0.15))
-            return (*drive(v, omega), arm_to(world, np.pi))
-        if ph == "raise":
-            if world.arm_angle < np.pi / 2 + 0.05:
-                state["phase"] = "swing"
-            return (0.0, 0.0, arm_to(world, np.pi / 2))
-        if ph == "swing":
-            if world.arm_angle < -np.pi / 4 + 0.05:
-                state["phase"] = "done"
-            return (0.0, 0.0, -sc.arm_max_rate)
-        return (0.0, 0.0, arm_to(world, np.pi))  # back to rest: the arm does not point
-
-    return control
+        return tutor
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def run_objects(
-    controller: Callable, n_steps: int, scene: ObjectsScene | None = None, pose=None
+    controller: Callable,
+    n_steps: int,
+    scene: ObjectsScene | None = None,
+    pose=None,
+    *,
+    objects=None,
 ) -> dict:
     """Run one episode of the objects scene in a fresh pymunk space.
 
@@ -485,6 +442,8 @@ def run_objects(
         ``controller(world) -> (v_left, v_right, arm_rate)``; it may read the world's state
         (a tutor) or only ``world.observe()`` (a learned model).
     n_steps : int
+    scene, pose, objects
+        As for :class:`ObjectsWorld`.
 
     Returns
     -------
@@ -494,7 +453,7 @@ def run_objects(
     """
     if not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
         raise ValueError(f"n_steps must be a non-negative integer, got {n_steps!r}")
-    world = ObjectsWorld(scene, pose)
+    world = ObjectsWorld(scene, pose, objects=objects)
     obs = np.empty((n_steps + 1, len(OBSERVATION_NAMES)))
     cmd = np.empty((n_steps, 3))
     poses = np.empty((n_steps + 1, 3))
