@@ -88,8 +88,19 @@ def compute() -> dict[str, np.ndarray]:
     # --- CTRNN: sigmoid units, softmax readout, masks, float32
     rng = np.random.default_rng(12)
     Wm = (rng.uniform(size=(6, 6)) < 0.6).astype(float)
-    m = nn.CTRNN(3, 6, 3, tau=2.0, activation="sigmoid", readout="softmax", n_seq=2,
-                 c0_units=[1, 4], W_mask=Wm, dtype=np.float32, rng=rng)  # fmt: skip
+    m = nn.CTRNN(
+        3,
+        6,
+        3,
+        tau=2.0,
+        activation="sigmoid",
+        readout="softmax",
+        n_seq=2,
+        c0_units=[1, 4],
+        W_mask=Wm,
+        dtype=np.float32,
+        rng=rng,
+    )
     b = _batch(rng, 2, 7, 3, 3, kind="softmax")
     loss, g = m.loss_and_grad(b, mix=0.5)
     _record(out, "ctrnn32.grad", dict(g, loss=loss))
@@ -101,8 +112,15 @@ def compute() -> dict[str, np.ndarray]:
     # --- MTRNN: two softmax groups and a sigmoid group
     rng = np.random.default_rng(13)
     sizes = [4, 3]
-    m = nn.MTRNN([("v", 4, "softmax"), ("p", 3, "softmax")], n_fast=5, n_slow=3, tau_slow=10.0,
-                 n_seq=2, c0_units="slow", rng=rng)  # fmt: skip
+    m = nn.MTRNN(
+        [("v", 4, "softmax"), ("p", 3, "softmax")],
+        n_fast=5,
+        n_slow=3,
+        tau_slow=10.0,
+        n_seq=2,
+        c0_units="slow",
+        rng=rng,
+    )
     b, seqs = _mtrnn_batch(rng, 2, 8, sizes, 2)
     for fg in ("exact", "paper"):
         loss, g = m.loss_and_grad(b, mix=0.9, feedback_grad=fg)
@@ -164,8 +182,15 @@ def compute() -> dict[str, np.ndarray]:
     _record(out, "rnnpb.generate", m.generate(b.inputs[:, 0], 9))
     pb, hist = m.regress_pb(b, iterations=10, lr=0.3, momentum=0.5)
     out["rnnpb.regress.pb"], out["rnnpb.regress.hist"] = pb, hist
-    pb, hist = m.regress_pb(b.inputs, mask=np.array([1.0, 0.0, 1.0]), iterations=6,
-                            optimizer="adam", lr=0.05, pb_target=np.array([0.3, 0.6]), k_b=0.1)  # fmt: skip
+    pb, hist = m.regress_pb(
+        b.inputs,
+        mask=np.array([1.0, 0.0, 1.0]),
+        iterations=6,
+        optimizer="adam",
+        lr=0.05,
+        pb_target=np.array([0.3, 0.6]),
+        k_b=0.1,
+    )
     out["rnnpb.regress_bind.pb"], out["rnnpb.regress_bind.hist"] = pb, hist
     m.bind_pb(np.full((3, 2), 0.4), 0.2)
     out["rnnpb.bound.rho"] = m.params["rho"].copy()
@@ -212,8 +237,9 @@ def test_reference_has_every_result(stored, now):
     assert sorted(stored) == sorted(now)
 
 
-@pytest.mark.parametrize("prefix", ["ctrnn.", "ctrnn32.", "mtrnn.", "mtrnn_sig.", "jordan.",
-                                    "rnnpb.", "rnnpb_int."])  # fmt: skip
+@pytest.mark.parametrize(
+    "prefix", ["ctrnn.", "ctrnn32.", "mtrnn.", "mtrnn_sig.", "jordan.", "rnnpb.", "rnnpb_int."]
+)
 def test_results_bit_identical(stored, now, prefix):
     keys = sorted(k for k in stored if k.startswith(prefix))
     assert keys

@@ -67,8 +67,12 @@ def test_params_and_gradients(model):
     assert set(grads) == set(model.params)
     assert all(grads[k].shape == v.shape for k, v in model.params.items())
     assert np.isclose(model.loss(b, mix=0.3), loss, rtol=1e-12)
-    rep = nn.gradcheck(lambda p: model.loss_and_grad(b, mix=0.3), model.params,
-                       np.random.default_rng(0), n_entries=6)  # fmt: skip
+    rep = nn.gradcheck(
+        lambda p: model.loss_and_grad(b, mix=0.3),
+        model.params,
+        np.random.default_rng(0),
+        n_entries=6,
+    )
     assert nn.worst(rep) < 1e-6, nn.format_report(rep)
 
 

@@ -17,20 +17,41 @@ TOL = 1e-12
 def make(kind: str, dtype=np.float64):
     rng = np.random.default_rng(5)
     if kind == "ctrnn":
-        return nn.CTRNN(3, 7, 3, tau=np.linspace(1, 5, 7), n_seq=3, c0_units=[0, 3], dtype=dtype,
-                        rng=rng)  # fmt: skip
+        return nn.CTRNN(
+            3, 7, 3, tau=np.linspace(1, 5, 7), n_seq=3, c0_units=[0, 3], dtype=dtype, rng=rng
+        )
     if kind == "ctrnn_softmax":
         Wm = (rng.uniform(size=(6, 6)) < 0.6).astype(float)
-        return nn.CTRNN(3, 6, 3, tau=2.0, activation="sigmoid", readout="softmax", n_seq=3,
-                        c0_units=[1, 2], W_mask=Wm, dtype=dtype, rng=rng)  # fmt: skip
+        return nn.CTRNN(
+            3,
+            6,
+            3,
+            tau=2.0,
+            activation="sigmoid",
+            readout="softmax",
+            n_seq=3,
+            c0_units=[1, 2],
+            W_mask=Wm,
+            dtype=dtype,
+            rng=rng,
+        )
     if kind == "mtrnn":
-        m = nn.MTRNN([("v", 2, "softmax"), ("p", 1, "sigmoid")], n_fast=4, n_slow=3, tau_slow=8.0,
-                     n_seq=3, c0_units="slow", dtype=dtype, rng=rng)  # fmt: skip
+        m = nn.MTRNN(
+            [("v", 2, "softmax"), ("p", 1, "sigmoid")],
+            n_fast=4,
+            n_slow=3,
+            tau_slow=8.0,
+            n_seq=3,
+            c0_units="slow",
+            dtype=dtype,
+            rng=rng,
+        )
         m.params["c0"][:] = rng.normal(size=m.params["c0"].shape)
         return m
     if kind == "jordan":
-        m = nn.JordanCTRNN(3, 6, 4, tau=np.linspace(1.5, 4, 7), alpha=0.3, n_seq=3, dtype=dtype,
-                           rng=rng)  # fmt: skip
+        m = nn.JordanCTRNN(
+            3, 6, 4, tau=np.linspace(1.5, 4, 7), alpha=0.3, n_seq=3, dtype=dtype, rng=rng
+        )
         m.params["c0"][:] = rng.normal(size=m.params["c0"].shape)
         return m
     if kind == "rnnpb":
@@ -38,8 +59,19 @@ def make(kind: str, dtype=np.float64):
         m.params["rho"][:] = rng.normal(size=(3, 2))
         return m
     if kind == "rnnpb_int":
-        m = nn.RNNPB(3, 6, 4, 2, n_seq=3, integrate=True, tau=3.0, alpha=0.5, c0_units=[0, 2],
-                     dtype=dtype, rng=rng)  # fmt: skip
+        m = nn.RNNPB(
+            3,
+            6,
+            4,
+            2,
+            n_seq=3,
+            integrate=True,
+            tau=3.0,
+            alpha=0.5,
+            c0_units=[0, 2],
+            dtype=dtype,
+            rng=rng,
+        )
         m.params["rho"][:] = rng.normal(size=(3, 2))
         m.params["c0"][:] = rng.normal(size=(3, 2))
         return m
@@ -289,8 +321,9 @@ def test_lesioned_leaky_model_cuts_and_keeps_cut_in_training():
     )
     X = inputs("mtrnn")
     assert not np.allclose(les.forward(X)["y"], m.forward(X)["y"])
-    b = nn.next_step_batch(np.concatenate([X[..., :2] / X[..., :2].sum(-1, keepdims=True),
-                                           X[..., 2:]], -1))  # fmt: skip
+    b = nn.next_step_batch(
+        np.concatenate([X[..., :2] / X[..., :2].sum(-1, keepdims=True), X[..., 2:]], -1)
+    )
     nn.fit(les, b, nn.Adam(0.05), epochs=3)
     assert np.all(les.params["W"][np.ix_(g["fast"], g["slow"])] == 0)
     with pytest.raises(ValueError, match=r"no connections from 'slow' to 'io'"):

@@ -579,8 +579,13 @@ class JordanNet(ModelBase):
         return n, groups
 
     def _state_width(self, name: str) -> int:
-        return {"x_state": self.n_x, "context": self.n_c, "a": self.n_b, "h": self.n_h,
-                "pb": self.n_pb}[name]  # fmt: skip
+        return {
+            "x_state": self.n_x,
+            "context": self.n_c,
+            "a": self.n_b,
+            "h": self.n_h,
+            "pb": self.n_pb,
+        }[name]
 
     def _unit_values(self, state: State, what: str) -> np.ndarray:
         """Flat (B, n_b + n_h + n_pb) values; NaN where not defined (before the first step)."""

@@ -63,7 +63,9 @@ class RecurrentModel(Protocol):
     config: dict
 
     # --- training
-    def loss_and_grad(self, batch: Batch, mix=0.0, feedback_grad: str = "exact") -> tuple[float, dict[str, np.ndarray]]:  # fmt: skip
+    def loss_and_grad(
+        self, batch: Batch, mix=0.0, feedback_grad: str = "exact"
+    ) -> tuple[float, dict[str, np.ndarray]]:
         """Loss on ``batch`` and its BPTT gradient, same keys and shapes as ``params``."""
 
     def loss(self, batch: Batch, mix=0.0) -> float:
@@ -79,7 +81,9 @@ class RecurrentModel(Protocol):
     def generate(self, x0, steps: int, index=None, **init) -> dict:
         """Closed loop from the first input ``x0`` (B, n_in); a dict with ``"y"``."""
 
-    def initial_state(self, index=None, B: int | None = None, *, c0=None, pb=None, context=None) -> State:  # fmt: skip
+    def initial_state(
+        self, index=None, B: int | None = None, *, c0=None, pb=None, context=None
+    ) -> State:
         """The state before the first step (see :mod:`seqbook.nn.state`)."""
 
     def step(self, x, state: State, *, mix=None) -> tuple[np.ndarray, State]:
@@ -99,7 +103,18 @@ class RecurrentModel(Protocol):
         """A copy with connections between groups cut."""
 
     # --- recognition and dynamics
-    def infer_initial_state(self, observed, mask=None, iterations: int = 200, lr: float = 0.05, closed_loop: bool = False, optimizer: str = "adam", c0_init=None, *, return_path: bool = False):  # fmt: skip
+    def infer_initial_state(
+        self,
+        observed,
+        mask=None,
+        iterations: int = 200,
+        lr: float = 0.05,
+        closed_loop: bool = False,
+        optimizer: str = "adam",
+        c0_init=None,
+        *,
+        return_path: bool = False,
+    ):
         """Search ``c0`` of observed sequences with the weights frozen."""
 
     def closed_loop_map(self, *args, **kwargs) -> ClosedLoop:

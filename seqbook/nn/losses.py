@@ -203,8 +203,12 @@ def output_loss(
     for sl, kind, sizes in runs:
         if kind == "softmax":
             l_k, dz[..., sl] = kl_softmax(
-                z[..., sl], target[..., sl], sizes, step_weight,
-                None if dim_weight is None else dw[..., sl], y[..., sl],
-            )  # fmt: skip
+                z[..., sl],
+                target[..., sl],
+                sizes,
+                step_weight,
+                None if dim_weight is None else dw[..., sl],
+                y[..., sl],
+            )
             loss += l_k
     return loss, dz

@@ -208,11 +208,18 @@ class MTRNN(LeakyNet):
         if self.c0_units.size:
             self.params["c0"] = np.zeros((self.n_seq, self.c0_units.size), dt)
         self.config = {
-            "out_groups": [list(g) for g in self.out_groups], "n_fast": self.n_fast,
-            "n_slow": self.n_slow, "tau_io": self.tau_io, "tau_fast": self.tau_fast,
-            "tau_slow": self.tau_slow, "n_seq": self.n_seq, "c0_units": self.c0_units.tolist(),
-            "in_sizes": in_sizes, "weight_scale": float(weight_scale), "dtype": str(dt),
-        }  # fmt: skip
+            "out_groups": [list(g) for g in self.out_groups],
+            "n_fast": self.n_fast,
+            "n_slow": self.n_slow,
+            "tau_io": self.tau_io,
+            "tau_fast": self.tau_fast,
+            "tau_slow": self.tau_slow,
+            "n_seq": self.n_seq,
+            "c0_units": self.c0_units.tolist(),
+            "in_sizes": in_sizes,
+            "weight_scale": float(weight_scale),
+            "dtype": str(dt),
+        }
         self.config_arrays = {"W_mask": self.W_mask, "W_in_mask": self.W_in_mask}
         self._setup_engine()
 

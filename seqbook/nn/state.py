@@ -122,8 +122,10 @@ class State:
             )
         for k, v in self._arrays.items():
             if v is not None and k != "y" and model._state_width(k) != v.shape[1]:
-                raise ValueError(f"state array {k!r} has width {v.shape[1]}, the model needs "
-                                 f"{model._state_width(k)}")  # fmt: skip
+                raise ValueError(
+                    f"state array {k!r} has width {v.shape[1]}, the model needs "
+                    f"{model._state_width(k)}"
+                )
         return State(model, self.as_dict(), t=self.t, vector=self._vector)
 
     # ----------------------------------------------------------------- as an array

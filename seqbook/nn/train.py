@@ -151,7 +151,7 @@ def fit(
                     keys,
                     masks,
                     epoch,
-                )  # fmt: skip
+                )
                 for i in range(0, batch.B, batch_size)
             ]
             loss = float(np.mean(losses))
