@@ -11,6 +11,7 @@ import pytest
 import seqbook.loop as L
 from seqbook.loop import episode as loop_episode
 from seqbook.loop import hooks as loop_hooks
+from seqbook.loop import judge as loop_judge
 from seqbook.loop import runner as loop_runner
 from seqbook.loop import worlds as loop_worlds
 from seqbook.robots import humanoid as hum
@@ -199,6 +200,30 @@ def test_tutor_agent_refuses_a_world_of_another_size():
         L.run(agent, hum.HumanoidWorld(3), 2)
     with pytest.raises(TypeError, match="TutorPolicy"):
         L.TutorAgent(still())
+
+
+# ---------------------------------------------------------------------------------------------
+# judging from the world
+# ---------------------------------------------------------------------------------------------
+def test_judges_read_the_world():
+    rng = np.random.default_rng
+    for task, lift, left, hold in (("lift", True, False, True), ("move_left", False, True, True),
+                                   ("touch_both", False, False, False)):  # fmt: skip
+        agent, world = L.tutor_agent(task, 2, rng(1))
+        ep = L.run(agent, world, agent.policy.plan.T)
+        assert L.lifted(ep).tolist() == [lift] * 2, task
+        assert L.moved(ep, [0.0, 1.0], 0.05).tolist() == [left] * 2, task
+        assert L.kept_hold(ep).tolist() == [hold] * 2, task
+    # the same joint targets with the box 4 cm further left: the hands close on air
+    d = tutor.demonstrations("lift", 2, rng(1))
+    moved_box = d.object_xy + [0.0, 0.04]
+    ep = L.run(replay(d.targets), hum.HumanoidWorld(2, object_xy=moved_box), d.targets.shape[1])
+    assert L.lifted(ep).tolist() == [False, False] and ep.count("grasp").tolist() == [0, 0]
+    assert L.lifted(L.run(still(), hum.HumanoidWorld(1), 3)).tolist() == [False]
+    with pytest.raises(ValueError, match="no world record 'obj_pos'"):
+        L.lifted(L.run(still(), hum.HumanoidWorld(1), 3, record=()))
+    with pytest.raises(ValueError, match="direction must not be"):
+        L.moved(ep, [0.0, 0.0], 0.1)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -425,7 +450,9 @@ def test_objects_env_refuses_batches():
 
 
 # ---------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("module", [L, loop_episode, loop_hooks, loop_runner, loop_worlds])
+@pytest.mark.parametrize(
+    "module", [L, loop_episode, loop_hooks, loop_runner, loop_worlds, loop_judge]
+)
 def test_docstring_examples_run(module):
     res = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS)
     assert res.failed == 0

@@ -15,6 +15,8 @@ This package sits above :mod:`seqbook.nn`, :mod:`seqbook.robots` and :mod:`seqbo
 * hooks (:mod:`seqbook.loop.hooks`): :func:`perturb`, :func:`displace_object`,
   :func:`displace_ball`, :func:`set_pose`, :func:`clamp`, :func:`noise`, :func:`lesion`,
   :func:`cut_sense`, :func:`sensor_noise`;
+* judging (:mod:`seqbook.loop.judge`): :func:`lifted`, :func:`moved`, :func:`kept_hold` read
+  the world's record of an episode (never the network's prediction);
 * worlds (:mod:`seqbook.loop.worlds`): :class:`HumanoidEnv`, :class:`ObjectsEnv`,
   :class:`MazeEnv` (pymunk or the numpy twin) behind :func:`as_env`.
 
@@ -23,9 +25,10 @@ what happened::
 
     agent = humanoid_agent(net, index=0)            # predicted joints -> joint targets
     ep = run(agent, HumanoidWorld(1), 40)
-    ep.events["grasp"].any(), ep.world["obj_pos"][0, -1, 2]
+    lifted(ep)                                      # from the simulated object, per robot
 """
 
+from seqbook.loop import judge
 from seqbook.loop.agents import (
     Blend,
     ControllerAgent,
@@ -54,6 +57,7 @@ from seqbook.loop.hooks import (
     sensor_noise,
     set_pose,
 )
+from seqbook.loop.judge import kept_hold, lifted, moved
 from seqbook.loop.runner import run
 from seqbook.loop.worlds import Env, HumanoidEnv, MazeEnv, ObjectsEnv, as_env, batch_of
 
@@ -80,6 +84,10 @@ __all__ = [
     "displace_ball",
     "displace_object",
     "humanoid_agent",
+    "judge",
+    "kept_hold",
+    "lifted",
+    "moved",
     "leaves",
     "lesion",
     "noise",
