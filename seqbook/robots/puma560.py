@@ -459,7 +459,7 @@ class Puma560:
         return np.concatenate([ad, wd], axis=-1)
 
     # ---- inverse kinematics ---------------------------------------------------------------
-    def _dls(self, target, q0, mode: str, tol, max_iter, restarts, rng, lam0) -> IKResult:
+    def _dls(self, target, q0, *, mode: str, tol, max_iter, restarts, rng, lam0) -> IKResult:
         """Damped least squares (Levenberg–Marquardt damping) over a flat batch."""
         lo, hi = self.qlim[:, 0], self.qlim[:, 1]
         N = target[0].shape[0]
@@ -521,7 +521,8 @@ class Puma560:
                 q[w], e[w], E[w] = keep_q[worse], keep_e[worse], keep_E[worse]
         return IKResult(q=q, residual=E, converged=E <= tol, iterations=iters)
 
-    def _ik_common(self, target, q0, mode, tol, max_iter, restarts, rng, lam0) -> IKResult:
+    def _ik_common(self, target, q0, *, mode, tol, max_iter, restarts, rng, lam0) -> IKResult:
+        """Check the common arguments of ``ik``/``ik_position`` and run ``_dls`` on a flat batch."""
         batch = target[0].shape[:-1]
         N = int(np.prod(batch, dtype=int))
         if q0 is None:
@@ -546,7 +547,16 @@ class Puma560:
                 f"rng must be a numpy Generator when restarts > 0, got {type(rng).__name__}"
             )
         flat = tuple(t.reshape((N,) + t.shape[len(batch) :]) for t in target)
-        res = self._dls(flat, q0, mode, tol, int(max_iter), int(restarts), rng, lam0)
+        res = self._dls(
+            flat,
+            q0,
+            mode=mode,
+            tol=tol,
+            max_iter=int(max_iter),
+            restarts=int(restarts),
+            rng=rng,
+            lam0=lam0,
+        )
         return IKResult(
             q=res.q.reshape(batch + (DOF,)),
             residual=res.residual.reshape(batch),
@@ -612,7 +622,16 @@ class Puma560:
             raise ValueError(
                 f"T[..., :3, :3] must be rotation matrices (|R Rᵀ − I| = {orth:.2g} found)"
             )
-        return self._ik_common((T[..., :3, 3], R), q0, "pose", tol, max_iter, restarts, rng, lam0)
+        return self._ik_common(
+            (T[..., :3, 3], R),
+            q0,
+            mode="pose",
+            tol=tol,
+            max_iter=max_iter,
+            restarts=restarts,
+            rng=rng,
+            lam0=lam0,
+        )
 
     def ik_position(
         self,
@@ -647,7 +666,16 @@ class Puma560:
             raise ValueError(f"p must have shape (..., 3), got {p.shape}")
         if not np.all(np.isfinite(p)):
             raise ValueError("p (target position) contains NaN or inf")
-        return self._ik_common((p,), q0, "position", tol, max_iter, restarts, rng, lam0)
+        return self._ik_common(
+            (p,),
+            q0,
+            mode="position",
+            tol=tol,
+            max_iter=max_iter,
+            restarts=restarts,
+            rng=rng,
+            lam0=lam0,
+        )
 
     # ---- dynamics -------------------------------------------------------------------------
     def rne(

@@ -125,7 +125,8 @@ def _model(model: Puma560 | None) -> Puma560:
     return model
 
 
-def _torques(model: Puma560, q, qd, qdd, torque: str) -> np.ndarray:
+def _torques(model: Puma560, q, qd, qdd, *, torque: str) -> np.ndarray:
+    """Joint torques along a trajectory: gravity only (quasi-static) or the full RNE."""
     if torque == "quasi-static":
         return model.gravload(q)
     return model.rne(q, qd, qdd)
@@ -176,7 +177,7 @@ def joint_trajectory(
     t, q, qd, qdd = MinJerkSpline(via_q, times=times, duration=duration).sample(n_states)
     check_joints(q, "joint_trajectory state")
     p = model.fkine(q)[:, :3, 3]
-    return ArmTrajectory(t, p, q, qd, qdd, _torques(model, q, qd, qdd, torque), torque)
+    return ArmTrajectory(t, p, q, qd, qdd, _torques(model, q, qd, qdd, torque=torque), torque)
 
 
 def _hand_pose(model: Puma560, R, q0) -> tuple[np.ndarray, np.ndarray]:
@@ -327,7 +328,7 @@ def follow_path(
     xdd = np.concatenate([pdd, np.zeros((n, 3))], axis=1)
     qdd = np.linalg.solve(J, (xdd - model.jacobian_dot_qd(q, qd))[..., None])[..., 0]
     p_fk = model.fkine(q)[:, :3, 3]
-    return ArmTrajectory(t, p_fk, q, qd, qdd, _torques(model, q, qd, qdd, torque), torque)
+    return ArmTrajectory(t, p_fk, q, qd, qdd, _torques(model, q, qd, qdd, torque=torque), torque)
 
 
 def cartesian_trajectory(

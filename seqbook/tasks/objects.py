@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from seqbook._checks import check_generator, check_nonnegative
 from seqbook.robots.mobile_objects import BEHAVIOURS, ObjectsScene, ObjectsWorld
 
 __all__ = ["ObjectsTutor", "TutorParams", "tutor", "varied_start"]
@@ -74,10 +75,8 @@ class TutorParams:
         """Parameters with small random variation (standard deviations × ``spread``):
         turn gain 5 %, push distance 0.02 m, push speed 0.01 m/s, hit margin 0.005 m, raised
         angle 0.08 rad; each clipped at ±2σ. Draws 5 normals from ``rng``, in that order."""
-        if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-        if not (np.isfinite(spread) and spread >= 0):
-            raise ValueError(f"spread must be a finite number >= 0, got {spread}")
+        check_generator("rng", rng)
+        check_nonnegative("spread", spread)
         z = np.clip(rng.normal(0.0, 1.0, 5), -2.0, 2.0) * spread
         d = cls()
         return cls(
@@ -277,15 +276,13 @@ def varied_start(
     >>> ep["events"]["struck"]
     {'green'}
     """
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    check_generator("rng", rng)
     for name, v in (
         ("object_sigma", object_sigma),
         ("position_sigma", position_sigma),
         ("heading_sigma", heading_sigma),
     ):
-        if not (np.isfinite(v) and v >= 0):
-            raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+        check_nonnegative(name, v)
     sc = scene or ObjectsScene()
     z = np.clip(rng.normal(0.0, 1.0, 3), -2.0, 2.0)
     pose = sc.home + np.array([position_sigma * z[0], position_sigma * z[1], heading_sigma * z[2]])

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from seqbook._checks import check_generator, check_int, check_nonnegative
 from seqbook.robots import humanoid as hum
 from seqbook.tasks.minjerk import MinJerkSpline
 
@@ -681,13 +682,11 @@ class DemoPlan:
 
 
 def _check_variation(*, n, rng, object_sigma, timing, noise) -> None:
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
+    """The arguments of a batch of demonstrations that the world does not check itself."""
+    check_generator("rng", rng)
+    check_int("n", n)
     for name, v in (("object_sigma", object_sigma), ("timing", timing), ("noise", noise)):
-        if not (np.isfinite(v) and v >= 0):
-            raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+        check_nonnegative(name, v)
 
 
 def plan_demonstrations(
@@ -820,10 +819,8 @@ class TutorPolicy:
             raise TypeError(
                 f"plan must be a DemoPlan (from plan_demonstrations), got {type(plan).__name__}"
             )
-        if isinstance(ik_iter, bool) or not isinstance(ik_iter, (int, np.integer)) or ik_iter < 1:
-            raise ValueError(f"ik_iter must be a positive integer, got {ik_iter!r}")
         self.plan = plan
-        self.ik_iter = int(ik_iter)
+        self.ik_iter = check_int("ik_iter", ik_iter)
         self.world = None
 
     @property

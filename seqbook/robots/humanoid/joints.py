@@ -34,7 +34,7 @@ def _as_float(x, name: str, last: int | None = None) -> np.ndarray:
     return x
 
 
-def _check_in_limits(x, limits: np.ndarray, names, name: str, tol: float) -> np.ndarray:
+def _check_in_limits(x, limits: np.ndarray, names, *, name: str, tol: float) -> np.ndarray:
     """Check shape (..., n), finiteness and limits; errors name the joint and its limit."""
     n = len(names)
     x = _as_float(x, name, n)
@@ -77,12 +77,12 @@ def check_arm_joints(q, name: str = "q", tol: float = 1e-9) -> np.ndarray:
     ValueError
         Wrong length, NaN/inf, or outside a limit; the message names the joint and its limit.
     """
-    return _check_in_limits(q, ARM_LIMITS, ARM_JOINT_NAMES, name, tol)
+    return _check_in_limits(q, ARM_LIMITS, ARM_JOINT_NAMES, name=name, tol=tol)
 
 
 def check_joints(q, name: str = "q", tol: float = 1e-9) -> np.ndarray:
     """Like ``check_arm_joints`` for head and arm joints, shape (..., 10), ``JOINT_LIMITS``."""
-    return _check_in_limits(q, JOINT_LIMITS, JOINT_NAMES, name, tol)
+    return _check_in_limits(q, JOINT_LIMITS, JOINT_NAMES, name=name, tol=tol)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from seqbook._checks import check_choice, check_in_range, check_int
 from seqbook.robots.humanoid.body import _SIDE, HOME
 from seqbook.robots.humanoid.events import EVENTS
 from seqbook.robots.humanoid.joints import _as_float, check_arm_joints, scale_joints
@@ -140,17 +141,12 @@ class HumanoidWorld:
         head_gain: float = 1.0,
         params: WorldParams | None = None,
     ):
-        if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
-            raise ValueError(f"batch must be a positive integer, got {batch!r}")
-        if obj not in ("box", "ball"):
-            raise ValueError(f"obj must be 'box' or 'ball', got {obj!r}")
-        for name, v in (("gain", gain), ("head_gain", head_gain)):
-            if not (isinstance(v, (int, float, np.floating)) and 0.0 < v <= 1.0):
-                raise ValueError(f"{name} must be a number in (0, 1], got {v!r}")
-        self.B = int(batch)
-        self.obj = obj
-        self.gain = float(gain)
-        self.head_gain = float(head_gain)
+        self.B = check_int("batch", batch)
+        self.obj = check_choice("obj", obj, ("box", "ball"))
+        self.gain = check_in_range("gain", gain, 0.0, 1.0, closed="right")
+        self.head_gain = check_in_range("head_gain", head_gain, 0.0, 1.0, closed="right")
+        if params is not None and not isinstance(params, WorldParams):
+            raise TypeError(f"params must be a WorldParams, got {type(params).__name__}")
         self.p = WorldParams() if params is None else params
         self.reset(object_xy=object_xy, q0=q0)
 
@@ -490,7 +486,7 @@ class HumanoidWorld:
         vel[:, 2] = np.where(airborne, vel[:, 2] - p.gravity * sub_dt, 0.0)
         if self.obj == "ball":
             rolling = ~airborne & self.on_table(pos[:, :2])
-            self._ball_contacts(pos, vel, hands, hand_vel, rolling)
+            self._ball_contacts(pos, vel, hands=hands, hand_vel=hand_vel, rolling=rolling)
             self._roll(pos, vel, rolling, sub_dt)
         pos[:, 2] = pos[:, 2] + vel[:, 2] * sub_dt
         rest = self.rest_z(pos[:, :2])
@@ -500,7 +496,7 @@ class HumanoidWorld:
         vel[:, 2] = np.where(pos[:, 2] <= rest, 0.0, vel[:, 2])
         return pos, vel
 
-    def _ball_contacts(self, pos, vel, hands, hand_vel, rolling) -> None:
+    def _ball_contacts(self, pos, vel, *, hands, hand_vel, rolling) -> None:
         """Hands push a rolling ball (inelastic contact along the horizontal normal): the ball
         is moved out of the hand and takes at least the hand's normal speed (in place)."""
         r_sum = self.p.ball_radius + self.p.hand_radius
