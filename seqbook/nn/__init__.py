@@ -33,9 +33,10 @@ True
 True
 """
 
-from seqbook.nn import activations, init, losses
+from seqbook.nn import activations, contract, init, losses
 from seqbook.nn.batch import Batch, next_step_batch, pad_batch
 from seqbook.nn.closed_loop import ClosedLoop
+from seqbook.nn.contract import RecurrentModel
 from seqbook.nn.ctrnn import CTRNN
 from seqbook.nn.gradcheck import format_report, gradcheck, worst
 from seqbook.nn.jordan_ctrnn import JordanCTRNN
@@ -56,7 +57,9 @@ __all__ = [
     "State",
     "Batch",
     "ClosedLoop",
+    "RecurrentModel",
     "activations",
+    "contract",
     "fit",
     "format_report",
     "gradcheck",

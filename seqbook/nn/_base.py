@@ -452,19 +452,24 @@ class ModelBase(Checkpointable):
         self._write_units(state, idx, v, what)
         return state
 
-    def lesioned(self, cut=(), *, fix=None):
+    def lesioned(self, cut=()):
         """A copy of the model with connections cut (set to 0 and kept at 0 in training).
+
+        To hold a group constant instead, clamp it with :meth:`set_units` at every step.
 
         Parameters
         ----------
         cut : list of (src_group, dst_group)
             Remove every connection from a unit of ``src_group`` to a unit of ``dst_group``
-            (names of :meth:`unit_groups`, or index arrays).
-        fix : None
-            Reserved; to hold a group constant, clamp it with :meth:`set_units` each step.
+            (names of :meth:`unit_groups`, or index arrays). CTRNN/MTRNN: the recurrent
+            weights ``W`` (``W_mask``); JordanCTRNN/RNNPB: ``W_H`` (bottom and PB → hidden)
+            and ``W_U`` (hidden → bottom), through ``W_H_mask`` / ``W_U_mask``.
+
+        Returns
+        -------
+        model
+            A new model of the same class; its checkpoint keeps the cut.
         """
-        if fix is not None:
-            raise ValueError("fix is not supported: clamp the group with set_units at each step")
         C = self._connectivity().copy()
         for pair in cut:
             if not isinstance(pair, (tuple, list)) or len(pair) != 2:

@@ -99,7 +99,7 @@ class RecurrentModel(Protocol):
     def set_units(self, state: State, group, values, what: str = "a") -> State:
         """Overwrite a group's values in ``state`` (clamping, noise)."""
 
-    def lesioned(self, cut=(), *, fix=None) -> Any:
+    def lesioned(self, cut=()) -> Any:
         """A copy with connections between groups cut."""
 
     # --- recognition and dynamics
