@@ -32,8 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from seqbook import config
-from seqbook.book import render, toc
-from seqbook.book.execute import execute
+from seqbook.book import execute, render, toc
 
 BOOK_TITLE = "seqbook"
 BOOK_SUBTITLE = "Neural models of temporal sequence learning for robots"
@@ -139,7 +138,7 @@ def build(
     executed = []
     for ch in chapters:
         executed.append(
-            execute(ch.path, scale=scale, cache_dir=cache_dir, timeout=timeout, log=log)
+            execute.execute(ch.path, scale=scale, cache_dir=cache_dir, timeout=timeout, log=log)
         )
 
     entries = [(c.number, c.title, c.html_name) for c in chapters]

@@ -127,6 +127,12 @@ MathJax.Hub.Config({
 MathJax.Hub.Queue(function () { document.documentElement.setAttribute('data-mathjax', 'done'); });
 </script>
 <script src="_static/mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full"></script>
+<style>
+/* The hidden MathML that MathJax adds for screen readers asks for TeX web fonts (script,
+   fraktur, double-struck) that this MathJax copy does not ship (it renders with STIX-Web);
+   a screen reader needs no font, and no failed font load is left in the console. */
+.MJX_Assistive_MathML, .MJX_Assistive_MathML * { font-family: serif !important; }
+</style>
 """
 
 
