@@ -101,3 +101,78 @@ def test_notebook_kernels_are_offline_too(tmp_path):
     NotebookClient(nb, timeout=60, kernel_name="python3").execute()
     text = "".join(o.get("text", "") for o in nb.cells[0].outputs)
     assert text.strip() == "NetworkAccessError", text
+
+
+# ------------------------------------------------------- what the chapters show is public API
+CHAPTERS = __import__("pathlib").Path(__file__).resolve().parents[1] / "chapters"
+#: notebooks that still show a private function (their owner replaces it; strict: a fix fails
+#: the xfail and removes the entry)
+_KNOWN_PRIVATE = {"01_sequences_and_context.ipynb": "SequenceMemory._learn_one"}
+
+
+def _notebooks():
+    return sorted(CHAPTERS.glob("*.ipynb")) + sorted((CHAPTERS / "solutions").glob("*.ipynb"))
+
+
+def _shown(path):
+    """(namespace built from the notebook's imports, [expressions passed to show_source])."""
+    import json
+    import re
+
+    nb = json.loads(path.read_text())
+    code = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"]
+    imports, exprs = [], []
+    for src in code:
+        lines = src.splitlines()
+        for k, line in enumerate(lines):
+            if re.match(r"\s*(import|from)\s+\S+", line) and not line.startswith(" "):
+                stmt = line
+                while stmt.rstrip().endswith(("(", ",")) and k + 1 < len(lines):
+                    k += 1
+                    stmt += "\n" + lines[k]
+                imports.append(stmt)
+        exprs += re.findall(r"show_source\(\s*([A-Za-z_][\w.]*)", src)
+    ns: dict = {}
+    for stmt in imports:
+        try:
+            exec(stmt, ns)  # noqa: S102 - the book's own import lines
+        except Exception:  # noqa: BLE001, S112 - a line that needs earlier cells is not needed here
+            continue
+    return ns, exprs
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        pytest.param(
+            p,
+            marks=pytest.mark.xfail(strict=True, reason=f"shows {_KNOWN_PRIVATE[p.name]}"),
+            id=p.name,
+        )
+        if p.name in _KNOWN_PRIVATE
+        else pytest.param(p, id=p.name)
+        for p in _notebooks()
+    ],
+)
+def test_notebooks_show_only_public_code(path):
+    ns, exprs = _shown(path)
+    for expr in exprs:
+        private = _private_parts(expr, ns)
+        assert not private, f"{path.name} shows {expr}: private part {private}"
+
+
+def _private_parts(expr: str, ns: dict) -> list[str]:
+    obj = eval(expr, ns)  # noqa: S307 - a dotted name from the book's notebooks
+    parts = expr.split(".")[1:] + getattr(obj, "__qualname__", "").split(".")
+    module = getattr(obj, "__module__", None) or getattr(obj, "__name__", "")
+    return [p for p in parts + module.split(".") if p.startswith("_") and p != "__init__"]
+
+
+def test_the_public_check_sees_what_the_chapters_show():
+    ns, exprs = _shown(CHAPTERS / "03_bptt_from_scratch.ipynb")
+    assert "ref.euler_step_backward" in exprs and "ref.ctrnn_loss_and_grad" in exprs
+    ns, exprs = _shown(CHAPTERS / "04_attractors_bifurcations_chaos.ipynb")
+    assert "D.renormalised_growth" in exprs and "D.network_mle" in exprs
+    # and it would catch a private one: the old chapter 04 showed D.lyapunov._benettin
+    assert _private_parts("D.lyapunov._benettin", ns) == ["_benettin"]
+    assert _private_parts("D.renormalised_growth", ns) == []

@@ -204,7 +204,7 @@ _WHY_47 = {
     "for every part: it cannot give + for one part and - for the other",
     "b": "the conditional exponent evolves only the subnetwork's perturbation, "
     "driven by the reference trajectory of the rest",
-    "c": "they differ: compare the two rows of the slow/fast table in section 6",
+    "c": "they differ: compare the exponents the two readings print in section 6",
 }
 
 
