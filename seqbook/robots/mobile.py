@@ -25,6 +25,17 @@ step on. :mod:`seqbook.robots.mobile_batch` follows the same order.
 
 Each :class:`MazeWorld` builds a fresh :class:`pymunk.Space` (pymunk caches contact impulses
 between steps, so a reused space would not repeat an episode exactly).
+
+Examples
+--------
+>>> import numpy as np
+>>> from seqbook.robots.mobile import MazeWorld, make_maze
+>>> maze = make_maze()
+>>> maze.goal_names[:3], len(maze.goal_names)
+(('LLL', 'LLR', 'LRL'), 8)
+>>> w = MazeWorld(maze, maze.home[None])
+>>> w.sensors().shape
+(1, 8)
 """
 
 from __future__ import annotations

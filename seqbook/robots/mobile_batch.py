@@ -25,6 +25,17 @@ One step, in pymunk's order (Chipmunk's ``cpSpaceStep``):
 Sensor rays use the analytic ray–segment intersection (the same formula as Chipmunk's segment
 query). To keep the cost per robot low, walls are looked up in a uniform grid: each cell lists
 the walls that come within sensor reach of any point of the cell.
+
+Examples
+--------
+>>> import numpy as np
+>>> from seqbook.robots.controllers import random_navigators
+>>> from seqbook.robots.mobile_batch import BatchMaze
+>>> twin = BatchMaze()  # the default maze
+>>> poses = np.tile(twin.maze.home, (4, 1))
+>>> out = twin.run(random_navigators(4, np.random.default_rng(0)), 50, poses)
+>>> out["poses"].shape  # (n_steps + 1, B, 3)
+(51, 4, 3)
 """
 
 from __future__ import annotations

@@ -23,6 +23,17 @@ the body *pushed* (touched and moved by more than 5 cm) and which object the arm
 (touched while swinging faster than 2 rad/s). :func:`run_objects` runs one episode in a fresh
 space; the scripted tutors for point / push / hit live in :mod:`seqbook.tasks.objects`
 (``seqbook.robots.mobile_objects.tutor`` still finds them).
+
+Examples
+--------
+>>> from seqbook.robots.mobile_objects import OBSERVATION_NAMES, ObjectsWorld
+>>> w = ObjectsWorld()
+>>> w.observe().shape, OBSERVATION_NAMES[-1]
+((26,), 'arm_angle')
+>>> w.object_positions.round(3).tolist()[1]  # the centre object, 0.6 m ahead
+[0.0, 0.6]
+>>> w.step((0.05, 0.05, 0.0)); round(float(w.pose[1]), 4)  # a wheel command acts a step later
+0.0
 """
 
 from __future__ import annotations

@@ -31,6 +31,19 @@ inside the limits (each step is projected onto ``QLIM``).
 
 Module-level functions (``fkine``, ``segments``, ``rne``, ...) use the default model
 ``PUMA560 = Puma560()``; make another ``Puma560`` for other settings.
+
+Examples
+--------
+>>> import numpy as np
+>>> from seqbook.robots import puma560 as P
+>>> P.fkine(np.zeros(6))[:3, 3].round(4).tolist()  # the toolbox's fkine(qz)
+[0.4521, -0.15, 1.1036]
+>>> P.gravload(np.zeros(6)).round(2).tolist()  # N m: joints 2 and 3 hold the arm
+[0.0, 37.48, 0.25, 0.0, 0.0, 0.0]
+>>> q = np.array([0.1, -0.5, 0.3, 0.0, 0.2, 0.0])
+>>> res = P.ik_position(P.position(q), q + 0.05)
+>>> bool(res.converged), bool(res.residual < 1e-9)
+(True, True)
 """
 
 from __future__ import annotations

@@ -36,6 +36,15 @@ and no state repeats.
 A state is ``s = [p; θ; τ]`` (``ArmTrajectory.states()``, layout ``arm.P_SLICE``,
 ``arm.Q_SLICE``, ``arm.TAU_SLICE``): wrist-centre position (3, m), joint angles (6, rad), joint
 torques (6, N m).
+
+Examples
+--------
+>>> from seqbook.tasks import araujo
+>>> fig8 = araujo.figure_eight()
+>>> fig8.states().shape
+(49, 15)
+>>> araujo.repeated_states(fig8.states())  # the crossing: state 12 comes back as state 36
+[(12, 36)]
 """
 
 from __future__ import annotations

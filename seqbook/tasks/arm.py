@@ -27,6 +27,17 @@ crossing neuron needs (its Fig. 8). ``torque="dynamic"`` stores the full inverse
 inertia and friction), with the analytic joint velocities and accelerations of the trajectory
 (for a closed curve they are periodic by construction); the two passes through the crossing
 then differ in velocity, so in τ, and the crossing is no longer a repeated state.
+
+Examples
+--------
+>>> import numpy as np
+>>> from seqbook.tasks import arm
+>>> via = np.array([[0.0, -0.5, 0.3, 0.0, 0.2, 0.0], [0.3, -0.3, 0.2, 0.0, 0.4, 0.1]])
+>>> tr = arm.joint_trajectory(via, 5)
+>>> tr.states().shape  # 5 states of [p (3), q (6), tau (6)]
+(5, 15)
+>>> bool(np.allclose(tr.states()[-1, arm.Q_SLICE], via[-1]))
+True
 """
 
 from __future__ import annotations

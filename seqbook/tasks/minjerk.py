@@ -18,6 +18,17 @@ system. The times of the via-points are inputs (uniform by default), not optimis
 Everything works on any number of coordinates at once (joint space, Cartesian, a batch of
 movements): the points have shape ``(m, ...)`` and the trailing dimensions are carried along.
 Velocities and accelerations are the analytic derivatives of the polynomials.
+
+Examples
+--------
+>>> import numpy as np
+>>> from seqbook.tasks.minjerk import minjerk, minjerk_profile
+>>> s, sd, sdd = minjerk_profile(np.array([0.0, 0.5, 1.0]))
+>>> s.tolist(), sd.tolist()  # half-way at mid-time, peak speed 15/8, at rest at both ends
+([0.0, 0.5, 1.0], [0.0, 1.875, 0.0])
+>>> m = minjerk(np.zeros(2), np.ones(2), 5)
+>>> m.x[:, 0].tolist()
+[0.0, 0.103515625, 0.5, 0.896484375, 1.0]
 """
 
 from __future__ import annotations

@@ -23,6 +23,23 @@ step belongs to are returned for analysis only; they are never meant as a networ
 
 Every demonstration of a batch runs in the same vectorised world (one Python loop over time);
 shorter demonstrations hold their last posture and are masked out.
+
+The parts: ``primitive`` and ``PRIMITIVES`` (a registry, one definition per primitive),
+``TASKS`` (the papers' tasks as primitive chains), ``plan_demonstrations`` (the variation,
+drawn first), ``TutorPolicy`` (the tutor as a step-wise agent: ``reset(world)``,
+``act(t, sensation)`` → arm joint targets), ``run_tutor`` / ``demonstrations`` (run and
+record), ``run_joint_targets`` (replay). Named object positions are in
+``seqbook.tasks.positions``.
+
+Examples
+--------
+>>> from seqbook.config import rng
+>>> from seqbook.tasks import tutor
+>>> tutor.TASKS["lift"]
+['approach', 'grasp', 'lift']
+>>> d = tutor.demonstrations("touch_both", 2, rng(1))
+>>> d.final["n_grasp"].tolist(), d.final["n_release"].tolist()  # judged in the world
+([1, 1], [1, 1])
 """
 
 from __future__ import annotations

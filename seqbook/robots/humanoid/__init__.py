@@ -67,6 +67,13 @@ Modules
 ``kinematics`` (forward/inverse kinematics, gaze, drawing segments), ``events`` (event names and
 counting helpers), ``world`` (``HumanoidWorld``). Everything is importable from
 ``seqbook.robots.humanoid`` itself, as it was when this package was one module.
+
+Examples
+--------
+>>> from seqbook.robots import humanoid as H
+>>> w = H.HumanoidWorld(2, obj="ball")
+>>> w.sense().shape, H.fk_hands(H.HOME).shape
+((2, 10), (2, 3))
 """
 
 # ruff: noqa: F401  (re-exports: every name the one-module version had stays importable)

@@ -1,6 +1,14 @@
 """The humanoid's body: joint names and limits, link lengths, postures, drawing segments.
 
 See :mod:`seqbook.robots.humanoid` for the frames, units and the table of joint limits.
+
+Examples
+--------
+>>> from seqbook.robots.humanoid import ARM_LIMITS, HOME, JOINT_NAMES
+>>> JOINT_NAMES[:3]
+('head_pan', 'head_tilt', 'l_sh_pitch')
+>>> bool(((HOME >= ARM_LIMITS[:, 0]) & (HOME <= ARM_LIMITS[:, 1])).all())
+True
 """
 
 from __future__ import annotations

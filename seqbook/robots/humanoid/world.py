@@ -1,6 +1,16 @@
 """The humanoid's table world: ``HumanoidWorld`` (B worlds at once) and its ``WorldParams``.
 
 See :mod:`seqbook.robots.humanoid` for the rules of the world.
+
+Examples
+--------
+>>> from seqbook.robots.humanoid import HOME, HumanoidWorld
+>>> w = HumanoidWorld(2, object_xy=[[0.16, 0.04], [0.16, -0.04]])
+>>> w.obj_pos.round(3).tolist()  # resting on the table top (z = 0.22 + 0.03)
+[[0.16, 0.04, 0.25], [0.16, -0.04, 0.25]]
+>>> ev = w.step(HOME)
+>>> ev["touch_left"].tolist(), w.t
+([False, False], 1)
 """
 
 from __future__ import annotations
