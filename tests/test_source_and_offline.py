@@ -107,7 +107,7 @@ def test_notebook_kernels_are_offline_too(tmp_path):
 CHAPTERS = __import__("pathlib").Path(__file__).resolve().parents[1] / "chapters"
 #: notebooks that still show a private function (their owner replaces it; strict: a fix fails
 #: the xfail and removes the entry)
-_KNOWN_PRIVATE = {"01_sequences_and_context.ipynb": "SequenceMemory._learn_one"}
+_KNOWN_PRIVATE: dict[str, str] = {}
 
 
 def _notebooks():

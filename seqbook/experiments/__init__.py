@@ -246,9 +246,15 @@ def get(name: str):
     return importlib.import_module(f"seqbook.experiments.{name}")
 
 
-def run(name: str, scale: str | None = None, seed: int = 0, progress: bool = True) -> Result:
-    """Run experiment ``name`` at ``scale`` (default: ``seqbook.config.scale()``)."""
+def run(
+    name: str, scale: str | None = None, seed: int = 0, progress: bool = True, **options
+) -> Result:
+    """Run experiment ``name`` at ``scale`` (default: ``seqbook.config.scale()``).
+
+    ``options`` go to the experiment's ``run`` (e.g. ``jobs=2, cache_dir=...`` for one that
+    sweeps, see ``seqbook.parallel``).
+    """
     from seqbook import config
 
     scale = config.check_scale(scale) if scale is not None else config.scale()
-    return get(name).run(scale=scale, seed=seed, progress=progress)
+    return get(name).run(scale=scale, seed=seed, progress=progress, **options)

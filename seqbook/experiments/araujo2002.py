@@ -693,7 +693,7 @@ def _claims(res: Result) -> None:
     right = m["fig8_depth0_crossings_right"]
     res.add_claim(
         "without time-varying context (D = 0) the crossing is not resolved",
-        "context needed", {"crossings right": f"{sum(right)} of {len(right)}",
+        "context needed", {f"crossings right (of {len(right)})": sum(right),
                            "MSE": m["fig8_depth0_recall_mse"]},
         bool(not all(right) and m["fig8_depth0_recall_mse"] > 1e-3),
         id="depth0_fails", source=f"{SOURCE}, §III-3 (the role of c_v at the crossing)",

@@ -334,7 +334,7 @@ class SequenceMemory(Checkpointable):
             raise
         out = []
         for seq, z, cl in zip(seqs, zs, closed):
-            out.append(self._learn_one(z, bool(cl)))
+            out.append(self.learn_scaled(z, bool(cl)))
             self.sequences.append(seq.copy())
             self.closed.append(bool(cl))
         self.winners.extend(out)
@@ -374,7 +374,14 @@ class SequenceMemory(Checkpointable):
                 rows.append(np.zeros(len(self.ctx)))  # zero padding before the start
         return np.concatenate(rows) if rows else np.zeros(0)
 
-    def _learn_one(self, z: np.ndarray, closed: bool) -> np.ndarray:
+    def learn_scaled(self, z: np.ndarray, closed: bool = False) -> np.ndarray:
+        """One pass over one sequence ``z`` (L, d) already in scaled units: the learning rules
+        of Sec. II (Eqs. 1-9) item by item. Returns the winners by rank, shape (L, K).
+
+        :meth:`learn` checks and scales its input and calls this; call it yourself only with
+        data scaled by :meth:`scale` (it does not record the sequence in ``sequences``).
+        """
+        z = check_finite_array("z", z, ndim=2, shape=(None, self.d))
         a_rank = self.activations
         c_f = self._fixed_context(z, closed)
         L = len(z)
