@@ -93,7 +93,7 @@ def _bound_text(minimum, maximum, min_inclusive: bool, max_inclusive: bool) -> s
     return ""
 
 
-def _in_bounds(v, minimum, maximum, min_inclusive: bool, max_inclusive: bool) -> bool:
+def _in_bounds(v, minimum, maximum, *, min_inclusive: bool, max_inclusive: bool) -> bool:
     if minimum is not None and (v < minimum if min_inclusive else v <= minimum):
         return False
     return not (maximum is not None and (v > maximum if max_inclusive else v >= maximum))
@@ -108,7 +108,7 @@ def check_integer(
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
-    if not _in_bounds(value, minimum, maximum, True, True):
+    if not _in_bounds(value, minimum, maximum, min_inclusive=True, max_inclusive=True):
         rng = _bound_text(minimum, maximum, True, True)
         raise ValueError(f"{name} must be an integer {rng}, got {int(value)}")
     return int(value)
@@ -135,7 +135,10 @@ def check_scalar(
             raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
     v = float(value)
     rng = _bound_text(minimum, maximum, min_inclusive, max_inclusive)
-    if not np.isfinite(v) or not _in_bounds(v, minimum, maximum, min_inclusive, max_inclusive):
+    inside = _in_bounds(
+        v, minimum, maximum, min_inclusive=min_inclusive, max_inclusive=max_inclusive
+    )
+    if not np.isfinite(v) or not inside:
         raise ValueError(f"{name} must be a finite number{' ' + rng if rng else ''}, got {value!r}")
     return v
 

@@ -271,7 +271,7 @@ class ModelBase(Checkpointable):
         }
 
     @staticmethod
-    def _search(variables: dict, objective, update, iterations: int, path_of=None):
+    def _search(variables: dict, objective, update, *, iterations: int, path_of=None):
         """The recognition loop: ``iterations`` times (loss, grads) = objective, then update.
 
         Returns the loss before each update, shape (iterations,), and with ``path_of`` the path
@@ -357,7 +357,7 @@ class ModelBase(Checkpointable):
             variables,
             objective,
             lambda v, g: opt.step(v, g),
-            iterations,
+            iterations=iterations,
             path_of=(lambda v: v["c0"]) if return_path else None,
         )
         return (variables["c0"], hist, path) if return_path else (variables["c0"], hist)

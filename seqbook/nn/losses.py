@@ -108,12 +108,20 @@ def kl_softmax(
     for t0 in range(0, z.shape[0], BLOCK_STEPS):
         blk = slice(t0, t0 + BLOCK_STEPS)
         dw = dim_weight if dim_weight is None or dim_weight.ndim == 1 else dim_weight[blk]
-        loss += _kl_block(z[blk], target[blk], sizes, step_weight[blk], dw, y[blk], dz[blk])
+        loss += _kl_block(
+            z[blk],
+            target[blk],
+            sizes=sizes,
+            step_weight=step_weight[blk],
+            dim_weight=dw,
+            y=y[blk],
+            dz=dz[blk],
+        )
     dz /= total
     return loss / total, dz
 
 
-def _kl_block(z, target, sizes, step_weight, dim_weight, y, dz) -> float:
+def _kl_block(z, target, *, sizes, step_weight, dim_weight, y, dz) -> float:
     """KL sum over one block of steps (not normalised); writes its unnormalised dE/dz into dz."""
     sw = step_weight[..., None]
     wt = target * sw if dim_weight is None else target * (sw * dim_weight)

@@ -203,7 +203,7 @@ class RNNPB(JordanNet):
             variables,
             objective,
             update,
-            iterations,
+            iterations=iterations,
             path_of=(lambda v: expit(v["rho"])) if return_path else None,
         )
         pb = expit(variables["rho"])

@@ -138,20 +138,13 @@ def fit(
         it = tqdm(it, desc=desc, leave=False)
     n = 0
     for epoch in it:
+        step = dict(optimizer=optimizer, loss_kwargs=kw, keys=keys, masks=masks, epoch=epoch)
         if batch_size is None:
-            loss = _update(model, batch, optimizer, kw, keys, masks, epoch)
+            loss = _update(model, batch, **step)
         else:
             order = rng.permutation(batch.B)
             losses = [
-                _update(
-                    model,
-                    batch.subset(order[i : i + batch_size]),
-                    optimizer,
-                    kw,
-                    keys,
-                    masks,
-                    epoch,
-                )
+                _update(model, batch.subset(order[i : i + batch_size]), **step)
                 for i in range(0, batch.B, batch_size)
             ]
             loss = float(np.mean(losses))
@@ -164,9 +157,9 @@ def fit(
     return history[:n]
 
 
-def _update(model, batch, optimizer, kw, keys, masks, epoch) -> float:
+def _update(model, batch, *, optimizer, loss_kwargs, keys, masks, epoch) -> float:
     """One gradient step on ``batch``; returns the loss before it."""
-    loss, grads = model.loss_and_grad(batch, **kw)
+    loss, grads = model.loss_and_grad(batch, **loss_kwargs)
     if not np.isfinite(loss):
         bad = _first_nonfinite(model.params)
         gbad = _first_nonfinite(grads)
