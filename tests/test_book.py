@@ -457,6 +457,14 @@ def test_browser_blank_canvas_is_detected(chromium):
     assert not _scene_is_drawn(gradient), gradient
 
 
+# the notebook panel of the chapter among JupyterLab's main-area widgets (a headless window has
+# no focus, so shell.currentWidget stays empty)
+_LAB_PANEL = (
+    "Array.from(jupyterapp.shell.widgets('main'))"
+    ".find(w => w.context && w.context.path === '00_preface.ipynb' && w.sessionContext)"
+)
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -508,26 +516,25 @@ def test_jupyterlab_opens_a_chapter_with_a_live_kernel(tmp_path, chromium):
         page = chromium.new_page()
         page.goto(f"{base}/lab/tree/00_preface.ipynb?token={token}", timeout=120)
         page.wait_for(
-            "window.jupyterapp && jupyterapp.shell.currentWidget && "
-            "jupyterapp.shell.currentWidget.sessionContext && "
-            "jupyterapp.shell.currentWidget.sessionContext.session && "
-            "jupyterapp.shell.currentWidget.sessionContext.session.kernel && "
-            "jupyterapp.shell.currentWidget.sessionContext.session.kernel.status === 'idle'",
+            f"window.jupyterapp && ({_LAB_PANEL}) && ({_LAB_PANEL}).sessionContext.session && "
+            f"({_LAB_PANEL}).sessionContext.session.kernel && "
+            f"({_LAB_PANEL}).sessionContext.session.kernel.status === 'idle'",
             timeout=180,
         )
-        assert page.evaluate("jupyterapp.shell.currentWidget.context.path") == "00_preface.ipynb"
         n_cells = len(nbformat.read(root / "00_preface.ipynb", as_version=4).cells)
-        assert page.evaluate("jupyterapp.shell.currentWidget.content.widgets.length") == n_cells
+        assert page.evaluate(f"({_LAB_PANEL}).content.widgets.length") == n_cells
+        shown = page.evaluate(f"({_LAB_PANEL}).node.querySelectorAll('.jp-Cell').length")
+        assert shown >= 1  # JupyterLab draws the cells in view
         reply = json.loads(
             page.evaluate(
-                """(async () => {
-                 const k = jupyterapp.shell.currentWidget.sessionContext.session.kernel;
+                f"""(async () => {{
+                 const k = ({_LAB_PANEL}).sessionContext.session.kernel;
                  let text = '';
-                 const f = k.requestExecute({code: 'import seqbook; print(seqbook.__version__)'});
-                 f.onIOPub = m => { if (m.header.msg_type === 'stream') text += m.content.text; };
+                 const f = k.requestExecute({{code: 'import seqbook; print(seqbook.__version__)'}});
+                 f.onIOPub = m => {{ if (m.header.msg_type === 'stream') text += m.content.text; }};
                  const r = await f.done;
-                 return JSON.stringify({status: r.content.status, text: text});
-               })()""",
+                 return JSON.stringify({{status: r.content.status, text: text}});
+               }})()""",
                 await_promise=True,
                 timeout=120,
             )
