@@ -209,3 +209,14 @@ def test_bad_input():
         arm.ik_path(np.array([[3.0, 0.0, 0.5]]), R=araujo.HAND_R)
     with pytest.raises(ValueError, match="scale"):
         E.run("araujo2002", "huge", progress=False)
+
+
+def test_sweeps_give_the_same_numbers_on_two_workers():
+    tasks = [{"n_states": 25, "K": K, "sigma2": [0.0, 1e-3], "trials": 2, "seed": s}
+             for K, s in ((2, 11), (4, 12))]  # fmt: skip
+    from seqbook.parallel import sweep
+
+    one = sweep(A.noise_curve, tasks, n_jobs=1)
+    two = sweep(A.noise_curve, tasks, n_jobs=2)
+    assert one == two
+    assert one[0] == A.noise_curve(**tasks[0])
