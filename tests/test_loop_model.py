@@ -201,9 +201,11 @@ def test_noise_is_seeded_and_starts_where_asked():
     assert (
         drawn.shape == (2, T, slow.size) and np.all(drawn[:, :3] == 0) and np.all(drawn[:, 3:] != 0)
     )
-    # what the hook added is in the potentials the step started from
-    c = _run(net, [L.noise("slow", 0.5, np.random.default_rng(7), start=3, stop=4)])
-    assert np.all(c.hooks["noise.noise"][:, 4:] == 0)
+    # a window; two noise hooks are recorded apart
+    c = _run(net, [L.noise("slow", 0.5, np.random.default_rng(7), start=3, stop=4),
+                   L.noise("fast", 0.1, np.random.default_rng(8))])  # fmt: skip
+    assert np.all(c.hooks["noise[0].noise"][:, 4:] == 0)
+    assert c.hooks["noise[1].noise"].shape == (2, T, net.unit_groups()["fast"].size)
 
 
 def test_lesion_equals_running_the_lesioned_model():
@@ -297,6 +299,42 @@ def test_network_and_tutor_blended():
     assert np.array_equal(ep.agent["b.targets"][:, 0], d.targets[:, 0])
     assert not np.allclose(ep.world["q"][:, -1], d.final["q"])
     assert ep.agent["b.label"].shape == (2, Tt)
+
+
+# ---------------------------------------------------------------------------------------------
+# networks in the objects scene and the maze
+# ---------------------------------------------------------------------------------------------
+def test_a_network_in_the_objects_scene():
+    from seqbook.robots.mobile_objects import ObjectsScene, ObjectsWorld, observation_bounds
+
+    sc = ObjectsScene()
+    lo, hi = observation_bounds(sc)
+    net = nn.CTRNN(26, 10, 3, tau=2.0, readout="sigmoid", rng=np.random.default_rng(0))
+    limits = np.array([sc.robot.max_speed, sc.robot.max_speed, sc.arm_max_rate])
+    agent = L.ModelAgent(
+        net,
+        to_input=lambda s: (s - lo) / (hi - lo),  # observations scaled to [0, 1]
+        to_command=lambda y: (2.0 * y - 1.0) * limits,  # (v_left, v_right, arm rate)
+        index=0,
+    )
+    ep = L.run(agent, ObjectsWorld(sc), 25)
+    ref = net.forward(ep.agent["x"], index=[0])["y"]
+    np.testing.assert_allclose(ep.agent["y"], ref, rtol=0, atol=ATOL)
+    assert np.array_equal(ep.commands, (2.0 * ep.agent["y"] - 1.0) * limits)
+    assert ep.world["pose"].shape == (1, 26, 3) and not np.allclose(ep.world["pose"][0, -1],
+                                                                    ep.world["pose"][0, 0])  # fmt: skip
+    assert set(ep.final) >= {"pointed", "pushed", "struck"}
+
+
+def test_a_network_in_the_maze_twin():
+    maze = mobile.make_maze()
+    B = 5
+    net = nn.CTRNN(8, 6, 2, tau=2.0, readout="sigmoid", rng=np.random.default_rng(1))
+    agent = L.ModelAgent(net, to_command=lambda y: 0.2 * (2.0 * y - 1.0), index=0)
+    ep = L.run(agent, BatchMaze(maze), 50, poses=np.tile(maze.home, (B, 1)))
+    ref = net.forward(ep.agent["x"], index=np.zeros(B, int))["y"]
+    np.testing.assert_allclose(ep.agent["y"], ref, rtol=0, atol=ATOL)
+    assert ep.world["pose"].shape == (B, 51, 3) and len(ep.final["goal"]) == B
 
 
 # ---------------------------------------------------------------------------------------------

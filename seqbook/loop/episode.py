@@ -31,7 +31,8 @@ class Episode:
         as ``"units"`` (indexed by ``model.unit_groups()``); blended and switched agents prefix their parts with ``a.`` / ``b.``.
         Steps on which a part did not act hold NaN.
     hooks : dict of ndarray, shape (B, T, ...)
-        What the hooks recorded (e.g. the noise drawn), keyed ``"<hook>.<name>"``.
+        What the hooks recorded (e.g. the noise drawn), keyed ``"<hook>.<name>"`` (with the
+        hook's position, ``"noise[2].noise"``, when two hooks share a name).
     final : dict
         The world's summary at the end (``HumanoidWorld.state()``, ``ObjectsWorld.events()``,
         the maze's collisions and goals).

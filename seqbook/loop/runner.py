@@ -133,6 +133,8 @@ def run(
     hook_rec = Recorder(B, n_steps) if "hooks" in record else None
     has_record = callable(getattr(agent, "record", None))
     who = _name(agent)
+    names = [getattr(h, "name", type(h).__name__) for h in hooks]
+    prefixes = [f"{n}." if names.count(n) == 1 else f"{n}[{i}]." for i, n in enumerate(names)]
 
     steps = range(n_steps)
     if progress:
@@ -158,10 +160,10 @@ def run(
             if agent_rec is not None and has_record:
                 agent_rec.put(t, agent.record())
             if hook_rec is not None:
-                for h in hooks:
+                for h, prefix in zip(hooks, prefixes):
                     r = h.record() if callable(getattr(h, "record", None)) else {}
                     if r:
-                        hook_rec.put(t, r, prefix=f"{getattr(h, 'name', type(h).__name__)}.")
+                        hook_rec.put(t, r, prefix=prefix)
             events.put(t, env.step(c))
     finally:  # a lesion or a controller clamp is undone even when a step fails
         for h in hooks:
