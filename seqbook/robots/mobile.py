@@ -451,6 +451,15 @@ class MazeWorld:
         Standard deviation of Gaussian noise added to each sensor reading (0: none).
     rng : numpy.random.Generator, optional
         Needed when ``sensor_noise > 0``.
+
+    Notes
+    -----
+    The interface a closed-loop runner uses: ``n_robots`` (B); ``sensors()`` — the proximity
+    readings (B, 8) in [0, 1]; ``step(wheels)`` — wheel speeds (B, 2) [m/s], returns None (the
+    contact onsets are counted in ``collisions`` (B,), ``in_contact`` (B,) is the contact now);
+    ``poses`` (B, 3); the perturbation ``set_poses(poses, rows=None)``. A fresh world per
+    episode (pymunk caches contact impulses). The numpy twin with the same interface, whose
+    ``step`` returns the events, is ``seqbook.robots.mobile_batch.MazeRobots``.
     """
 
     def __init__(

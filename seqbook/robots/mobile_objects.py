@@ -173,6 +173,16 @@ class ObjectsWorld:
     objects : array_like, shape (3, 2), optional
         Start positions of the left, centre and right object [m] (default
         ``scene.object_positions()``; e.g. jittered by ``seqbook.tasks.objects.varied_start``).
+
+    Notes
+    -----
+    The interface a closed-loop runner uses: one robot per pymunk space (not batched; run
+    several worlds for several robots) and a fresh world per episode (no ``reset``: pymunk
+    caches contact impulses, see the module). ``observe()`` is the sensation, shape (26,)
+    (``OBSERVATION_NAMES``; ``observation_bounds`` scales it to [0, 1]); ``step(command)``
+    takes ``(v_left, v_right, arm_rate)`` [m/s, m/s, rad/s] and returns None; what happened is
+    read from ``body_contact`` (3,) during the episode and judged by ``events()`` at its end.
+    The scripted tutors are ``seqbook.tasks.objects.tutor`` (``reset(world)``, ``act(t, s)``).
     """
 
     def __init__(
