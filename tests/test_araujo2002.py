@@ -124,7 +124,8 @@ def test_no_exclusion_breaks_incremental_learning():
     good = A.incremental_learning(0)
     assert max(good["after"]) < 1e-20 and good["weights_change"] == 0.0
     # without the stored neurons' responsibilities the new trajectory takes them over
-    bad = A.incremental_learning(0, forget_responsibility=True)
+    with pytest.warns(RuntimeWarning, match=r"items overwrote neurons"):
+        bad = A.incremental_learning(0, forget_responsibility=True)
     assert max(bad["before"]) < 1e-20
     assert bad["weights_change"] > 0.01 and max(bad["after"]) > 1e-6
 

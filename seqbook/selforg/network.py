@@ -387,6 +387,7 @@ class SequenceMemory(Checkpointable):
         L = len(z)
         winners = np.empty((L, self.K), dtype=int)
         a_prev = None
+        overwrites: list[tuple[int, list[int]]] = []  # (item, neurons) with on_overwrite="warn"
         for t in range(L):
             c_v = self._delay_line(z, t, closed)
             # Eq. (1): sensory distance to every neuron
@@ -410,9 +411,7 @@ class SequenceMemory(Checkpointable):
                 )
                 if self.on_overwrite == "error":
                     raise RuntimeError(msg)
-                import warnings
-
-                warnings.warn(msg, RuntimeWarning, stacklevel=3)
+                overwrites.append((t, win[taken].tolist()))
             a = np.zeros(self.N)
             a[win] = a_rank  # Eq. (4)
             # Eq. (5): responsibility  f_i <- f_i + beta a_i  [recon form]
@@ -433,6 +432,18 @@ class SequenceMemory(Checkpointable):
         if closed:
             # close the cycle: the last item's winners precede the second item's [recon]
             self._link(winners[1], a_rank, winners[L - 1], a_rank)
+        if overwrites:
+            import warnings
+
+            t0, n0 = overwrites[0]
+            warnings.warn(
+                f"{len(overwrites)} of {L} items overwrote neurons that already stored another "
+                f"item (the first: item {t0} took neuron(s) {n0}): n_neurons = {self.N} is too "
+                f"small for K = {self.K} (need up to K * total number of items), beta is too "
+                "weak, or the responsibilities were reset",
+                RuntimeWarning,
+                stacklevel=3,
+            )
         return winners
 
     def _link(self, to: np.ndarray, a_to: np.ndarray, frm: np.ndarray, a_frm: np.ndarray):
