@@ -336,3 +336,15 @@ def test_checkpoint_via_the_shared_mixin_refuses_a_foreign_file(tmp_path):
     path = io.save(tmp_path / "other.npz", {"W": np.zeros((2, 2))}, {"model_class": "CTRNN"})
     with pytest.raises(ValueError, match="SequenceMemory"):
         SequenceMemory.load(path)
+
+
+def test_overwrites_warn_once_per_sequence_with_the_count():
+    import warnings
+
+    net = SequenceMemory(4, 2, K=2, on_overwrite="warn", rng=0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        net.learn(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]))
+    msgs = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
+    assert len(msgs) == 1 and "of 4 items overwrote neurons" in msgs[0], msgs
+    assert net.n_overwrites >= 1
