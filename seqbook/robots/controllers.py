@@ -200,8 +200,14 @@ class CTRNNController:
         for name, arr in (("b", b), ("tau", tau), ("W_out", W_out), ("b_out", b_out)):
             if arr.shape != expect[name]:
                 raise ValueError(f"{name} must have shape {expect[name]}, got {arr.shape}")
-        for name, arr in (("W", W), ("W_in", W_in), ("b", b), ("tau", tau), ("W_out", W_out),
-                          ("b_out", b_out)):  # fmt: skip
+        for name, arr in (
+            ("W", W),
+            ("W_in", W_in),
+            ("b", b),
+            ("tau", tau),
+            ("W_out", W_out),
+            ("b_out", b_out),
+        ):
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"{name} must be finite")
         if np.any(tau < 1.0):
@@ -426,10 +432,19 @@ class CTRNNController:
                 s_idx, d_idx = self.group(src), self.group(dst)
                 mask[:, d_idx[:, None], s_idx[None, :]] = False
         new = CTRNNController(
-            self.W, self.W_in, self.b, self.tau, self.W_out, self.b_out, self.max_speed, self.u0,
+            self.W,
+            self.W_in,
+            self.b,
+            self.tau,
+            self.W_out,
+            self.b_out,
+            self.max_speed,
+            self.u0,
             groups={k: v for k, v in self._groups.items() if k != "all"},
-            mask=mask, mask_in=mask_in, mask_out=mask_out,
-        )  # fmt: skip
+            mask=mask,
+            mask_in=mask_in,
+            mask_out=mask_out,
+        )
         new._clamps = {k: (i, v.copy(), f.copy()) for k, (i, v, f) in self._clamps.items()}
         new.u = self.u.copy()
         return new

@@ -346,8 +346,15 @@ def make_maze(
         Length of the dead end behind the home pose (m).
     """
     a1, a2, a3 = (float(a) for a in arms)
-    for name, v in (("width", width), ("trunk", trunk), ("goal_depth", goal_depth),
-                    ("home_depth", home_depth), ("arms[0]", a1), ("arms[1]", a2), ("arms[2]", a3)):  # fmt: skip
+    for name, v in (
+        ("width", width),
+        ("trunk", trunk),
+        ("goal_depth", goal_depth),
+        ("home_depth", home_depth),
+        ("arms[0]", a1),
+        ("arms[1]", a2),
+        ("arms[2]", a3),
+    ):
         if not np.isfinite(v) or v <= 0:
             raise ValueError(f"make_maze: {name} must be a positive length, got {v}")
     if a3 + width >= a1:

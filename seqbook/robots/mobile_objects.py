@@ -118,8 +118,17 @@ class ObjectsScene:
     def __post_init__(self):
         if sorted(self.colours) != sorted(COLOURS):
             raise ValueError(f"colours must be a permutation of {COLOURS}, got {self.colours}")
-        for name in ("distance", "object_radius", "object_mass", "arm_length", "arm_mass",
-                     "arm_max_rate", "arm_max_torque", "camera_range", "fov"):  # fmt: skip
+        for name in (
+            "distance",
+            "object_radius",
+            "object_mass",
+            "arm_length",
+            "arm_mass",
+            "arm_max_rate",
+            "arm_max_torque",
+            "camera_range",
+            "fov",
+        ):
             v = getattr(self, name)
             if not np.isfinite(v) or v <= 0:
                 raise ValueError(f"ObjectsScene.{name} must be positive, got {v}")
@@ -150,8 +159,9 @@ def observation_bounds(scene: ObjectsScene | None = None) -> tuple[np.ndarray, n
     r = sc.robot
     # wheels must at most stop the robot in one step: |torque| <= r_w m v_max / dt / 2
     tw = sc.wheel_radius * r.mass * 2 * r.max_speed / r.dt / 2
-    lo = np.concatenate([np.zeros(21), [-tw, -sc.arm_max_torque, -r.max_speed, -r.max_speed,
-                                         -np.pi / 2]])  # fmt: skip
+    lo = np.concatenate(
+        [np.zeros(21), [-tw, -sc.arm_max_torque, -r.max_speed, -r.max_speed, -np.pi / 2]]
+    )
     hi = np.concatenate([np.ones(21), [tw, sc.arm_max_torque, r.max_speed, r.max_speed, np.pi]])
     return lo, hi
 
@@ -200,8 +210,10 @@ class ObjectsWorld:
         if not (np.isfinite(arm_angle) and -np.pi / 2 <= arm_angle <= np.pi):
             raise ValueError(f"arm_angle must be in [-pi/2, pi], got {arm_angle}")
         x0, y0, x1, y1 = sc.arena
-        if not (x0 + spec.radius <= pose[0] <= x1 - spec.radius
-                and y0 + spec.radius <= pose[1] <= y1 - spec.radius):  # fmt: skip
+        if not (
+            x0 + spec.radius <= pose[0] <= x1 - spec.radius
+            and y0 + spec.radius <= pose[1] <= y1 - spec.radius
+        ):
             raise ValueError(f"pose {pose[:2]} puts the robot inside or beyond the arena walls")
         obj0 = sc.object_positions() if objects is None else np.array(objects, dtype=float)
         if obj0.shape != (3, 2) or not np.all(np.isfinite(obj0)):
@@ -356,7 +368,7 @@ class ObjectsWorld:
                     self._wheels[0],
                     self._wheels[1],
                     self.arm_angle,
-                ],  # fmt: skip
+                ],
             ]
         )
 
@@ -426,7 +438,7 @@ class ObjectsWorld:
             "pointed": {names[i] for i in range(3) if held[i] >= sc.point_hold - 1e-9},
             "pushed": {
                 names[i] for i in range(3) if self.body_contact[i] and disp[i] > sc.push_distance
-            },  # fmt: skip
+            },
             "struck": {names[i] for i in range(3) if self.arm_strike_rate[i] >= sc.hit_rate},
             "pointed_seconds": held,
             "displacement": disp,

@@ -119,7 +119,7 @@ def open_trajectories(
                 torque=torque,
             ),
             name=f"open {j + 1}",
-        )  # fmt: skip
+        )
         for j, via in enumerate(OPEN_VIA)
     ]
 
@@ -144,9 +144,16 @@ def figure_eight(
         ``closed=True``: the last state repeats the first.
     """
     traj = arm.lissajous_figure_eight(
-        n_states, FIG8_CENTER, FIG8_A, FIG8_B, plane=FIG8_PLANE, phase=FIG8_PHASE0,
-        duration=period, R=HAND_R, torque=torque,
-    )  # fmt: skip
+        n_states,
+        FIG8_CENTER,
+        FIG8_A,
+        FIG8_B,
+        plane=FIG8_PLANE,
+        phase=FIG8_PHASE0,
+        duration=period,
+        R=HAND_R,
+        torque=torque,
+    )
     return replace(traj, name=f"figure-eight ({n_states} states)")
 
 

@@ -382,9 +382,18 @@ def cartesian_trajectory(
     n_states = _check_n_states(n_states)
     t, p, pd, pdd = MinJerkSpline(via_p, times=times, duration=duration).sample(n_states)
     return follow_path(
-        t, p, pd, pdd, R=R, q0=q0, backward=backward, torque=torque, model=model, tol=tol,
+        t,
+        p,
+        pd,
+        pdd,
+        R=R,
+        q0=q0,
+        backward=backward,
+        torque=torque,
+        model=model,
+        tol=tol,
         max_iter=max_iter,
-    )  # fmt: skip
+    )
 
 
 def _check_plane(plane) -> tuple[int, int]:

@@ -68,7 +68,7 @@ OBJECT_POSITIONS: dict[str, dict[str, np.ndarray]] = {
             )
         ]
         + [("6", (0.17, 0.015)), ("7", (0.17, -0.015)), ("8", (0.21, 0.0))]
-    ),  # fmt: skip
+    ),
     "tani2014_mtrnn": _frozen([(str(i), (0.16, round(0.04 - 0.02 * i, 10))) for i in range(5)]),
     "tani2014_chaos": _frozen(
         [("left", (0.16, 0.10)), ("centre", (0.16, 0.0)), ("right", (0.16, -0.10))]
