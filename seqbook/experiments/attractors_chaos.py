@@ -131,8 +131,8 @@ def goal_branching(
     """A behaviour unit ``x`` and a goal context ``c`` while the gain rises through the pitchfork.
 
     ``x_t = tanh(w_t x_{t-1} + coupling c_{t-1})`` and ``c_t = (1 - 1/tau_c) c_{t-1}``: before the
-    branch point (``w < 1``) every run converges to the same shared state near 0 (the common
-    "approach" of Tani et al. 2008, §3.3); past it, ``x`` falls onto one of the two branches.
+    branch point (``w < 1``) every run is pulled close to 0, offset only a little by the context
+    (the common "approach" of Tani et al. 2008, §3.3); past it, ``x`` falls onto one of the two branches.
     Which one is *not* forced by a symmetry of the map: the sensory start ``x0`` and the context
     ``c0`` are drawn independently and their signs disagree in about half of the runs. If the
     context still carries the goal when ``w`` reaches 1, its sign decides; if it has faded
@@ -418,12 +418,17 @@ def subnetwork_mle(
     kw = {"tau_slow": 100.0, "tau_fast": 20.0, "rng": config.rng(seed), **network}
     net = S.slow_fast_network(30, 30, **kw)
     jobs = [(m, p) for m in ("projection", "conditional") for p in ("slow", "fast")]
-    if progress:
-        from tqdm.auto import tqdm
+    bar = None
+    if hasattr(progress, "update"):  # a bar of the caller's (one bar, no nested ones)
+        bar = progress
+    elif progress:
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
 
-        jobs = tqdm(jobs, desc="subnetwork MLE", leave=False)
+        bar = tqdm(total=len(jobs), desc="subnetwork MLE", unit="reading")
     metrics, arrays, finite = {}, {}, True
     for method, part in jobs:
+        if bar is not None:
+            bar.set_postfix_str(f"{method}, {part}", refresh=False)
         est = network_mle(
             net,
             part,
@@ -439,6 +444,10 @@ def subnetwork_mle(
         arrays[f"{key}_exponents"] = est.exponents
         arrays[f"{key}_history"] = est.history
         finite = finite and bool(np.all(np.isfinite(est.exponents)))
+        if bar is not None:
+            bar.update(1)
+    if bar is not None and bar is not progress:
+        bar.close()
     metrics["subnet_exponents_finite"] = finite
     return metrics, arrays
 
@@ -689,18 +698,23 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     rng = config.rng(seed + 4)
 
     res = Result()
-    stages = ["pitchfork", "period doubling", "logistic λ", "CTRNN", "subnetwork", "symbols"]
+    # one bar: five stages, and the subnetwork stage counts its four readings x levels
+    stages = ["period doubling", "logistic λ", "CTRNN", "subnetwork MLE", "symbols", None]
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
 
-        bar = tqdm(total=len(stages), desc="attractors_chaos", leave=False)
+        bar = tqdm(total=9, desc="attractors_chaos", unit="stage", mininterval=1.0)
+    next_stage = iter(stages)
 
-    def done(metrics: dict, arrays: dict) -> None:
+    def done(metrics: dict, arrays: dict, n: int = 1) -> None:
         res.metrics.update(metrics)
         res.arrays.update(arrays)
         if bar is not None:
-            bar.update(1)
+            stage = next(next_stage)
+            if stage:
+                bar.set_postfix_str(stage, refresh=False)
+            bar.update(n)
 
     m1, a1 = pitchfork(np.linspace(0.2, 2.0, 91))
     m2, a2 = branch_selection(config.rng(seed + 5))
@@ -718,7 +732,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     )
     done(*logistic_exponents(np.linspace(2.8, 4.0, n_r), n_lam, rng))
     done(*ctrnn_chaos(T_c, n_spec, rng))
-    done(*subnetwork_mle(n_mle, steps_mle, seed=seed, progress=progress))
+    done(*subnetwork_mle(n_mle, steps_mle, seed=seed, progress=bar if bar else False), n=0)
     done(*symbolic_entropy(n_sym, res.arrays["ctrnn_orbit"]))
     if bar is not None:
         bar.close()

@@ -108,15 +108,20 @@ def train_initial_states(seqs: np.ndarray, mix: float, epochs: int, seed: int = 
     """
     net = initial_state_net(seed)
     batch = next_step_batch(seqs)
+    bar = callback = None
+    if progress:
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
+
+        bar = tqdm(total=epochs, desc=f"training, mix={mix:g}", unit="epoch", mininterval=1.0)
+
+        def callback(epoch, loss):
+            bar.update(1)
+
     hist = fit(
-        net,
-        batch,
-        Adam(0.01, clip=1.0),
-        epochs,
-        loss_kwargs={"mix": mix},
-        progress=progress,
-        desc=f"initial states, mix={mix}",
+        net, batch, Adam(0.01, clip=1.0), epochs, loss_kwargs={"mix": mix}, callback=callback
     )
+    if bar is not None:
+        bar.close()
     return net, hist
 
 
@@ -210,18 +215,21 @@ def lag_sweep(
 
     Each cell trains a fresh CTRNN (weight scale 0.5) on 64 sequences with gradient descent
     with momentum (Tani et al. 2008, Eq. 4-5; lr 0.1, momentum 0.9, norm clip 1) and tests on
-    256 new ones: ``mean((y_L - c)^2) / var(c)`` (1 = no memory of the cue).
+    256 new ones: ``mean((y_L - c)^2) / var(c)`` (1 = no memory of the cue). ``progress`` is
+    a bool or a tqdm bar to advance by one per trained network.
     """
     out = np.empty((len(taus), len(lags), len(seeds)))
     cells = [
         (i, j, s) for i in range(len(taus)) for j in range(len(lags)) for s in range(len(seeds))
     ]
-    it = cells
-    if progress:
-        from tqdm.auto import tqdm
+    bar = None
+    if hasattr(progress, "update"):  # a bar of the caller's (one bar, no nested ones)
+        bar = progress
+    elif progress:
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
 
-        it = tqdm(cells, desc="lag sweep", leave=False)
-    for i, j, s in it:
+        bar = tqdm(total=len(cells), desc="lag sweep", unit="net")
+    for i, j, s in cells:
         lag, seed = int(lags[j]), int(seeds[s])
         rng = config.rng(1000 * seed + lag)
         train, _ = recall_task(rng, 64, lag, sigma)
@@ -230,6 +238,10 @@ def lag_sweep(
         fit(net, train, SGD(0.1, momentum=0.9, clip=1.0), epochs)
         y = net.forward(test.inputs)["y"][:, -1, 0]
         out[i, j, s] = np.mean((y - cue) ** 2) / np.var(cue)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None and bar is not progress:
+        bar.close()
     return out
 
 
@@ -317,16 +329,19 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     k_max = config.by_scale(40, 100, 200, scale)
     res = Result()
     m = res.metrics
-    stages = n_loop_seeds + 3
+    # one bar for the whole run: 2 trainings per loop seed, the decay, one step per lag-sweep net
+    n_tasks = 2 * n_loop_seeds + 1 + len(taus_lag) * len(lags) * len(seeds_lag)
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
 
-        bar = tqdm(total=stages, desc="bptt_basics", leave=False)
+        bar = tqdm(total=n_tasks, desc="bptt_basics", unit="net", mininterval=1.0)
 
-    def done():
+    def done(n=1, stage=None):
         if bar is not None:
-            bar.update(1)
+            if stage:
+                bar.set_postfix_str(stage, refresh=False)
+            bar.update(n)
 
     # 1. gradient check
     report = gradient_check(seed)
@@ -339,8 +354,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     loop_seeds = list(range(seed, seed + n_loop_seeds))
     pairs = []
     for s_ in loop_seeds:
+        done(0, f"open/closed-loop training, seed {s_}")
         pairs.append(_loop_pair(seqs, epochs_is, s_))
-        done()
+        done(2)
     first = pairs[0]
     for name in ("open", "closed"):
         m[f"{name}_trained_closed_loop_rmse"] = first[name]["closed_loop"].tolist()
@@ -387,16 +403,15 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     m["decay_slope_per_step"] = [decay_slope(d) for d in decay]
     res.arrays["decay_norms"] = decay
     res.arrays["decay_distance"] = np.arange(1, k_max + 1)
-    done()
+    done(1, "lag sweep")
 
     # 4. τ and the longest learnable lag
-    nmse = lag_sweep(lags, taus_lag, seeds_lag, epochs_lag, progress=progress)
+    nmse = lag_sweep(lags, taus_lag, seeds_lag, epochs_lag, progress=bar if bar else False)
     m["lag_taus"] = taus_lag
     m["lags"] = list(lags)
     m["lag_median_nmse"] = np.median(nmse, axis=2).tolist()
     m["longest_lag"] = longest_lag(np.asarray(lags), nmse).tolist()
     res.arrays["lag_nmse"] = nmse
-    done()
     if bar is not None:
         bar.close()
     _add_claims(res)
