@@ -32,6 +32,16 @@ def test_claim_by_id_and_unknown_id_names_the_known_ones():
         r.claim("c")
 
 
+def test_id_source_and_criterion_are_required():
+    r = Result()
+    with pytest.raises(TypeError, match="criterion"):
+        r.add_claim("x", 1, 1, True, id="x", source=OURS)
+    with pytest.raises(TypeError, match="id"):
+        r.add_claim("x", 1, 1, True, source=OURS, criterion="c")
+    with pytest.raises(TypeError, match="source must be a non-empty str, got None"):
+        claim("x", 1, 1, True, id="x", source=None, criterion="c")
+
+
 def test_repeated_or_malformed_id_is_refused():
     r = _result()
     with pytest.raises(ValueError, match="already used"):

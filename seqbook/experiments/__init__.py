@@ -49,8 +49,6 @@ EXPERIMENTS: tuple[str, ...] = (
 CLAIM_KEYS: tuple[str, ...] = ("id", "claim", "paper", "ours", "holds", "source", "criterion")
 #: what ``source`` says for the book's own checks
 OURS = "ours — not in the paper"
-#: once every experiment passes them, ``id``, ``source`` and ``criterion`` are required
-REQUIRE_ID_SOURCE_CRITERION = False
 _ID = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
@@ -77,9 +75,9 @@ def claim(
     ours: Any,
     holds: bool,
     *,
-    id: str | None = None,  # noqa: A002 - the interface's name
-    source: str | None = None,
-    criterion: str | None = None,
+    id: str,  # noqa: A002 - the interface's name
+    source: str,
+    criterion: str,
 ) -> dict:
     """One comparison with the paper, a dict with the keys of ``CLAIM_KEYS``.
 
@@ -99,12 +97,9 @@ def claim(
         The rule that decided ``holds``.
     """
     for name, v in (("id", id), ("source", source), ("criterion", criterion)):
-        if v is None:
-            if REQUIRE_ID_SOURCE_CRITERION:
-                raise TypeError(f"claim {statement!r}: {name}= is required (a str), got None")
-        elif not isinstance(v, str) or not v.strip():
+        if not isinstance(v, str) or not v.strip():
             raise TypeError(f"claim {statement!r}: {name} must be a non-empty str, got {v!r}")
-    if id is not None and not _ID.match(id):
+    if not _ID.match(id):
         raise ValueError(f"claim id must match [a-z][a-z0-9_]*, got {id!r}")
     if not isinstance(holds, (bool, np.bool_, int, np.integer)):
         raise TypeError(f"claim {statement!r}: holds must be a bool, got {type(holds).__name__}")
@@ -145,13 +140,13 @@ class Result:
         ours: Any,
         holds: bool,
         *,
-        id: str | None = None,  # noqa: A002 - the interface's name
-        source: str | None = None,
-        criterion: str | None = None,
+        id: str,  # noqa: A002 - the interface's name
+        source: str,
+        criterion: str,
     ) -> dict:
         """Append a claim (see ``claim``) and return it; a repeated id raises ``ValueError``."""
         c = claim(statement, paper, ours, holds, id=id, source=source, criterion=criterion)
-        if id is not None and any(o["id"] == id for o in self.claims):
+        if any(o["id"] == id for o in self.claims):
             raise ValueError(f"claim id {id!r} is already used in this result")
         self.claims.append(c)
         return c
