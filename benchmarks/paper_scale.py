@@ -132,7 +132,7 @@ def markdown(rows: list[dict]) -> str:
         elif best["how"] == "measured" or s > TARGET_H * 3600:
             mark = "met" if s <= TARGET_H * 3600 else "missed"
         else:
-            mark = "likely met (projected; phases not begun are not counted)"
+            mark = "open: a projection that tends to be low (rerun with a larger --budget)"
         lines.append(
             f"| `{r['experiment']}` | {'yes' if r['sweeps'] else 'no'} | {_fmt(r['one'])} | "
             f"{_fmt(r.get('two'))} | {mark} |"
