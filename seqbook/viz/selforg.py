@@ -221,8 +221,8 @@ def plot_arm_postures(ax3d, segments, path=None, every: int = 1, color="tab:blue
         p = np.asarray(path)
         ax3d.plot(p[:, 0], p[:, 1], p[:, 2], "k.-", ms=3, lw=1)
         # direction of travel: an arrow from the first state towards the second
-        d = p[min(2, len(p) - 1)] - p[0]
-        ax3d.quiver(*p[0], *d, color="k", arrow_length_ratio=0.4, lw=2)
+        d = p[min(4, len(p) - 1)] - p[0]
+        ax3d.quiver(*p[0], *d, color="crimson", arrow_length_ratio=0.3, lw=2.5)
         ax3d.scatter(*p[0], color="k", marker="*", s=60)
     ax3d.set_xlabel("$x$ [m]")
     ax3d.set_ylabel("$y$ [m]")
