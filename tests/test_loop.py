@@ -419,6 +419,14 @@ def test_controller_agent_checks_batch_and_wheels(maze):
         L.run(fast, L.MazeEnv(BatchMaze(maze), poses=maze.home[None]), 1)
     with pytest.raises(ValueError, match="needs poses"):
         L.MazeEnv(BatchMaze(maze.walls))
+    with pytest.raises(ValueError, match="poses are for a BatchMaze"):
+        L.MazeEnv(BatchMaze(maze).robots(maze.home[None]), poses=maze.home[None])
+    # the twin's step-wise robots can be passed as they are, and go on from where they are
+    robots = BatchMaze(maze).robots(np.tile(maze.home, (2, 1)))
+    go = L.FunctionAgent(lambda s: np.full((len(s), 2), 0.1))
+    first = L.run(go, robots, 5)
+    second = L.run(go, robots, 5)
+    assert np.array_equal(second.world["pose"][:, 0], first.world["pose"][:, -1])
 
 
 # ---------------------------------------------------------------------------------------------

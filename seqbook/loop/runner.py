@@ -64,7 +64,7 @@ def run(
         :class:`~seqbook.loop.ControllerAgent`, :class:`~seqbook.loop.FunctionAgent`, or a
         :func:`~seqbook.loop.blend` / :func:`~seqbook.loop.switch` of them: anything with
         ``reset(world)`` and ``act(t, sensation) -> command``.
-    world : HumanoidWorld, ObjectsWorld, MazeWorld, BatchMaze or an Env
+    world : HumanoidWorld, ObjectsWorld, MazeWorld, MazeRobots, BatchMaze or an Env
         Stepped from its current state (build a fresh world per episode). A bare world is
         wrapped by :func:`~seqbook.loop.as_env` with ``env_options``.
     n_steps : int
@@ -107,7 +107,7 @@ def run(
     n_steps = check_integer("n_steps", n_steps, minimum=0)
     _check_agent(agent)
     hooks = _check_hooks(hooks)
-    record = set(record)
+    record = {record} if isinstance(record, str) else set(record)
     if not record <= set(_PARTS):
         raise ValueError(f"record must name parts of {_PARTS}, got {sorted(record)}")
     env = as_env(world, **env_options)

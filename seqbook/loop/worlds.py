@@ -26,6 +26,7 @@ world                     env                  sensation           command
 ``ObjectsWorld``          :class:`ObjectsEnv`   26 observations     (v_left, v_right, arm rate)
 ``MazeWorld`` (pymunk)    :class:`MazeEnv`      8 proximity         2 wheel speeds [m/s]
 ``BatchMaze`` (twin)      :class:`MazeEnv`      8 proximity         2 wheel speeds [m/s]
+``MazeRobots`` (twin)     :class:`MazeEnv`      8 proximity         2 wheel speeds [m/s]
 ========================  ===================  ==================  ===========================
 """
 
@@ -36,8 +37,8 @@ from collections.abc import Callable
 import numpy as np
 
 from seqbook.robots import humanoid as hum
-from seqbook.robots.mobile import MazeWorld, check_poses
-from seqbook.robots.mobile_batch import BatchMaze
+from seqbook.robots.mobile import MazeWorld
+from seqbook.robots.mobile_batch import BatchMaze, MazeRobots
 from seqbook.robots.mobile_objects import OBSERVATION_NAMES, ObjectsWorld
 
 __all__ = [
@@ -47,7 +48,6 @@ __all__ = [
     "ObjectsEnv",
     "as_env",
     "batch_of",
-    "TwinRobots",
 ]
 
 
@@ -120,8 +120,6 @@ def batch_of(world) -> int:
         return world.B
     if isinstance(world, MazeWorld):
         return world.n_robots
-    if isinstance(world, TwinRobots):
-        return world.B
     if isinstance(world, ObjectsWorld):
         return 1
     B = getattr(world, "B", None)
@@ -143,7 +141,7 @@ _SENSES = {
     "ball": (
         lambda w: np.concatenate([w.sense_ball(), w.sense()[:, 2:]], axis=1),
         _BALL_NAMES + hum.ARM_JOINT_NAMES,
-    ),  # fmt: skip
+    ),
 }
 
 
@@ -291,96 +289,17 @@ class ObjectsEnv(Env):
 # ---------------------------------------------------------------------------------------------
 # maze
 # ---------------------------------------------------------------------------------------------
-class TwinRobots:
-    """B robots in a :class:`BatchMaze`, stepped one step at a time (the world a
-    :class:`MazeEnv` of the numpy twin hands to agents and perturbations).
-
-    ``BatchMaze.run`` keeps the robots' state in local variables for its whole loop; this class
-    holds the same variables between steps and advances them with the twin's own sensing,
-    contact and solver methods in the order of ``BatchMaze.run`` (``tests/test_loop.py`` keeps
-    the two bit-identical).
-
-    Attributes
-    ----------
-    maze : BatchMaze
-    B : int
-    poses : ndarray, shape (B, 3)
-    collisions : ndarray of int, shape (B,)
-        Onsets of wall contact so far.
-    in_contact : ndarray of bool, shape (B,)
-    """
-
-    def __init__(self, maze: BatchMaze, poses):
-        self.maze = maze
-        p0 = maze.check_poses(poses)
-        self.B = p0.shape[0]
-        self.xy = np.ascontiguousarray(p0[:, :2].T)  # (2, B)
-        self.th = p0[:, 2].copy()
-        self.v = np.zeros((2, self.B))
-        self.vb = np.zeros((2, self.B))
-        self.w = np.zeros(self.B)
-        self.was_touching = np.zeros(self.B, dtype=bool)
-        self.collisions = np.zeros(self.B, dtype=int)
-        self.in_contact = np.zeros(self.B, dtype=bool)
-
-    @property
-    def poses(self) -> np.ndarray:
-        return np.concatenate([self.xy.T, self.th[:, None]], axis=1)
-
-    def set_poses(self, poses, rows=None) -> None:
-        """Move robots ``rows`` (default all) to ``poses``; their velocities are zeroed."""
-        rows = np.arange(self.B) if rows is None else np.asarray(rows, dtype=int).reshape(-1)
-        p = self.maze.check_poses(np.broadcast_to(np.asarray(poses, float), (rows.size, 3)))
-        self.xy[:, rows] = p[:, :2].T
-        self.th[rows] = p[:, 2]
-        self.v[:, rows] = 0.0
-        self.vb[:, rows] = 0.0
-        self.w[rows] = 0.0
-
-    def sensors(self) -> np.ndarray:
-        m = self.maze
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = m._cells(self.xy[0], self.xy[1])
-            # the transposed (n_sensors, B) array, as BatchMaze.run hands it to its controller
-            # (the memory layout decides the rounding of the controller's products)
-            return m._sensors(self.xy, np.cos(self.th), np.sin(self.th), c).T
-
-    def step(self, wheels: np.ndarray) -> None:
-        m = self.maze
-        spec = m.robot
-        dt, slop, beta = spec.dt, spec.collision_slop, spec.bias_coef
-        half_b = 0.5 * spec.wheel_base
-        with np.errstate(divide="ignore", invalid="ignore"):
-            # the body of BatchMaze.run, one step
-            self.xy += (self.v + self.vb) * dt
-            self.th += self.w * dt
-            cos_th, sin_th = np.cos(self.th), np.sin(self.th)
-            cell = m._cells(self.xy[0], self.xy[1])
-            touch, nx, ny, overlap = m._contacts(self.xy, cell)
-            speed = 0.5 * (wheels[:, 0] + wheels[:, 1])
-            self.w = (wheels[:, 1] - wheels[:, 0]) / (2 * half_b)
-            self.v = np.stack([speed * cos_th, speed * sin_th])
-            self.vb = np.zeros((2, self.B))
-            any_touch = touch.any(axis=0)
-            self.collisions += any_touch & ~self.was_touching
-            self.was_touching = any_touch
-            self.in_contact = any_touch
-            rows = np.flatnonzero(any_touch)
-            if rows.size:
-                m._solve(
-                    rows, touch, nx, ny, overlap, self.v, self.vb, beta * (overlap - slop) / dt
-                )
-
-
 class MazeEnv(Env):
     """B robots in the maze: the pymunk :class:`~seqbook.robots.mobile.MazeWorld` or the numpy
-    twin :class:`~seqbook.robots.mobile_batch.BatchMaze`.
+    twin (:class:`~seqbook.robots.mobile_batch.BatchMaze` and its step-wise
+    :class:`~seqbook.robots.mobile_batch.MazeRobots`).
 
     Parameters
     ----------
-    world : MazeWorld or BatchMaze
-        A ``MazeWorld`` is stepped from its current state. A ``BatchMaze`` holds only walls and
-        robot, so it needs ``poses``; the env's ``world`` is then a :class:`TwinRobots`.
+    world : MazeWorld, MazeRobots or BatchMaze
+        A ``MazeWorld`` or ``MazeRobots`` is stepped from its current state. A ``BatchMaze``
+        holds only walls and robot, so it takes ``poses`` and the env's ``world`` becomes
+        ``BatchMaze.robots(poses)``.
     poses : ndarray, shape (B, 3), optional
         Initial poses ``(x, y, theta)`` for a ``BatchMaze`` (default: the maze's home pose, one
         robot).
@@ -390,9 +309,9 @@ class MazeEnv(Env):
     The sensation is the 8 proximity readings (B, 8) in [0, 1]; the command the wheel speeds
     (B, 2) [m/s] (checked against ``max_speed``). Events: ``collision`` (onset of a wall
     contact in this step) and ``in_contact``. Snapshots: ``pose`` (B, 3). The summary holds
-    ``collisions`` (B,) and, when the maze is a :class:`~seqbook.robots.mobile.Maze`, ``goal``
-    (the first goal area entered, a list of B names or None) computed from the recorded poses
-    by the runner.
+    ``collisions`` (B,) of the episode and, when the walls are a
+    :class:`~seqbook.robots.mobile.Maze`, ``goal`` (the first goal area entered, a list of B
+    names or None), computed by the runner from the recorded poses.
 
     Examples
     --------
@@ -410,74 +329,57 @@ class MazeEnv(Env):
                 if world.maze is None:
                     raise ValueError("a BatchMaze built from bare walls needs poses (B, 3)")
                 poses = world.maze.home[None]
-            self._twin = TwinRobots(world, poses)
-            self.world = self._twin
-            self.B = self._twin.B
-            self.robot = world.robot
-            self.maze = world.maze
+            world = world.robots(poses)
+        elif poses is not None:
+            raise ValueError(
+                f"poses are for a BatchMaze; a {type(world).__name__} already has its robots"
+            )
+        if isinstance(world, MazeRobots):
+            self.B = world.B
+            self.robot = world.maze.robot
+            self.maze = world.maze.maze
+            self._pymunk = False
         elif isinstance(world, MazeWorld):
-            if poses is not None:
-                raise ValueError("poses are for a BatchMaze; a MazeWorld already has its robots")
-            self._twin = None
-            self.world = world
             self.B = world.n_robots
             self.robot = world.robot
             self.maze = world.maze
+            self._pymunk = True
         else:
-            raise TypeError(f"world must be a MazeWorld or a BatchMaze, got {type(world).__name__}")
+            raise TypeError(
+                f"world must be a MazeWorld, MazeRobots or BatchMaze, got {type(world).__name__}"
+            )
+        self.world = world
         self.n_sense = self.robot.n_sensors
         self.n_command = 2
         self.sense_names = tuple(f"proximity[{k}]" for k in range(self.n_sense))
         self.sense_groups = {"proximity": np.arange(self.n_sense)}
-        self._collisions0 = self._collisions().copy()
-
-    def _collisions(self) -> np.ndarray:
-        return self._twin.collisions if self._twin is not None else self.world.collisions
+        self._collisions0 = self.world.collisions.copy()
 
     @property
     def poses(self) -> np.ndarray:
         """Current poses, shape (B, 3)."""
-        return self._twin.poses if self._twin is not None else self.world.poses
+        return self.world.poses
 
     def set_poses(self, poses, rows=None) -> None:
-        """Put robots ``rows`` (default all) at ``poses`` (B_rows, 3) or (3,), at rest.
-
-        Works on the twin; a pymunk ``MazeWorld`` moves its bodies and zeroes their velocity.
-        A pose that overlaps a wall is refused (``ValueError``).
-        """
-        if self._twin is not None:
-            self._twin.set_poses(poses, rows)
-            return
-        rows = np.arange(self.B) if rows is None else np.asarray(rows, dtype=int).reshape(-1)
-        p = np.broadcast_to(np.asarray(poses, dtype=float), (rows.size, 3))
-        p = check_poses(p, self.world.walls, self.robot.radius, self.world.maze)
-        for i, (x, y, th) in zip(rows, p):
-            b = self.world.bodies[int(i)]
-            b.position, b.angle = (float(x), float(y)), float(th)
-            b.velocity, b.angular_velocity = (0.0, 0.0), 0.0
-            self.world.space.reindex_shapes_for_body(b)
+        """Put robots ``rows`` (default all) at ``poses``, at rest (the world's ``set_poses``;
+        a pose that overlaps a wall is refused with a ``ValueError``)."""
+        self.world.set_poses(poses, rows)
 
     def sense(self) -> np.ndarray:
-        return self._twin.sensors() if self._twin is not None else self.world.sensors()
+        return self.world.sensors()
 
     def step(self, command: np.ndarray) -> dict:
-        from seqbook.robots.mobile import check_wheels
-
-        wheels = check_wheels(command, self.B, self.robot.max_speed)
-        before = self._collisions().copy()
-        if self._twin is not None:
-            self._twin.step(wheels)
-            contact = self._twin.in_contact.copy()
-        else:
-            self.world.step(wheels)
-            contact = self.world.in_contact.copy()
-        return {"collision": self._collisions() > before, "in_contact": contact}
+        if not self._pymunk:
+            return self.world.step(command)
+        before = self.world.collisions.copy()
+        self.world.step(command)
+        return {"collision": self.world.collisions > before, "in_contact": self.world.in_contact}
 
     def snapshot(self) -> dict:
         return {"pose": self.poses}
 
     def summary(self) -> dict:
-        return {"collisions": self._collisions() - self._collisions0}
+        return {"collisions": self.world.collisions - self._collisions0}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -486,7 +388,7 @@ def as_env(world, **kwargs) -> Env:
 
     Parameters
     ----------
-    world : Env, HumanoidWorld, ObjectsWorld, MazeWorld or BatchMaze
+    world : Env, HumanoidWorld, ObjectsWorld, MazeWorld, MazeRobots or BatchMaze
     **kwargs
         Passed to the env (e.g. ``sense="ball"`` for the humanoid, ``poses`` for a BatchMaze).
     """
@@ -498,12 +400,13 @@ def as_env(world, **kwargs) -> Env:
         hum.HumanoidWorld: HumanoidEnv,
         ObjectsWorld: ObjectsEnv,
         MazeWorld: MazeEnv,
+        MazeRobots: MazeEnv,
         BatchMaze: MazeEnv,
     }
     for kind, make in makers.items():
         if isinstance(world, kind):
             return make(world, **kwargs)
     raise TypeError(
-        f"world must be an Env, HumanoidWorld, ObjectsWorld, MazeWorld or BatchMaze, got "
+        f"world must be an Env, HumanoidWorld, ObjectsWorld, MazeWorld, MazeRobots or BatchMaze, got "
         f"{type(world).__name__}"
     )
