@@ -303,8 +303,21 @@ def test_set_units_on_jordan_models():
     _, s1 = m.step(X[:, 0], m.initial_state([0, 1, 2]))
     m.set_units(s1, "context", 0.0, what="u")
     np.testing.assert_array_equal(m.get_units(s1, "context", what="a"), 0.5)
-    with pytest.raises(ValueError, match=r"hidden units are recomputed"):
-        m.set_units(s1, "hidden", 0.5)
+    # hidden units are held during the next step: the upper layer reads the set values
+    held = s1.copy()
+    m.set_units(held, [m.n_b, m.n_b + 2], [0.9, 0.1])
+    _, s2 = m.step(X[:, 1], held)
+    np.testing.assert_array_equal(s2.h[:, [0, 2]], [[0.9, 0.1]] * 3)
+    from scipy.special import expit
+
+    a_U = expit(s2.h @ m.params["W_U"].T + m.params["b_U"])
+    u_B = m.decay * np.concatenate([s1.x_state, s1.context], 1) + m.k * (a_U - 0.5)
+    np.testing.assert_allclose(np.concatenate([s2.x_state, s2.context], 1), u_B, atol=TOL)
+    assert s2.h_clamp is None  # for one step only
+    _, free = m.step(X[:, 1], s1)
+    assert not np.allclose(free.h[:, [0, 2]], [[0.9, 0.1]])
+    with pytest.raises(ValueError, match=r"hidden units have no potentials"):
+        m.set_units(s1, "hidden", 0.5, what="u")
     d = make("rnnpb")
     with pytest.raises(ValueError, match=r"no potentials"):
         d.get_units(d.initial_state(B=3), "context", what="u")

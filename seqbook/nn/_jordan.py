@@ -501,7 +501,15 @@ class JordanNet(ModelBase):
         else:
             ctx = self._ctx_native(self.context_logits(index, B, c0))
         pbv = np.array(self._pb(index, B, pb), dtype=self.dtype)
-        arrays = {"x_state": None, "context": ctx, "a": None, "h": None, "pb": pbv, "y": None}
+        arrays = {
+            "x_state": None,
+            "context": ctx,
+            "a": None,
+            "h": None,
+            "h_clamp": None,
+            "pb": pbv,
+            "y": None,
+        }
         return State(self, arrays)
 
     def step(self, x, state: State, *, mix=None) -> tuple[np.ndarray, State]:
@@ -539,6 +547,9 @@ class JordanNet(ModelBase):
         if self.n_c:
             h += np.matmul(ab[:, nx:], W_Hc.T.copy())
         expit(h, out=h)
+        if state.h_clamp is not None:  # hidden units set by set_units for this step
+            held = ~np.isnan(state.h_clamp)
+            h[held] = state.h_clamp[held]
         au = np.matmul(h, self.params["W_U"].T.copy())
         au += np.tile(self.params["b_U"], (B, 1))
         expit(au, out=au)
@@ -557,6 +568,7 @@ class JordanNet(ModelBase):
             "context": np.array(bottom_next[:, nx:]),
             "a": ab_next,
             "h": h,
+            "h_clamp": None,
             "pb": state.pb,
             "y": y,
         }
@@ -584,6 +596,7 @@ class JordanNet(ModelBase):
             "context": self.n_c,
             "a": self.n_b,
             "h": self.n_h,
+            "h_clamp": self.n_h,
             "pb": self.n_pb,
         }[name]
 
@@ -617,6 +630,9 @@ class JordanNet(ModelBase):
 
         Groups: ``"io"``, ``"context"``, ``"c0"``, ``"bottom"``, ``"hidden"`` (the last step's),
         ``"pb"``, ``"all"``. Potentials exist for the bottom layer of an integrating model.
+        :meth:`set_units` on ``"hidden"`` holds those hidden activations during the next step
+        (the hidden layer is recomputed at every step); on the bottom groups and ``"pb"`` it
+        changes the state the next step reads.
         """
         values = super().get_units(state, group, what)
         if np.isnan(values).any():
@@ -630,11 +646,16 @@ class JordanNet(ModelBase):
         nx, nb, nh = self.n_x, self.n_b, self.n_h
         if what not in ("a", "u"):
             raise ValueError(f"what must be 'a' (activations) or 'u' (potentials), got {what!r}")
-        if np.any((idx >= nb) & (idx < nb + nh)):
-            raise ValueError(
-                "the hidden units are recomputed from the bottom layer and the PB at every step: "
-                "set 'io', 'context' or 'pb' instead"
-            )
+        hidden = (idx >= nb) & (idx < nb + nh)
+        if hidden.any():
+            if what == "u":
+                raise ValueError("the hidden units have no potentials here; use what='a'")
+            # the hidden layer is recomputed at every step: the values hold for the next step
+            clamp = np.full((state.B, nh), np.nan, self.dtype)
+            if state.h_clamp is not None:
+                clamp[...] = state.h_clamp
+            clamp[:, idx[hidden] - nb] = values[:, hidden]
+            state._set("h_clamp", clamp)
         if what == "u" and not self.integrate:
             raise ValueError(
                 "a discrete bottom layer (integrate=False) has no potentials; use what='a'"

@@ -409,6 +409,7 @@ class OnlinePBRegressor:
             "context": np.array(last[:, m.n_x :]),
             "a": np.array(cache["AB"][-1]),
             "h": np.array(cache["H"][-1]),
+            "h_clamp": None,
             "pb": np.array(pb),
             "y": np.array(cache["AB"][-1][:, : m.n_x]),
         }

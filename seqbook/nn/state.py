@@ -12,8 +12,9 @@ CTRNN, MTRNN       ``u`` potentials (B, N), ``a = f(u)`` activations (B, N), ``y
 JordanCTRNN, RNNPB ``x_state`` the bottom sensory state (u_Bx with integration, a_Bx without;
                    ``None`` before the first step, which sets it from the first input as
                    ``forward`` does), ``context`` the bottom context state (u_Bc or a_Bc),
-                   ``a`` bottom activations (B, n_x + n_c), ``h`` the last hidden layer, ``pb``
-                   the parametric bias (B, n_pb), ``y`` the last prediction
+                   ``a`` bottom activations (B, n_x + n_c), ``h`` the last hidden layer,
+                   ``h_clamp`` hidden values set for the next step (NaN = free; ``None``),
+                   ``pb`` the parametric bias (B, n_pb), ``y`` the last prediction
 =================  ==============================================================================
 
 A state knows its model and refuses another one (``state.for_model(other)`` moves it to a model
