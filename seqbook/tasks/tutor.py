@@ -448,7 +448,7 @@ class TutorPolicy:
         self.cart = self._cmd
         self.ik_error = np.where(in_joints, 0.0, res.error.max(axis=-1))
         self._t += 1
-        return self._q_cmd
+        return self._q_cmd.copy()  # the caller may change its command; the plan stays
 
 
 class _Recorder:
