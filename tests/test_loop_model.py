@@ -324,6 +324,18 @@ def test_a_network_in_the_objects_scene():
     assert ep.world["pose"].shape == (1, 26, 3) and not np.allclose(ep.world["pose"][0, -1],
                                                                     ep.world["pose"][0, 0])  # fmt: skip
     assert set(ep.final) >= {"pointed", "pushed", "struck"}
+    # an adapter that also reads the sensation: the predicted arm angle becomes a rate command
+    # towards it from the sensed angle (the adapter of chapter 09)
+    span = hi[25] - lo[25]
+
+    def rate(y, s):
+        angle = lo[25] + y[:, 2] * span
+        r = np.clip(2.0 * (angle - s[:, 25]), -sc.arm_max_rate, sc.arm_max_rate)
+        return np.column_stack([(2.0 * y[:, :2] - 1.0) * sc.robot.max_speed, r])
+
+    ep = L.run(L.ModelAgent(net, lambda s: (s - lo) / (hi - lo), rate, index=0),
+               ObjectsWorld(sc), 10)  # fmt: skip
+    assert np.array_equal(ep.commands[0, :, 2], rate(ep.agent["y"][0], ep.sensation[0, :10])[:, 2])
 
 
 def test_a_network_in_the_maze_twin():
