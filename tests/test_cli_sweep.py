@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
+import sys
+import time
 import types
 import uuid
 from pathlib import Path
@@ -16,18 +20,22 @@ from seqbook.experiments import Result
 from seqbook.parallel import sweep
 
 
-def one_seed(seed, log_dir):
+def one_seed(seed, log_dir, pause=0.0):
     """A sweep task: count the call, return a seeded number."""
     Path(log_dir, f"{os.getpid()}-{uuid.uuid4().hex}").touch()
+    time.sleep(pause)
     if Path(log_dir, f"fail-{seed}").exists():
         raise RuntimeError("simulated crash")
     return {"mean": float(config.rng(seed).normal(size=200).mean())}
 
 
-def _fake_experiment(log_dir: Path, calls: list):
+def _fake_experiment(log_dir: Path, calls: list, n_tasks: int = 4, pause: float = 0.0):
     def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_dir=None):
         calls.append({"jobs": jobs, "scheduler": scheduler, "cache_dir": cache_dir})
-        tasks = [{"seed": s, "log_dir": str(log_dir)} for s in config.spawn_seeds(seed, 4)]
+        tasks = [
+            {"seed": s, "log_dir": str(log_dir), "pause": pause}
+            for s in config.spawn_seeds(seed, n_tasks)
+        ]
         out = sweep(
             one_seed,
             tasks,
@@ -163,3 +171,43 @@ def test_unreachable_scheduler_exits_1_with_a_clear_message(fake, monkeypatch, c
     argv = ["reproduce", "fake_sweep", "--scale", "quick", "--scheduler", f"tcp://127.0.0.1:{port}"]
     assert cli.main(argv) == 1
     assert "cannot reach the Dask scheduler" in capsys.readouterr().err
+
+
+_SCRIPT = """
+import sys, types
+sys.path.insert(0, {tests!r})
+from pathlib import Path
+from seqbook import cli, experiments
+import test_cli_sweep as t
+module = t._fake_experiment(Path({logs!r}), [], n_tasks=10, pause=0.4)
+experiments.EXPERIMENTS = experiments.EXPERIMENTS + ("fake_sweep",)
+real_get = experiments.get
+experiments.get = lambda name: module if name == "fake_sweep" else real_get(name)
+raise SystemExit(cli.main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_in_a_cli_sweep_then_the_same_command_resumes(tmp_path):
+    logs, cache = tmp_path / "logs", tmp_path / "cache"
+    logs.mkdir()
+    script = tmp_path / "run_fake.py"
+    script.write_text(_SCRIPT.format(tests=str(Path(__file__).parent), logs=str(logs)))
+    cmd = [sys.executable, str(script), "reproduce", "fake_sweep", "--scale", "paper"]
+    cmd += ["--jobs", "2", "--cache", str(cache), "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while len(list(cache.glob("*.npz"))) < 3 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)  # Ctrl-C
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-2000:]
+    assert "interrupted; run the same command again to resume" in err
+    assert out == ""  # no half result on stdout
+    cached = len(list(cache.glob("*.npz")))
+    assert 3 <= cached < 10
+    calls_before = _n_calls(logs)
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0, again.stderr[-2000:]
+    payload = json.loads(again.stdout)
+    assert set(payload) == {"experiment", "scale", "seed", "seconds", "metrics", "claims"}
+    assert _n_calls(logs) - calls_before == 10 - cached  # only the unfinished tasks ran
