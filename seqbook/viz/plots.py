@@ -129,5 +129,5 @@ def sequences(
         title or ("Teacher (solid) vs network (dashed)" if generated is not None else "Sequence")
     )
     if len(dims) <= 4:
-        ax.legend(fontsize="small", ncol=2)
+        ax.legend(ncol=2)
     return ax

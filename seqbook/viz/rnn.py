@@ -77,7 +77,7 @@ def trajectory_2d(
     ax.set_ylabel(f"$x_2$ ({unit})")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title(title or "Teacher vs generated")
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax
 
 
@@ -102,7 +102,7 @@ def error_over_time(ax, errors: dict, *, title: str | None = None, unit: str = "
     ax.set_ylabel(f"error ({unit})")
     ax.set_title(title or "Error through time")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax
 
 
@@ -130,7 +130,7 @@ def error_decay(ax, distance, norms, taus, *, title: str | None = None):
     ax.set_ylabel(r"$\|\partial E/\partial u_{T-k}\|$ / value at k = 1")
     ax.set_title(title or "How far back the error reaches")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax
 
 
@@ -163,7 +163,7 @@ def lag_sweep(ax, lags, nmse, taus, *, threshold: float | None = 0.5, title: str
     ax.set_ylabel("test MSE / var(cue)")
     ax.set_title(title or "Remember the first input for L steps")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax
 
 
@@ -193,5 +193,5 @@ def initial_states(ax, c0, *, labels=None, recognised=None, dims=(0, 1), title: 
     ax.set_ylabel(f"$c_0$ unit {j} (potential)")
     ax.set_title(title or "Learned initial states")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax
