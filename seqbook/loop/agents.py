@@ -811,7 +811,20 @@ def blend(a, b, weight) -> Blend:
 
 
 def switch(a, b, at_step: int, *, reset_b: bool = False) -> Switch:
-    """Agent ``a`` for steps ``< at_step``, then ``b`` (see :class:`Switch`)."""
+    """Agent ``a`` for steps ``< at_step``, then ``b`` (see :class:`Switch`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from seqbook.config import rng
+    >>> from seqbook.robots.humanoid import HOME
+    >>> from seqbook.loop import lifted, run, tutor_agent
+    >>> wait = FunctionAgent(lambda s: np.tile(HOME, (len(s), 1)))
+    >>> tutor, world = tutor_agent("lift", 1, rng(0))
+    >>> ep = run(switch(wait, tutor, 5, reset_b=True), world, 5 + tutor.policy.plan.T)
+    >>> lifted(ep).tolist()  # the tutor took over after 5 steps of waiting and lifted the box
+    [True]
+    """
     return Switch(a, b, at_step, reset_b=reset_b)
 
 
