@@ -297,7 +297,7 @@ class BatchMaze:
             "in_contact": out_c,
         }
 
-    def _solve(self, rows, touch, nx, ny, overlap, v, vb, target) -> None:
+    def _solve(self, rows, *, touch, nx, ny, overlap, v, vb, target) -> None:
         """Pymunk's contact constraints, in place on ``v`` and ``vb`` (2, B) for ``rows``.
 
         Each contact ``i`` (normal ``n_i``) needs ``v . n_i >= 0`` and
@@ -328,9 +328,9 @@ class BatchMaze:
             vb[:, two] = m1 * n1 + m2 * n2
         many = rows[n_c > 2]
         if many.size:
-            self._pgs(many, touch, nx, ny, target, v, vb)
+            self._pgs(many, touch=touch, nx=nx, ny=ny, target=target, v=v, vb=vb)
 
-    def _pgs(self, many, touch, nx, ny, target, v, vb) -> None:
+    def _pgs(self, many, *, touch, nx, ny, target, v, vb) -> None:
         """Projected Gauss–Seidel (pymunk's solver) for robots with three or more contacts."""
         tm = touch[:, many]
         m = int(tm.sum(axis=0).max())
@@ -484,7 +484,16 @@ class MazeRobots:
         self.in_contact = any_touch
         rows = np.flatnonzero(any_touch)
         if rows.size:
-            m._solve(rows, touch, nx, ny, overlap, self.v, self.vb, beta * (overlap - slop) / dt)
+            m._solve(
+                rows,
+                touch=touch,
+                nx=nx,
+                ny=ny,
+                overlap=overlap,
+                v=self.v,
+                vb=self.vb,
+                target=beta * (overlap - slop) / dt,
+            )
 
 
 def _rows(rows, B: int) -> np.ndarray:
