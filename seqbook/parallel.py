@@ -27,12 +27,13 @@ Seeds: give each task its own seed from :func:`seqbook.config.spawn_seeds`, comp
 the sweep, so results do not depend on the backend, the number of workers or the order in which
 tasks finish.
 
+>>> import numpy as np
 >>> from seqbook.parallel import sweep
->>> sweep(divmod, [{"a": 7, "b": 2}, {"a": 9, "b": 4}])  # doctest: +SKIP
-[(3, 1), (2, 1)]
+>>> sweep(np.linspace, [{"start": 0, "stop": 1, "num": 3}, {"start": 0, "stop": 4, "num": 3}])
+[array([0. , 0.5, 1. ]), array([0., 2., 4.])]
 
-(``divmod`` takes no keywords; a real task function is an ordinary ``def`` in a module, see
-``seqbook.experiments`` for examples.)
+A task function is an ordinary ``def`` at the top level of a module; ``seqbook.experiments.araujo2002``
+sweeps its fault seeds and noise levels this way.
 """
 
 from __future__ import annotations

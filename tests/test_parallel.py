@@ -307,3 +307,19 @@ def test_unreachable_scheduler_is_a_clear_connection_error(monkeypatch):
         ConnectionError, match=rf"cannot reach the Dask scheduler at 'tcp://127.0.0.1:{port}'"
     ):
         sweep(simulate, TASKS[:1], scheduler=f"tcp://127.0.0.1:{port}")
+
+
+def test_a_local_cluster_listens_on_loopback_only():
+    pytest.importorskip("dask.distributed")
+    import seqbook.parallel as par
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        client, close = par._open_scheduler("local", 1)
+    try:
+        assert client.scheduler.address.startswith("tcp://127.0.0.1:")
+        workers = client.scheduler_info()["workers"]
+        assert workers and all(w.startswith("tcp://127.0.0.1:") for w in workers)
+        assert client.cluster.dashboard_link is None or "127.0.0.1" in client.cluster.dashboard_link
+    finally:
+        close()
