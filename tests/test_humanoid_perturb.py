@@ -112,3 +112,8 @@ def test_bad_perturbations():
     with pytest.raises(ValueError):
         box.displace_object(to=[[0.2, 0.0], [0.9, 0.0]])
     np.testing.assert_array_equal(box.obj_pos, before)  # a refused perturbation changes nothing
+
+
+def test_the_world_introduces_itself():
+    w, _ = _lifted()
+    assert repr(w) == f"HumanoidWorld(B=1, obj='box', gain=1, head_gain=1, t={w.t}, held=1/1)"

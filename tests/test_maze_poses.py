@@ -69,3 +69,11 @@ def test_bad_poses_are_refused_and_nothing_moves(kind):
     np.testing.assert_array_equal(world.poses, before)
     world.set_poses(HOME + [0.0, 0.05, 0.0], rows=np.array([True, True, True]))
     np.testing.assert_allclose(world.poses[:, 1], 0.05)
+
+
+def test_worlds_introduce_themselves():
+    w = MazeWorld(MAZE, HOME)
+    assert repr(w) == f"MazeWorld(B=3, walls={len(MAZE.walls)}, collisions=[0, 0, 0])"
+    bm = BatchMaze(MAZE)
+    assert repr(bm) == f"BatchMaze(walls={len(MAZE.walls)}, n_iterations=10)"
+    assert repr(bm.robots(HOME)) == f"MazeRobots(B=3, walls={len(MAZE.walls)})"

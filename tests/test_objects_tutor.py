@@ -109,3 +109,10 @@ def test_bad_input():
         ObjectsWorld(objects=[[0.3, 0.5], [0.31, 0.5], [-0.3, 0.5]])
     with pytest.raises(ValueError, match="inside the arena"):
         ObjectsWorld(objects=[[0.3, 0.5], [0.0, 0.6], [5.0, 0.5]])
+
+
+def test_the_objects_world_introduces_itself():
+    assert repr(ObjectsWorld()) == (
+        "ObjectsWorld(t=0, pose=(0.000, 0.000, 1.571), arm_angle=3.142, "
+        "colours=('red', 'blue', 'green'))"
+    )

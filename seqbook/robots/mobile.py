@@ -523,6 +523,12 @@ class MazeWorld:
         sp.on_collision(2, 1, begin=self._begin, separate=self._separate)
         self._sensor_filter = pymunk.ShapeFilter(mask=CAT_WALL)
 
+    def __repr__(self) -> str:
+        return (
+            f"MazeWorld(B={self.n_robots}, walls={len(self.walls)}, "
+            f"collisions={self.collisions.tolist()})"
+        )
+
     # collisions: count the onsets of contact with any wall
     def _begin(self, arbiter, space, data):
         i = arbiter.shapes[0].robot_index

@@ -93,6 +93,9 @@ class BatchMaze:
         self._rot_s = np.stack([-sa, ca])[:, :, None]
         self._build_grid()
 
+    def __repr__(self) -> str:
+        return f"BatchMaze(walls={len(self.walls)}, n_iterations={self.n_iterations})"
+
     # ------------------------------------------------------------------ wall look-up tables
     def _build_grid(self) -> None:
         spec = self.robot

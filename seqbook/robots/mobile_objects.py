@@ -301,6 +301,13 @@ class ObjectsWorld:
         self._arm_torque = 0.0
         self._wheel_torque = 0.0
 
+    def __repr__(self) -> str:
+        x, y, th = self.pose
+        return (
+            f"ObjectsWorld(t={self.t}, pose=({x:.3f}, {y:.3f}, {th:.3f}), "
+            f"arm_angle={self.arm_angle:.3f}, colours={self.scene.colours})"
+        )
+
     # ---------------------------------------------------------------- physics callbacks
     def _velocity_func(self, body, gravity, damping, dt):
         vl, vr = self._wheels

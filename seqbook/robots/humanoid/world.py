@@ -160,6 +160,12 @@ class HumanoidWorld:
         self.p = WorldParams() if params is None else params
         self.reset(object_xy=object_xy, q0=q0)
 
+    def __repr__(self) -> str:
+        return (
+            f"HumanoidWorld(B={self.B}, obj={self.obj!r}, gain={self.gain:g}, "
+            f"head_gain={self.head_gain:g}, t={self.t}, held={int(self.held.sum())}/{self.B})"
+        )
+
     # ----------------------------------------------------------------------------------------
     @property
     def half_extent(self) -> np.ndarray:
