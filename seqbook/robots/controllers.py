@@ -359,7 +359,8 @@ class CTRNNController:
 
         The clamped values replace the potentials after every Euler step, so the other
         neurons and the motors read them at every step (Paine & Tani 2005's clamping of the
-        bottleneck neurons).
+        bottleneck neurons). To fix a group at the values it has now (a lesion that freezes
+        it): ``c.clamp(g, c.units(g, what="u"), what="u")``.
         """
         idx = self.group(group)
         v = np.asarray(values, dtype=float)
