@@ -178,6 +178,19 @@ def test_tutor_through_the_runner_gives_exactly_the_demonstrations(task, n, kw):
         assert np.array_equal(ep_b.sensation[:, :T, :3], d.ball)
 
 
+def test_episode_as_training_batch():
+    d = tutor.demonstrations("lift", 3, np.random.default_rng(4))
+    agent, world = L.tutor_agent("lift", 3, np.random.default_rng(4))
+    T = agent.policy.plan.T
+    ep = L.run(agent, world, T - 1)  # T samples: the last one is the sensation after step T-1
+    b = ep.batch(lengths=d.lengths)
+    assert np.array_equal(b.inputs, d.sense[:, :-1]) and np.array_equal(b.targets, d.sense[:, 1:])
+    assert np.array_equal(b.mask, d.mask[:, 1:].astype(float))
+    assert ep.batch().mask.all()
+    with pytest.raises(ValueError, match="lengths must be 3 integers"):
+        ep.batch(lengths=[1, 2, 3])
+
+
 def test_a_tutor_taking_over_plans_from_the_scene_it_finds():
     d = tutor.demonstrations("lift", 2, np.random.default_rng(5))
     agent, world = L.tutor_agent("lift", 2, np.random.default_rng(5))

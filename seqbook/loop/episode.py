@@ -71,6 +71,40 @@ class Episode:
             .sum(axis=1)
         )
 
+    def batch(self, lengths=None, index=None):
+        """The episode as next-step training data: ``inputs = sensation[:, :-1]``, ``targets =
+        sensation[:, 1:]`` (what the robot sensed, e.g. the blended trajectories that the
+        developmental tutoring of chapter 06 re-learns).
+
+        Parameters
+        ----------
+        lengths : array_like of int, shape (B,), optional
+            Samples that count per row (e.g. a demonstration plan's ``lengths``); later steps
+            are masked out. Default: all ``T + 1`` samples.
+        index : array_like of int, shape (B,), optional
+            Training-sequence index of each row (default ``0..B-1``).
+
+        Returns
+        -------
+        seqbook.nn.Batch
+        """
+        from seqbook.nn import Batch
+
+        T = self.n_steps
+        if T < 1:
+            raise ValueError("an episode of 0 steps has no next-step pairs")
+        mask = None
+        if lengths is not None:
+            n = np.asarray(lengths)
+            if n.shape != (self.B,) or n.dtype.kind not in "iu" or n.min() < 2 or n.max() > T + 1:
+                raise ValueError(
+                    f"lengths must be {self.B} integers in [2, {T + 1}] (samples per row), got "
+                    f"{np.asarray(lengths).tolist()}"
+                )
+            mask = (np.arange(T)[None, :] < (n[:, None] - 1)).astype(float)
+        idx = None if index is None else np.asarray(index)
+        return Batch(self.sensation[:, :-1], self.sensation[:, 1:], mask, idx)
+
     def __repr__(self) -> str:
         def shapes(d):
             return ", ".join(f"{k} {tuple(np.shape(v))}" for k, v in d.items()) or "-"
