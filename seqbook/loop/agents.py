@@ -197,7 +197,7 @@ class ModelAgent:
             except ValueError as e:
                 hint = (
                     " (with index=None robot b starts from training sequence b; pass index=)"
-                    if self.init["index"] is None
+                    if self.init["index"] is None and "index" in str(e)
                     else ""
                 )
                 raise ValueError(f"{self.name}: {e}{hint}") from None
