@@ -1,8 +1,12 @@
 """seqbook.dynamics: fixed points, bifurcations, Lyapunov exponents, symbolic dynamics.
 
-The tools work on plain vectorised functions (``step(x)`` with ``x`` of shape ``(B, n)``) or on
-a :class:`seqbook.nn.closed_loop.ClosedLoop`, the autonomous map that every recurrent model of
-``seqbook.nn`` offers through ``model.closed_loop_map()``.
+The tools for one map work on plain vectorised functions (``step(x)`` with ``x`` of shape
+``(B, n)``), on a :class:`seqbook.nn.closed_loop.ClosedLoop` — the autonomous map that every
+recurrent model of ``seqbook.nn`` offers through ``model.closed_loop_map()`` — or on the model
+itself: ``newton``, ``find_fixed_points``, ``closed_loop_fixed_points``, ``max_lyapunov``,
+``lyapunov_spectrum`` (which then uses the closed loop's Jacobian: ``lyapunov_spectrum(cl, x0,
+steps=...)``) and ``network_mle``. The continuation and orbit-diagram tools follow a *family*
+of maps ``F(x, p)`` through a parameter, and take that function.
 
 Modules
 -------
