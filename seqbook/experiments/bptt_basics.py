@@ -6,17 +6,22 @@ Five small measurements, each with a statement of the papers or of the theory to
    initial states, closed-loop mix) against central differences.
 2. **Initial states select sequences** (Tani et al. 2008, §3.1) — four 2-D sequences that all
    start at the same point are learned with one initial state ``c0`` each; each ``c0``
-   regenerates its own sequence in closed loop, and a swapped ``c0`` does not. Trained once with
-   open-loop inputs (teacher forcing) and once in closed loop; a noisy copy of one sequence is
-   recognised by searching ``c0`` with the weights frozen.
+   regenerates its own sequence in closed loop, and a swapped ``c0`` does not. Trained with
+   open-loop inputs (teacher forcing) and in closed loop, from several seeds (1 / 4 / 6 at
+   quick / book / paper), to compare the two trainings with a stated margin; a noisy copy of one
+   sequence is recognised by searching ``c0`` with the weights frozen.
 3. **Error decay through time** (Tani 2014, Eq. 6-7) — ``||∂E/∂u_{T-k}||`` against the distance
    ``k`` from a loss at the last step, for several τ, measured with the library's own BPTT.
 4. **τ and the longest learnable lag** — "remember the first input for L steps" (a value in
    [-1, 1], then Gaussian distractor inputs, target only at the last step), trained with the
    papers' rule (gradient descent with momentum) for τ = 1 (Elman) and τ > 1.
 
-Protocol choices (not from the papers): sizes, sequence shapes, learning rates, epochs and the
-success threshold (normalised MSE < 0.5 in at least 2 of 3 seeds) are textbook choices.
+Protocol choices (not from the papers): sizes, sequence shapes, learning rates, epochs, the
+success threshold of the lag task (normalised MSE < 0.5 in most seeds), the closed- vs open-loop
+margin (:data:`CLOSED_LOOP_MARGIN`) and the compounding factor (:data:`COMPOUND_FACTOR`) are
+textbook choices. Departures from Tani et al. (2008, §3.1): a fully recurrent tanh CTRNN with a
+linear readout instead of their sigmoid Jordan network, Adam instead of their momentum rule for the
+initial-state networks, and 10 learned initial units instead of 2 (chapter 05 uses theirs).
 """
 
 from __future__ import annotations
