@@ -35,6 +35,26 @@ The hooks here:
 The unit hooks work on :class:`~seqbook.loop.ModelAgent` (through the model's ``unit_groups``,
 ``get_units``, ``set_units``, ``lesioned``) and on :class:`~seqbook.loop.ControllerAgent`
 (a :class:`~seqbook.robots.controllers.CTRNNController`'s potentials and connections).
+
+A hook of your own subclasses :class:`Hook` and overrides what it needs; here one that records
+the distance between the humanoid's hands at every step:
+
+>>> import numpy as np
+>>> from seqbook.config import rng
+>>> from seqbook.loop import run, tutor_agent
+>>> class HandGap(Hook):
+...     name = "gap"
+...     def after_act(self, t, env, agent):
+...         hands = env.world.hands  # (B, 2, 3), before the world executes step t
+...         self.gap = np.linalg.norm(hands[:, 0] - hands[:, 1], axis=-1)
+...     def record(self):
+...         return {"metres": self.gap}
+>>> agent, world = tutor_agent("lift", 2, rng(0))
+>>> ep = run(agent, world, agent.policy.plan.T, hooks=[HandGap()])
+>>> ep.hooks["gap.metres"].shape == (2, agent.policy.plan.T)
+True
+>>> bool(ep.hooks["gap.metres"][:, -1].max() < 0.12)  # at the end the hands hold the box
+True
 """
 
 from __future__ import annotations
