@@ -218,6 +218,68 @@ def test_a_chapter_that_raises_is_shown_and_not_cached(fixed_library, tmp_path):
     assert book.build(tmp_path / "out", **kw).executed == ["00_bad"]  # not taken from the cache
 
 
+def test_a_widget_shows_what_it_drew_at_its_starting_values(fixed_library, tmp_path):
+    chapters = tmp_path / "chapters"
+    chapters.mkdir()
+    _notebook(
+        chapters / "00_w.ipynb",
+        ("md", "# W"),
+        (
+            "code",
+            "import ipywidgets as widgets\n"
+            "widgets.interact(lambda x: print('twice is', 2 * x), "
+            "x=widgets.IntSlider(value=21, min=0, max=50))",
+        ),
+        ("code", "out = widgets.Output()\nwith out:\n    print('captured by an Output')\nout"),
+    )
+    report = book.build(
+        tmp_path / "out",
+        scale="quick",
+        chapters_dir=chapters,
+        cache_dir=tmp_path / "cache",
+        log=None,
+    )
+    assert report.ok, report.chapters
+    page = (tmp_path / "out" / "00_w.html").read_text()
+    assert "twice is 42" in page and "captured by an Output" in page
+    assert page.count('class="seqbook-widget-note"') == 2
+    assert render.WIDGET_VIEW not in page
+
+
+def test_static_widgets_follows_children_to_the_output():
+    nb = nbformat.v4.new_notebook()
+    view = {
+        render.WIDGET_VIEW: {"model_id": "box", "version_major": 2, "version_minor": 0},
+        "text/plain": "interactive(...)",
+    }
+    nb.cells = [
+        nbformat.v4.new_code_cell(
+            "w",
+            outputs=[
+                nbformat.v4.new_output("display_data", data=view),
+                nbformat.v4.new_output("stream", name="stdout", text="after\n"),
+            ],
+        )
+    ]
+    shown = nbformat.v4.new_output("stream", name="stdout", text="drawn at the start\n")
+    nb.metadata["widgets"] = {
+        render.WIDGET_STATE: {
+            "state": {
+                "box": {
+                    "model_name": "VBoxModel",
+                    "state": {"children": ["IPY_MODEL_s", "IPY_MODEL_o"]},
+                },
+                "s": {"model_name": "IntSliderModel", "state": {"value": 3}},
+                "o": {"model_name": "OutputModel", "state": {"outputs": [shown]}},
+            }
+        }
+    }
+    out = render.static_widgets(nb)
+    texts = [o.get("text") or o["data"].get("text/html") for o in out.cells[0].outputs]
+    assert texts == ["drawn at the start\n", render.WIDGET_NOTE, "after\n"]
+    assert "widgets" not in out.metadata and "widgets" in nb.metadata  # the input is untouched
+
+
 def test_build_refuses_bad_requests(tmp_path):
     with pytest.raises(ValueError, match="unknown scale"):
         book.build(tmp_path / "out", scale="huge", chapters_dir=CHAPTERS)

@@ -101,7 +101,7 @@ def run_notebook(nb, *, scale: str, cwd, timeout: int = 3600, allow_errors: bool
         timeout=timeout,
         kernel_name="python3",
         allow_errors=allow_errors,
-        store_widget_state=False,
+        store_widget_state=True,  # the book draws what a widget's Output captured
         resources={"metadata": {"path": str(cwd)}},
     )
     t0 = time.perf_counter()

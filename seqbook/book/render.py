@@ -4,12 +4,13 @@ Each chapter goes through nbconvert's JupyterLab template (so every output looks
 JupyterLab: PNG figures, HTML animations, the meshcat scenes' ``<iframe srcdoc>`` pages) with the
 blocks that load code from the web replaced: MathJax comes from ``_static/mathjax`` (copied from
 the ``jupyter-server-mathjax`` package), require.js, the widget manager and mermaid are left out
-(widgets show their static fallback; every figure of the book is drawn statically first).
+(a widget shows the figure its Output captured at the starting values, see :func:`static_widgets`).
 """
 
 from __future__ import annotations
 
 import html
+import json
 import shutil
 from pathlib import Path
 
@@ -103,6 +104,7 @@ table.seqbook-toc td, table.seqbook-toc th { padding: 0.3rem 0.7rem; border-bott
   text-align: left; vertical-align: top; }
 .seqbook-subtitle { font-size: 1.1rem; color: #57606a; }
 .jp-OutputArea-output iframe { max-width: 100%; }
+.seqbook-widget-note { font-size: 0.85rem; color: #57606a; font-style: italic; }
 @media (max-width: 60rem) {
   nav.seqbook-sidebar { position: static; width: auto; border-right: none;
     border-bottom: 1px solid #d0d7de; }
@@ -197,6 +199,56 @@ def prevnext(prev, nxt) -> str:
     return f'<nav class="seqbook-prevnext" aria-label="previous and next">{"".join(parts)}</nav>'
 
 
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
+WIDGET_NOTE = (
+    '<div class="seqbook-widget-note">The sliders of this figure move when the notebook runs in '
+    "JupyterLab; the book shows the figure at their starting values.</div>"
+)
+
+
+def _widget_outputs(model_id: str, state: dict, seen: set) -> list:
+    """The outputs captured by the Output widgets reachable from ``model_id`` (children first)."""
+    if model_id in seen or model_id not in state:
+        return []
+    seen.add(model_id)
+    model = state[model_id].get("state", {})
+    outs = (
+        list(model.get("outputs", [])) if state[model_id].get("model_name") == "OutputModel" else []
+    )
+    for child in model.get("children", []):
+        if isinstance(child, str) and child.startswith("IPY_MODEL_"):
+            outs += _widget_outputs(child[len("IPY_MODEL_") :], state, seen)
+    return outs
+
+
+def static_widgets(nb):
+    """``nb`` with every widget view replaced by what its Output widgets captured, and a note.
+
+    A page without a kernel cannot move a slider; what the reader sees is the figure the widget
+    drew at its starting values (the widget state that the execution stored), never a blank.
+    """
+    import nbformat
+
+    nb = nbformat.from_dict(json.loads(json.dumps(nb)))
+    state = nb.metadata.get("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        outputs = []
+        for out in cell.get("outputs", []):
+            view = out.get("data", {}).get(WIDGET_VIEW) if "data" in out else None
+            if view is None:
+                outputs.append(out)
+                continue
+            captured = _widget_outputs(view.get("model_id", ""), state, set())
+            outputs += [nbformat.from_dict(o) for o in captured]
+            outputs.append(nbformat.v4.new_output("display_data", data={"text/html": WIDGET_NOTE}))
+        cell.outputs = outputs
+    nb.metadata.pop("widgets", None)
+    return nb
+
+
 def chapter_html(nb, *, sidebar_html: str, navbar_html: str, banner_html: str, title: str) -> str:
     """One chapter page: nbconvert's lab template with the book's head, sidebar and navigation."""
     from nbconvert import HTMLExporter
@@ -208,8 +260,8 @@ def chapter_html(nb, *, sidebar_html: str, navbar_html: str, banner_html: str, t
         exclude_output_prompt=True,
     )
     exporter.template_file = "seqbook_chapter.html.j2"
-    nb = nb.copy()
-    nb.metadata = {**nb.metadata, "title": title}
+    nb = static_widgets(nb)
+    nb.metadata["title"] = title
     body, _ = exporter.from_notebook_node(
         nb,
         resources={
