@@ -95,6 +95,12 @@ def test_record_states_and_units_access():
     # the recorded io units are the prediction (MTRNN reads out its io units)
     assert np.array_equal(ep.agent["units"][:, :, groups["io"]], ep.agent["y"])
     assert np.array_equal(agent.get_units("slow"), ep.agent["units"][:, -1, groups["slow"]])
+    # the whole state: the potentials equal forward's (the same run, stepped)
+    u = net.forward(ep.agent["x"], index=[0, 0])["u"]
+    np.testing.assert_allclose(ep.agent["state.u"], u, rtol=0, atol=ATOL)
+    jordan = L.run(L.humanoid_agent(MODELS["JordanCTRNN"], index=0, record_states=True),
+                   world(2), 4)  # fmt: skip
+    assert {"state.context", "state.x_state", "state.h"} <= set(jordan.agent)
 
 
 def test_model_agent_bad_input():

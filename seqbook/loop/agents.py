@@ -102,7 +102,9 @@ class ModelAgent:
         when ``to_input`` is the identity.
     record_states : bool
         Record the activations of all units after each step as ``"units"`` (B, T, n_units),
-        indexed by ``model.unit_groups()``.
+        indexed by ``model.unit_groups()``, and every array of the model's state as
+        ``"state.<name>"`` (e.g. ``state.u``, the potentials of a CTRNN or MTRNN;
+        ``state.context`` of a Jordan network).
     name : str
 
     Examples
@@ -234,6 +236,9 @@ class ModelAgent:
         out = {"x": self.x, "y": self.y}
         if self.record_states:
             out["units"] = self.get_units("all")
+            for k, v in self.state.as_dict().items():
+                if v is not None:
+                    out[f"state.{k}"] = v
         return out
 
     # ------------------------------------------------------------------ units (for the hooks)

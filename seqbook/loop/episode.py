@@ -28,7 +28,8 @@ class Episode:
     agent : dict of ndarray, shape (B, T, ...)
         What the agent recorded at each step: for a model agent its input ``x`` and
         prediction ``y``, and (``record_states``) the activations of its units after the step
-        as ``"units"`` (indexed by ``model.unit_groups()``); blended and switched agents prefix their parts with ``a.`` / ``b.``.
+        as ``"units"`` (indexed by ``model.unit_groups()``) and its state's arrays as
+        ``"state.<name>"``; blended and switched agents prefix their parts with ``a.`` / ``b.``.
         Steps on which a part did not act hold NaN.
     hooks : dict of ndarray, shape (B, T, ...)
         What the hooks recorded (e.g. the noise drawn), keyed ``"<hook>.<name>"`` (with the
