@@ -141,5 +141,7 @@ def test_checkpointable_mixin_saves_loads_and_refuses_foreign_classes(tmp_path):
     back = Memory.load(path)
     assert back.name == "seq" and np.array_equal(back.w, [[1.0, 2.0]])
     assert io.read_header(path)["model_class"] == "Memory"
-    with pytest.raises(ValueError, match=r"checkpoint holds model_class 'Memory', expected 'Other'"):
+    with pytest.raises(
+        ValueError, match=r"checkpoint holds model_class 'Memory', expected 'Other'"
+    ):
         Other.load(path)
