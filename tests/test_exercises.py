@@ -218,6 +218,7 @@ def _wrong_answers():
         ("00.2", 2, "fewer than"),
         ("03.1", -g_b, "opposite sign"),
         ("03.1", g_b * tau, "1/τ"),
+        ("03.1", _no_tanh_prime_b(), "derivative of tanh"),
         ("03.1", np.zeros(4), "disagree"),
         ("03.3", 0.75**11, "one leak step off"),
         ("03.3", 1.5, "more than 1"),
@@ -238,6 +239,17 @@ def _wrong_answers():
         ("04.7", "c", "section 6"),
         ("04.8", math.log(2), "nats"),
     ]
+
+
+def _no_tanh_prime_b():
+    from seqbook.exercises import ch03
+
+    p = ch03.step_problem()
+    inv = 1 / p["tau"]
+    u = (1 - inv) * p["u_prev"] + inv * (
+        p["W"] @ np.tanh(p["u_prev"]) + p["W_in"] @ p["x"] + p["b"]
+    )
+    return inv * (np.tanh(u) - p["target"])
 
 
 def _answer_text(ex_id, answer):
@@ -277,3 +289,32 @@ def test_chapter_01_and_02_checks_still_run():
     assert check("01.4", ["D", "C", "B"], quiet=True)
     assert not check("01.4", ["B", "C", "D"], quiet=True)
     assert check("02.2", None, quiet=True).status == "not attempted"
+
+
+def test_gradient_feedback_names_the_missing_path():
+    from seqbook.exercises import ch03
+
+    p = ch03.step_problem()
+    inv = 1 / p["tau"]
+    ref = ch03.true_gradient("u_prev")
+    a = np.tanh(ch03.step_problem()["u_prev"])
+    u = (1 - inv) * p["u_prev"] + inv * (p["W"] @ a + p["W_in"] @ p["x"] + p["b"])
+    delta = (np.tanh(u) - p["target"]) * (1 - np.tanh(u) ** 2)
+    leak = (1 - inv) * delta
+    assert check("03.2", ref, quiet=True)
+    assert "leak term only" in check("03.2", leak, quiet=True).message
+    assert "recurrent path only" in check("03.2", ref - leak, quiet=True).message
+    transposed = leak + (1 - a**2) * (p["W"] @ (inv * delta))
+    assert "transpose" in check("03.2", transposed, quiet=True).message
+    with_no_fprime = leak + p["W"].T @ (inv * delta)
+    assert "derivative of tanh" in check("03.2", with_no_fprime, quiet=True).message
+
+
+def test_recognition_feedback_when_the_wrong_sequence_comes_back():
+    from seqbook.experiments.bptt_basics import sequences
+
+    s = sequences(60)
+    assert check("03.4", s[3, 1:], quiet=True)
+    out = check("03.4", s[2, 1:], quiet=True)  # the other figure eight
+    assert not out and "closer to another sequence" in out.message
+    assert "wrong form" in check("03.4", s[3], quiet=True).message  # 61 points, not 60

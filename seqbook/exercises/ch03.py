@@ -69,29 +69,28 @@ def _diagnose(g: np.ndarray, key: str) -> str:
     a = np.tanh(u)
     delta = (a - p["target"]) * (1 - a**2)  # dE/du
 
-    def close(x):
-        return np.allclose(x, ref, rtol=1e-4, atol=1e-9)
+    def same(candidate):  # is g this (wrong) candidate?
+        return np.allclose(g, candidate, rtol=1e-4, atol=1e-9)
 
-    if close(-g):
+    if same(-ref):
         return "it has the right size but the opposite sign: E grows with (a - target)"
     if key == "b":
-        if close(g * inv):
+        if same(delta):
             return "it misses the factor 1/τ with which b enters u"
-        if close(g / (1 - a**2)):
+        if same(inv * (a - p["target"])):
             return "it misses the derivative of tanh at u (the chain rule through a = tanh u)"
     if key == "u_prev":
         leak = (1.0 - inv) * delta
         fprime = 1 - np.tanh(p["u_prev"]) ** 2
-        recurrent = fprime * (p["W"].T @ (inv * delta))
-        if close(leak):
+        if same(leak):
             return "it has the leak term only: u_prev also acts through W tanh(u_prev)"
-        if close(recurrent):
+        if same(fprime * (p["W"].T @ (inv * delta))):
             return (
                 "it has the recurrent path only: u_prev also reaches u through the leak (1 - 1/τ)"
             )
-        if close(leak + fprime * (p["W"] @ (inv * delta))):
+        if same(leak + fprime * (p["W"] @ (inv * delta))):
             return "the recurrent path needs the transpose of W: the error flows back along the weights"
-        if close(leak + p["W"].T @ (inv * delta)):
+        if same(leak + p["W"].T @ (inv * delta)):
             return "the recurrent path misses the derivative of tanh at u_prev"
     bad = np.abs(g - ref) > 1e-4 * (np.abs(ref) + 1e-9)
     return f"the entries {np.flatnonzero(bad).tolist()} disagree with central differences"
