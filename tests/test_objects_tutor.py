@@ -76,10 +76,10 @@ def test_the_step_wise_agent_equals_the_controller():
     tut.reset(world)
     cmds = []
     for t in range(STEPS):
-        c = tut.act(t, world.observe())
-        assert c.shape == (3,)
-        world.step(c)
-        cmds.append(c)
+        c = tut.act(t, world.observe()[None])
+        assert c.shape == (1, 3)
+        world.step(c[0])
+        cmds.append(c[0])
     assert np.array_equal(np.array(cmds), ref["commands"])
     assert "phase='done'" in repr(tut)
 
@@ -116,3 +116,11 @@ def test_the_objects_world_introduces_itself():
         "ObjectsWorld(t=0, pose=(0.000, 0.000, 1.571), arm_angle=3.142, "
         "colours=('red', 'blue', 'green'))"
     )
+
+
+def test_the_tutor_runs_in_the_closed_loop_runner():
+    import seqbook.loop as L
+
+    ref = run_objects(T.tutor("push", "right"), STEPS)
+    ep = L.run(T.tutor("push", "right"), ObjectsWorld(), STEPS)
+    np.testing.assert_array_equal(ep.commands[0], ref["commands"])

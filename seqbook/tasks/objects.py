@@ -92,9 +92,11 @@ class ObjectsTutor:
     """A scripted controller for one behaviour on one object of the objects scene.
 
     Call it as ``tutor(world) -> (v_left, v_right, arm_rate)`` (m/s, m/s, rad/s), as
-    :func:`~seqbook.robots.mobile_objects.run_objects` does, or as a step-wise agent:
-    ``reset(world)``, then ``act(t, sensation) -> command`` of shape (3,) (the tutor reads the
-    world it was reset with; ``sensation``, the 26 observations, is accepted and not used).
+    :func:`~seqbook.robots.mobile_objects.run_objects` does, or as a step-wise agent of
+    ``seqbook.loop``: ``reset(world)``, then ``act(t, sensation) -> command`` of shape (1, 3)
+    (a batch of the one robot of an ``ObjectsWorld``; ``world.step(command[0])``). The tutor
+    reads the world it was reset with; ``sensation``, the 26 observations, is accepted and not
+    used.
 
     Parameters
     ----------
@@ -147,13 +149,13 @@ class ObjectsTutor:
         self._start()
 
     def act(self, t: int, sensation=None) -> np.ndarray:
-        """The command for step ``t`` (0, 1, 2, ... after ``reset``), shape (3,)."""
+        """The command for step ``t`` (0, 1, 2, ... after ``reset``), shape (1, 3)."""
         if self.world is None:
             raise RuntimeError("call reset(world) before act()")
         if t != self._t:
             raise ValueError(f"act(t={t}) after {self._t} steps: call act for t = 0, 1, 2, ...")
         self._t += 1
-        return np.array(self(self.world), dtype=float)
+        return np.array(self(self.world), dtype=float)[None]
 
     # ------------------------------------------------------------------ the behaviours
     def _arm_to(self, world, phi):
