@@ -1,1 +1,16 @@
-"""seqbook.tasks"""
+"""Tasks and tutors: what the robots are taught, and the scripted teachers that show it.
+
+================================  ==========================================================
+``seqbook.tasks.primitives``       the humanoid's behaviour primitives (a registry) and the
+                                   papers' tasks as primitive chains (``TASKS``)
+``seqbook.tasks.tutor``            the humanoid tutor: ``plan_demonstrations``, the step-wise
+                                   ``TutorPolicy``, ``demonstrations`` (Tani et al. 2008, 2014)
+``seqbook.tasks.positions``        named object positions of the papers' experiments
+``seqbook.tasks.objects``          tutors of the objects scene (point / push / hit; Tani 2014)
+``seqbook.tasks.minjerk``          minimum-jerk profiles and splines (Flash & Hogan 1985)
+``seqbook.tasks.arm``              PUMA 560 trajectories (states ``[p; θ; τ]``)
+``seqbook.tasks.araujo``           the trajectories of Araújo & Barreto (2002)
+================================  ==========================================================
+
+``tasks`` sits above ``robots`` (a tutor acts in a world) and knows no network.
+"""
