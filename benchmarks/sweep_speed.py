@@ -110,6 +110,7 @@ def main(argv=None) -> list[dict]:
                     processes=True,
                     host="127.0.0.1",
                     dashboard_address=None,
+                    scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                 )
                 client = Client(cluster)
             start = time.perf_counter() - t0

@@ -111,6 +111,7 @@ def dask_client():
             processes=True,
             host="127.0.0.1",
             dashboard_address=None,
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
         )
         client = distributed.Client(cluster)
     yield client
@@ -320,6 +321,7 @@ def test_a_local_cluster_listens_on_loopback_only():
         assert client.scheduler.address.startswith("tcp://127.0.0.1:")
         workers = client.scheduler_info()["workers"]
         assert workers and all(w.startswith("tcp://127.0.0.1:") for w in workers)
-        assert client.cluster.dashboard_link is None or "127.0.0.1" in client.cluster.dashboard_link
+        http = client.cluster.scheduler.http_server  # health checks only, no dashboard
+        assert http.address == "127.0.0.1"
     finally:
         close()
