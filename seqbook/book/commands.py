@@ -32,9 +32,9 @@ def add_subcommands(sub) -> None:
     )
     bp.add_argument(
         "--out",
-        default="_build/book",
+        default="build/book",
         metavar="DIR",
-        help="output folder (default _build/book); open DIR/index.html",
+        help="output folder (default build/book); open DIR/index.html",
     )
     bp.add_argument(
         "--cache-dir",
