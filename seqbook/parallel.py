@@ -14,7 +14,11 @@ dicts on an existing engine, `joblib <https://joblib.readthedocs.io>`_:
 
 With ``cache_dir`` every finished task's result is written to its own file the moment it
 arrives, in the :mod:`seqbook.io` format (an ``.npz`` of the result's arrays with a JSON header
-holding the rest; never pickle). Running the same sweep again loads the finished tasks and computes
+holding the rest; never pickle). This process writes the files, so the workers of a remote
+cluster need no shared folder. A file is named by a hash of the function's name and the task's
+arguments (:func:`task_key`) and records a hash of the function's source: an entry written by an
+edited function is recomputed (functions it calls are not covered; use a fresh folder after
+changing them). Running the same sweep again loads the finished tasks and computes
 only the others, so a sweep interrupted by Ctrl-C, a killed worker or a reboot resumes where it
 stopped. A cache file that cannot be read, or that does not belong to its task, is refused with a
 :class:`CorruptCacheWarning` naming the file and what is wrong, moved aside (``*.corrupt``) and
