@@ -159,9 +159,12 @@ def lag_sweep(ax, lags, nmse, taus, *, threshold: float | None = 0.5, title: str
     if threshold is not None:
         ax.axhline(threshold, color="k", ls=":", lw=1, label=f"success threshold {threshold:g}")
     ax.set_xscale("log", base=2)
-    ax.set_xlabel("lag L (steps between cue and recall)")
+    ax.set_xticks(lags)  # ticks at the lags that were run, labelled in steps
+    ax.set_xticklabels([f"{v:g}" for v in lags])
+    ax.minorticks_off()
+    ax.set_xlabel("lag $L$ (steps between cue and recall)")
     ax.set_ylabel("test MSE / var(cue)")
-    ax.set_title(title or "Remember the first input for L steps")
+    ax.set_title(title or "Remember the first input for $L$ steps")
     ax.grid(True, alpha=0.3)
     ax.legend()
     return ax
