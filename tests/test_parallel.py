@@ -325,3 +325,21 @@ def test_a_local_cluster_listens_on_loopback_only():
         assert http.address == "127.0.0.1"
     finally:
         close()
+
+
+def test_an_entry_written_by_another_version_of_fn_is_recomputed(reference, tmp_path):
+    cache, logs = tmp_path / "cache", tmp_path / "logs"
+    logs.mkdir()
+    tasks = [dict(t, log_dir=str(logs)) for t in TASKS[:2]]
+    sweep(simulate, tasks, cache_dir=cache)
+    path = cache / f"{task_key(simulate, tasks[1])}.npz"
+    arrays, meta = sbio.load(path)
+    for k in ("library_version", "format_version"):
+        meta.pop(k)
+    meta["fn_source_sha256"] = "0" * 16  # as if `simulate` had been edited since
+    sbio.save(path, arrays, meta)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CorruptCacheWarning)  # stale is not corrupt
+        _same(sweep(simulate, tasks, cache_dir=cache), reference[:2])
+    assert len(_calls(logs)) == 3  # only the stale entry was recomputed
+    assert sbio.load(path)[1]["fn_source_sha256"] != "0" * 16
