@@ -61,7 +61,12 @@ def markdown(r: dict) -> str:
         return f"{(r[a] - (r[b] if b else 0)) / 60:.1f}"
 
     ok = r["exit"] == 0
-    mark = ("met" if r["seconds"] / 60 <= TARGET_MIN else "missed") if ok else "CI failed"
+    failed_in = next((p for p in ("install", "lint", "tests") if r.get(p) is None), "tests")
+    mark = (
+        ("met" if r["seconds"] / 60 <= TARGET_MIN else "missed")
+        if ok
+        else f"not measured: CI failed in {failed_in} (exit {r['exit']})"
+    )
     return "\n".join(
         [
             "| commit | install [min] | lint [min] | tests [min] | tests passed | total [min] | "
