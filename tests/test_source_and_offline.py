@@ -162,10 +162,12 @@ def test_notebooks_show_only_public_code(path):
 
 
 def _private_parts(expr: str, ns: dict) -> list[str]:
+    """The private names on the way to what a notebook shows: in the dotted path it writes, and
+    in the object's qualified name. (A public method inherited from a class in a private module,
+    ``JordanCTRNN.step`` defined in ``nn._jordan``, is public API: the module is not checked.)"""
     obj = eval(expr, ns)  # noqa: S307 - a dotted name from the book's notebooks
     parts = expr.split(".")[1:] + getattr(obj, "__qualname__", "").split(".")
-    module = getattr(obj, "__module__", None) or getattr(obj, "__name__", "")
-    return [p for p in parts + module.split(".") if p.startswith("_") and p != "__init__"]
+    return [p for p in parts if p.startswith("_") and p != "__init__"]
 
 
 def test_the_public_check_sees_what_the_chapters_show():
