@@ -42,6 +42,8 @@ EXPERIMENTS: tuple[str, ...] = (
     "araujo2002",  # chapters 01-02
     "bptt_basics",  # chapter 03
     "attractors_chaos",  # chapter 04
+    "tani2008_goals",  # chapter 05
+    "paine2005_evolution",  # chapter 07
 )
 
 

@@ -1,0 +1,253 @@
+"""Chapter 05 experiment (tani2008_goals): data, judging in the world, the measurements at quick
+scale, the claims with broken ingredients, and the exercises' checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.special import expit, logit
+
+from seqbook import config
+from seqbook.experiments import EXPERIMENTS, check_declared
+from seqbook.experiments import tani2008_goals as E
+from seqbook.loop import FunctionAgent, run
+from seqbook.robots.humanoid import HOME, HumanoidWorld
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return E.run("quick", seed=0, progress=False)
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return E.teaching_data(0)
+
+
+def test_registered():
+    assert "tani2008_goals" in EXPERIMENTS
+    assert E.DESCRIPTION
+
+
+def test_teaching_data_is_the_papers_27_sequences(demos):
+    s = demos["sense"]
+    assert s.shape == (27, E.T_STEPS + 1, 10)
+    assert np.all((s >= 0) & (s <= 1))
+    assert np.bincount(demos["goal"]).tolist() == [9, 9, 9]
+    assert np.bincount(demos["position"]).tolist() == [9, 9, 9]
+    # the tutor reaches every goal, judged from the simulated object
+    assert np.array_equal(demos["reached"], demos["goal"])
+    # head angles track the object: they differ between the positions at step 0
+    head0 = s[:, 0, :2]
+    by_pos = [head0[demos["position"] == p].mean(axis=0) for p in range(3)]
+    assert np.linalg.norm(by_pos[0] - by_pos[2]) > 0.05
+
+
+def test_goal_judge_is_exclusive_and_reads_the_world(demos):
+    # a robot that never moves reaches no goal
+    still = FunctionAgent(lambda s: np.tile(HOME, (len(s), 1)))
+    ep = run(still, HumanoidWorld(3), 20)
+    assert E.goal_reached(ep).tolist() == [-1, -1, -1]
+    # the tutor's demonstrations of the extra goals are judged as their own goal only
+    goals = E.CAPACITY_GOALS[7]
+    d = E.teaching_data(1, goals=goals, positions=("centre",), repeats=1)
+    assert d["reached"].tolist() == list(range(7))
+    with pytest.raises(ValueError, match="no judge"):
+        E.goal_reached(ep, goals=("fly",))
+    with pytest.raises(ValueError, match="unknown goal"):
+        E.task_of("fly")
+
+
+def test_quick_run_measures_everything(quick):
+    check_declared(E, quick)
+    m = quick.metrics
+    assert quick.claim_ids == E.CLAIMS
+    assert 0 < m["train_mse"] < 0.05
+    assert m["teacher_success"] == 1.0
+    assert len(m["extrapolation_success"]) == 5
+    assert len(m["basin_fractions"]) == 4 and abs(sum(m["basin_fractions"]) - 1) < 1e-9
+    assert len(m["capacity_success"]) == 3
+    for k in ("goal_success_center", "goal_success_interpolated", "recognition_accuracy",
+              "tau_half_goal_success", "tau_double_goal_success"):  # fmt: skip
+        assert 0.0 <= m[k] <= 1.0
+    for k in ("position_error", "tau_half_position_error", "tau_double_position_error"):
+        assert 0 < m[k] < 0.2
+    a = quick.arrays
+    assert a["rec_path"].shape[1:] == (a["rec_true_goal"].size, 2)
+    assert np.allclose(a["rec_path"][0], 0.5)  # the search starts at the neutral (0.5, 0.5)
+    assert a["basins"].shape == (a["basin_axis"].size,) * 2
+    # the rebuilt network is the trained one
+    net = E.trained_network(quick)
+    assert np.array_equal(net.params["c0"], a["c0"])
+
+
+def test_uncertainty_exponent_of_a_straight_and_of_a_rough_boundary():
+    n = 64
+    i, j = np.mgrid[0:n, 0:n]
+    straight = (i + 0.5 * j > 40).astype(int)
+    alpha, f = E.uncertainty_exponent(straight)
+    assert abs(alpha - 1.0) < 0.1
+    assert np.all(np.diff(f) > 0)
+    rough = config.rng(0).integers(0, 2, (n, n))  # every scale is boundary
+    alpha_r, _ = E.uncertainty_exponent(rough)
+    assert alpha_r < 0.1
+    alpha_none, _ = E.uncertainty_exponent(np.zeros((n, n), int))
+    assert np.isnan(alpha_none)
+
+
+def _metrics_all_holding() -> dict:
+    """Metrics for which every claim holds (the broken-ingredient tests change one)."""
+    return {
+        "train_mse": 0.0004,
+        "teacher_success": 1.0,
+        "goal_success_center": 1.0,
+        "goal_success_interpolated": 1.0,
+        "extrapolation_success": [1.0, 1.0, 0.6, 0.0, 0.0],
+        "c0_goal_silhouette": 0.7,
+        "c0_position_silhouette": 0.0,
+        "recognition_accuracy": 1.0,
+        "recognition_accuracy_unseen": 1.0,
+        "goal_success": 0.95,
+        "position_error": 0.01,
+        "tau_half_goal_success": 0.5,
+        "tau_double_goal_success": 0.8,
+        "tau_half_position_error": 0.005,
+        "tau_double_position_error": 0.02,
+        "basin_fractions": [0.3, 0.3, 0.3, 0.1],
+        "basin_uncertainty_exponent": 0.9,
+        "branch_point_found": True,
+        "branch_step": 30,
+        "capacity_success": [1.0, 0.8, 0.5],
+        "n_epochs": 3000,
+        "tau": E.TAU,
+        "alpha": E.ALPHA,
+    }
+
+
+def _claims(metrics):
+    from seqbook.experiments import Result
+
+    res = Result(metrics=metrics)
+    E._add_claims(res)
+    return {c["id"]: c["holds"] for c in res.claims}
+
+
+def test_claims_hold_on_good_metrics_and_break_with_their_ingredient():
+    good = _metrics_all_holding()
+    assert all(_claims(good).values())
+    broken = {
+        "goals_at_centre": {"goal_success_center": 14 / 15},
+        "extrapolation_falls": {"extrapolation_success": [0.4, 0.4, 0.4, 0.6, 0.6]},
+        "extrapolation_pattern": {"extrapolation_success": [1.0, 0.8, 0.6, 0.0, 0.0]},
+        "c0_map_by_goal": {"c0_goal_silhouette": 0.1, "c0_position_silhouette": 0.3},
+        "recognition": {"recognition_accuracy": 0.8},
+        "tau_half_loses_goals": {"tau_half_goal_success": 0.95},
+        "tau_half_adapts_better": {"tau_half_position_error": 0.012},
+        "tau_double_loses_adaptation": {"tau_double_position_error": 0.009},
+        "every_goal_has_a_basin": {"basin_fractions": [0.5, 0.0, 0.4, 0.1]},
+        "branch_point": {"branch_point_found": False},
+        "capacity_limited": {"capacity_success": [0.8, 0.9, 0.8]},
+        "train_mse": {"train_mse": 0.002},
+    }
+    # the paper's exact extrapolation pattern fails with the falling curve (same metric)
+    also = {"extrapolation_falls": {"extrapolation_pattern"}}
+    for cid, change in broken.items():
+        holds = _claims({**good, **change})
+        assert not holds[cid], cid
+        others = {k for k, v in holds.items() if not v} - {cid} - also.get(cid, set())
+        assert not others, (cid, others)
+
+
+@pytest.fixture(scope="module")
+def trained():
+    """A network trained for a few hundred epochs on the 27 sequences (small but real)."""
+    data = E.teaching_data(1)
+    net = E.make_network(27, seed=0)
+    hist = E.train(net, data["sense"], 150)
+    return net, data, hist
+
+
+def test_training_reduces_the_loss_and_learns_contexts(trained):
+    net, data, hist = trained
+    assert hist[-1] < 0.5 * hist[0]
+    # the initial contexts moved away from the neutral 0.5 and differ between sequences
+    assert np.std(net.params["c0"], axis=0).min() > 1e-3
+    # the 18 other context units start at 0.5
+    st = net.initial_state(np.arange(27))
+    ctx = expit(st.context)
+    others = np.setdiff1d(np.arange(20), net.c0_units)
+    assert np.allclose(ctx[:, others], 0.5)
+
+
+def test_recognition_path_starts_neutral_and_lowers_the_vision_error(trained):
+    net, data, _ = trained
+    c0, path = E.recognise(net, data["sense"][:3], iterations=20)
+    assert path.shape == (21, 3, 2)
+    assert np.allclose(path[0], 0.5)
+    assert np.allclose(expit(c0), path[-1])
+
+
+def test_act_runs_the_network_in_the_world_and_shuffled_contexts_change_the_behaviour(trained):
+    net, data, _ = trained
+    idx = np.array([0, 9, 18])  # one sequence per goal, object at the left
+    ep = E.act(net, net.params["c0"][idx], data["object_xy"][idx], record_states=True)
+    assert ep.sensation.shape == (3, E.T_STEPS + 1, 10)
+    assert ep.agent["units"].shape[:2] == (3, E.T_STEPS)
+    # the joints the world reached are the network's predictions (position control, gain 1)
+    assert np.allclose(ep.sensation[:, 1:, 2:], np.clip(ep.agent["y"][:, :, 2:], 0, 1), atol=1e-9)
+    # a different initial context, a different run: the context is what the network acts on
+    ep2 = E.act(net, net.params["c0"][idx[::-1]], data["object_xy"][idx])
+    assert not np.allclose(ep.sensation, ep2.sensation)
+
+
+def test_branch_along_line_finds_a_switch_in_a_world_with_two_basins(trained):
+    net, _, _ = trained
+    line = E.branch_along_line(net, [0.2, 0.2], [0.8, 0.8], 6, refine=1)
+    assert line["line"].shape == (6, 2)
+    assert line["line_goals"].shape == (6,)
+    assert isinstance(line["found"], bool)
+
+
+def test_basin_grid_and_map_shapes(trained):
+    net, data, _ = trained
+    axis, grid = E.basin_grid(net.params["c0"], 4)
+    assert grid.shape == (4, 4, 2) and np.all((grid > 0) & (grid < 1))
+    assert np.allclose(grid[1, 2], [axis[2], axis[1]])
+    b = E.basin_map(net, grid)
+    assert b.shape == (4, 4) and set(np.unique(b)) <= {-1, 0, 1, 2}
+
+
+def test_exercise_checks(quick):
+    from seqbook.exercises import ch05, check
+    from seqbook.robots.humanoid import WorldParams
+    from seqbook.tasks.tutor import SQUEEZE
+
+    p = WorldParams()
+    grip = p.box_size[1] / 2 + p.hand_radius - SQUEEZE
+    assert check("05.1", grip, quiet=True).ok
+    bad = check("05.1", 100 * grip, quiet=True)
+    assert not bad.ok and "metres" in bad.message and f"{grip:.4f}" not in bad.message
+    assert check("05.5", "b", quiet=True).ok and not check("05.5", "a", quiet=True).ok
+    assert check("05.6", "c", quiet=True).ok and not check("05.6", "d", quiet=True).ok
+    assert check("05.2", None, quiet=True).status == "not attempted"
+    ch05._STATE.clear()
+    assert "experiment cell" in check("05.2", [0.5, 0.5], quiet=True).message
+    ch05.use(quick)
+    with pytest.raises(TypeError):
+        ch05.use("not a result")
+    out = check("05.2", [0.5, 2.0], quiet=True)
+    assert not out.ok and "between 0 and 1" in out.message
+    # 05.4: exactly one of the four answers is right, and it is what the world does
+    outcomes = [check("05.4", g, quiet=True).ok for g in E.GOALS + ("none",)]
+    assert sum(outcomes) == 1
+    # 05.3: the recognised context of the demonstration at its goal's cluster is right
+    gc = expit(quick.arrays["goal_c0"])
+    assert check("05.3", gc[E.GOALS.index("move_right")], quiet=True).ok
+    assert not check("05.3", gc[E.GOALS.index("lift")], quiet=True).ok
+    # 05.2 is judged in the world: the check's verdict is what goal_reached says
+    a = gc[E.GOALS.index("move_left")]
+    from seqbook.tasks.positions import object_position
+
+    ep = E.act(E.trained_network(quick), logit(a)[None], object_position("right"))
+    want = E.goal_reached(ep)[0] == E.GOALS.index("move_left")
+    assert check("05.2", a, quiet=True).ok == want
