@@ -91,3 +91,13 @@ def test_table_has_source_and_criterion_and_shows_numbers_not_quoted_strings():
     assert "—" in str(old)
     with pytest.raises(ValueError, match="needs the key 'holds'"):
         claims_table([{"claim": "x", "paper": 1, "ours": 1}])
+
+
+@pytest.mark.parametrize("name", experiments.EXPERIMENTS)
+def test_every_experiment_declares_its_metrics_and_claim_ids(name):
+    mod = experiments.get(name)
+    for attr in ("METRICS", "CLAIMS"):
+        v = getattr(mod, attr, None)
+        assert isinstance(v, tuple) and v and all(isinstance(s, str) for s in v), (name, attr)
+        assert len(set(v)) == len(v), f"{name}.{attr} has repeated names"
+    assert all(experiments._ID.match(c) for c in mod.CLAIMS), mod.CLAIMS
