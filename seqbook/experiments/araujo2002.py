@@ -737,7 +737,7 @@ def _claims(res: Result) -> None:
         "flat K ≤ 2, linear K ≥ 3", {"slope per K [m²]": [sl[k] for k in sorted(sl)],
                                       "ratio": slope_ratio(sl)},
         k_pattern_holds(sl),
-        id="noise_slope_k", source=f"{SOURCE}, §III-3, Fig. 9",
+        id="noise_slope_k", source=f"{SOURCE}, §III (noise), Fig. 9",
         criterion=f"mean slope(K ≥ 3) > 0 and > {SLOPE_FACTOR:g} × mean slope(K ≤ 2)",
     )  # fmt: skip
     r2 = m["noise_linearity_r2_by_K"]
@@ -745,7 +745,7 @@ def _claims(res: Result) -> None:
         "49 states: for high K the error follows a linear trend in σ²",
         "linear", [r2[k] for k in HIGH_K],
         bool(all(np.isfinite(r2[k]) and r2[k] >= 0.8 for k in HIGH_K)),
-        id="noise_linear_high_k", source=f"{SOURCE}, §III-3, Fig. 9",
+        id="noise_linear_high_k", source=f"{SOURCE}, §III (noise), Fig. 9",
         criterion="R² of the least-squares line ≥ 0.8 for each K ≥ 3",
     )  # fmt: skip
     sn = m["noise_slope_by_states_and_K"]
@@ -753,7 +753,7 @@ def _claims(res: Result) -> None:
         "25 and 97 states: the same K pattern as at 49 states",
         "same as Fig. 9", {n: slope_ratio(sn[n]) for n in (25, 97)},
         bool(k_pattern_holds(sn[25]) and k_pattern_holds(sn[97])),
-        id="fig10_k_pattern", source=f"{SOURCE}, §III-3, Fig. 10",
+        id="fig10_k_pattern", source=f"{SOURCE}, §III (sampling rate), Fig. 10",
         criterion=f"at 25 and at 97 states: mean slope(K ≥ 3) > {SLOPE_FACTOR:g} × mean "
         "slope(K ≤ 2)",
     )  # fmt: skip
@@ -775,7 +775,7 @@ def _claims(res: Result) -> None:
         "(25 > 49 > 97 states)",
         "25 > 49 > 97", {"mean": cm.tolist(), "variance": cv.tolist()},
         bool(cm[0] > cm[1] > cm[2] and cv[0] > cv[1] > cv[2]),
-        id="table1_rate", source=f"{SOURCE}, §III-3, Table I",
+        id="table1_rate", source=f"{SOURCE}, §III (sampling rate), Table I",
         criterion="curve mean and curve variance (averaged over K) strictly fall from 25 to 49 "
         "to 97 states",
     )  # fmt: skip
