@@ -519,6 +519,16 @@ def test_browser_blank_canvas_is_detected(chromium):
     assert not _scene_is_drawn(gradient), gradient
 
 
+@needs_chromium
+def test_the_test_browser_has_no_network(chromium):
+    page = chromium.new_page()
+    page.goto("about:blank")
+    got = page.evaluate(
+        "fetch('http://example.org/').then(() => 'reached', () => 'blocked')", await_promise=True
+    )
+    assert got == "blocked"
+
+
 # the notebook panel of the chapter among JupyterLab's main-area widgets (a headless window has
 # no focus, so shell.currentWidget stays empty)
 _LAB_PANEL = (

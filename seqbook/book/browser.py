@@ -3,7 +3,8 @@
 It drives the system's ``chromium`` (Debian: ``apt-get install chromium``; no browser download):
 open a page, wait for a condition, evaluate JavaScript, take a screenshot, and collect console
 errors, uncaught exceptions and failed loads. WebGL runs on SwiftShader, Chromium's software
-renderer, so the meshcat scenes draw on a machine without a GPU.
+renderer, so the meshcat scenes draw on a machine without a GPU. By default the browser is offline:
+no host name but 127.0.0.1 resolves, so a page that needs the network shows it as a failed load.
 """
 
 from __future__ import annotations
@@ -49,7 +50,15 @@ class Chromium:
     ...     page.goto("http://127.0.0.1:8000/index.html")
     """
 
-    def __init__(self, executable: str | None = None, *, width: int = 1280, height: int = 1000):
+    def __init__(
+        self,
+        executable: str | None = None,
+        *,
+        width: int = 1280,
+        height: int = 1000,
+        offline: bool = True,
+    ):
+        self.offline = bool(offline)
         self.executable = executable or find_chromium()
         if self.executable is None:
             raise BrowserError(f"no chromium found; install it with: {INSTALL_HINT}")
@@ -91,6 +100,9 @@ class Chromium:
             "--disable-features=Translate,MediaRouter,OptimizationHints",
             "about:blank",
         ]
+        if self.offline:  # the network is off: every host but this machine fails to resolve
+            args.insert(-1, "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1")
+            args.insert(-1, "--proxy-server=direct://")
         self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=self._log)
         port_file = Path(self._profile) / "DevToolsActivePort"
         t_end = time.monotonic() + timeout
