@@ -91,7 +91,7 @@ nav.seqbook-sidebar li a:hover { background: #eaeef2; }
 nav.seqbook-sidebar li.current a { background: #ddf4ff; color: #1f2328; font-weight: 600; }
 nav.seqbook-sidebar .num { display: inline-block; width: 1.7rem; color: #57606a; }
 main.seqbook-main { margin-left: var(--seqbook-side); padding: 1rem 2rem 3rem 2rem;
-  max-width: 64rem; box-sizing: border-box; }
+  max-width: 76rem; box-sizing: border-box; }
 nav.seqbook-prevnext { display: flex; justify-content: space-between; gap: 1rem;
   margin: 0.5rem 0 1rem 0; padding: 0.5rem 0; border-top: 1px solid #d0d7de;
   border-bottom: 1px solid #d0d7de; font-size: 0.92rem; }
@@ -104,6 +104,10 @@ table.seqbook-toc td, table.seqbook-toc th { padding: 0.3rem 0.7rem; border-bott
   text-align: left; vertical-align: top; }
 .seqbook-subtitle { font-size: 1.1rem; color: #57606a; }
 .jp-OutputArea-output iframe { max-width: 100%; }
+/* wide outputs (the paper-vs-ours tables) scroll sideways instead of being cut off */
+.jp-OutputArea-output.jp-RenderedHTMLCommon { overflow-x: auto; }
+.jp-OutputArea-output.jp-RenderedHTMLCommon table { font-size: 0.85em; }
+.jp-OutputArea-output.jp-RenderedHTMLCommon td { min-width: 6rem; }
 .seqbook-widget-note { font-size: 0.85rem; color: #57606a; font-style: italic; }
 @media (max-width: 60rem) {
   nav.seqbook-sidebar { position: static; width: auto; border-right: none;
