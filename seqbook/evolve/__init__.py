@@ -1,1 +1,36 @@
-"""seqbook.evolve"""
+"""seqbook.evolve: a genetic algorithm, and genomes of CTRNN navigators for the T-maze.
+
+- :mod:`seqbook.evolve.ga`: :class:`GA` (real-valued genomes, elitism, tournament selection,
+  Gaussian mutation, optional crossover; our choices, documented) and :func:`evolve`;
+- :mod:`seqbook.evolve.navigation`: :class:`NetworkGenome` (genome → per-individual
+  :class:`~seqbook.robots.controllers.CTRNNController` weights, biases, τ and task-neuron
+  initial states), :class:`Fitness` (distinct goals reached from home, the whole population in
+  one :class:`~seqbook.robots.mobile_batch.BatchMaze`), :func:`run_episodes`,
+  :func:`pymunk_goals` (Paine & Tani 2005; Tani, Nishimoto & Paine 2008, experiment 3).
+"""
+
+from seqbook.evolve.ga import GA, Evolution, evolve
+from seqbook.evolve.navigation import (
+    Episodes,
+    Fitness,
+    NetworkGenome,
+    first_turn,
+    goals_fitness,
+    layout_for,
+    pymunk_goals,
+    run_episodes,
+)
+
+__all__ = [
+    "GA",
+    "Evolution",
+    "evolve",
+    "Episodes",
+    "Fitness",
+    "NetworkGenome",
+    "first_turn",
+    "goals_fitness",
+    "layout_for",
+    "pymunk_goals",
+    "run_episodes",
+]

@@ -43,6 +43,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "bptt_basics",  # chapter 03
     "attractors_chaos",  # chapter 04
     "tani2008_goals",  # chapter 05
+    "paine2005_evolution",  # chapter 07
 )
 
 

@@ -1,0 +1,401 @@
+"""Tani, Nishimoto & Paine 2008, experiment 3 (after Paine & Tani 2005): evolving a hierarchy.
+
+CTRNN controllers of the maze robot are evolved to reach as many of the 8 goals of a
+three-level T-maze as possible from home, one run per initial state of their two task
+neurons. Two networks (``seqbook.robots.controllers``): the **bottleneck** network (5 lower
+neurons with the sensors and the 2 motor neurons, 2 bottleneck neurons, 4 upper neurons of
+which 2 are task neurons) and the **standard** network (9 fully connected neurons, 2 of them
+task neurons). What is run:
+
+1. ``n_runs`` evolutionary runs per network (``seqbook.evolve``; each run one task of
+   ``seqbook.parallel.sweep`` with its own seed from ``config.spawn_seeds``): goals reached by
+   the best individual of the last generation (paper: 5.1 vs 2.3 on average, ≥ 5 goals in 14/20
+   vs 6/20 runs);
+2. time constants of the best bottleneck individuals: mean motor τ over mean upper τ (median
+   over the runs that reached ≥ 5 goals, or over all runs when none did);
+3. on the *champion* (the bottleneck run with most goals, the first such run on ties):
+   - the clamp map (Fig. 17): the two bottleneck neurons clamped at every point of a grid of
+     activations from the start; each run is classed by the first junction: ``left``,
+     ``right``, or ``collision`` (entered neither branch: stuck against the junction's end
+     wall or elsewhere);
+   - the task-neuron map (Fig. 18): the robot started from every point of a grid of task-neuron
+     initial activations; the plane is cut into 4 × 4 cells, and the *purity* of the first
+     (third) turn is the fraction of goal-reaching starts whose first (third) turn is the
+     majority turn of their cell (``seqbook.analysis.purity``). A hierarchical map has large
+     first-turn regions (high purity) and fine third-turn regions (lower purity);
+   - the decoupling test (Fig. 19): each of its task states is run intact and with the
+     lower → bottleneck connections cut from the start; the Pearson correlation of the upper
+     neurons' activations (all steps, neurons and goal-reaching states pooled) measures how
+     much the upper level runs on its own;
+   - the time courses of all neurons on one route (Fig. 16);
+4. the best individual of every run of both networks replayed in the pymunk world: the fraction
+   of its runs that end in the same goal (or in none) as in the numpy twin.
+
+Our choices (the papers give none): the GA's operators and sizes (``seqbook.evolve.ga``),
+the gene ranges, motor mapping, episode length and the fitness tie-breaker
+(``seqbook.evolve.navigation``); the sizes per scale (``settings``). At ``book`` scale a run is
+shorter and smaller than the paper's (see ``settings``); ``paper`` is the paper's 20 runs × 200
+generations × 80 individuals for both networks.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from seqbook import config
+from seqbook.analysis import purity
+from seqbook.evolve import (
+    GA,
+    Fitness,
+    NetworkGenome,
+    evolve,
+    goals_fitness,
+    pymunk_goals,
+    run_episodes,
+)
+from seqbook.experiments import OURS, Result
+from seqbook.robots.mobile import TURN_STRINGS
+from seqbook.robots.mobile_batch import BatchMaze
+
+DESCRIPTION = (
+    "Tani, Nishimoto & Paine 2008 exp. 3 / Paine & Tani 2005: evolved bottleneck vs standard "
+    "CTRNN in the T-maze (goals, τ, clamp map, task-neuron map, decoupling, pymunk replay)"
+)
+SOURCE = "Tani, Nishimoto & Paine 2008"
+NETWORKS = ("bottleneck", "standard")
+#: the GA (our choices; see seqbook.evolve.ga)
+GA_OPTIONS = {"elite": 2, "tournament": 3, "mutation_rate": 0.2, "mutation_scale": 0.1,
+              "crossover": 0.0}  # fmt: skip
+#: a run counts as successful with this many goals (the paper's "5 or more")
+SUCCESS_GOALS = 5
+#: "much faster": the motor neurons' mean τ is below this fraction of the upper neurons'
+TAU_RATIO_MAX = 0.5
+#: Fig. 19 "almost unchanged" (the issue's threshold) and the replay agreement asked for
+DECOUPLED_MIN, REPLAY_MIN = 0.8, 0.9
+#: coarse cells of the task-neuron plane for the purities
+TN_CELLS = 4
+
+METRICS: tuple[str, ...] = (
+    "scale",
+    "n_runs",
+    "generations",
+    "population",
+    "n_states",
+    "n_steps",
+    "mean_goals_bottleneck",
+    "mean_goals_standard",
+    "goals_bottleneck",
+    "goals_standard",
+    "runs_5plus_bottleneck",
+    "runs_5plus_standard",
+    "motor_tau_over_upper_tau",
+    "motor_tau_over_upper_tau_runs",
+    "motor_tau_over_other_tau_standard",
+    "champion_run",
+    "champion_goals",
+    "bn_clamp_fractions",
+    "tn_map_first_turn_purity",
+    "tn_map_third_turn_purity",
+    "tn_map_goal_fraction",
+    "decoupled_upper_correlation",
+    "pymunk_replay_agreement",
+    "pymunk_replay_same_goal_sets",
+    "evolution_seconds",
+    "seconds",
+)
+
+CLAIMS: tuple[str, ...] = (
+    "bottleneck_more_goals",
+    "bottleneck_more_5plus_runs",
+    "motor_tau_fast",
+    "bn_clamp_regions",
+    "tn_map_hierarchical",
+    "decoupled_plan",
+    "pymunk_replay",
+)
+
+
+def settings(scale: str) -> dict:
+    """The sizes that change with the scale."""
+    config.check_scale(scale)
+    return {
+        "n_runs": config.by_scale(2, 4, 20, scale),
+        "generations": config.by_scale(4, 40, 200, scale),
+        "population": config.by_scale(10, 40, 80, scale),
+        "n_states": 8,
+        "n_steps": config.by_scale(350, 350, 350, scale),
+        "clamp_grid": config.by_scale(6, 21, 41, scale),
+        "tn_grid": config.by_scale(8, 24, 48, scale),
+        "shaping": 0.1,
+    }
+
+
+def evolve_run(network: str, seed: int, generations: int, population: int, n_states: int = 8,
+               n_steps: int = 350, shaping: float = 0.1, mutation_rate: float = 0.2) -> dict:  # fmt: skip
+    """One evolutionary run (a task of ``seqbook.parallel.sweep``).
+
+    Returns a dict of arrays: ``best_fitness``, ``mean_fitness`` (per generation, with the
+    tie-breaker), ``best_goals``, ``mean_goals`` (distinct goals, per generation), the final
+    ``best_genome`` and its ``goals``."""
+    genome = NetworkGenome(network, n_states=n_states)
+    fit = Fitness(genome, n_steps=n_steps, shaping=shaping)
+    ga = GA(genome.low, genome.high, population=population,
+            **{**GA_OPTIONS, "mutation_rate": mutation_rate})  # fmt: skip
+    best_goals, mean_goals = [], []
+
+    def fitness(g):
+        f = fit(g)
+        best_goals.append(int(fit.last[int(np.argmax(f))]))
+        mean_goals.append(float(fit.last.mean()))
+        return f
+
+    out = evolve(fitness, ga, generations, seed=seed)
+    return {
+        "best_fitness": out.best_fitness,
+        "mean_fitness": out.mean_fitness,
+        "best_goals": np.asarray(best_goals),
+        "mean_goals": np.asarray(mean_goals),
+        "best_genome": out.best_genome,
+        "goals": int(best_goals[-1]),
+    }
+
+
+# ------------------------------------------------------------------------------ analyses
+def clamp_map(genome: NetworkGenome, g: np.ndarray, grid: np.ndarray, n_steps: int,
+              maze: BatchMaze | None = None) -> np.ndarray:  # fmt: skip
+    """First-junction outcome (``"L"``, ``"R"``, ``"none"``) with the bottleneck neurons
+    clamped at each ``(a5, a6)`` of the ``grid`` × ``grid`` plane; shape (n, n), ``[i, j]`` for
+    ``a5 = grid[i], a6 = grid[j]``."""
+    n = grid.size
+    a5, a6 = np.meshgrid(grid, grid, indexing="ij")
+    vals = np.stack([a5.ravel(), a6.ravel()], axis=1)
+    a0 = np.broadcast_to(genome.decode(g)["task_a0"][:, :1], (1, n * n, genome.task.size))
+    c = genome.controllers(g, task_a0=a0)
+    c.clamp("bottleneck", vals)
+    return run_episodes(c, n_steps, maze=maze).first.reshape(n, n)
+
+
+def tn_map(genome: NetworkGenome, g: np.ndarray, grid: np.ndarray, n_steps: int,
+           maze: BatchMaze | None = None) -> np.ndarray:  # fmt: skip
+    """Goal reached (turn string or ``""``) from each task-neuron initial state of the plane;
+    shape (n, n), ``[i, j]`` for ``a_TN1 = grid[i], a_TN2 = grid[j]``."""
+    n = grid.size
+    t1, t2 = np.meshgrid(grid, grid, indexing="ij")
+    a0 = np.stack([t1.ravel(), t2.ravel()], axis=1)[None]
+    goals = run_episodes(genome.controllers(g, task_a0=a0), n_steps, maze=maze).goals
+    return np.array([x or "" for x in goals]).reshape(n, n)
+
+
+def tn_purities(goal_map: np.ndarray, cells: int = TN_CELLS) -> tuple[float, float, float]:
+    """(first-turn purity, third-turn purity, fraction of starts reaching a goal) of a map."""
+    n = goal_map.shape[0]
+    idx = np.minimum(np.arange(n) * cells // n, cells - 1)
+    cell = (idx[:, None] * cells + idx[None, :]).ravel()
+    flat = goal_map.ravel()
+    ok = flat != ""
+    if ok.sum() == 0:
+        return float("nan"), float("nan"), 0.0
+    first = np.array([s[0] for s in flat[ok]])
+    third = np.array([s[2] for s in flat[ok]])
+    # "cluster purity": each cell consistently gets one turn
+    return (float(purity(cell[ok], first).overall), float(purity(cell[ok], third).overall),
+            float(ok.mean()))  # fmt: skip
+
+
+def decoupling(genome: NetworkGenome, g: np.ndarray, n_steps: int, maze=None,
+               cut=(("lower", "bottleneck"),)) -> dict:  # fmt: skip
+    """Intact vs cut runs of one bottleneck genome from each of its task states.
+
+    Returns ``corr`` (Pearson correlation of the upper activations, pooled over the states
+    that reach a goal intact; all states if none does), ``intact`` and ``cut`` Episodes."""
+    c = genome.controllers(g)
+    intact = run_episodes(c, n_steps, maze=maze, record_units=True)
+    lesioned = genome.controllers(g).lesioned(cut=[tuple(p) for p in cut])
+    cut_ep = run_episodes(lesioned, n_steps, maze=maze, record_units=True)
+    up = genome.layout.groups["upper"] if "upper" in genome.layout.groups else genome.task
+    use = np.array([x is not None for x in intact.goals])
+    if not use.any():
+        use[:] = True
+    a = intact.units[:, use][:, :, up].ravel()
+    b = cut_ep.units[:, use][:, :, up].ravel()
+    corr = float(np.corrcoef(a, b)[0, 1]) if a.std() > 0 and b.std() > 0 else float("nan")
+    return {"corr": corr, "intact": intact, "cut": cut_ep}
+
+
+def tau_ratio(genome: NetworkGenome, g: np.ndarray, other: str = "upper") -> float:
+    """Mean motor τ over the mean τ of group ``other`` (``"rest"``: every non-motor neuron)."""
+    tau = genome.decode(g)["tau"][0]
+    motor = genome.layout.groups["motor"]
+    if other == "rest":
+        rest = np.setdiff1d(np.arange(genome.N), motor)
+    else:
+        rest = genome.layout.groups[other]
+    return float(tau[motor].mean() / tau[rest].mean())
+
+
+def replay(genomes: dict, runs: dict, n_steps: int) -> tuple[float, float, dict]:
+    """Best individuals of every run replayed in pymunk: (per-start agreement, per-individual
+    same-goal-set fraction, goals per network {"twin": (R, K), "pymunk": (R, K)})."""
+    same, sets, out = [], [], {}
+    for net, gm in genomes.items():
+        G = np.stack([r["best_genome"] for r in runs[net]])
+        R, K = G.shape[0], gm.n_states
+        twin = run_episodes(gm.controllers(G), n_steps).goals
+        pm = pymunk_goals(gm.controllers(G), n_steps)
+        same += [a == b for a, b in zip(twin, pm)]
+        for r in range(R):
+            sl = slice(r * K, (r + 1) * K)
+            sets.append({x for x in twin[sl] if x} == {x for x in pm[sl] if x})
+        out[net] = {
+            "twin": np.array([x or "" for x in twin]).reshape(R, K),
+            "pymunk": np.array([x or "" for x in pm]).reshape(R, K),
+        }
+    return float(np.mean(same)), float(np.mean(sets)), out
+
+
+# ------------------------------------------------------------------------------ claims
+def _add_claims(res: Result) -> None:
+    m = res.metrics
+    n = m["n_runs"]
+    gb, gs = m["mean_goals_bottleneck"], m["mean_goals_standard"]
+    res.add_claim(
+        "The bottleneck network reaches more goals than the standard one on average",
+        "5.1 vs 2.3 goals (mean over 20 runs)", f"{gb:.2f} vs {gs:.2f} (mean over {n} runs)",
+        gb > gs, id="bottleneck_more_goals", source=f"{SOURCE}, §4.3 (Paine & Tani 2005)",
+        criterion=f"mean goals of the best individuals, bottleneck > standard, {n} runs each",
+    )  # fmt: skip
+    rb, rs = m["runs_5plus_bottleneck"], m["runs_5plus_standard"]
+    res.add_claim(
+        "More bottleneck runs than standard runs evolve a robot reaching 5 or more goals",
+        "14/20 vs 6/20", f"{rb}/{n} vs {rs}/{n}", rb > rs, id="bottleneck_more_5plus_runs",
+        source=f"{SOURCE}, §4.3 (Paine & Tani 2005)",
+        criterion="runs with ≥ 5 goals, bottleneck > standard",
+    )  # fmt: skip
+    r = m["motor_tau_over_upper_tau"]
+    res.add_claim(
+        "The motor neurons evolve much faster time constants than the upper neurons",
+        "motor neurons fast, upper neurons slow",
+        f"median τ_motor / τ_upper = {r:.3g} over {m['motor_tau_over_upper_tau_runs']} run(s)",
+        bool(r < TAU_RATIO_MAX), id="motor_tau_fast", source=f"{SOURCE}, §4.3",
+        criterion=f"median over runs of mean τ_motor / mean τ_upper < {TAU_RATIO_MAX}",
+    )  # fmt: skip
+    f = m["bn_clamp_fractions"]
+    res.add_claim(
+        "Clamping the two bottleneck neurons splits their plane into left-turn, right-turn and "
+        "collision regions",
+        "three regions (Fig. 17)",
+        f"left {f['left']:.2f}, right {f['right']:.2f}, collision {f['collision']:.2f}",
+        f["left"] >= 0.1 and f["right"] >= 0.1 and f["collision"] > 0, id="bn_clamp_regions",
+        source=f"{SOURCE}, §4.3, Fig. 17",
+        criterion="left ≥ 0.1, right ≥ 0.1 and collision > 0 of the clamped plane (champion)",
+    )  # fmt: skip
+    p1, p3 = m["tn_map_first_turn_purity"], m["tn_map_third_turn_purity"]
+    res.add_claim(
+        "The task-neuron initial-state plane is split first by the first turn, more finely by "
+        "the later ones",
+        "hierarchical partition by 1st, 2nd, 3rd turn (Fig. 18)",
+        f"purity in {TN_CELLS}×{TN_CELLS} cells: first turn {p1:.2f}, third turn {p3:.2f}",
+        bool(np.isfinite(p1) and np.isfinite(p3) and p1 > p3), id="tn_map_hierarchical",
+        source=f"{SOURCE}, §4.3, Fig. 18",
+        criterion=f"first-turn purity > third-turn purity over {TN_CELLS}×{TN_CELLS} cells",
+    )  # fmt: skip
+    c = m["decoupled_upper_correlation"]
+    res.add_claim(
+        "With the lower → bottleneck links cut the upper level runs almost as before "
+        "(a top-down plan)",
+        "upper dynamics almost unchanged (Fig. 19)", f"correlation {c:.3f}",
+        bool(np.isfinite(c) and c > DECOUPLED_MIN), id="decoupled_plan",
+        source=f"{SOURCE}, §4.3, Fig. 19",
+        criterion=f"Pearson correlation of upper activations, cut vs intact > {DECOUPLED_MIN}",
+    )  # fmt: skip
+    a = m["pymunk_replay_agreement"]
+    res.add_claim(
+        "The best individuals evolved in the numpy twin reach the same goals in pymunk",
+        "—", f"{a:.3f} of the starts", a >= REPLAY_MIN, id="pymunk_replay", source=OURS,
+        criterion=f"fraction of (run, task state) with the same goal (or none) ≥ {REPLAY_MIN}",
+    )  # fmt: skip
+
+
+def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_dir=None) -> Result:
+    """Run the experiment (see the module docstring); ``jobs``/``scheduler``/``cache_dir`` go to
+    ``seqbook.parallel.sweep`` for the evolutionary runs (resumable with ``cache_dir``)."""
+    from seqbook.parallel import sweep
+
+    t_start = time.perf_counter()
+    cfg = settings(scale)
+    n = cfg["n_runs"]
+    res = Result()
+    m = res.metrics
+    m.update(scale=scale, n_runs=n, generations=cfg["generations"],
+             population=cfg["population"], n_states=cfg["n_states"], n_steps=cfg["n_steps"])  # fmt: skip
+    seeds = config.spawn_seeds(seed, 2 * n)
+    tasks = [
+        {"network": net, "seed": seeds[k * n + r], "generations": cfg["generations"],
+         "population": cfg["population"], "n_states": cfg["n_states"],
+         "n_steps": cfg["n_steps"], "shaping": cfg["shaping"]}
+        for k, net in enumerate(NETWORKS) for r in range(n)
+    ]  # fmt: skip
+    t0 = time.perf_counter()
+    out = sweep(evolve_run, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
+                progress=progress, desc="paine2005 runs")  # fmt: skip
+    m["evolution_seconds"] = time.perf_counter() - t0
+    runs = {net: out[k * n : (k + 1) * n] for k, net in enumerate(NETWORKS)}
+    genomes = {net: NetworkGenome(net, n_states=cfg["n_states"]) for net in NETWORKS}
+    for net in NETWORKS:
+        goals = np.array([r["goals"] for r in runs[net]])
+        m[f"goals_{net}"] = goals.tolist()
+        m[f"mean_goals_{net}"] = float(goals.mean())
+        m[f"runs_5plus_{net}"] = int((goals >= SUCCESS_GOALS).sum())
+        res.arrays[f"best_goals_{net}"] = np.stack([r["best_goals"] for r in runs[net]])
+        res.arrays[f"mean_goals_{net}"] = np.stack([r["mean_goals"] for r in runs[net]])
+        res.arrays[f"best_fitness_{net}"] = np.stack([r["best_fitness"] for r in runs[net]])
+        res.arrays[f"genomes_{net}"] = np.stack([r["best_genome"] for r in runs[net]])
+    gb = genomes["bottleneck"]
+    goals_b = np.array(m["goals_bottleneck"])
+    ok = np.flatnonzero(goals_b >= SUCCESS_GOALS)
+    use = ok if ok.size else np.arange(n)
+    m["motor_tau_over_upper_tau"] = float(np.median(
+        [tau_ratio(gb, runs["bottleneck"][r]["best_genome"]) for r in use]))  # fmt: skip
+    m["motor_tau_over_upper_tau_runs"] = int(use.size)
+    m["motor_tau_over_other_tau_standard"] = float(np.median(
+        [tau_ratio(genomes["standard"], r["best_genome"], "rest") for r in runs["standard"]]))  # fmt: skip
+    champ = int(np.argmax(goals_b))
+    g = runs["bottleneck"][champ]["best_genome"]
+    m["champion_run"], m["champion_goals"] = champ, int(goals_b[champ])
+    maze = BatchMaze()
+    steps = cfg["n_steps"]
+    grid_c = np.linspace(0.02, 0.98, cfg["clamp_grid"])
+    cmap = clamp_map(gb, g, grid_c, steps, maze)
+    m["bn_clamp_fractions"] = {"left": float(np.mean(cmap == "L")),
+                               "right": float(np.mean(cmap == "R")),
+                               "collision": float(np.mean(cmap == "none"))}  # fmt: skip
+    res.arrays["clamp_grid"], res.arrays["clamp_map"] = grid_c, cmap
+    grid_t = np.linspace(0.05, 0.95, cfg["tn_grid"])
+    gmap = tn_map(gb, g, grid_t, steps, maze)
+    p1, p3, frac = tn_purities(gmap)
+    m["tn_map_first_turn_purity"], m["tn_map_third_turn_purity"] = p1, p3
+    m["tn_map_goal_fraction"] = frac
+    res.arrays["tn_grid"], res.arrays["tn_map"] = grid_t, gmap
+    dec = decoupling(gb, g, steps, maze)
+    m["decoupled_upper_correlation"] = dec["corr"]
+    res.arrays["champion_poses"] = dec["intact"].poses
+    res.arrays["champion_units"] = dec["intact"].units
+    res.arrays["champion_goals"] = np.array([x or "" for x in dec["intact"].goals])
+    res.arrays["cut_units"] = dec["cut"].units
+    res.arrays["cut_poses"] = dec["cut"].poses
+    res.arrays["champion_genome"] = g
+    agree, sets, goals_rep = replay(genomes, runs, steps)
+    m["pymunk_replay_agreement"], m["pymunk_replay_same_goal_sets"] = agree, sets
+    for net in NETWORKS:
+        res.arrays[f"replay_twin_{net}"] = goals_rep[net]["twin"]
+        res.arrays[f"replay_pymunk_{net}"] = goals_rep[net]["pymunk"]
+    m["seconds"] = time.perf_counter() - t_start
+    _add_claims(res)
+    return res
+
+
+__all__ = ["run", "settings", "evolve_run", "clamp_map", "tn_map", "tn_purities", "decoupling",
+           "tau_ratio", "replay", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
+           "goals_fitness"]  # fmt: skip

@@ -1,0 +1,133 @@
+"""The Paine & Tani 2005 / Tani, Nishimoto & Paine 2008 experiment 3 at quick scale."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import seqbook.experiments as E
+from seqbook.evolve import NetworkGenome
+from seqbook.experiments import Result
+from seqbook.experiments import paine2005_evolution as P
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")
+
+
+@pytest.fixture(scope="module")
+def result(cache):
+    return E.run("paine2005_evolution", "quick", seed=0, progress=False, cache_dir=cache)
+
+
+def test_registered_and_declared(result):
+    assert "paine2005_evolution" in E.EXPERIMENTS and P.DESCRIPTION
+    E.check_declared(P, result)
+    for c in result.claims:
+        assert c["source"].startswith(P.SOURCE) or c["source"] == E.OURS, c["id"]
+        assert c["criterion"]
+
+
+def test_every_analysis_is_computed(result):
+    m, a = result.metrics, result.arrays
+    cfg = P.settings("quick")
+    assert m["n_runs"] == cfg["n_runs"] and m["generations"] == cfg["generations"]
+    for net in P.NETWORKS:
+        assert len(m[f"goals_{net}"]) == m["n_runs"]
+        assert m[f"mean_goals_{net}"] == pytest.approx(np.mean(m[f"goals_{net}"]))
+        assert a[f"best_goals_{net}"].shape == (m["n_runs"], m["generations"])
+        # elitism with a deterministic fitness: the best fitness never falls
+        assert np.all(np.diff(a[f"best_fitness_{net}"], axis=1) >= 0)
+    f = m["bn_clamp_fractions"]
+    assert f["left"] + f["right"] + f["collision"] == pytest.approx(1.0)
+    n = cfg["clamp_grid"]
+    assert a["clamp_map"].shape == (n, n) and set(np.unique(a["clamp_map"])) <= {"L", "R", "none"}
+    assert a["tn_map"].shape == (cfg["tn_grid"],) * 2
+    assert 0 <= m["tn_map_goal_fraction"] <= 1
+    assert -1 <= m["decoupled_upper_correlation"] <= 1
+    assert 0 <= m["pymunk_replay_agreement"] <= 1
+    assert m["motor_tau_over_upper_tau"] > 0
+    assert a["champion_units"].shape == (m["n_steps"] + 1, m["n_states"], 11)
+    # the champion's goals are those its run reported
+    from seqbook.evolve import goals_fitness
+
+    got = [x or None for x in a["champion_goals"]]
+    assert goals_fitness(got, 1, m["n_states"])[0] == m["champion_goals"]
+
+
+def test_cached_rerun_gives_the_same_result(result, cache):
+    assert len(list(cache.iterdir())) == 2 * result.metrics["n_runs"]  # one file per run
+    again = E.run("paine2005_evolution", "quick", seed=0, progress=False, cache_dir=cache)
+    assert again.metrics["goals_bottleneck"] == result.metrics["goals_bottleneck"]
+    np.testing.assert_array_equal(again.arrays["tn_map"], result.arrays["tn_map"])
+
+
+def test_mutation_off_makes_no_progress():
+    off = P.evolve_run("bottleneck", 5, 4, 8, n_states=4, n_steps=150, mutation_rate=0.0)
+    assert np.all(off["best_fitness"] == off["best_fitness"][0])
+
+
+def test_tn_purities_see_a_hierarchy_and_its_absence():
+    n = 16
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    first = np.where(i < n // 2, "L", "R")  # two big halves
+    third = np.where(j % 2 == 0, "L", "R")  # fine stripes
+    hier = np.char.add(np.char.add(first, "L"), third)
+    p1, p3, frac = P.tn_purities(hier)
+    assert p1 == 1.0 and p3 == 0.5 and frac == 1.0
+    flipped = np.char.add(np.char.add(third, "L"), first)  # first turn finely mixed
+    q1, q3, _ = P.tn_purities(flipped)
+    assert q1 < q3
+    assert np.isnan(P.tn_purities(np.full((4, 4), ""))[0])
+
+
+def test_decoupling_fails_when_the_upper_level_only_copies_the_sensors():
+    gm = NetworkGenome("bottleneck", n_states=2)
+    d = np.zeros(gm.n_genes)
+    lay = gm.layout
+    W = np.zeros((11, 11))
+    W[5:7, 0:5] = 5.0  # bottleneck follows the lower level
+    W[7:11, 5:7] = 5.0  # upper level follows the bottleneck
+    W_in = np.zeros((11, 8))
+    W_in[0:5] = np.array([5, 5, 0, 0, -5, -5, 0, 0])  # lower level reads the sensors
+    d[gm.slices["W"]] = W[lay.mask]
+    d[gm.slices["W_in"]] = W_in[lay.mask_in]
+    d[gm.slices["b"]] = -5.0
+    d[gm.slices["log_tau"]] = 0.0  # τ = 1: no memory of its own
+    d[gm.slices["task_a0"]] = 0.5
+    # a robot that turns in place sweeps its sensors over the walls
+    d[gm.slices["b"]][:1] = 3.0
+    out = P.decoupling(gm, d[None], 200)
+    assert out["corr"] < P.DECOUPLED_MIN or np.isnan(out["corr"])
+
+
+def _metrics(**kw):
+    m = {"n_runs": 4, "mean_goals_bottleneck": 5.0, "mean_goals_standard": 2.0,
+         "runs_5plus_bottleneck": 3, "runs_5plus_standard": 1, "motor_tau_over_upper_tau": 0.1,
+         "motor_tau_over_upper_tau_runs": 3,
+         "bn_clamp_fractions": {"left": 0.4, "right": 0.4, "collision": 0.2},
+         "tn_map_first_turn_purity": 0.9, "tn_map_third_turn_purity": 0.6,
+         "decoupled_upper_correlation": 0.95, "pymunk_replay_agreement": 1.0}  # fmt: skip
+    m.update(kw)
+    res = Result(metrics=m)
+    P._add_claims(res)
+    return res
+
+
+def test_claims_hold_and_fail_by_their_criteria():
+    assert _metrics().all_hold
+    broken = {
+        "bottleneck_more_goals": {"mean_goals_standard": 5.0},
+        "bottleneck_more_5plus_runs": {"runs_5plus_standard": 3},
+        "motor_tau_fast": {"motor_tau_over_upper_tau": 1.0},
+        "bn_clamp_regions": {"bn_clamp_fractions": {"left": 0.9, "right": 0.0, "collision": 0.1}},
+        "tn_map_hierarchical": {"tn_map_third_turn_purity": 0.95},
+        "decoupled_plan": {"decoupled_upper_correlation": 0.5},
+        "pymunk_replay": {"pymunk_replay_agreement": 0.8},
+    }
+    assert set(broken) == set(P.CLAIMS)
+    for cid, kw in broken.items():
+        res = _metrics(**kw)
+        assert not res.claim(cid)["holds"], cid
+        assert all(c["holds"] for c in res.claims if c["id"] != cid), cid
