@@ -44,6 +44,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "attractors_chaos",  # chapter 04
     "tani2008_goals",  # chapter 05
     "paine2005_evolution",  # chapter 07
+    "tani2014_rnnpb",  # chapter 08
 )
 
 

@@ -1,0 +1,413 @@
+"""Chapter 08: intentions as parametric bias — the RNNPB ball play of Tani (2014, §II-A, §III-A).
+
+An ``RNNPB(11, 50, 70, 2)`` learns two ball plays of the humanoid tutor from its 11-D perception
+(the scaled ball position and the 8 scaled arm joints, ``HumanoidEnv(sense="ball")``):
+
+* play 1, ``ROLL``: ``ball_ready`` then ``roll_left``/``roll_right`` six times (six left↔right
+  cycles, the ball rolling between the hands);
+* play 2, ``LIFT``: ``approach``, ``grasp``, ``lift``, ``drop_ball`` six times (grasp the ball at
+  the centre, lift it, let it fall).
+
+Each play gets one PB vector ``σ(ρ)``, learned with the weights by BPTT (the demonstrations of one
+play share it through ``Batch.index``). Then, all judged in the simulated world:
+
+1. **generation** — the network acts from each learned PB in closed loop through the world (it
+   senses the world, its predicted joints are the arm targets) and the world's events say what it
+   did: rolls are counted from ``cross`` events (the ball crossing the centre line), lift-drops
+   from ``grasp`` and ``land`` events;
+2. **recognition** — new demonstrations (another seed) are classified by PB regression from
+   vision only (the three ball dims count; the joints come from the network's own prediction);
+3. **the switch** (Fig. 4) — the robot plays play 1 from its PB while an
+   :class:`~seqbook.nn.OnlinePBRegressor` updates the PB from the ball's prediction error (50
+   passes over a 30-step window at every step) and the robot acts on the regressor's prediction;
+   at step ``PERTURB_AT`` the ball is moved ``NUDGE`` metres toward the centre line. A switch is
+   PB nearer play 2's than play 1's at the end *and* a grasp in the world after the nudge; the
+   same run without the nudge must not switch; ``window_sweep`` repeats the nudge for three
+   window lengths (our addition).
+
+Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
+``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
+gradient descent, and far fewer epochs at ``book`` scale (``paper`` scale runs its 50 000).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from seqbook import config, nn
+from seqbook import loop as L
+from seqbook.experiments import OURS, Result
+from seqbook.robots import humanoid as hum
+from seqbook.tasks import tutor
+
+DESCRIPTION = "RNNPB ball play (Tani 2014 §III-A): learn, recognise and switch intentions"
+METRICS = (
+    "train_rmse",
+    "pb_separation",
+    "generation_play_match",
+    "recognition_accuracy",
+    "switch_happened",
+    "switch_delay_steps",
+    "no_switch_without_perturbation",
+    "window_sweep",
+)
+CLAIMS = (
+    "train_rmse_small",
+    "pb_separated",
+    "generation_reproduces_plays",
+    "recognition_from_vision",
+    "perturbation_switches",
+    "no_switch_unperturbed",
+)
+
+N_X, N_HIDDEN, N_CONTEXT, N_PB = 11, 50, 70, 2
+#: play 1: roll the ball left <-> right, six cycles
+ROLL = ["ball_ready"] + ["roll_left", "roll_right"] * 6
+#: play 2: grasp the ball at the centre, lift it, drop it, six cycles
+LIFT = ["approach", "grasp", "lift", "drop_ball"] * 6
+PLAYS = {"roll": ROLL, "lift": LIFT}
+VISION = np.r_[np.ones(3), np.zeros(8)]  # the ball dims of the 11-D perception
+PERTURB_AT = 60  # step of the nudge in the switching run
+NUDGE = 0.03  # m toward the centre line (never past it)
+RMSE_PAPER = 0.0003
+SEPARATION_MIN = 2.0
+RECOGNITION_MIN = 0.9
+
+
+# ---------------------------------------------------------------------------------------------
+# data
+# ---------------------------------------------------------------------------------------------
+def perception(demos) -> np.ndarray:
+    """The 11-D perception of a ball demonstration: scaled ball position and 8 arm joints."""
+    return np.concatenate([demos.ball, demos.sense[..., 2:]], axis=-1)
+
+
+def play_data(n_per_play: int, seed: int) -> dict:
+    """``n_per_play`` tutor demonstrations of each play, padded to one length.
+
+    Returns a dict with ``x`` (B, T, 11), ``mask`` (B, T), ``play`` (B,) (0 roll, 1 lift) and
+    ``events`` (name -> (B,) counts of ``cross``, ``grasp``, ``land``).
+    """
+    xs, ms, plays, ev = [], [], [], {e: [] for e in ("cross", "grasp", "land")}
+    for k, task in enumerate(PLAYS.values()):
+        d = tutor.demonstrations(task, n_per_play, config.rng(seed + k), obj="ball")
+        xs.append(perception(d))
+        ms.append(d.mask)
+        plays += [k] * n_per_play
+        for e in ev:
+            ev[e].append(d.events[e].sum(axis=1))
+    T = max(x.shape[1] for x in xs)
+    x = np.concatenate([np.pad(x, ((0, 0), (0, T - x.shape[1]), (0, 0)), mode="edge") for x in xs])
+    mask = np.concatenate([np.pad(m, ((0, 0), (0, T - m.shape[1]))) for m in ms]).astype(float)
+    return {
+        "x": x,
+        "mask": mask,
+        "play": np.array(plays),
+        "events": {e: np.concatenate(v) for e, v in ev.items()},
+    }
+
+
+def batch_of(data: dict) -> nn.Batch:
+    """Next-step batch; the demonstrations of one play share its PB (``index`` = play)."""
+    x, m = data["x"], data["mask"]
+    return nn.Batch(x[:, :-1], x[:, 1:], m[:, 1:], index=data["play"])
+
+
+# ---------------------------------------------------------------------------------------------
+# learning
+# ---------------------------------------------------------------------------------------------
+def train(data: dict, schedule, seed: int = 0, progress=False):
+    """Train ``RNNPB(11, 50, 70, 2)`` with one PB per play; Adam over ``schedule``.
+
+    ``schedule`` is a list of ``(epochs, lr)``; ``progress`` a bool or a tqdm bar advanced by the
+    epochs. Returns ``(net, history)`` with the MSE per epoch.
+    """
+    net = nn.RNNPB(N_X, N_HIDDEN, N_CONTEXT, N_PB, n_seq=len(PLAYS), rng=config.rng(seed))
+    batch = batch_of(data)
+    bar = progress if hasattr(progress, "update") else None
+    opt = nn.Adam(schedule[0][1])
+    hist = []
+    for epochs, lr in schedule:
+        opt.lr = lr
+        cb = None
+        if bar is not None:
+
+            def cb(epoch, loss, bar=bar):
+                bar.update(1)
+
+        hist.append(nn.fit(net, batch, opt, epochs, callback=cb, progress=progress is True))
+    return net, np.concatenate(hist)
+
+
+def pb_separation(pb_learned: np.ndarray, pb_recognised: np.ndarray, play: np.ndarray) -> float:
+    """Distance between the learned PBs over the spread of the recognised ones around them
+    (mean distance of each recognised PB from its own play's learned PB)."""
+    d = float(np.linalg.norm(pb_learned[0] - pb_learned[1]))
+    spread = float(np.mean(np.linalg.norm(pb_recognised - pb_learned[play], axis=1)))
+    return d / max(spread, 1e-12)
+
+
+# ---------------------------------------------------------------------------------------------
+# generation in the world
+# ---------------------------------------------------------------------------------------------
+def ball_world(B: int) -> L.HumanoidEnv:
+    """``B`` humanoids with the ball at the default place, sensing the 11-D ball perception."""
+    return L.HumanoidEnv(hum.HumanoidWorld(B, obj="ball"), sense="ball")
+
+
+def generate(net, pb: np.ndarray, n_steps: int):
+    """Closed loop through the world from each PB row: returns the episode (B = len(pb))."""
+    pb = np.atleast_2d(pb)
+    return L.run(L.humanoid_agent(net, sense="ball", pb=pb), ball_world(pb.shape[0]), n_steps)
+
+
+def play_events(ep) -> dict:
+    """The world's counts per robot: ``rolls`` (cross events), ``grasps``, ``lands``."""
+    return {"rolls": ep.count("cross"), "grasps": ep.count("grasp"), "lands": ep.count("land")}
+
+
+def matches(counts: dict, play: int, demo: dict) -> np.ndarray:
+    """Did each robot play ``play`` (0 roll, 1 lift)? Within one of the demonstration's mean
+    count of its own events, and none of the other play's (a grasp in play 1, a roll in play 2)."""
+    if play == 0:
+        want = np.mean(demo["cross"])
+        return (np.abs(counts["rolls"] - want) <= 1) & (counts["grasps"] == 0)
+    want_g, want_l = np.mean(demo["grasp"]), np.mean(demo["land"])
+    return (
+        (np.abs(counts["grasps"] - want_g) <= 1)
+        & (np.abs(counts["lands"] - want_l) <= 1)
+        & (counts["rolls"] == 0)
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# recognition and the switch
+# ---------------------------------------------------------------------------------------------
+def recognise(net, x: np.ndarray, mask: np.ndarray, iterations: int, lr: float):
+    """PB regression from vision only (ball dims count, joints from the own prediction).
+
+    Returns ``(pb (B, 2), path (iterations + 1, B, 2), guess (B,))`` with ``guess`` the play
+    whose learned PB is nearest.
+    """
+    batch = nn.Batch(x[:, :-1], x[:, 1:], mask[:, 1:])
+    pb, _, path = net.regress_pb(
+        batch, mask=VISION, iterations=iterations, lr=lr, optimizer="adam", return_path=True
+    )
+    d = np.linalg.norm(pb[:, None, :] - net.pb[None], axis=-1)
+    return pb, path, d.argmin(axis=1)
+
+
+def toward_centre(at_step: int, nudge: float = NUDGE):
+    """A hook that moves the ball ``nudge`` m toward the centre line y = 0 at ``at_step``
+    (never past it; Tani 2014, §III-A: a slight unexpected shift of the ball)."""
+
+    def fn(world):
+        y = world.obj_pos[:, 1]
+        dy = -np.sign(y) * np.minimum(np.abs(y), nudge)
+        world.displace_ball(np.stack([np.zeros_like(dy), dy], axis=1))
+
+    return L.perturb(at_step, fn, name="ball toward centre")
+
+
+def switching_run(net, n_steps: int, *, window=30, passes=50, lr=0.1, perturb_at=PERTURB_AT,
+                  nudge=NUDGE, pb_init=None):  # fmt: skip
+    """Play 1 with online PB regression from vision, the robot acting on the prediction.
+
+    ``perturb_at=None`` runs without the nudge; ``pb_init`` (default play 1's learned PB).
+    Returns ``(episode, verdict)`` with ``verdict = {"switched", "delay", "nearer_2"}``.
+    """
+    pb0 = net.pb[0] if pb_init is None else np.asarray(pb_init, float)
+    reg = nn.OnlinePBRegressor(net, window=window, passes=passes, lr=lr, mask=VISION,
+                               optimizer="adam", pb_init=pb0)  # fmt: skip
+    hooks = [] if perturb_at is None else [toward_centre(perturb_at, nudge)]
+    ep = L.run(L.humanoid_agent(reg, sense="ball"), ball_world(1), n_steps, hooks=hooks)
+    return ep, switch_verdict(ep, net.pb, perturb_at)
+
+
+def switch_verdict(ep, pb_learned: np.ndarray, perturb_at) -> dict:
+    """Switched: PB nearer play 2's learned PB than play 1's at the end and a grasp in the world
+    after ``perturb_at`` (0 if None). ``delay``: steps from ``perturb_at`` until the PB first
+    became nearer play 2's (None if never)."""
+    pb = ep.agent["pb"][0]  # (T, 2)
+    d = np.linalg.norm(pb[:, None, :] - pb_learned[None], axis=-1)
+    nearer_2 = d[:, 1] < d[:, 0]
+    t0 = 0 if perturb_at is None else int(perturb_at)
+    grasp = bool(np.asarray(ep.events["grasp"])[0, t0:].any())
+    after = np.flatnonzero(nearer_2[t0:])
+    delay = int(after[0]) if after.size else None
+    return {"switched": bool(nearer_2[-1] and grasp), "delay": delay, "grasp": grasp,
+            "nearer_2": nearer_2}  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# the whole experiment
+# ---------------------------------------------------------------------------------------------
+def _settings(scale: str) -> dict:
+    s = config.by_scale(
+        dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003)], rec_iter=20, T_switch=40,
+             perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
+        dict(n_demo=2, n_new=3, schedule=[(1000, 0.01), (800, 0.003), (400, 0.001)],
+             rec_iter=150, T_switch=160, perturb_at=PERTURB_AT, passes=50, window=30,
+             windows=[10, 30, 60]),
+        dict(n_demo=2, n_new=5, schedule=[(20000, 0.01), (20000, 0.003), (10000, 0.001)],
+             rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
+             windows=[10, 30, 60]),
+        scale,
+    )  # fmt: skip
+    return s
+
+
+def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+    """All measurements of chapter 08 at ``scale`` (see the module docstring).
+
+    ``quick`` runs every code path with tiny budgets (a minute); ``book`` trains 2200 Adam
+    epochs; ``paper`` the published 50 000.
+    """
+    scale = config.check_scale(scale)
+    s = _settings(scale)
+    epochs = sum(e for e, _ in s["schedule"])
+    n_stages = 4 + len(s["windows"])
+    bar = None
+    if progress:
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
+
+        bar = tqdm(total=epochs + n_stages, desc="tani2014_rnnpb", unit="step", mininterval=1.0)
+
+    def done(stage):
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(stage)
+
+    res = Result()
+    data = play_data(s["n_demo"], seed)
+    if bar is not None:
+        bar.set_postfix_str("training")
+    net, hist = train(data, s["schedule"], seed, progress=bar if bar is not None else False)
+    res.metrics["train_rmse"] = float(np.sqrt(hist[-1]))
+
+    # generation from each learned PB, judged in the world
+    T = data["x"].shape[1]
+    ep_gen = generate(net, net.pb, T)
+    counts = play_events(ep_gen)
+    match = [bool(matches({k: v[i:i + 1] for k, v in counts.items()}, i,
+                          {e: v[data["play"] == i] for e, v in data["events"].items()})[0])
+             for i in range(len(PLAYS))]  # fmt: skip
+    res.metrics["generation_play_match"] = match
+    done("generation")
+
+    # recognition of new demonstrations from vision only
+    new = play_data(s["n_new"], seed + 10)
+    pb_rec, path, guess = recognise(net, new["x"], new["mask"], s["rec_iter"], lr=0.05)
+    res.metrics["recognition_accuracy"] = float(np.mean(guess == new["play"]))
+    res.metrics["pb_separation"] = pb_separation(net.pb, pb_rec, new["play"])
+    done("recognition")
+
+    # the switch and its control
+    kw = dict(window=s["window"], passes=s["passes"], lr=0.05, perturb_at=s["perturb_at"])
+    ep_sw, v_sw = switching_run(net, s["T_switch"], **kw)
+    res.metrics["switch_happened"] = v_sw["switched"]
+    res.metrics["switch_delay_steps"] = v_sw["delay"]
+    done("switch")
+    ep_no, v_no = switching_run(net, s["T_switch"], **dict(kw, perturb_at=None))
+    res.metrics["no_switch_without_perturbation"] = not v_no["switched"]
+    done("no perturbation")
+    sweep = []
+    for w in s["windows"]:
+        if w == s["window"]:
+            sweep.append(v_sw["delay"] if v_sw["switched"] else None)
+        else:
+            _, v = switching_run(net, s["T_switch"], **dict(kw, window=w))
+            sweep.append(v["delay"] if v["switched"] else None)
+        done(f"window {w}")
+    res.metrics["window_sweep"] = sweep
+    if bar is not None:
+        bar.close()
+
+    res.arrays.update(
+        history=hist,
+        pb_learned=net.pb,
+        demo_x=data["x"],
+        demo_mask=data["mask"],
+        demo_play=data["play"],
+        gen_sensation=ep_gen.sensation,
+        gen_prediction=ep_gen.agent["y"],
+        gen_obj_pos=ep_gen.world["obj_pos"],
+        rec_pb=pb_rec,
+        rec_path=path,
+        rec_play=new["play"],
+        rec_guess=guess,
+        switch_sensation=ep_sw.sensation,
+        switch_prediction=ep_sw.agent["y"],
+        switch_pb=ep_sw.agent["pb"],
+        switch_q=ep_sw.world["q"],
+        switch_obj_pos=ep_sw.world["obj_pos"],
+        switch_hands=ep_sw.world["hands"],
+        switch_grasp=np.asarray(ep_sw.events["grasp"]),
+        switch_cross=np.asarray(ep_sw.events["cross"]),
+        noswitch_pb=ep_no.agent["pb"],
+        noswitch_obj_pos=ep_no.world["obj_pos"],
+        windows=np.array(s["windows"]),
+        perturb_at=np.array(s["perturb_at"]),
+    )
+    res.model = net  # the trained network, for the chapter's own explorations
+    _add_claims(res)
+    return res
+
+
+def _add_claims(res: Result) -> None:
+    m = res.metrics
+    res.add_claim(
+        "The RNNPB learns both plays to a small output error",
+        f"RMSE < {RMSE_PAPER}",
+        round(m["train_rmse"], 5),
+        m["train_rmse"] < RMSE_PAPER,
+        id="train_rmse_small",
+        source="Tani 2014, §III-A",
+        criterion=f"final RMSE over the 11 outputs < {RMSE_PAPER}",
+    )
+    res.add_claim(
+        "The two plays get clearly different PB vectors",
+        "a different PB vector for each play",
+        round(m["pb_separation"], 2),
+        m["pb_separation"] > SEPARATION_MIN,
+        id="pb_separated",
+        source="Tani 2014, §III-A",
+        criterion=f"‖pb₁ − pb₂‖ / spread of recognised PBs > {SEPARATION_MIN}",
+    )
+    res.add_claim(
+        "From each learned PB the robot regenerates its play in the world",
+        "both plays regenerated",
+        m["generation_play_match"],
+        all(m["generation_play_match"]),
+        id="generation_reproduces_plays",
+        source="Tani 2014, §III-A",
+        criterion="per play: its events (cross / grasp, land) within 1 of the demonstrations' "
+        "and none of the other play's",
+    )
+    res.add_claim(
+        "New demonstrations are recognised by PB regression from vision only",
+        "recognition by PB regression",
+        m["recognition_accuracy"],
+        m["recognition_accuracy"] >= RECOGNITION_MIN,
+        id="recognition_from_vision",
+        source="Tani 2014, §II-A, §III-A",
+        criterion=f"share classified to the nearest learned PB ≥ {RECOGNITION_MIN}",
+    )
+    res.add_claim(
+        "A slight shift of the ball toward the centre switches the robot from rolling to grasping",
+        "PB moves to play 2, the robot grasps",
+        {"switched": m["switch_happened"], "delay": m["switch_delay_steps"]},
+        m["switch_happened"],
+        id="perturbation_switches",
+        source="Tani 2014, §III-A, Fig. 4",
+        criterion="PB nearer play 2's learned PB at the end and a grasp event after the nudge",
+    )
+    res.add_claim(
+        "Without the nudge the robot keeps rolling",
+        "one play generated stably",
+        m["no_switch_without_perturbation"],
+        m["no_switch_without_perturbation"],
+        id="no_switch_unperturbed",
+        source=OURS,
+        criterion="the unperturbed run does not switch (same rule)",
+    )

@@ -1,0 +1,184 @@
+"""Chapter 08's experiment (Tani 2014 §III-A): the RNNPB ball play, its judges and its switch."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import seqbook.loop as L
+import seqbook.nn as nn
+from seqbook.experiments import check_declared
+from seqbook.experiments import tani2014_rnnpb as E
+from seqbook.robots import humanoid as hum
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return E.run("quick", seed=0, progress=False)
+
+
+def test_run_returns_the_declared_metrics_and_claims(quick):
+    check_declared(E, quick)
+    m = quick.metrics
+    assert len(m["generation_play_match"]) == 2
+    assert 0.0 <= m["recognition_accuracy"] <= 1.0
+    assert len(m["window_sweep"]) == 3
+    assert quick.model.n_in == 11 and quick.model.n_pb == 2
+    assert quick.arrays["switch_pb"].shape[-1] == 2
+    assert quick.arrays["rec_path"].shape[1:] == (2, 2)
+
+
+def test_the_network_has_the_papers_sizes():
+    net, _ = E.train(E.play_data(1, 0), [(1, 0.01)], seed=0)
+    assert (net.n_x, net.n_h, net.n_c, net.n_pb) == (11, 50, 70, 2)
+
+
+@pytest.fixture(scope="module")
+def tutor_counts():
+    """The tutor's own plays run by the runner in the world, counted from its events."""
+    out = {}
+    for k, task in enumerate(E.PLAYS.values()):
+        agent, world = L.tutor_agent(task, 1, np.random.default_rng(k), obj="ball")
+        ep = L.run(agent, L.HumanoidEnv(world, sense="ball"), agent.policy.plan.T)
+        out[k] = E.play_events(ep)
+    return out
+
+
+def test_the_judge_recognises_each_tutor_play_and_not_the_other(tutor_counts):
+    demo = E.play_data(1, 0)["events"]
+    per = {k: {e: v[k : k + 1] for e, v in demo.items()} for k in (0, 1)}
+    assert tutor_counts[0]["rolls"][0] >= 10 and tutor_counts[0]["grasps"][0] == 0
+    assert tutor_counts[1]["grasps"][0] == 6 and tutor_counts[1]["lands"][0] == 6
+    for k in (0, 1):
+        assert E.matches(tutor_counts[k], k, per[k])[0]
+        # shuffled PBs: the play generated is judged against the other play -> mismatch
+        assert not E.matches(tutor_counts[k], 1 - k, per[1 - k])[0]
+
+
+def test_a_robot_that_does_nothing_matches_no_play():
+    net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    net.params["W_U"][:] = 0.0  # a network that predicts a constant does not play
+    ep = E.generate(net, net.pb, 30)
+    demo = E.play_data(1, 0)["events"]
+    counts = E.play_events(ep)
+    for k in (0, 1):
+        one = {e: v[k : k + 1] for e, v in counts.items()}
+        assert not E.matches(one, k, {e: v[k : k + 1] for e, v in demo.items()})[0]
+
+
+def test_the_nudge_moves_the_ball_toward_the_centre_and_never_past_it():
+    w = hum.HumanoidWorld(2, obj="ball", object_xy=[[0.2, 0.1], [0.2, -0.01]])
+    env = L.HumanoidEnv(w, sense="ball")
+    hook = E.toward_centre(0, nudge=0.03)
+    hook.start(env, None)
+    y0 = w.obj_pos[:, 1].copy()
+    hook.before_step(0, env, None)
+    np.testing.assert_allclose(w.obj_pos[:, 1], [y0[0] - 0.03, 0.0], atol=1e-12)
+
+
+def _fake_episode(pb, grasp_at=None):
+    T = pb.shape[0]
+    g = np.zeros((1, T), bool)
+    if grasp_at is not None:
+        g[0, grasp_at] = True
+
+    class Ep:
+        agent = {"pb": pb[None]}
+        events = {"grasp": g}
+
+    return Ep()
+
+
+def test_the_switch_verdict_needs_the_pb_and_the_grasp():
+    learned = np.array([[0.2, 0.2], [0.8, 0.8]])
+    path = np.linspace(0.2, 0.8, 21)[:, None].repeat(2, 1)  # from play 1's PB to play 2's
+    v = E.switch_verdict(_fake_episode(path, grasp_at=18), learned, perturb_at=5)
+    assert v["switched"] and v["delay"] == 11 - 5  # index 11 is first nearer play 2
+    # the PB moves but the world saw no grasp: no switch
+    assert not E.switch_verdict(_fake_episode(path), learned, 5)["switched"]
+    # a grasp but the PB frozen at play 1's value (or at neutral, equidistant): no switch
+    frozen = np.full((21, 2), 0.2)
+    assert not E.switch_verdict(_fake_episode(frozen, 18), learned, 5)["switched"]
+    neutral = np.full((21, 2), 0.5)
+    v = E.switch_verdict(_fake_episode(neutral, 18), learned, 5)
+    assert not v["switched"] and v["delay"] is None
+
+
+@pytest.fixture(scope="module")
+def two_patterns():
+    """A small RNNPB that learned two 11-D patterns (one PB each) in a few seconds."""
+    t = np.arange(40)
+    a = 0.5 + 0.3 * np.sin(2 * np.pi * t / 10)[:, None] * np.linspace(0.2, 1.0, 11)
+    b = 0.5 + 0.3 * np.cos(2 * np.pi * t / 7)[:, None] * np.linspace(1.0, 0.2, 11)
+    x = np.stack([a, b])
+    net = nn.RNNPB(11, 16, 8, 2, n_seq=2, rng=np.random.default_rng(0))
+    nn.fit(net, nn.Batch(x[:, :-1], x[:, 1:]), nn.Adam(0.01), 600)
+    return net, x
+
+
+def test_recognition_from_vision_finds_the_right_pattern(two_patterns):
+    net, x = two_patterns
+    assert np.linalg.norm(net.pb[0] - net.pb[1]) > 0.2
+    _, path, guess = E.recognise(net, x, np.ones(x.shape[:2]), 150, lr=0.05)
+    assert guess.tolist() == [0, 1] and path.shape == (151, 2, 2)
+    # the learned PBs shuffled (rows swapped): every pattern is recognised as the other
+    import copy
+
+    swapped = copy.deepcopy(net)
+    swapped.params["rho"] = net.params["rho"][::-1].copy()
+    _, _, g_sw = E.recognise(swapped, x, np.ones(x.shape[:2]), 150, lr=0.05)
+    assert g_sw.tolist() != [0, 1]
+
+
+def test_online_regression_moves_the_pb_only_when_it_may(two_patterns):
+    net, x = two_patterns
+
+    # stream pattern 2 while starting from pattern 1's PB
+    def final_pb(mask):
+        reg = nn.OnlinePBRegressor(net, window=10, passes=10, lr=0.05, mask=mask,
+                                   optimizer="adam", pb_init=net.pb[0])  # fmt: skip
+        return reg.run(x[1:2])[0, -1]
+
+    # frozen: nothing observed counts (mask 0), so no prediction error can move the PB
+    moved, frozen = final_pb(E.VISION), final_pb(np.zeros(11))
+    np.testing.assert_allclose(frozen, net.pb[0], atol=1e-9)
+    d = lambda p, k: np.linalg.norm(p - net.pb[k])  # noqa: E731
+    assert d(moved, 1) < d(moved, 0)  # moved toward the observed pattern's PB
+    assert d(frozen, 1) > d(frozen, 0)
+
+
+def test_pb_separation_is_zero_for_equal_pbs_and_large_for_far_ones():
+    rec = np.array([[0.21, 0.2], [0.79, 0.8]])
+    assert E.pb_separation(np.array([[0.5, 0.5], [0.5, 0.5]]), rec, np.array([0, 1])) < 1
+    assert E.pb_separation(np.array([[0.2, 0.2], [0.8, 0.8]]), rec, np.array([0, 1])) > 10
+
+
+def _metrics(**over):
+    m = dict(train_rmse=0.0001, pb_separation=5.0, generation_play_match=[True, True],
+             recognition_accuracy=1.0, switch_happened=True, switch_delay_steps=12,
+             no_switch_without_perturbation=True, window_sweep=[20, 12, 8])  # fmt: skip
+    m.update(over)
+    return m
+
+
+@pytest.mark.parametrize(
+    "over, fails",
+    [
+        ({"train_rmse": 0.01}, "train_rmse_small"),
+        ({"pb_separation": 1.0}, "pb_separated"),
+        ({"generation_play_match": [True, False]}, "generation_reproduces_plays"),
+        ({"recognition_accuracy": 0.5}, "recognition_from_vision"),
+        ({"switch_happened": False, "switch_delay_steps": None}, "perturbation_switches"),
+        ({"no_switch_without_perturbation": False}, "no_switch_unperturbed"),
+    ],
+)
+def test_each_claim_fails_when_its_ingredient_fails(over, fails):
+    from seqbook.experiments import Result
+
+    good = Result(metrics=_metrics())
+    E._add_claims(good)
+    assert good.all_hold
+    bad = Result(metrics=_metrics(**over))
+    E._add_claims(bad)
+    assert [c["id"] for c in bad.claims if not c["holds"]] == [fails]
+    assert all(c["source"] and c["criterion"] for c in bad.claims)
