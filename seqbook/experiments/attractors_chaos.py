@@ -428,7 +428,7 @@ def subnetwork_mle(
     metrics, arrays, finite = {}, {}, True
     for method, part in jobs:
         if bar is not None:
-            bar.set_postfix_str(f"{method}, {part}", refresh=False)
+            bar.set_postfix_str(f"{method}, {part}", refresh=True)
         est = network_mle(
             net,
             part,
@@ -713,7 +713,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         if bar is not None:
             stage = next(next_stage)
             if stage:
-                bar.set_postfix_str(stage, refresh=False)
+                bar.set_postfix_str(stage, refresh=True)
             bar.update(n)
 
     m1, a1 = pitchfork(np.linspace(0.2, 2.0, 91))

@@ -345,7 +345,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     def done(n=1, stage=None):
         if bar is not None:
             if stage:
-                bar.set_postfix_str(stage, refresh=False)
+                bar.set_postfix_str(stage, refresh=True)
             bar.update(n)
 
     # 1. gradient check
