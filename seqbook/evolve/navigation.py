@@ -1,6 +1,6 @@
 """Genomes of CTRNN navigators and their fitness in the T-maze (Paine & Tani 2005).
 
-A genome holds everything the papers evolve (Tani, Nishimoto & Paine 2008, §4; after Paine &
+A genome holds everything the papers evolve (Tani, Nishimoto & Paine 2008, §5.1; after Paine &
 Tani 2005): the connection weights allowed by a layout's masks (recurrent and sensor
 weights), every neuron's bias, every neuron's time constant, and ``n_states`` initial states of
 the task neurons. One individual is run from home once per initial state; its fitness is the

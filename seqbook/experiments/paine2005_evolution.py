@@ -263,14 +263,14 @@ def _add_claims(res: Result) -> None:
     res.add_claim(
         "The bottleneck network reaches more goals than the standard one on average",
         "5.1 vs 2.3 goals (mean over 20 runs)", f"{gb:.2f} vs {gs:.2f} (mean over {n} runs)",
-        gb > gs, id="bottleneck_more_goals", source=f"{SOURCE}, §4.3 (Paine & Tani 2005)",
+        gb > gs, id="bottleneck_more_goals", source=f"{SOURCE}, §5.2 (Paine & Tani 2005)",
         criterion=f"mean goals of the best individuals, bottleneck > standard, {n} runs each",
     )  # fmt: skip
     rb, rs = m["runs_5plus_bottleneck"], m["runs_5plus_standard"]
     res.add_claim(
         "More bottleneck runs than standard runs evolve a robot reaching 5 or more goals",
         "14/20 vs 6/20", f"{rb}/{n} vs {rs}/{n}", rb > rs, id="bottleneck_more_5plus_runs",
-        source=f"{SOURCE}, §4.3 (Paine & Tani 2005)",
+        source=f"{SOURCE}, §5.2 (Paine & Tani 2005)",
         criterion="runs with ≥ 5 goals, bottleneck > standard",
     )  # fmt: skip
     r = m["motor_tau_over_upper_tau"]
@@ -278,7 +278,7 @@ def _add_claims(res: Result) -> None:
         "The motor neurons evolve much faster time constants than the upper neurons",
         "motor neurons fast, upper neurons slow",
         f"median τ_motor / τ_upper = {r:.3g} over {m['motor_tau_over_upper_tau_runs']} run(s)",
-        bool(r < TAU_RATIO_MAX), id="motor_tau_fast", source=f"{SOURCE}, §4.3",
+        bool(r < TAU_RATIO_MAX), id="motor_tau_fast", source=f"{SOURCE}, §5.2, Fig. 16",
         criterion=f"median over runs of mean τ_motor / mean τ_upper < {TAU_RATIO_MAX}",
     )  # fmt: skip
     f = m["bn_clamp_fractions"]
@@ -288,7 +288,7 @@ def _add_claims(res: Result) -> None:
         "three regions (Fig. 17)",
         f"left {f['left']:.2f}, right {f['right']:.2f}, collision {f['collision']:.2f}",
         f["left"] >= 0.1 and f["right"] >= 0.1 and f["collision"] > 0, id="bn_clamp_regions",
-        source=f"{SOURCE}, §4.3, Fig. 17",
+        source=f"{SOURCE}, §5.2, Fig. 17",
         criterion="left ≥ 0.1, right ≥ 0.1 and collision > 0 of the clamped plane (champion)",
     )  # fmt: skip
     p1, p3 = m["tn_map_first_turn_purity"], m["tn_map_third_turn_purity"]
@@ -298,7 +298,7 @@ def _add_claims(res: Result) -> None:
         "hierarchical partition by 1st, 2nd, 3rd turn (Fig. 18)",
         f"purity in {TN_CELLS}×{TN_CELLS} cells: first turn {p1:.2f}, third turn {p3:.2f}",
         bool(np.isfinite(p1) and np.isfinite(p3) and p1 > p3), id="tn_map_hierarchical",
-        source=f"{SOURCE}, §4.3, Fig. 18",
+        source=f"{SOURCE}, §5.2, Fig. 18",
         criterion=f"first-turn purity > third-turn purity over {TN_CELLS}×{TN_CELLS} cells",
     )  # fmt: skip
     c = m["decoupled_upper_correlation"]
@@ -307,7 +307,7 @@ def _add_claims(res: Result) -> None:
         "(a top-down plan)",
         "upper dynamics almost unchanged (Fig. 19)", f"correlation {c:.3f}",
         bool(np.isfinite(c) and c > DECOUPLED_MIN), id="decoupled_plan",
-        source=f"{SOURCE}, §4.3, Fig. 19",
+        source=f"{SOURCE}, §5.2, Fig. 19",
         criterion=f"Pearson correlation of upper activations, cut vs intact > {DECOUPLED_MIN}",
     )  # fmt: skip
     a = m["pymunk_replay_agreement"]
