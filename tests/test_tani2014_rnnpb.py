@@ -182,3 +182,40 @@ def test_each_claim_fails_when_its_ingredient_fails(over, fails):
     E._add_claims(bad)
     assert [c["id"] for c in bad.claims if not c["holds"]] == [fails]
     assert all(c["source"] and c["criterion"] for c in bad.claims)
+
+
+def _answers_08():
+    from seqbook.exercises import ch08 as X
+
+    s = 1.0 / (1.0 + np.exp(-X.RHO_08_2))
+    pb = X.pb_path_08_4()
+    d = np.linalg.norm(pb[:, None] - X.PB_LEARNED_08_4[None], axis=-1)
+    k = int(np.flatnonzero(d[X.NUDGE_AT_08_4 :, 1] < d[X.NUDGE_AT_08_4 :, 0])[0])
+    L_, R, p = X.PB_LEARNED_08_5, X.PB_RECOGNISED_08_5, X.PLAY_08_5
+    sep = np.linalg.norm(L_[0] - L_[1]) / np.mean(np.linalg.norm(R - L_[p], axis=1))
+    right = {
+        "08.1": 8335,
+        "08.2": -X.LR_08_2 * X.GRAD_PB_08_2 * s * (1 - s),
+        "08.3": 50 * sum(min(t, 30) for t in range(160)),
+        "08.4": k,
+        "08.5": sep,
+    }
+    wrong = {
+        "08.1": 8331,
+        "08.2": -X.LR_08_2 * X.GRAD_PB_08_2,
+        "08.3": 50 * 30 * 160,
+        "08.4": k + X.NUDGE_AT_08_4,
+        "08.5": np.linalg.norm(L_[0] - L_[1]),
+    }
+    return right, wrong
+
+
+def test_exercises_08_right_answers_pass_and_slips_are_named():
+    from seqbook.exercises import check
+
+    right, wrong = _answers_08()
+    for ex, ans in right.items():
+        assert check(ex, ans).ok, ex
+        res = check(ex, wrong[ex])
+        assert not res.ok
+        assert f"{right[ex]:g}" not in res.message and str(right[ex]) not in res.message
