@@ -104,7 +104,7 @@ LIFT_HEIGHT, MOVE_DISTANCE, FORWARD_DISTANCE = 0.03, 0.05, 0.02
 #: τ and α of Eq. 2 (not given in the paper). α = 0.1 lets the bottom units reach (0.007, 0.993)
 TAU, ALPHA = 10.0, 0.1
 #: η and the momentum of Eq. 4 for the weights
-LR, MOMENTUM = 2.0, 0.9
+LR, MOMENTUM = 4.0, 0.9
 #: η of Eq. 5 for the initial contexts. The loss is a mean over all sequences, but each initial
 #: context gets the error of its own sequence only (1/27 of a weight's share): with the weights'
 #: η they would hardly move within the book's epochs; this larger η is our choice
@@ -384,11 +384,17 @@ def trained_network(res: Result):
     return net
 
 
-def goal_contexts(net, goal_of_seq: np.ndarray, n_goals: int) -> np.ndarray:
-    """The representative initial context of each goal: the mean of its sequences' learned
-    ``c0`` (logits), shape (n_goals, 2)."""
+def goal_contexts(net, goal_of_seq: np.ndarray, n_goals: int, rows=None) -> np.ndarray:
+    """The representative initial context of each goal, shape (n_goals, 2) (logits): the mean
+    of the learned ``c0`` of the goal's sequences among ``rows`` (a bool mask over the sequences;
+    default all). :func:`run` uses the sequences with the object at the centre, the value "obtained
+    for each of the three goal-directed behaviors" with the object at the centre (§3.3): the
+    learned contexts also carry some of the object's position, and their mean over all positions
+    lies between the clusters of the positions."""
     c0 = net.params["c0"]
-    return np.stack([c0[goal_of_seq == g].mean(axis=0) for g in range(n_goals)])
+    goal_of_seq = np.asarray(goal_of_seq)
+    rows = np.ones(goal_of_seq.shape, bool) if rows is None else np.asarray(rows, bool)
+    return np.stack([c0[(goal_of_seq == g) & rows].mean(axis=0) for g in range(n_goals)])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -784,14 +790,14 @@ def _add_claims(res: Result) -> None:
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """Experiment 1 of Tani, Nishimoto & Paine (2008) at ``scale``, every behaviour in the world.
 
-    Sizes (quick / book / paper): training 100 / 3000 / 50 000 epochs (the paper: 50 000) for
+    Sizes (quick / book / paper): training 100 / 4000 / 50 000 epochs (the paper: 50 000) for
     the nominal network, the τ/2 and 2τ networks and the 5- and 7-goal networks; 2 / 5 / 5
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
     (trained and unseen positions) with 30 / 300 / 600 search steps; basin grid 8 × 8 / 41 × 41
     / 81 × 81; 8 / 48 / 96 contexts along the branch line.
     """
     scale = config.check_scale(scale)
-    epochs = config.by_scale(100, 3000, 50000, scale)
+    epochs = config.by_scale(100, 4000, 50000, scale)
     n_trials = config.by_scale(2, 5, 5, scale)
     n_rec, rec_iters = config.by_scale((1, 30), (2, REC_ITERATIONS), (3, 600), scale)
     n_grid = config.by_scale(8, 41, 81, scale)
@@ -814,7 +820,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     # 1. the nominal network
     net, data, hist = _train_on(GOALS, epochs, seed=seed, progress=progress, desc="τ")
     G = len(GOALS)
-    goal_c0 = goal_contexts(net, data["goal"], G)
+    at_centre = data["position"] == POSITIONS.index("centre")
+    goal_c0 = goal_contexts(net, data["goal"], G, at_centre)
     m["train_mse"] = float(hist[-1])
     m["teacher_success"] = float(np.mean(data["reached"] == data["goal"]))
     arr.update(
@@ -878,7 +885,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         tau = max(1.0, factor * TAU)
         net_t = make_network(data["sense"].shape[0], tau=tau, seed=seed)
         h_t = train(net_t, data["sense"], epochs, progress=progress, desc=f"τ = {tau:g}")
-        ev = evaluate(net_t, goal_contexts(net_t, data["goal"], G), xy_test, rng, n_trials)
+        ev = evaluate(net_t, goal_contexts(net_t, data["goal"], G, at_centre), xy_test, rng,
+                      n_trials)  # fmt: skip
         m[f"tau_{name}_goal_success"] = ev["success"]
         m[f"tau_{name}_position_error"] = ev["position_error"]
         arr[f"tau_{name}_history"] = h_t
@@ -912,7 +920,11 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
                 goals, epochs, seed=seed, progress=progress, desc=f"{n_goals} goals"
             )
         ev = evaluate(
-            net_c, goal_contexts(net_c, data_c["goal"], n_goals), trained_xy, rng, n_trials,
+            net_c,
+            goal_contexts(net_c, data_c["goal"], n_goals, data_c["position"] == 1),
+            trained_xy,
+            rng,
+            n_trials,
             goals=goals,
         )  # fmt: skip
         cap.append(ev["success"])
