@@ -625,3 +625,50 @@ def test_jupyterlab_opens_a_chapter_with_a_live_kernel(tmp_path, chromium):
         except subprocess.TimeoutExpired:
             lab.kill()
             lab.wait(10)
+
+
+# ------------------------------------------------------------------------------ the guide
+GUIDE = CHAPTERS / "INSTRUCTORS.md"
+
+
+def _guide_sections() -> dict[int, str]:
+    text = GUIDE.read_text(encoding="utf-8")
+    parts = re.split(r"^### (\d\d) · ", text, flags=re.M)
+    return {int(n): body for n, body in zip(parts[1::2], parts[2::2])}
+
+
+@pytest.mark.parametrize("chapter", toc.landed(CHAPTERS), ids=lambda c: c.stem)
+def test_the_instructors_guide_covers_each_landed_chapter(chapter):
+    from seqbook import exercises
+
+    sections = _guide_sections()
+    if chapter.number not in sections:
+        pytest.skip(f"chapter {chapter.number:02d} has landed; INSTRUCTORS.md has no section yet")
+    body = sections[chapter.number]
+    for part in ("**Goals.**", "**Prerequisites.**", "**Exercises.**"):
+        assert part in body, f"section {chapter.number:02d} lacks {part}"
+    listed = set(re.findall(r"^\| (\d\d\.\d+) \|", body, flags=re.M))
+    missing = sorted(set(exercises.registered(chapter.number)) - listed)
+    assert not missing, f"INSTRUCTORS.md, chapter {chapter.number:02d}: add exercises {missing}"
+    times = re.search(
+        rf"^\| {chapter.number:02d} \| [^|]+ \| ([\d.]+) \| ([\d.]+) \|",
+        GUIDE.read_text(encoding="utf-8"),
+        flags=re.M,
+    )
+    assert times, f"INSTRUCTORS.md: no measured quick/book minutes for chapter {chapter.number:02d}"
+
+
+def test_the_course_plan_has_twelve_weeks_and_marks_the_landed_chapters():
+    text = GUIDE.read_text(encoding="utf-8")
+    plan = text[text.index("## A 12-week course") :]
+    weeks = re.findall(
+        r"^\| (\d+) \| ([\d, ]+?)(?: §[^|]*)? \| .* \| (landed|planned) \|$", plan, flags=re.M
+    )
+    assert [int(w) for w, _, _ in weeks] == list(range(1, 13))
+    covered = {int(c) for _, chs, _ in weeks for c in chs.split(",")}
+    assert covered == {p.number for p in toc.PLAN}
+    landed = {c.number for c in toc.landed(CHAPTERS)}
+    for _, chs, status in weeks:
+        nums = {int(c) for c in chs.split(",")}
+        if status == "landed":
+            assert nums <= landed, f"the plan marks {sorted(nums)} landed; landed: {sorted(landed)}"
