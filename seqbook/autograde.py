@@ -150,20 +150,21 @@ def _outcomes_from(cell) -> list[dict] | None:
     return None
 
 
-def grade(path, *, scale: str = "quick", timeout: int = 1800) -> GradeReport:
+def grade(path, *, scale: str | None = None, timeout: int = 1800) -> GradeReport:
     """Run the notebook at ``path`` at ``scale`` and grade its exercises.
 
     Parameters
     ----------
     path : path-like
         The student's notebook (``.ipynb``).
-    scale : {"quick", "book", "paper"}
+    scale : {"quick", "book", "paper"}, optional
+        Default: ``$SEQBOOK_SCALE`` or ``book`` (:func:`seqbook.config.scale`).
     timeout : int
         Seconds one cell may run.
     """
     from seqbook.book.execute import cell_errors, run_notebook
 
-    config.check_scale(scale)
+    scale = config.scale() if scale is None else config.check_scale(scale)
     if isinstance(timeout, bool) or not isinstance(timeout, int) or timeout <= 0:
         raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
     path = Path(path)
