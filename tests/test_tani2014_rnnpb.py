@@ -76,7 +76,7 @@ def test_the_nudge_moves_the_ball_toward_the_centre_and_never_past_it():
     np.testing.assert_allclose(w.obj_pos[:, 1], [y0[0] - 0.03, 0.0], atol=1e-12)
 
 
-def _fake_episode(pb, grasp_at=None):
+def _fake_episode(pb, grasp_at=None, rolls=0):
     T = pb.shape[0]
     g = np.zeros((1, T), bool)
     if grasp_at is not None:
@@ -86,7 +86,22 @@ def _fake_episode(pb, grasp_at=None):
         agent = {"pb": pb[None]}
         events = {"grasp": g}
 
+        def count(self, event):
+            assert event == "cross"
+            return np.array([rolls])
+
     return Ep()
+
+
+def test_the_control_must_keep_rolling_not_merely_not_switch():
+    learned = np.array([[0.2, 0.2], [0.8, 0.8]])
+    still = np.full((21, 2), 0.2)
+    ep = _fake_episode(still, rolls=8)
+    assert E.kept_rolling(ep, E.switch_verdict(ep, learned, None))
+    idle = _fake_episode(still, rolls=0)  # no switch, but no play either
+    assert not E.kept_rolling(idle, E.switch_verdict(idle, learned, None))
+    grasped = _fake_episode(still, grasp_at=3, rolls=8)
+    assert not E.kept_rolling(grasped, E.switch_verdict(grasped, learned, None))
 
 
 def test_the_switch_verdict_needs_the_pb_and_the_grasp():

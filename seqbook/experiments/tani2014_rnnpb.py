@@ -239,6 +239,19 @@ def switch_verdict(ep, pb_learned: np.ndarray, perturb_at) -> dict:
             "nearer_2": nearer_2}  # fmt: skip
 
 
+def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
+    """The unperturbed control kept playing play 1: no switch, no grasp, the PB nearer play 1's
+    at the end, and at least ``min_rolls`` rolls (``cross`` events) in the world — a robot that
+    stops playing altogether has not "kept" its play."""
+    rolls = int(ep.count("cross")[0])
+    return bool(
+        not verdict["switched"]
+        and not verdict["grasp"]
+        and not verdict["nearer_2"][-1]
+        and rolls >= min_rolls
+    )
+
+
 # ---------------------------------------------------------------------------------------------
 # the whole experiment
 # ---------------------------------------------------------------------------------------------
@@ -306,10 +319,10 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     kw = dict(window=s["window"], passes=s["passes"], lr=0.05, perturb_at=s["perturb_at"])
     ep_sw, v_sw = switching_run(net, s["T_switch"], **kw)
     res.metrics["switch_happened"] = v_sw["switched"]
-    res.metrics["switch_delay_steps"] = v_sw["delay"]
+    res.metrics["switch_delay_steps"] = v_sw["delay"] if v_sw["switched"] else None
     done("switch")
     ep_no, v_no = switching_run(net, s["T_switch"], **dict(kw, perturb_at=None))
-    res.metrics["no_switch_without_perturbation"] = not v_no["switched"]
+    res.metrics["no_switch_without_perturbation"] = kept_rolling(ep_no, v_no)
     done("no perturbation")
     sweep = []
     for w in s["windows"]:
@@ -340,6 +353,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         switch_prediction=ep_sw.agent["y"],
         switch_pb=ep_sw.agent["pb"],
         switch_q=ep_sw.world["q"],
+        switch_head=ep_sw.world["head"],
         switch_obj_pos=ep_sw.world["obj_pos"],
         switch_hands=ep_sw.world["hands"],
         switch_grasp=np.asarray(ep_sw.events["grasp"]),
@@ -409,5 +423,6 @@ def _add_claims(res: Result) -> None:
         m["no_switch_without_perturbation"],
         id="no_switch_unperturbed",
         source=OURS,
-        criterion="the unperturbed run does not switch (same rule)",
+        criterion="the unperturbed run keeps rolling: ≥ 2 cross events, no grasp, PB nearer "
+        "play 1's at the end",
     )
