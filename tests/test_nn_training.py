@@ -271,3 +271,20 @@ def test_regress_pb_path():
     for i in range(5):
         y = m.forward(b.inputs, index=[0, 0, 0], pb=path[i])["y"]
         assert np.isclose(hist[i], np.mean((y - b.targets) ** 2), rtol=1e-10)
+
+
+def test_rnnpb_infers_its_initial_context_under_a_chosen_pb():
+    rng = np.random.default_rng(39)
+    m = nn.RNNPB(2, 5, 4, 2, n_seq=2, c0_units=[0, 1], rng=rng)
+    m.params["rho"][:] = [[-2.0, 2.0], [2.0, -2.0]]
+    obs = rng.uniform(0.2, 0.8, (3, 8, 2))
+    c0, hist = m.infer_initial_state(obs, iterations=5, lr=0.1, index=[1, 1, 0])
+    assert c0.shape == (3, 2) and hist[-1] <= hist[0]
+    # the loss measured is the one under the PB of the chosen sequences
+    b = nn.next_step_batch(obs)
+    y = m.forward(b.inputs, index=[1, 1, 0], c0=np.zeros((3, 2)))["y"]
+    assert np.isclose(hist[0], np.mean((y - b.targets) ** 2), rtol=1e-10)
+    with pytest.raises(ValueError, match=r"index must lie in \[0, n_seq=2\)"):
+        m.infer_initial_state(obs, iterations=2)  # default rows 0..B-1: three rows, two PBs
+    with pytest.raises(ValueError, match=r"CTRNN has none"):
+        nn.CTRNN(2, 4, 2, c0_units=[0]).infer_initial_state(obs, iterations=2, index=[0, 0, 0])

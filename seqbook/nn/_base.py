@@ -308,6 +308,7 @@ class ModelBase(Checkpointable):
         c0_init=None,
         *,
         return_path: bool = False,
+        index=None,
     ):
         """Recognition: fit ``c0`` of each observed sequence with the weights frozen.
 
@@ -333,6 +334,9 @@ class ModelBase(Checkpointable):
             CTRNN/MTRNN, logit 0 = activation 0.5 for the Jordan models).
         return_path : bool
             Also return the search path.
+        index : int or array (B,), optional
+            RNNPB only: the training sequences whose learned PB is held while ``c0`` is
+            searched (default ``0..B-1``, as in :meth:`forward`).
 
         Returns
         -------
@@ -346,13 +350,18 @@ class ModelBase(Checkpointable):
         if not self.c0_units.size:
             raise ValueError(self._no_c0_message)
         iterations = check_int("iterations", iterations)
+        if index is not None and "rho" not in self.params:
+            raise ValueError(
+                f"index selects the learned PB held during the search; {type(self).__name__} "
+                f"has none (leave index=None)"
+            )
         problem = self._recognition_problem(observed, mask, closed_loop)
         variables = {"c0": self._c0_start(problem["B"], c0_init)}
         extra = {}
         if optimizer == "sgd" and self._recognition_momentum is not None:
             extra = {"momentum": self._recognition_momentum}
         opt = make_optimizer(optimizer, lr, **extra)
-        objective = self._recognition_objective(problem, fit_c0=True, fit_pb=False, index=None)
+        objective = self._recognition_objective(problem, fit_c0=True, fit_pb=False, index=index)
         hist, path = self._search(
             variables,
             objective,

@@ -114,6 +114,7 @@ class RecurrentModel(Protocol):
         c0_init=None,
         *,
         return_path: bool = False,
+        index=None,
     ):
         """Search ``c0`` of observed sequences with the weights frozen."""
 
