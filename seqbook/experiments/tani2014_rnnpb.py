@@ -40,7 +40,10 @@ from seqbook.experiments import OURS, Result
 from seqbook.robots import humanoid as hum
 from seqbook.tasks import tutor
 
-DESCRIPTION = "RNNPB ball play (Tani 2014 §III-A): learn, recognise and switch intentions"
+DESCRIPTION = (
+    "Chapter 08: RNNPB ball play — two plays in one network with PB, generated in the world, "
+    "recognised from vision, switched by online PB regression (Tani 2014, §III-A)"
+)
 METRICS = (
     "train_rmse",
     "pb_separation",
