@@ -69,8 +69,11 @@ WRONG = {
     ],
     "01.2": [(10, "too many"), (8, "too few")],
     "01.3": [(1, "wrong turn"), (6, "smaller depth")],
-    "01.4": [(["B", "C", "D"], "wrong order"), (["C", "D", "C"], "present item"),
-             (["D", "C"], "holds 3 items")],  # fmt: skip
+    "01.4": [
+        (["B", "C", "D"], "wrong order"),
+        (["C", "D", "C"], "present item"),
+        (["D", "C"], "holds 3 items"),
+    ],  # fmt: skip
     "02.1": [(60, "counts every presentation twice"), (20, "too few")],
     "02.2": [(1, "wrong branch"), (5, "smaller depth")],
     "02.3": [(lambda n, K: K * n, "too many"), (lambda n, K: K * n - 3, "too few")],
