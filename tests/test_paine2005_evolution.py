@@ -131,3 +131,73 @@ def test_claims_hold_and_fail_by_their_criteria():
         res = _metrics(**kw)
         assert not res.claim(cid)["holds"], cid
         assert all(c["holds"] for c in res.claims if c["id"] != cid), cid
+
+
+# ------------------------------------------------------------------ the chapter's exercises
+def test_exercise_checks(result):
+    from seqbook.exercises import ch07, check, get
+    from seqbook.robots.controllers import bottleneck_layout
+
+    ch07._STATE.clear()
+    with pytest.raises(TypeError):
+        ch07.use("not a result")
+    assert check("07.3", [0.5, 0.5], quiet=True).status == "failed"  # no result handed over
+    ch07.use(result)
+    lay = bottleneck_layout()
+    n = int(lay.mask.sum() + lay.mask_in.sum() + 2 * 11 + 16)
+    assert check("07.1", n, quiet=True).ok
+    for wrong in (11 * 11 + 11 * 8 + 22 + 16, n - 16, n - 11, n + 1):
+        out = check("07.1", wrong, quiet=True)
+        assert not out.ok and str(n) not in out.message
+    # 07.3 / 07.4: judged by running the champion
+    cm, grid = result.arrays["clamp_map"], result.arrays["clamp_grid"]
+    for side, ok in (("R", True), ("L", False), ("none", False)):
+        hit = np.argwhere(cm == side)
+        if hit.size:
+            i, j = hit[0]
+            assert check("07.3", (grid[i], grid[j]), quiet=True).ok is ok, side
+    tm, tg = result.arrays["tn_map"], result.arrays["tn_grid"]
+    target = ch07.target_goal()
+    i, j = np.argwhere(tm == target)[0]
+    assert check("07.4", (tg[i], tg[j]), quiet=True).ok
+    other = np.argwhere((tm != target) & (tm != ""))
+    if other.size:
+        i, j = other[0]
+        out = check("07.4", (tg[i], tg[j]), quiet=True)
+        assert not out.ok and target not in out.message
+    with pytest.raises(ValueError):
+        ch07._pair([0.5, 1.5], "x")
+    assert check("07.5", "b", quiet=True).ok and not check("07.5", "a", quiet=True).ok
+    assert check("07.6", "c", quiet=True).ok and not check("07.6", "d", quiet=True).ok
+    assert get("07.2").section == "The genetic algorithm"
+
+
+def test_exercise_mutation_check_names_the_slip():
+    from seqbook.exercises import ch07, check
+
+    off, on = ch07._rise(0.0), ch07._rise(0.2)
+    assert off == 0.0
+    assert check("07.2", (off, on), quiet=True).ok
+    out = check("07.2", (0.5, on), quiet=True)
+    assert not out.ok and "selection only copies" in out.message
+    assert not check("07.2", (off, on + 1), quiet=True).ok
+
+
+def test_every_hint_points_to_a_section_of_the_chapter():
+    import json
+    from pathlib import Path
+
+    from seqbook import exercises
+
+    nb = Path(__file__).resolve().parents[1] / "chapters" / "07_evolving_a_hierarchy.ipynb"
+    heads = [
+        line.lstrip("#").strip()
+        for cell in json.loads(nb.read_text())["cells"]
+        if cell["cell_type"] == "markdown"
+        for line in "".join(cell["source"]).splitlines()
+        if line.startswith("#")
+    ]
+    ids = exercises.registered(7)
+    assert len(ids) >= 5
+    for ex_id in ids:
+        assert any(exercises.get(ex_id).section in h for h in heads), ex_id
