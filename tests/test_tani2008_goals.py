@@ -95,6 +95,21 @@ def test_uncertainty_exponent_of_a_straight_and_of_a_rough_boundary():
     assert np.isnan(alpha_none)
 
 
+def test_boundary_line_crosses_the_border_of_two_basins():
+    axis = np.linspace(0.1, 0.9, 9)
+    b = np.full((9, 9), -1)
+    b[:, :4] = 0
+    b[:, 5:] = 2  # goals 0 and 2 do not touch: a column of "none" between them
+    assert E.boundary_line(b, axis, np.array([0.5, 0.5])) is None
+    b[:, 4] = 2
+    start, end = E.boundary_line(b, axis, np.array([0.5, 0.5]), reach=1)
+    assert start[0] < axis[3] < axis[4] < end[0] and np.isclose(start[1], end[1])
+    # the nearest learned context decides the recognised goal
+    learned = logit(np.array([[0.2, 0.2], [0.25, 0.2], [0.8, 0.8]]))
+    got = E.nearest_goal(logit(np.array([[0.3, 0.3], [0.7, 0.6]])), learned, [1, 1, 0])
+    assert got.tolist() == [1, 0]
+
+
 def _metrics_all_holding() -> dict:
     """Metrics for which every claim holds (the broken-ingredient tests change one)."""
     return {

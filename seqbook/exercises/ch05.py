@@ -147,8 +147,7 @@ def _recognise(answer):
     res = _STATE.get("result")
     if res is None:
         _net()
-    goal_c0 = res.arrays["goal_c0"]
-    g = int(E.nearest_goal(logit(a)[None], goal_c0)[0])
+    g = int(E.nearest_goal(logit(a)[None], res.arrays["c0"], res.arrays["c0_goal"])[0])
     if g == E.GOALS.index("move_right"):
         return True, "the search ended in the move_right cluster: the goal shown was moving right"
     return False, f"this context lies nearest the {E.GOALS[g]} cluster, not the goal shown"

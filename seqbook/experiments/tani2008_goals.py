@@ -508,10 +508,36 @@ def recognise(net, sense: np.ndarray, *, iterations: int = REC_ITERATIONS, lr: f
     return c0, expit(path)
 
 
-def nearest_goal(c0: np.ndarray, goal_c0: np.ndarray) -> np.ndarray:
-    """Index of the nearest goal representative, in the plane of activations, shape (B,)."""
-    a, g = expit(np.asarray(c0)), expit(np.asarray(goal_c0))
-    return np.argmin(np.linalg.norm(a[:, None, :] - g[None, :, :], axis=-1), axis=1)
+def nearest_goal(c0: np.ndarray, contexts: np.ndarray, goal_of=None) -> np.ndarray:
+    """The goal of the nearest of ``contexts`` (logits, (K, 2)), in the plane of activations:
+    with ``goal_of`` (K,) the contexts are learned ones with their goals (the nearest cluster
+    member decides, as the converged point "in the neighbourhood of the appropriate goal
+    cluster" of Fig. 7); without, row ``g`` of ``contexts`` is goal ``g``. Shape (B,)."""
+    a, g = expit(np.asarray(c0)), expit(np.asarray(contexts))
+    nearest = np.argmin(np.linalg.norm(a[:, None, :] - g[None, :, :], axis=-1), axis=1)
+    return nearest if goal_of is None else np.asarray(goal_of)[nearest]
+
+
+def boundary_line(basins: np.ndarray, axis: np.ndarray, near, reach: int = 3):
+    """A line across a border between two goals' basins: the two neighbouring grid cells with
+    different goals (both reached) nearest to ``near`` (activations, (2,)), extended by
+    ``reach`` cells on either side. Returns ``(start, end)`` activations, or None when no two
+    goals' basins touch on the grid."""
+    b = np.asarray(basins)
+    pts, best = np.stack(np.meshgrid(axis, axis), axis=-1), None
+    for di, dj in ((0, 1), (1, 0)):
+        a_, b_ = b[: b.shape[0] - di, : b.shape[1] - dj], b[di:, dj:]
+        ii, jj = np.nonzero((a_ != b_) & (a_ >= 0) & (b_ >= 0))
+        for i, j in zip(ii, jj):
+            p, q = pts[i, j], pts[i + di, j + dj]
+            d = np.linalg.norm(0.5 * (p + q) - near)
+            if best is None or d < best[0]:
+                best = (d, p, q)
+    if best is None:
+        return None
+    _, p, q = best
+    step = q - p
+    return np.clip(p - reach * step, 0.005, 0.995), np.clip(q + reach * step, 0.005, 0.995)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -723,7 +749,7 @@ def _add_claims(res: Result) -> None:
         ra >= 0.9,
         id="recognition",
         source=f"{_TANI08}, §3.3, Fig. 7",
-        criterion="≥ 90 % of the observed sequences end nearest their goal's cluster",
+        criterion="≥ 90 % of the observed sequences end nearest a context learned for their goal",
     )
     g0, gh, gd = m["goal_success"], m["tau_half_goal_success"], m["tau_double_goal_success"]
     e0, eh, ed = m["position_error"], m["tau_half_position_error"], m["tau_double_position_error"]
@@ -870,7 +896,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     unseen_xy = np.concatenate([INTERPOLATED_XY, [object_position("left+1")]])
     obs = teaching_data(seed + 3, repeats=n_rec, object_xy=np.concatenate([trained_xy, unseen_xy]))
     rec_c0, path = recognise(net, obs["sense"], iterations=rec_iters)
-    rec_goal = nearest_goal(rec_c0, goal_c0)
+    rec_goal = nearest_goal(rec_c0, net.params["c0"], data["goal"])
     unseen = obs["position"] >= len(POSITIONS)
     m["recognition_accuracy"] = float(np.mean(rec_goal == obs["goal"]))
     m["recognition_accuracy_unseen"] = float(np.mean((rec_goal == obs["goal"])[unseen]))
@@ -899,14 +925,18 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     m["basin_fractions"] = fr
     alpha, f_k = uncertainty_exponent(basins)
     m["basin_uncertainty_exponent"] = alpha
-    # the line joins the two goal representatives that lie closest together
+    # a line across the border of two basins (nearest the lift representative), or, when no two
+    # basins touch on the grid, the line between the two closest goal representatives
     ga = expit(goal_c0)
-    pairs = [(i, j) for i in range(G) for j in range(i + 1, G)]
-    i, j = min(pairs, key=lambda p: np.linalg.norm(ga[p[0]] - ga[p[1]]))
-    br = branch_along_line(net, ga[i], ga[j], n_line)
+    line = boundary_line(basins, axis, ga[0])
+    if line is None:
+        pairs = [(i, j) for i in range(G) for j in range(i + 1, G)]
+        i, j = min(pairs, key=lambda p: np.linalg.norm(ga[p[0]] - ga[p[1]]))
+        line = (ga[i], ga[j])
+    br = branch_along_line(net, line[0], line[1], n_line)
     m["branch_point_found"] = bool(br["found"])
     m["branch_step"] = int(br["branch_step"])
-    arr.update(basin_axis=axis, basins=basins, basin_f_k=f_k, branch_goals=np.array([i, j]))
+    arr.update(basin_axis=axis, basins=basins, basin_f_k=f_k)
     arr.update({f"branch_{k}": v for k, v in br.items() if k not in ("found", "branch_step")})
     done("basins")
 
