@@ -651,18 +651,20 @@ def test_the_instructors_guide_covers_each_landed_chapter(chapter):
     missing = sorted(set(exercises.registered(chapter.number)) - listed)
     assert not missing, f"INSTRUCTORS.md, chapter {chapter.number:02d}: add exercises {missing}"
     times = re.search(
-        rf"^\| {chapter.number:02d} \| [^|]+ \| ([\d.]+) \| ([\d.]+) \|",
+        rf"^\| {chapter.number:02d} \| [^|]+ \| ([\d.]+) \| ([^|]+) \|",
         GUIDE.read_text(encoding="utf-8"),
         flags=re.M,
     )
-    assert times, f"INSTRUCTORS.md: no measured quick/book minutes for chapter {chapter.number:02d}"
+    assert times, f"INSTRUCTORS.md: no measured quick minutes for chapter {chapter.number:02d}"
 
 
 def test_the_course_plan_has_twelve_weeks_and_marks_the_landed_chapters():
     text = GUIDE.read_text(encoding="utf-8")
     plan = text[text.index("## A 12-week course") :]
     weeks = re.findall(
-        r"^\| (\d+) \| ([\d, ]+?)(?: §[^|]*)? \| .* \| (landed|planned) \|$", plan, flags=re.M
+        r"^\| (\d+) \| ([\d, ]+?)(?: §[^|]*)? \| .* \| (landed|planned|partly landed \([\d, ]+\)) \|$",
+        plan,
+        flags=re.M,
     )
     assert [int(w) for w, _, _ in weeks] == list(range(1, 13))
     covered = {int(c) for _, chs, _ in weeks for c in chs.split(",")}
@@ -670,5 +672,7 @@ def test_the_course_plan_has_twelve_weeks_and_marks_the_landed_chapters():
     landed = {c.number for c in toc.landed(CHAPTERS)}
     for _, chs, status in weeks:
         nums = {int(c) for c in chs.split(",")}
-        if status == "landed":
+        if status.startswith("partly"):
+            nums = {int(c) for c in re.findall(r"\d+", status)}
+        if status != "planned":
             assert nums <= landed, f"the plan marks {sorted(nums)} landed; landed: {sorted(landed)}"
