@@ -109,7 +109,7 @@ def _name(mu: complex, kind: str, tol: float = 1e-4) -> str:
     return "branch point"
 
 
-def _solve_at(F, jacobian, x, p, kind, tol, max_iter):
+def _solve_at(F, jacobian, x, p, *, kind, tol, max_iter):
     xs, ok, _ = newton(
         lambda y: F(y, p),
         x[None],
@@ -121,12 +121,12 @@ def _solve_at(F, jacobian, x, p, kind, tol, max_iter):
     return xs[0], bool(ok[0])
 
 
-def _bisect(F, jacobian, x_lo, p_lo, p_hi, n_lo, kind, tol, max_iter, n_bisect=60):
+def _bisect(F, jacobian, *, x_lo, p_lo, p_hi, n_lo, kind, tol, max_iter, n_bisect=60):
     """Locate where the count of unstable eigenvalues changes between ``p_lo`` and ``p_hi``."""
     x_c = x_lo
     for _ in range(n_bisect):
         p_mid = 0.5 * (p_lo + p_hi)
-        x_mid, ok = _solve_at(F, jacobian, x_c, p_mid, kind, tol, max_iter)
+        x_mid, ok = _solve_at(F, jacobian, x_c, p_mid, kind=kind, tol=tol, max_iter=max_iter)
         if ok:
             ev = eigen_sorted(_jac(F, jacobian, x_mid[None], p_mid), kind)[0]
         if ok and _n_unstable(ev, kind) == n_lo:
@@ -187,7 +187,7 @@ def continue_natural(
         raise ValueError(f"x0 must be finite, got {x0!r}")
     xs, evs, ps, bifs = [], [], [], []
     for p in params:
-        x_new, ok = _solve_at(F, jacobian, x, p, kind, tol, max_iter)
+        x_new, ok = _solve_at(F, jacobian, x, p, kind=kind, tol=tol, max_iter=max_iter)
         if ok and len(xs) >= 2:
             last = np.linalg.norm(xs[-1] - xs[-2])
             ok = np.linalg.norm(x_new - xs[-1]) <= max_jump_ratio * last + 1e-9
@@ -212,7 +212,15 @@ def continue_natural(
         if ps and _n_unstable(ev, kind) != _n_unstable(evs[-1], kind):
             if refine:
                 p_c, x_c, mu = _bisect(
-                    F, jacobian, xs[-1], ps[-1], p, _n_unstable(evs[-1], kind), kind, tol, max_iter
+                    F,
+                    jacobian,
+                    x_lo=xs[-1],
+                    p_lo=ps[-1],
+                    p_hi=p,
+                    n_lo=_n_unstable(evs[-1], kind),
+                    kind=kind,
+                    tol=tol,
+                    max_iter=max_iter,
                 )
             else:
                 p_c, x_c, mu = 0.5 * (ps[-1] + p), 0.5 * (xs[-1] + x_new), _critical(ev, kind)
@@ -272,7 +280,8 @@ def continue_arclength(
     kind = _check_kind(kind)
     n_steps = positive_int(n_steps, "n_steps")
     lo, hi = float(min(p_range)), float(max(p_range))
-    x, ok = _solve_at(F, jacobian, np.array(x0, dtype=float).ravel(), float(p0), kind, tol, 50)
+    x0_flat = np.array(x0, dtype=float).ravel()
+    x, ok = _solve_at(F, jacobian, x0_flat, float(p0), kind=kind, tol=tol, max_iter=50)
     if not ok:
         raise ValueError(f"Newton did not converge at p0 = {p0} from x0 = {x0!r}")
     n = x.size

@@ -165,9 +165,11 @@ class ModelAgent:
             if any(v is not None for v in self.init.values()):
                 raise ValueError("give initial (a whole state) or index/c0/pb/context, not both")
         self.initial = initial
-        self.input_groups = None if input_groups is None else {
-            k: np.asarray(v, dtype=int).reshape(-1) for k, v in input_groups.items()
-        }  # fmt: skip
+        self.input_groups = (
+            None
+            if input_groups is None
+            else {k: np.asarray(v, dtype=int).reshape(-1) for k, v in input_groups.items()}
+        )
         self.record_states = bool(record_states)
         self.name = name
         self._world_groups = None
@@ -639,8 +641,15 @@ class FunctionAgent:
     name : str
     """
 
-    def __init__(self, fn: Callable, *, reads: str = "sensation", batched: bool = True,
-                 reset: Callable | None = None, name: str = "function"):  # fmt: skip
+    def __init__(
+        self,
+        fn: Callable,
+        *,
+        reads: str = "sensation",
+        batched: bool = True,
+        reset: Callable | None = None,
+        name: str = "function",
+    ):
         if not callable(fn):
             raise TypeError(f"fn must be callable, got {type(fn).__name__}")
         if reads not in ("sensation", "world"):

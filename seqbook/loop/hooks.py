@@ -262,7 +262,7 @@ def set_pose(at_step, poses, *, rows=None) -> Hook:
 class _Clamp(Hook):
     name = "clamp"
 
-    def __init__(self, group, values, start, stop, what, agent):
+    def __init__(self, group, values, *, start, stop, what, agent):
         self.group, self.what, self.who = group, what, agent
         self.start_, self.stop = _window(start, stop)
         self.values = None if values is None else check_finite_array("values", values)
@@ -314,8 +314,9 @@ class _Clamp(Hook):
             self._release()
 
 
-def clamp(group, values=None, *, start: int = 0, stop: int | None = None, what: str = "a",
-          agent=None) -> Hook:  # fmt: skip
+def clamp(
+    group, values=None, *, start: int = 0, stop: int | None = None, what: str = "a", agent=None
+) -> Hook:
     """Hold a group of units at ``values`` on the steps ``start <= t < stop``.
 
     Before each such step the group's units in the agent's state are set to ``values`` (and
@@ -343,13 +344,13 @@ def clamp(group, values=None, *, start: int = 0, stop: int | None = None, what: 
     lags by that one update; the Jordan models and the MTRNN's slow units feed the output only
     through the next step and are held exactly.
     """
-    return _Clamp(group, values, start, stop, what, agent)
+    return _Clamp(group, values, start=start, stop=stop, what=what, agent=agent)
 
 
 class _Noise(Hook):
     name = "noise"
 
-    def __init__(self, group, std, rng, start, stop, what, agent):
+    def __init__(self, group, std, rng, *, start, stop, what, agent):
         self.group, self.what, self.who = group, what, agent
         self.rng = check_generator("rng", rng)
         self.std = check_finite_array("std", std)
@@ -389,8 +390,16 @@ class _Noise(Hook):
         return {} if self.drawn is None else {"noise": self.drawn}
 
 
-def noise(group, std, rng: np.random.Generator, *, start: int = 0, stop: int | None = None,
-          what: str = "u", agent=None) -> Hook:  # fmt: skip
+def noise(
+    group,
+    std,
+    rng: np.random.Generator,
+    *,
+    start: int = 0,
+    stop: int | None = None,
+    what: str = "u",
+    agent=None,
+) -> Hook:
     """Add ``std * N(0, 1)`` to a group of units before each step ``start <= t < stop``.
 
     Parameters
@@ -406,7 +415,7 @@ def noise(group, std, rng: np.random.Generator, *, start: int = 0, stop: int | N
 
     The noise drawn is recorded as ``Episode.hooks["noise.noise"]`` (B, T, n_group).
     """
-    return _Noise(group, std, rng, start, stop, what, agent)
+    return _Noise(group, std, rng, start=start, stop=stop, what=what, agent=agent)
 
 
 class _Lesion(Hook):
@@ -420,7 +429,11 @@ class _Lesion(Hook):
         self.fix = fix
         self.at = check_integer("at_step", at_step, minimum=0)
         self.who = agent
-        self.clamp = None if fix is None else _Clamp(fix, None, self.at, None, "a", agent)
+        self.clamp = (
+            None
+            if fix is None
+            else _Clamp(fix, None, start=self.at, stop=None, what="a", agent=agent)
+        )
 
     def start(self, env, agent) -> None:
         self.agent = _target(agent, "lesion", "set_units", self.who)
@@ -528,7 +541,7 @@ def cut_sense(dims, *, start: int = 0, stop: int | None = None, agent=None) -> H
 class _SensorNoise(Hook):
     name = "sensor_noise"
 
-    def __init__(self, std, rng, dims, start, stop):
+    def __init__(self, std, rng, *, dims, start, stop):
         self.rng = check_generator("rng", rng)
         self.std = check_finite_array("std", std)
         if np.any(self.std < 0):
@@ -555,10 +568,11 @@ class _SensorNoise(Hook):
         return s
 
 
-def sensor_noise(std, rng: np.random.Generator, *, dims=None, start: int = 0,
-                 stop: int | None = None) -> Hook:  # fmt: skip
+def sensor_noise(
+    std, rng: np.random.Generator, *, dims=None, start: int = 0, stop: int | None = None
+) -> Hook:
     """Add ``std * N(0, 1)`` to the sensation (all dims or ``dims``) on steps in [start, stop).
 
     The world is not changed; the agent senses the noisy values (and the episode records them).
     """
-    return _SensorNoise(std, rng, dims, start, stop)
+    return _SensorNoise(std, rng, dims=dims, start=start, stop=stop)

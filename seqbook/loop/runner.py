@@ -30,8 +30,10 @@ def _check_hooks(hooks) -> list:
         hooks = [hooks]
     out = list(hooks)
     for h in out:
-        if not any(callable(getattr(h, m, None)) for m in
-                   ("before_step", "sensation", "after_act", "command")):  # fmt: skip
+        if not any(
+            callable(getattr(h, m, None))
+            for m in ("before_step", "sensation", "after_act", "command")
+        ):
             raise TypeError(f"hooks must be seqbook.loop hooks, got {type(h).__name__}")
     return out
 
