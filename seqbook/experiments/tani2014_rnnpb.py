@@ -22,8 +22,14 @@ play share it through ``Batch.index``). Then, all judged in the simulated world:
    passes over a 30-step window at every step) and the robot acts on the regressor's prediction;
    at step ``PERTURB_AT`` the ball is moved ``NUDGE`` metres toward the centre line. A switch is
    PB nearer play 2's than play 1's at the end *and* a grasp in the world after the nudge; the
-   same run without the nudge must not switch; ``window_sweep`` repeats the nudge for three
-   window lengths (our addition).
+   same run without the nudge must keep rolling (``kept_rolling``: no switch, no grasp, at least
+   two rolls); ``window_sweep`` repeats the nudge for three window lengths (our addition).
+
+Measured (seed 0, ``book``, on a loaded 2-core machine: the experiment 5-12 min): train RMSE
+0.0128 (paper < 0.0003), PB separation 3.8, recognition 6/6, but from either learned PB the
+robot's hands miss the ball (no cross, grasp or land event), the online regression drifts toward
+play 2's PB without a grasp, and the unperturbed robot does not roll either: the generation, switch
+and control claims do not hold at this budget.
 
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
