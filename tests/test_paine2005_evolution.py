@@ -74,11 +74,18 @@ def test_tn_purities_see_a_hierarchy_and_its_absence():
     first = np.where(i < n // 2, "L", "R")  # two big halves
     third = np.where(j % 2 == 0, "L", "R")  # fine stripes
     hier = np.char.add(np.char.add(first, "L"), third)
-    p1, p3, frac = P.tn_purities(hier)
-    assert p1 == 1.0 and p3 == 0.5 and frac == 1.0
+    p1, p3, frac, c1, c3 = P.tn_purities(hier)
+    assert p1 == 1.0 and p3 == 0.5 and frac == 1.0 and c1 == c3 == 0.5
+    assert P.purity_gain(p1, c1) == 1.0 and P.purity_gain(p3, c3) == 0.0
     flipped = np.char.add(np.char.add(third, "L"), first)  # first turn finely mixed
-    q1, q3, _ = P.tn_purities(flipped)
+    q1, q3, *_ = P.tn_purities(flipped)
     assert q1 < q3
+    # an unordered map whose third turn is mostly R: high purity, but only chance
+    rng = np.random.default_rng(0)
+    noisy = np.char.add(np.where(rng.random((n, n)) < 0.5, "LL", "RL"),
+                        np.where(rng.random((n, n)) < 0.85, "R", "L"))  # fmt: skip
+    r1, r3, _, d1, d3 = P.tn_purities(noisy)
+    assert r3 > r1 and abs(P.purity_gain(r3, d3)) < 0.2 and abs(P.purity_gain(r1, d1)) < 0.35
     assert np.isnan(P.tn_purities(np.full((4, 4), ""))[0])
 
 
@@ -108,6 +115,7 @@ def _metrics(**kw):
          "motor_tau_over_upper_tau_runs": 3,
          "bn_clamp_fractions": {"left": 0.4, "right": 0.4, "collision": 0.2},
          "tn_map_first_turn_purity": 0.9, "tn_map_third_turn_purity": 0.6,
+         "tn_map_first_turn_chance": 0.5, "tn_map_third_turn_chance": 0.5,
          "decoupled_upper_correlation": 0.95, "pymunk_replay_agreement": 1.0}  # fmt: skip
     m.update(kw)
     res = Result(metrics=m)

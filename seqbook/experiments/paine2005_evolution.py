@@ -21,8 +21,10 @@ task neurons). What is run:
    - the task-neuron map (Fig. 18): the robot started from every point of a grid of task-neuron
      initial activations; the plane is cut into 4 × 4 cells, and the *purity* of the first
      (third) turn is the fraction of goal-reaching starts whose first (third) turn is the
-     majority turn of their cell (``seqbook.analysis.purity``). A hierarchical map has large
-     first-turn regions (high purity) and fine third-turn regions (lower purity);
+     majority turn of their cell (``seqbook.analysis.purity``), compared with its chance level
+     (the majority turn's share over the whole plane) as ``(purity − chance) / (1 − chance)``.
+     A hierarchical map has large first-turn regions (a high gain) and fine third-turn regions
+     (a lower one);
    - the decoupling test (Fig. 19): each of its task states is run intact and with the
      lower → bottleneck connections cut from the start; the Pearson correlation of the upper
      neurons' activations (all steps, neurons and goal-reaching states pooled) measures how
@@ -98,6 +100,8 @@ METRICS: tuple[str, ...] = (
     "bn_clamp_fractions",
     "tn_map_first_turn_purity",
     "tn_map_third_turn_purity",
+    "tn_map_first_turn_chance",
+    "tn_map_third_turn_chance",
     "tn_map_goal_fraction",
     "decoupled_upper_correlation",
     "pymunk_replay_agreement",
@@ -188,20 +192,39 @@ def tn_map(genome: NetworkGenome, g: np.ndarray, grid: np.ndarray, n_steps: int,
     return np.array([x or "" for x in goals]).reshape(n, n)
 
 
-def tn_purities(goal_map: np.ndarray, cells: int = TN_CELLS) -> tuple[float, float, float]:
-    """(first-turn purity, third-turn purity, fraction of starts reaching a goal) of a map."""
+def tn_purities(goal_map: np.ndarray, cells: int = TN_CELLS) -> tuple:
+    """Purities of a task-neuron map: ``(first, third, goal_fraction, first_chance,
+    third_chance)``.
+
+    ``first`` (``third``): the fraction of goal-reaching starts whose first (third) turn is the
+    majority turn of their cell (of ``cells`` × ``cells``); ``*_chance``: the same with one
+    cell for the whole plane (the majority turn's share), the purity of a map without any
+    spatial order. ``goal_fraction``: starts that reach a goal."""
     n = goal_map.shape[0]
     idx = np.minimum(np.arange(n) * cells // n, cells - 1)
     cell = (idx[:, None] * cells + idx[None, :]).ravel()
     flat = goal_map.ravel()
     ok = flat != ""
     if ok.sum() == 0:
-        return float("nan"), float("nan"), 0.0
+        nan = float("nan")
+        return nan, nan, 0.0, nan, nan
     first = np.array([s[0] for s in flat[ok]])
     third = np.array([s[2] for s in flat[ok]])
+
+    def chance(lab):
+        return float(max(np.mean(lab == "L"), np.mean(lab == "R")))
+
     # "cluster purity": each cell consistently gets one turn
     return (float(purity(cell[ok], first).overall), float(purity(cell[ok], third).overall),
-            float(ok.mean()))  # fmt: skip
+            float(ok.mean()), chance(first), chance(third))  # fmt: skip
+
+
+def purity_gain(p: float, chance: float) -> float:
+    """How far a purity lies from chance towards 1: ``(p − chance) / (1 − chance)`` (NaN when
+    every start makes the same turn)."""
+    if not (np.isfinite(p) and np.isfinite(chance)) or chance >= 1:
+        return float("nan")
+    return float((p - chance) / (1.0 - chance))
 
 
 def decoupling(genome: NetworkGenome, g: np.ndarray, n_steps: int, maze=None,
@@ -292,14 +315,19 @@ def _add_claims(res: Result) -> None:
         criterion="left ≥ 0.1, right ≥ 0.1 and collision > 0 of the clamped plane (champion)",
     )  # fmt: skip
     p1, p3 = m["tn_map_first_turn_purity"], m["tn_map_third_turn_purity"]
+    g1 = purity_gain(p1, m["tn_map_first_turn_chance"])
+    g3 = purity_gain(p3, m["tn_map_third_turn_chance"])
     res.add_claim(
         "The task-neuron initial-state plane is split first by the first turn, more finely by "
         "the later ones",
         "hierarchical partition by 1st, 2nd, 3rd turn (Fig. 18)",
-        f"purity in {TN_CELLS}×{TN_CELLS} cells: first turn {p1:.2f}, third turn {p3:.2f}",
-        bool(np.isfinite(p1) and np.isfinite(p3) and p1 > p3), id="tn_map_hierarchical",
+        f"purity in {TN_CELLS}×{TN_CELLS} cells: first turn {p1:.2f} (chance "
+        f"{m['tn_map_first_turn_chance']:.2f}), third turn {p3:.2f} (chance "
+        f"{m['tn_map_third_turn_chance']:.2f})",
+        bool(np.isfinite(g1) and np.isfinite(g3) and g1 > g3), id="tn_map_hierarchical",
         source=f"{SOURCE}, §5.2, Fig. 18",
-        criterion=f"first-turn purity > third-turn purity over {TN_CELLS}×{TN_CELLS} cells",
+        criterion=f"over {TN_CELLS}×{TN_CELLS} cells, (purity − chance) / (1 − chance) of the "
+        "first turn > that of the third turn",
     )  # fmt: skip
     c = m["decoupled_upper_correlation"]
     res.add_claim(
@@ -374,8 +402,9 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     res.arrays["clamp_grid"], res.arrays["clamp_map"] = grid_c, cmap
     grid_t = np.linspace(0.05, 0.95, cfg["tn_grid"])
     gmap = tn_map(gb, g, grid_t, steps, maze)
-    p1, p3, frac = tn_purities(gmap)
+    p1, p3, frac, c1, c3 = tn_purities(gmap)
     m["tn_map_first_turn_purity"], m["tn_map_third_turn_purity"] = p1, p3
+    m["tn_map_first_turn_chance"], m["tn_map_third_turn_chance"] = c1, c3
     m["tn_map_goal_fraction"] = frac
     res.arrays["tn_grid"], res.arrays["tn_map"] = grid_t, gmap
     dec = decoupling(gb, g, steps, maze)
@@ -396,6 +425,6 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     return res
 
 
-__all__ = ["run", "settings", "evolve_run", "clamp_map", "tn_map", "tn_purities", "decoupling",
+__all__ = ["run", "settings", "evolve_run", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
            "tau_ratio", "replay", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip
