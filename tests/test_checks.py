@@ -123,3 +123,30 @@ def test_nn_checks_is_a_stub_of_the_shared_module():
 
     for name in ("check_finite_array", "check_int", "check_mix", "check_tau", "check_units"):
         assert getattr(nn_checks, name) is getattr(C, name)
+
+
+@pytest.mark.parametrize("module", ["seqbook.analysis._checks", "seqbook.dynamics._checks"])
+def test_the_package_checkers_speak_with_the_shared_messages(module):
+    """analysis/ and dynamics/ keep only their own shapes; the rest is the shared module's."""
+    import importlib
+
+    M = importlib.import_module(module)
+
+    def message(fn, *args, **kw):
+        with pytest.raises((TypeError, ValueError)) as info:
+            fn(*args, **kw)
+        return info.type, str(info.value)
+
+    assert message(M.positive_int, 1, "n", minimum=2) == message(C.check_integer, "n", 1, minimum=2)
+    assert message(M.positive_int, 2.0, "n") == message(C.check_integer, "n", 2.0, minimum=1)
+    if hasattr(M, "nonnegative_float"):
+        assert message(M.nonnegative_float, -1.0, "tol") == message(
+            C.check_nonnegative, "tol", -1.0
+        )
+        assert message(M.nonnegative_float, "a", "tol") == message(C.check_nonnegative, "tol", "a")
+    if hasattr(M, "check_rng"):
+        assert message(M.check_rng, 0) == message(C.check_generator, "rng", 0)
+    if hasattr(M, "as_samples"):
+        kind, text = message(M.as_samples, [[1.0, np.nan]])
+        assert (kind, text) == message(C.check_finite_array, "X", [[1.0, np.nan]])
+    assert M.positive_int(3, "n") == 3

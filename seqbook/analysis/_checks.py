@@ -1,8 +1,21 @@
-"""Input checks shared by the ``seqbook.analysis`` modules (private)."""
+"""Input checks shared by the ``seqbook.analysis`` modules (private).
+
+Thin adapters over the library-wide :mod:`seqbook._checks` (one set of messages): the shapes
+that only the analysis helpers use (samples ``(n_samples, n_features)``, class labels of any
+comparable kind) are spelled here; the scalar, integer, rng and finiteness checks come from the
+shared module.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+from seqbook._checks import (
+    check_finite_array,
+    check_generator,
+    check_integer,
+    check_nonnegative,
+)
 
 
 def as_samples(X, name: str = "X", min_samples: int = 1) -> np.ndarray:
@@ -14,10 +27,7 @@ def as_samples(X, name: str = "X", min_samples: int = 1) -> np.ndarray:
         raise ValueError(f"{name} must have shape (n_samples, n_features), got shape {np.shape(X)}")
     if arr.shape[0] < min_samples:
         raise ValueError(f"{name} must hold at least {min_samples} samples, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        bad = int(np.count_nonzero(~np.isfinite(arr)))
-        raise ValueError(f"{name} must be finite, got {bad} non-finite value(s)")
-    return arr
+    return check_finite_array(name, arr)
 
 
 def as_labels(labels, n: int, name: str = "labels") -> tuple[np.ndarray, np.ndarray]:
@@ -33,29 +43,14 @@ def as_labels(labels, n: int, name: str = "labels") -> tuple[np.ndarray, np.ndar
 
 def positive_int(value, name: str, minimum: int = 1) -> int:
     """``value`` as an int >= ``minimum`` (``TypeError`` for non-integers)."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return int(value)
+    return check_integer(name, value, minimum=minimum)
 
 
 def nonnegative_float(value, name: str) -> float:
-    """``value`` as a finite float >= 0."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}") from None
-    if not np.isfinite(v) or v < 0:
-        raise ValueError(f"{name} must be a finite number >= 0, got {value}")
-    return v
+    """``value`` as a finite float >= 0 (``TypeError`` for a non-number)."""
+    return check_nonnegative(name, value)
 
 
 def check_rng(rng) -> np.random.Generator:
     """``rng`` must be a ``numpy.random.Generator`` (explicit randomness, no global state)."""
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(
-            "rng must be a numpy.random.Generator (e.g. np.random.default_rng(0)), "
-            f"got {type(rng).__name__}"
-        )
-    return rng
+    return check_generator("rng", rng)
