@@ -28,6 +28,8 @@ from collections.abc import Callable, Iterable
 
 import numpy as np
 
+from seqbook._checks import check_generator
+
 
 def gradcheck(
     fun: Callable[[dict], tuple[float, dict]],
@@ -60,8 +62,7 @@ def gradcheck(
         Per parameter: ``rel_error``, ``max_abs_error``, ``n`` (entries checked), ``grad_norm``
         (norm of the analytic gradient over the sampled entries).
     """
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    check_generator("rng", rng)
     _, grads = fun(params)
     grads = {k: np.array(v, dtype=np.float64, copy=True) for k, v in grads.items()}
     keys = list(params) if keys is None else list(keys)

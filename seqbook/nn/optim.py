@@ -27,13 +27,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-
-def _check_pos(name: str, value: float, allow_zero: bool = False) -> float:
-    ok = value >= 0 if allow_zero else value > 0
-    if not np.isfinite(value) or not ok:
-        cond = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be a finite number {cond}, got {value!r}")
-    return float(value)
+from seqbook._checks import check_positive
 
 
 def grad_norm(grads: dict[str, np.ndarray], keys: Iterable[str] | None = None) -> float:
@@ -44,8 +38,8 @@ def grad_norm(grads: dict[str, np.ndarray], keys: Iterable[str] | None = None) -
 
 class _Optimizer:
     def __init__(self, lr: float, clip: float | None):
-        self.lr = _check_pos("lr", lr)
-        self.clip = None if clip is None else _check_pos("clip", clip)
+        self.lr = check_positive("lr", lr)
+        self.clip = None if clip is None else check_positive("clip", clip)
         self.state: dict[str, dict[str, np.ndarray]] = {}
         self.last_grad_norm = float("nan")
 
@@ -142,7 +136,7 @@ class Adam(_Optimizer):
             if not (0.0 <= b < 1.0):
                 raise ValueError(f"{name} must be in [0, 1), got {b!r}")
         self.beta1, self.beta2 = float(beta1), float(beta2)
-        self.eps = _check_pos("eps", eps)
+        self.eps = check_positive("eps", eps)
 
     def step(
         self,

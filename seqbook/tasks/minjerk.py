@@ -38,6 +38,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from seqbook._checks import check_int
+
 __all__ = ["MinJerkSpline", "Samples", "minjerk", "minjerk_profile", "minjerk_via"]
 
 
@@ -90,9 +92,7 @@ def minjerk_profile(tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _check_n(n) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise ValueError(f"n (number of samples) must be an integer >= 2, got {n!r}")
-    return int(n)
+    return check_int("n (number of samples)", n, minimum=2)
 
 
 def _check_duration(duration) -> float:
