@@ -132,3 +132,49 @@ def test_hooks_and_growth(model):
     new = model.add_sequences(1)
     assert new.tolist() == [2] and model.n_seq == 3
     assert isinstance(model.lesioned(), type(model))
+
+
+def test_the_contract_test_covers_every_exported_model():
+    """A new engine exported from seqbook.nn cannot skip this file: its class must be listed."""
+    from seqbook.nn._base import ModelBase
+
+    exported = {
+        name
+        for name in nn.__all__
+        if isinstance(getattr(nn, name), type) and issubclass(getattr(nn, name), ModelBase)
+    }
+    covered = {type(build(name)).__name__ for name in MODELS}
+    assert exported and exported <= covered, f"models not in MODELS: {sorted(exported - covered)}"
+
+
+def test_every_model_world_and_memory_introduces_itself():
+    """``__repr__`` with sizes on the models' helpers, the sequence memory and every world."""
+    import seqbook.loop as loop
+    import seqbook.robots.mobile as mobile
+    import seqbook.robots.mobile_batch as mobile_batch
+    from seqbook.robots.humanoid import HumanoidWorld
+    from seqbook.robots.mobile_objects import ObjectsWorld
+    from seqbook.robots.puma560 import Puma560
+    from seqbook.selforg import SequenceMemory
+
+    classes = [
+        nn.OnlinePBRegressor,
+        nn.State,
+        SequenceMemory,
+        HumanoidWorld,
+        ObjectsWorld,
+        mobile.MazeWorld,
+        mobile_batch.BatchMaze,
+        mobile_batch.MazeRobots,
+        Puma560,
+        loop.HumanoidEnv,
+        loop.ObjectsEnv,
+        loop.MazeEnv,
+    ]
+    plain = [c.__name__ for c in classes if c.__repr__ is object.__repr__]
+    assert not plain, f"no __repr__: {plain}"
+    reg = nn.OnlinePBRegressor(build("RNNPB"), window=3, passes=2, lr=0.1)
+    assert repr(reg).startswith("OnlinePBRegressor(RNNPB n_x=2, n_pb=2; window=3, passes=2")
+    assert "no observation yet" in repr(reg)
+    reg.step(data(B=2)[:, 0])
+    assert "B=2" in repr(reg)

@@ -323,6 +323,15 @@ class OnlinePBRegressor:
         self._pb_init = pb_init
         self.reset()
 
+    def __repr__(self) -> str:
+        seen = "no observation yet" if self.state is None else f"B={self.state.B}, t={self.state.t}"
+        bind = f", binding k_b={self.k_b:g}" if self.pb_target is not None and self.k_b else ""
+        return (
+            f"OnlinePBRegressor(RNNPB n_x={self.model.n_x}, n_pb={self.model.n_pb}; "
+            f"window={self.window}, passes={self.passes}, lr={self.lr:g}, "
+            f"optimizer={self.optimizer!r}{bind}; {seen})"
+        )
+
     def reset(self) -> None:
         """Forget the observed history (and the running state)."""
         self.obs: deque = deque(maxlen=self.window + 1)
