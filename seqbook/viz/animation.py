@@ -9,6 +9,9 @@ saved notebook without a network.
 from __future__ import annotations
 
 import re
+import sys
+from pathlib import Path
+from tempfile import TemporaryDirectory
 
 _LINK = re.compile(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>')
 # Font Awesome classes used by matplotlib's HTML player -> a Unicode symbol
@@ -35,6 +38,41 @@ def offline_html(html: str) -> str:
     return html
 
 
-def offline_jshtml(anim, **kwargs) -> str:
-    """``anim.to_jshtml(**kwargs)`` made to play offline (no external style sheet or icons)."""
-    return offline_html(anim.to_jshtml(**kwargs))
+def offline_jshtml(anim, *, progress: bool = False, desc: str = "frames", **kwargs) -> str:
+    """``anim.to_jshtml(**kwargs)`` made to play offline (no external style sheet or icons).
+
+    Rendering costs about a third of a second per frame, so an animation of tens of frames runs
+    for several seconds; with ``progress=True`` a tqdm bar on stderr counts the frames (the
+    output is that of ``to_jshtml``, written by the same ``HTMLWriter``).
+    """
+    if not progress:
+        return offline_html(anim.to_jshtml(**kwargs))
+    from matplotlib.animation import HTMLWriter
+    from tqdm.auto import tqdm
+
+    unknown = set(kwargs) - {"fps", "embed_frames", "default_mode"}
+    if unknown:
+        raise TypeError(f"offline_jshtml got unexpected keyword(s) {sorted(unknown)}; "
+                        "to_jshtml takes fps, embed_frames, default_mode")  # fmt: skip
+    fps = kwargs.get("fps")
+    if fps is None and hasattr(anim, "_interval"):  # as to_jshtml: fps from the interval
+        fps = 1000 / anim._interval
+    mode = kwargs.get("default_mode")
+    if mode is None:
+        mode = "loop" if getattr(anim, "_repeat", False) else "once"
+    writer = HTMLWriter(fps=fps, embed_frames=kwargs.get("embed_frames", True), default_mode=mode)
+    bar = tqdm(desc=desc, unit="frame", file=sys.stderr, leave=False)
+
+    def tick(i: int, n: int) -> None:
+        if bar.total != n:
+            bar.total = n
+        bar.update(i + 1 - bar.n)
+
+    try:
+        with TemporaryDirectory() as tmp:
+            path = Path(tmp, "animation.html")
+            anim.save(str(path), writer=writer, progress_callback=tick)
+            html = path.read_text()
+    finally:
+        bar.close()
+    return offline_html(html)

@@ -145,7 +145,8 @@ def _frames(n: int, max_frames: int) -> np.ndarray:
 
 
 def animate_maze(maze, poses, robot, sensors=None, max_frames: int = 60, interval: int = 80,
-                 figsize=(7, 4), dpi=72, title="robots in the maze") -> str:  # fmt: skip
+                 figsize=(7, 4), dpi=72, title="robots in the maze",
+                 progress: bool = True) -> str:  # fmt: skip
     """HTML animation (JavaScript player) of robots moving through the maze.
 
     Parameters
@@ -155,6 +156,8 @@ def animate_maze(maze, poses, robot, sensors=None, max_frames: int = 60, interva
         Drawn as rays for every robot.
     max_frames : int
         Frames are sub-sampled evenly to at most this many.
+    progress : bool
+        A tqdm bar on stderr counts the rendered frames (a few seconds for tens of frames).
     """
     p = np.asarray(poses)
     frames = _frames(p.shape[0], max_frames)
@@ -176,14 +179,15 @@ def animate_maze(maze, poses, robot, sensors=None, max_frames: int = 60, interva
         return trails + dynamic
 
     anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
-    html = offline_jshtml(anim)
+    html = offline_jshtml(anim, progress=progress, desc=title)
     plt.close(fig)
     return html
 
 
 def animate_objects(scene, result, max_frames: int = 60, interval: int = 80, figsize=(5, 4.5),
-                    dpi=72, title="objects scene") -> str:  # fmt: skip
-    """HTML animation of an objects-scene episode (``run_objects`` output)."""
+                    dpi=72, title="objects scene", progress: bool = True) -> str:  # fmt: skip
+    """HTML animation of an objects-scene episode (``run_objects`` output); ``progress``: a tqdm
+    bar on stderr counts the rendered frames."""
     n = len(result["poses"])
     frames = _frames(n, max_frames)
     fig, ax = plt.subplots(figsize=figsize, dpi=dpi)
@@ -203,6 +207,6 @@ def animate_objects(scene, result, max_frames: int = 60, interval: int = 80, fig
         )
 
     anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
-    html = offline_jshtml(anim)
+    html = offline_jshtml(anim, progress=progress, desc=title)
     plt.close(fig)
     return html
