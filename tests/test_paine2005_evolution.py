@@ -131,11 +131,16 @@ def test_claims_hold_and_fail_by_their_criteria():
         "motor_tau_fast": {"motor_tau_over_upper_tau": 1.0},
         "bn_clamp_regions": {"bn_clamp_fractions": {"left": 0.9, "right": 0.0, "collision": 0.1}},
         "tn_map_hierarchical": {"tn_map_third_turn_purity": 0.95},
+        "tn_map_hierarchical_weak": {
+            "tn_map_first_turn_purity": 0.6,
+            "tn_map_third_turn_purity": 0.5,
+        },
         "decoupled_plan": {"decoupled_upper_correlation": 0.5},
         "pymunk_replay": {"pymunk_replay_agreement": 0.8},
     }
-    assert set(broken) == set(P.CLAIMS)
-    for cid, kw in broken.items():
+    assert {k.removesuffix("_weak") for k in broken} == set(P.CLAIMS)
+    for key, kw in broken.items():
+        cid = key.removesuffix("_weak")
         res = _metrics(**kw)
         assert not res.claim(cid)["holds"], cid
         assert all(c["holds"] for c in res.claims if c["id"] != cid), cid

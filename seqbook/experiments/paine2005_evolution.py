@@ -78,6 +78,9 @@ TAU_RATIO_MAX = 0.5
 DECOUPLED_MIN, REPLAY_MIN = 0.8, 0.9
 #: coarse cells of the task-neuron plane for the purities
 TN_CELLS = 4
+#: "grossly clustered by the first turn" (§5.2): the first turn's purity gain over chance
+#: is at least this (our reading: half-way from chance to a perfect split)
+TN_GAIN_MIN = 0.5
 
 METRICS: tuple[str, ...] = (
     "scale",
@@ -322,12 +325,12 @@ def _add_claims(res: Result) -> None:
         "the later ones",
         "hierarchical partition by 1st, 2nd, 3rd turn (Fig. 18)",
         f"purity in {TN_CELLS}×{TN_CELLS} cells: first turn {p1:.2f} (chance "
-        f"{m['tn_map_first_turn_chance']:.2f}), third turn {p3:.2f} (chance "
-        f"{m['tn_map_third_turn_chance']:.2f})",
-        bool(np.isfinite(g1) and np.isfinite(g3) and g1 > g3), id="tn_map_hierarchical",
-        source=f"{SOURCE}, §5.2, Fig. 18",
-        criterion=f"over {TN_CELLS}×{TN_CELLS} cells, (purity − chance) / (1 − chance) of the "
-        "first turn > that of the third turn",
+        f"{m['tn_map_first_turn_chance']:.2f}, gain {g1:.2f}), third turn {p3:.2f} (chance "
+        f"{m['tn_map_third_turn_chance']:.2f}, gain {g3:.2f})",
+        bool(np.isfinite(g1) and np.isfinite(g3) and g1 >= TN_GAIN_MIN and g1 > g3),
+        id="tn_map_hierarchical", source=f"{SOURCE}, §5.2, Fig. 18",
+        criterion=f"over {TN_CELLS}×{TN_CELLS} cells, gain = (purity − chance) / (1 − chance): "
+        f"first-turn gain ≥ {TN_GAIN_MIN} and > third-turn gain",
     )  # fmt: skip
     c = m["decoupled_upper_correlation"]
     res.add_claim(
