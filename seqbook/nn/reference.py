@@ -33,6 +33,22 @@ Public functions
 ----------------
 ``ctrnn_loss_and_grad(model, batch, mix=0.0)``, ``ctrnn_forward(model, inputs, u_init, mix=0.0)``,
 ``jordan_loss_and_grad(model, batch, mix=0.0)``, and the step pairs they are made of.
+
+Example
+-------
+The plain path gives the engine's loss and gradients:
+
+>>> import numpy as np
+>>> import seqbook.nn as nn
+>>> from seqbook.nn import reference as ref
+>>> net = nn.CTRNN(2, 5, 2, tau=2.0, n_seq=2, c0_units=[0], rng=np.random.default_rng(0))
+>>> batch = nn.next_step_batch(np.random.default_rng(1).uniform(-0.5, 0.5, size=(2, 8, 2)))
+>>> loss, grads = net.loss_and_grad(batch, mix=0.5)
+>>> r_loss, r_grads = ref.ctrnn_loss_and_grad(net, batch, mix=0.5)
+>>> bool(abs(loss - r_loss) < 1e-12), sorted(r_grads) == sorted(grads)
+(True, True)
+>>> max(float(np.max(np.abs(grads[k] - r_grads[k]))) for k in grads) < 1e-12
+True
 """
 
 from __future__ import annotations
