@@ -617,23 +617,23 @@ def branch_along_line(
     line = a_start + s[:, None] * (a_end - a_start)
     line_goals = goal_reached(act(net, logit(line), object_position("centre")), goals)
     out = {"line": line, "line_goals": line_goals, "found": False, "branch_step": -1}
-    switch = np.flatnonzero((line_goals[:-1] != line_goals[1:]) & (line_goals[:-1] >= 0)
-                            & (line_goals[1:] >= 0))  # fmt: skip
-    if switch.size == 0:
+    # the first switch between two goals along the line; points that reach no goal (a thin band
+    # of failures at a border) are stepped over
+    ok = np.flatnonzero(line_goals >= 0)
+    sw = np.flatnonzero(line_goals[ok][:-1] != line_goals[ok][1:])
+    if sw.size == 0:
         return out
-    lo, hi = s[switch[0]], s[switch[0] + 1]
-    g_lo, g_hi = line_goals[switch[0]], line_goals[switch[0] + 1]
+    i0, i1 = ok[sw[0]], ok[sw[0] + 1]
+    lo, hi = s[i0], s[i1]
+    g_lo, g_hi = line_goals[i0], line_goals[i1]
     for _ in range(refine):
         ss = np.linspace(lo, hi, n)
         pts = a_start + ss[:, None] * (a_end - a_start)
         gg = goal_reached(act(net, logit(pts), object_position("centre")), goals)
-        same = np.flatnonzero(gg == g_lo)
-        other = np.flatnonzero(gg == g_hi)
-        if same.size == 0 or other.size == 0:
-            break
-        i = same.max() if same.max() < other.min() else same.min()
-        j = other.min() if same.max() < other.min() else other.max()
-        lo, hi = ss[min(i, j)], ss[max(i, j)]
+        gg[0], gg[-1] = g_lo, g_hi  # the ends are known
+        first_hi = int(np.flatnonzero(gg == g_hi)[0])
+        last_lo = int(np.flatnonzero(gg[:first_hi] == g_lo)[-1])
+        lo, hi = ss[last_lo], ss[first_hi]
     pair = a_start + np.array([lo, hi])[:, None] * (a_end - a_start)
     ep = act(net, logit(pair), object_position("centre"), record_states=True)
     pair_goals = goal_reached(ep, goals)
