@@ -63,7 +63,7 @@ def _set_feedback(name: str, got: set[int], want: set[int]) -> str:
 
 @exercise(
     "01.1",
-    "Which of the sequences are closed, and which have repeated items?",
+    "The closed sequences and those with a repeated item",
     section="Open, closed, repeated, shared",
     hints=(
         "closed: the first and the last item agree; the return of a closed sequence to its "
