@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from seqbook._checks import check_int
 from seqbook.robots.puma560 import PUMA560, Puma560, check_joints, qn
 from seqbook.tasks.minjerk import MinJerkSpline
 
@@ -123,9 +124,7 @@ def check_torque(torque: str) -> str:
 
 
 def _check_n_states(n_states) -> int:
-    if isinstance(n_states, bool) or not isinstance(n_states, (int, np.integer)) or n_states < 2:
-        raise ValueError(f"n_states must be an integer >= 2, got {n_states!r}")
-    return int(n_states)
+    return check_int("n_states", n_states, minimum=2)
 
 
 def _model(model: Puma560 | None) -> Puma560:
