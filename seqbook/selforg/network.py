@@ -496,23 +496,39 @@ class SequenceMemory(Checkpointable):
         if self.g is not _exp_neg:
             raise ValueError("only networks with the default context factor g can be saved")
         params = {
-            "W_s": self.W_s, "W_f": self.W_f, "W_v": self.W_v, "M": self.M, "f": self.f,
-            "alive": self.alive.astype(np.int8), "ctx": self.ctx,
+            "W_s": self.W_s,
+            "W_f": self.W_f,
+            "W_v": self.W_v,
+            "M": self.M,
+            "f": self.f,
+            "alive": self.alive.astype(np.int8),
+            "ctx": self.ctx,
             "stores": self.stores.astype(np.int8),
             "lo": self.lo if self.lo is not None else np.zeros(0),
             "span": self.span if self.span is not None else np.zeros(0),
-        }  # fmt: skip
+        }
         for j, (w, s) in enumerate(zip(self.winners, self.sequences)):
             params[f"winners_{j}"] = w
             params[f"sequence_{j}"] = s
         meta = {
             "model_class": "SequenceMemory",
-            "n_neurons": self.N, "dim": self.d, "K": self.K, "depth": self.D,
-            "a_max": self.a_max, "a_min": self.a_min, "eta": self.eta, "beta": self.beta,
-            "lam": self.lam, "eps": self.eps, "fixed_context": self.fixed_context,
-            "scaling": self.scaling, "min_span": self.min_span, "on_overwrite": self.on_overwrite,
-            "closed": list(self.closed), "n_overwrites": self.n_overwrites,
-        }  # fmt: skip
+            "n_neurons": self.N,
+            "dim": self.d,
+            "K": self.K,
+            "depth": self.D,
+            "a_max": self.a_max,
+            "a_min": self.a_min,
+            "eta": self.eta,
+            "beta": self.beta,
+            "lam": self.lam,
+            "eps": self.eps,
+            "fixed_context": self.fixed_context,
+            "scaling": self.scaling,
+            "min_span": self.min_span,
+            "on_overwrite": self.on_overwrite,
+            "closed": list(self.closed),
+            "n_overwrites": self.n_overwrites,
+        }
         return params, meta
 
     @classmethod
@@ -523,14 +539,23 @@ class SequenceMemory(Checkpointable):
         if kind != "SequenceMemory":
             raise ValueError(f"expected a SequenceMemory checkpoint, got model_class {kind!r}")
         net = cls(
-            meta["n_neurons"], meta["dim"], K=meta["K"], depth=meta["depth"],
-            a_max=meta["a_max"], a_min=meta["a_min"], eta=meta["eta"], beta=meta["beta"],
-            lam=meta["lam"], eps=meta["eps"], fixed_context=meta["fixed_context"],
-            context_components=np.asarray(params["ctx"], dtype=int), scaling=meta["scaling"],
+            meta["n_neurons"],
+            meta["dim"],
+            K=meta["K"],
+            depth=meta["depth"],
+            a_max=meta["a_max"],
+            a_min=meta["a_min"],
+            eta=meta["eta"],
+            beta=meta["beta"],
+            lam=meta["lam"],
+            eps=meta["eps"],
+            fixed_context=meta["fixed_context"],
+            context_components=np.asarray(params["ctx"], dtype=int),
+            scaling=meta["scaling"],
             min_span=meta["min_span"],
             on_overwrite=meta["on_overwrite"],
             W0=np.concatenate([params["W_s"], params["W_f"], params["W_v"]], axis=1),
-        )  # fmt: skip
+        )
         net.M = np.array(params["M"], dtype=float)
         net.f = np.array(params["f"], dtype=float)
         net.alive = np.asarray(params["alive"]).astype(bool)
