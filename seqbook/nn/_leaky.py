@@ -337,7 +337,9 @@ class LeakyNet(ModelBase):
     ):
         """Forward, loss and BPTT on (T, B, ·) arrays: ``(loss, grads, dE/du_{-1})``."""
         cache = self._forward(X, u_init, beta)
-        loss, dZ = output_loss(cache["Z"], cache["Y"], Tg, self.out_groups, step_w, dim_w)
+        loss, dZ = output_loss(
+            cache["Z"], cache["Y"], Tg, self.out_groups, step_weight=step_w, dim_weight=dim_w
+        )
         dZ = dZ.astype(self.dtype, copy=False)
         grads, du_init = self._backward(
             cache, dZ, beta=beta, feedback_grad=feedback_grad, need_weights=need_weights
@@ -407,7 +409,12 @@ class LeakyNet(ModelBase):
         else:
             step_w, dim_w = self._loss_weights(batch)
         loss, _ = output_loss(
-            cache["Z"], cache["Y"], self._tb(batch.targets), self.out_groups, step_w, dim_w
+            cache["Z"],
+            cache["Y"],
+            self._tb(batch.targets),
+            self.out_groups,
+            step_weight=step_w,
+            dim_weight=dim_w,
         )
         return loss
 

@@ -187,7 +187,7 @@ def output_loss(
     dw = np.ones(n, dtype=z.dtype) if dim_weight is None else dim_weight
     runs = _runs(groups)
     if len(runs) == 1 and runs[0][1] == "softmax":  # only softmax groups (the MTRNN of the paper)
-        return kl_softmax(z, target, runs[0][2], step_weight, dim_weight, y)
+        return kl_softmax(z, target, runs[0][2], step_weight, dim_weight=dim_weight, y=y)
     dz = np.empty_like(z)
     loss = 0.0
     el = [(sl, kind) for sl, kind, _ in runs if kind != "softmax"]
@@ -215,8 +215,8 @@ def output_loss(
                 target[..., sl],
                 sizes,
                 step_weight,
-                None if dim_weight is None else dw[..., sl],
-                y[..., sl],
+                dim_weight=None if dim_weight is None else dw[..., sl],
+                y=y[..., sl],
             )
             loss += l_k
     return loss, dz
