@@ -31,6 +31,22 @@ def objects_network(scene):
     return net, agent
 
 
+class Recording:
+    """An agent that passes another's commands through and keeps them."""
+
+    def __init__(self, agent):
+        self.agent, self.commands = agent, []
+
+    def reset(self, world):
+        self.agent.reset(world)
+        self.commands = []
+
+    def act(self, t, sensation):
+        c = np.asarray(self.agent.act(t, sensation), dtype=float)
+        self.commands.append(c.copy())
+        return c
+
+
 @pytest.mark.parametrize("weight", [0.0, 0.3, 1.0])
 def test_network_and_tutor_blended_in_the_objects_scene(weight):
     scene = ObjectsScene()
@@ -48,13 +64,17 @@ def test_network_and_tutor_blended_in_the_objects_scene(weight):
         alone = L.run(objects_network(scene)[1], ObjectsWorld(scene), STEPS)
         np.testing.assert_array_equal(ep.commands, alone.commands)
     if 0.0 < weight < 1.0:
+        # the world received (1 - w) network + w tutor, the tutor acting on the blended world
+        rec = Recording(T.tutor("push", "right", scene))
+        _, agent = objects_network(scene)
+        ep = L.run(L.blend(agent, rec, weight), ObjectsWorld(scene), STEPS)
         net_cmd = (2.0 * ep.agent["a.y"] - 1.0) * np.array(
             [scene.robot.max_speed, scene.robot.max_speed, scene.arm_max_rate]
         )
-        tutor_cmd = (ep.commands - (1.0 - weight) * net_cmd) / weight
-        # what the blend attributes to the tutor is a tutor command: inside the robot's limits
-        assert np.all(np.abs(tutor_cmd[..., :2]) <= scene.robot.max_speed + 1e-9)
-        assert not np.allclose(ep.commands, net_cmd)
+        tutor_cmd = np.stack(rec.commands, axis=1)
+        expect = (1.0 - weight) * net_cmd + weight * tutor_cmd
+        np.testing.assert_allclose(ep.commands, expect, rtol=0, atol=1e-12)
+        assert not np.allclose(ep.commands, net_cmd) and not np.allclose(ep.commands, tutor_cmd)
     assert np.all(ep.agent["weight"] == weight)
 
 
