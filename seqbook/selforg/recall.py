@@ -282,7 +282,16 @@ def recall(
             hist = np.concatenate([z[:, None, net.ctx], hist[:, :-1]], axis=1)
         z = net.scale(seen)
     out = Recall(
-        states, sensed, commands, winner, output, ended, tie, runner_up, y_top, start_distance
+        states=states,
+        sensed=sensed,
+        commands=commands,
+        winner=winner,
+        output=output,
+        ended=ended,
+        tie=tie,
+        runner_up=runner_up,
+        y=y_top,
+        start_distance=start_distance,
     )
     return out.squeeze() if single else out
 
