@@ -33,3 +33,12 @@ def test_run_returns_exactly_the_declared_metrics_and_claims():
     res = exp.run("quick", seed=0, progress=False)
     check_declared(exp, res)
     assert res.claim("ln2_at_r4")["source"].startswith("known result")
+
+
+def test_progress_bar_goes_to_stderr_only_when_asked(capsys):
+    from seqbook.experiments import logistic_lyapunov
+
+    logistic_lyapunov.run("quick", progress=False)
+    assert capsys.readouterr().err == ""
+    logistic_lyapunov.run("quick", progress=True)
+    assert "logistic_lyapunov" in capsys.readouterr().err

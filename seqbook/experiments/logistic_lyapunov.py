@@ -79,8 +79,16 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     )
     r = np.linspace(2.5, 4.0, n_r)
     x0 = rng.uniform(0.05, 0.95, size=n_x0)
+    from tqdm.auto import tqdm  # text on stderr: a few seconds at book scale on a busy machine
+
+    bar = tqdm(total=2, desc="logistic_lyapunov", unit="stage", disable=not progress, leave=False)
+    bar.set_postfix_str(f"{n_r} values of r")
     lam = lyapunov_logistic(r, n_steps, n_transient=500, x0=x0).mean(axis=1)
+    bar.update(1)
+    bar.set_postfix_str("r = 4")
     lam4 = float(lyapunov_logistic(np.array([4.0]), n_steps * 5, 500, x0).mean())
+    bar.update(1)
+    bar.close()
     r_pos = r[lam > 1e-3]
     first_positive = float(r_pos.min()) if r_pos.size else float("nan")
     res = Result()
