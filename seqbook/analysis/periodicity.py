@@ -157,9 +157,21 @@ def find_period(
     cycle = [[kinds[c].item() for c in codes[b, T - period[b] :]] for b in range(B)]
     if single:
         return Periodicity(
-            int(period[0]), float(frac[0]), int(onset[0]), float(tail[0]), fractions[0], cycle[0]
+            period=int(period[0]),
+            fraction=float(frac[0]),
+            onset=int(onset[0]),
+            tail_fraction=float(tail[0]),
+            fractions=fractions[0],
+            cycle=cycle[0],
         )
-    return Periodicity(period, frac, onset, tail, fractions, cycle)
+    return Periodicity(
+        period=period,
+        fraction=frac,
+        onset=onset,
+        tail_fraction=tail,
+        fractions=fractions,
+        cycle=cycle,
+    )
 
 
 def is_periodic(

@@ -232,7 +232,14 @@ def continue_natural(
     if not xs:
         raise ValueError(f"Newton did not converge at params[0] = {params[0]} from x0 = {x0!r}")
     ev = np.array(evs)
-    return Branch(np.array(ps), np.array(xs), ev, is_stable(ev, kind), kind, bifs)
+    return Branch(
+        p=np.array(ps),
+        x=np.array(xs),
+        eigenvalues=ev,
+        stable=is_stable(ev, kind),
+        kind=kind,
+        bifurcations=bifs,
+    )
 
 
 def continue_arclength(
@@ -358,7 +365,9 @@ def continue_arclength(
                 )
             )
     bifs.sort(key=lambda b: b.p)
-    return Branch(p, Y[:, :n], ev, is_stable(ev, kind), kind, bifs)
+    return Branch(
+        p=p, x=Y[:, :n], eigenvalues=ev, stable=is_stable(ev, kind), kind=kind, bifurcations=bifs
+    )
 
 
 def orbit_diagram(

@@ -258,10 +258,19 @@ def find_fixed_points(
     x, res = x[keep].reshape(-1, n), res[keep]
     if x.shape[0] == 0:
         empty = np.zeros((0, n), dtype=complex)
-        return FixedPoints(x, empty, [], np.zeros(0, bool), res, kind)
+        return FixedPoints(
+            x=x, eigenvalues=empty, labels=[], stable=np.zeros(0, bool), residual=res, kind=kind
+        )
     J = np.asarray(jacobian(x)) if jacobian is not None else numerical_jacobian(F, x)
     ev = eigen_sorted(J, kind)
-    return FixedPoints(x, ev, classify(ev, kind), is_stable(ev, kind), res, kind)
+    return FixedPoints(
+        x=x,
+        eigenvalues=ev,
+        labels=classify(ev, kind),
+        stable=is_stable(ev, kind),
+        residual=res,
+        kind=kind,
+    )
 
 
 def closed_loop_fixed_points(
