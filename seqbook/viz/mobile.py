@@ -33,13 +33,13 @@ def draw_maze(ax, maze, labels: bool = True, goal_alpha: float = 0.25):
     ax.add_collection(LineCollection(maze.walls, colors="k", linewidths=1.5))
     h = maze.home_area
     ax.add_patch(Rectangle(h[:2], h[2] - h[0], h[3] - h[1], color="0.8", zorder=0))
-    ax.text((h[0] + h[2]) / 2, h[1] + 0.02, "home", ha="center", va="bottom", fontsize=8)
+    ax.text((h[0] + h[2]) / 2, h[1] + 0.02, "home", ha="center", va="bottom", fontsize=9)
     for k, (name, g) in enumerate(maze.goals.items()):
         ax.add_patch(
             Rectangle(g[:2], g[2] - g[0], g[3] - g[1], color=GOAL_COLOURS[k], alpha=goal_alpha)
         )
         if labels:
-            ax.text(*maze.goal_center(name), name, ha="center", va="center", fontsize=8)
+            ax.text(*maze.goal_center(name), name, ha="center", va="center", fontsize=9)
     lo, hi = maze.walls.reshape(-1, 2).min(0), maze.walls.reshape(-1, 2).max(0)
     ax.set_xlim(lo[0] - 0.05, hi[0] + 0.05)
     ax.set_ylim(lo[1] - 0.05, hi[1] + 0.05)
