@@ -17,6 +17,21 @@ lyapunov      maximum Lyapunov exponent (Benettin), spectrum by QR, subnetwork M
 symbolic      partitions into symbols, transition matrices, block entropies and entropy rates
 systems       reference systems: logistic map, tanh map, self-connected neuron, chaotic CTRNN,
               slow/fast network
+
+Example
+-------
+The logistic map ``x -> r x (1 - x)`` (a ``ClosedLoop``, like a trained model's): a stable fixed
+point at ``1 - 1/r`` for r = 2.5, and chaos with exponent ln 2 at r = 4.
+
+>>> import numpy as np
+>>> import seqbook.dynamics as D
+>>> from seqbook.dynamics.systems import logistic
+>>> fp = D.find_fixed_points(logistic(2.5), np.array([[0.3], [0.9]]))
+>>> fp.x.round(6).tolist(), fp.labels
+([[0.6]], ['stable node'])
+>>> mle = D.max_lyapunov(logistic(4.0), np.array([[0.3]]), steps=20000, transient=100)
+>>> bool(abs(mle[0] - np.log(2)) < 0.01)
+True
 """
 
 from seqbook.dynamics.bifurcation import (
