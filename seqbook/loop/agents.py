@@ -400,8 +400,8 @@ def arm_targets(s, *, clip: bool = True) -> np.ndarray:
 
 def humanoid_agent(model, *, sense: str = "joints", clip: bool = True, **kwargs):
     """A :class:`ModelAgent` for the humanoid: the model predicts the next sensation and its arm
-    part, unscaled, is the arm joint target (Tani, Nishimoto & Paine 2008, §4: "the predicted
-    joint angles are sent to the robot as target positions").
+    part, unscaled, is the arm joint target: the predicted joint angles drive the robot's
+    position controllers (Tani, Nishimoto & Paine 2008, §3.1–3.2).
 
     Parameters
     ----------

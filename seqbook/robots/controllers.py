@@ -10,7 +10,7 @@ is integrated with the robot's time step (explicit Euler). Two motor units read 
 parameter carries a leading batch axis, so one object drives a whole population.
 
 Structure and interventions (for the evolved bottleneck network of Paine & Tani 2005 and
-Tani, Nishimoto & Paine 2008, §4, Figs. 17-19):
+Tani, Nishimoto & Paine 2008, §5, Figs. 17-19):
 
 * named unit groups (``groups=``) and connectivity masks (``mask``, ``mask_in``,
   ``mask_out``): a masked weight is 0 whatever the genome says; ``bottleneck_layout`` gives
@@ -87,7 +87,7 @@ class Layout:
 
 
 def bottleneck_layout(n_sensors: int = 8) -> Layout:
-    """The bottleneck CTRNN of Paine & Tani (2005; Tani, Nishimoto & Paine 2008, §4).
+    """The bottleneck CTRNN of Paine & Tani (2005; Tani, Nishimoto & Paine 2008, §5).
 
     11 neurons: 5 *lower* neurons (0-4) receive the proximity sensors and among them the 2
     *motor* neurons (0, 1) drive the left and right wheel motor units; 2 *bottleneck*
