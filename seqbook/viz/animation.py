@@ -67,6 +67,8 @@ def offline_jshtml(anim, *, progress: bool = False, desc: str = "frames", **kwar
         if bar.total != n:
             bar.total = n
         bar.update(i + 1 - bar.n)
+        if i + 1 == n:  # tqdm skips redraws within mininterval: always show the last frame count
+            bar.refresh()
 
     try:
         with TemporaryDirectory() as tmp:
