@@ -269,9 +269,27 @@ def choice(answer: Any, options: str) -> str:
     return c
 
 
+def multiple_choice(answer: Any, explanations: dict[str, str], right: str) -> tuple[bool, str]:
+    """Judge a lettered answer: ``(correct, feedback)``, the feedback explaining the letter chosen.
+
+    ``explanations`` maps each letter to why that option is right or wrong; the feedback for a
+    wrong letter explains that letter only, never which one is right.
+
+    >>> multiple_choice(" B", {"a": "too slow", "b": "the gate closes"}, "b")
+    (True, 'yes: the gate closes')
+    >>> multiple_choice("a", {"a": "too slow", "b": "the gate closes"}, "b")
+    (False, 'not A: too slow')
+    """
+    c = choice(answer, "".join(explanations))
+    ok = c == right
+    why = explanations[c]
+    return ok, (f"yes: {why}" if ok else f"not {c.upper()}: {why}")
+
+
 __all__ = [
     "check",
     "choice",
+    "multiple_choice",
     "exercise",
     "get",
     "integer",

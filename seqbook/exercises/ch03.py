@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from seqbook import config
-from seqbook.exercises import choice, exercise, number
+from seqbook.exercises import exercise, multiple_choice, number
 from seqbook.nn import gradcheck, worst
 
 
@@ -233,10 +233,7 @@ _RIGHT = {"03.5": "b", "03.6": "c"}
 
 
 def _mc(ex_id, answer):
-    c = choice(answer, "abcd")
-    ok = c == _RIGHT[ex_id]
-    why = _MC[ex_id][c]
-    return ok, (f"yes: {why}" if ok else f"not {c.upper()}: {why}")
+    return multiple_choice(answer, _MC[ex_id], _RIGHT[ex_id])
 
 
 @exercise(

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import logit
 
-from seqbook.exercises import choice, exercise, number
+from seqbook.exercises import exercise, multiple_choice, number
 
 _STATE: dict = {}
 
@@ -204,10 +204,7 @@ _RIGHT = {"05.5": "b", "05.6": "c"}
 
 
 def _mc(ex_id, answer):
-    c = choice(answer, "abcd")
-    ok = c == _RIGHT[ex_id]
-    why = _MC[ex_id][c]
-    return ok, (f"yes: {why}" if ok else f"not {c.upper()}: {why}")
+    return multiple_choice(answer, _MC[ex_id], _RIGHT[ex_id])
 
 
 @exercise(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from seqbook.exercises import choice, exercise, integer
+from seqbook.exercises import exercise, integer, multiple_choice
 
 _STATE: dict = {}
 
@@ -200,10 +200,7 @@ _RIGHT = {"07.5": "b", "07.6": "c"}
 
 
 def _mc(ex_id, answer):
-    c = choice(answer, "abcd")
-    ok = c == _RIGHT[ex_id]
-    why = _MC[ex_id][c]
-    return ok, (f"yes: {why}" if ok else f"not {c.upper()}: {why}")
+    return multiple_choice(answer, _MC[ex_id], _RIGHT[ex_id])
 
 
 @exercise(
