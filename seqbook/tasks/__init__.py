@@ -10,6 +10,8 @@
 ``seqbook.tasks.minjerk``          minimum-jerk profiles and splines (Flash & Hogan 1985)
 ``seqbook.tasks.arm``              PUMA 560 trajectories (states ``[p; θ; τ]``)
 ``seqbook.tasks.araujo``           the trajectories of Araújo & Barreto (2002)
+``seqbook.tasks.digits``           Hershey digit-writing demonstrations (Droniou et al. 2014)
+``seqbook.tasks.lasa``             the LASA human handwriting set (Khansari-Zadeh & Billard 2011)
 ================================  ==========================================================
 
 ``tasks`` sits above ``robots`` (a tutor acts in a world) and knows no network.
