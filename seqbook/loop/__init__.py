@@ -44,6 +44,7 @@ from seqbook.loop.agents import (
     switch,
     tutor_agent,
 )
+from seqbook.loop.coding import SOMCoding
 from seqbook.loop.episode import Episode
 from seqbook.loop.hooks import (
     Hook,
@@ -73,6 +74,7 @@ __all__ = [
     "ModelAgent",
     "ObjectsEnv",
     "PBRegressorAgent",
+    "SOMCoding",
     "Switch",
     "TutorAgent",
     "arm_targets",

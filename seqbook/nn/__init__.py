@@ -43,12 +43,14 @@ from seqbook.nn.jordan_ctrnn import JordanCTRNN
 from seqbook.nn.mtrnn import MTRNN
 from seqbook.nn.optim import SGD, Adam
 from seqbook.nn.rnnpb import RNNPB, OnlinePBRegressor
+from seqbook.nn.som import KohonenMap
 from seqbook.nn.state import State
 from seqbook.nn.train import fit
 
 __all__ = [
     "CTRNN",
     "JordanCTRNN",
+    "KohonenMap",
     "MTRNN",
     "OnlinePBRegressor",
     "RNNPB",
