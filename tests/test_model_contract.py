@@ -28,10 +28,13 @@ def build(name):
         return m
     if name == "RNNPB-integrating":
         return nn.RNNPB(2, 5, 4, 2, n_seq=2, integrate=True, tau=3.0, c0_units=[1], rng=rng)
+    if name == "GatedNet":
+        codes = rng.uniform(size=(2, 3))
+        return nn.GatedNet(2, 3, n_xi=5, n_fma=7, n_g=4, n_fg=6, n_xt=5, alpha=0.5, dt=0.1, x_scale=1.0, v_scale=1.0, codes=codes, rng=rng)  # fmt: skip
     raise KeyError(name)
 
 
-MODELS = ["CTRNN", "MTRNN", "JordanCTRNN", "RNNPB", "RNNPB-integrating"]
+MODELS = ["CTRNN", "MTRNN", "JordanCTRNN", "RNNPB", "RNNPB-integrating", "GatedNet"]
 
 
 def data(B=2, T=7, seed=0):

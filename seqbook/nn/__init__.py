@@ -38,17 +38,19 @@ from seqbook.nn.batch import Batch, next_step_batch, pad_batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.contract import RecurrentModel
 from seqbook.nn.ctrnn import CTRNN
+from seqbook.nn.gated import GatedNet  # Droniou et al. 2014 (chapter 12)
 from seqbook.nn.gradcheck import format_report, gradcheck, worst
 from seqbook.nn.jordan_ctrnn import JordanCTRNN
 from seqbook.nn.mtrnn import MTRNN
 from seqbook.nn.optim import SGD, Adam
-from seqbook.nn.rnnpb import RNNPB, OnlinePBRegressor
+from seqbook.nn.rnnpb import RNNPB, OnlinePBRegressor, fit_bound
 from seqbook.nn.som import KohonenMap
 from seqbook.nn.state import State
 from seqbook.nn.train import fit
 
 __all__ = [
     "CTRNN",
+    "GatedNet",
     "JordanCTRNN",
     "KohonenMap",
     "MTRNN",
