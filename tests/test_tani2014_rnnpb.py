@@ -234,3 +234,38 @@ def test_exercises_08_right_answers_pass_and_slips_are_named():
         res = check(ex, wrong[ex])
         assert not res.ok
         assert f"{right[ex]:g}" not in res.message and str(right[ex]) not in res.message
+
+
+# ------------------------------------------------------------------ the world's ball contact
+def _push_off_centre(palm, dx=0.006):
+    """A right hand stroked along +y into a ball whose centre is ``dx`` m ahead of its own."""
+    w = hum.HumanoidWorld(1, obj="ball", object_xy=[0.2, 0.0], params=hum.WorldParams(palm=palm))
+    hand = w.obj_pos[0] - [dx, w.p.ball_radius + w.p.hand_radius + 0.001, 0.0]
+    vel = np.zeros((1, 2, 3))
+    vel[0, 1, 1] = 0.3  # the right hand moves at 0.3 m/s toward +y
+    hands = np.stack([hand + [0.0, 0.3, 0.0], hand + [0.0, 0.004, 0.0]])[None]
+    pos, v = w.obj_pos.copy(), w.obj_vel.copy()
+    w._ball_contacts(pos, v, hands=hands, hand_vel=vel, rolling=np.array([True]))
+    return v[0, :2]
+
+
+def test_a_palm_pushes_the_ball_straight_a_sphere_hand_deflects_it():
+    v_palm, v_sphere = _push_off_centre(E.PALM), _push_off_centre(0.0)
+    assert v_palm[1] == pytest.approx(0.3) and abs(v_palm[0]) < 1e-12
+    assert v_sphere[1] > 0.2 and abs(v_sphere[0]) > 0.02  # a sideways share of the push
+
+
+def test_a_negative_palm_is_refused():
+    with pytest.raises(ValueError, match="palm"):
+        hum.HumanoidWorld(1, obj="ball", params=hum.WorldParams(palm=-0.01))
+
+
+def test_the_tutors_own_commands_roll_only_with_palms_when_the_ball_is_moved():
+    shifts = [[0.0, 0.0], [0.004, 0.0], [0.0, 0.004]]
+    palm, tutor_palm = E.replay_rolls(shifts, palm=E.PALM)
+    sphere, tutor_sphere = E.replay_rolls(shifts, palm=0.0)
+    assert tutor_palm >= 10 and tutor_sphere >= 10  # the tutor itself rolls in both worlds
+    assert palm.tolist() == [tutor_palm] * 3  # the same commands, the ball 4 mm off: all rolls
+    assert sphere[0] == tutor_sphere and sphere[1:].max() <= tutor_sphere // 2
+    with pytest.raises(ValueError, match="shifts"):
+        E.replay_rolls([[0.0, 0.0, 0.0]], palm=0.0)

@@ -76,6 +76,10 @@ ROLL = ["ball_ready"] + ["roll_left", "roll_right"] * 6
 LIFT = ["approach", "grasp", "lift", "drop_ball"] * 6
 PLAYS = {"roll": ROLL, "lift": LIFT}
 VISION = np.r_[np.ones(3), np.zeros(8)]  # the ball dims of the 11-D perception
+#: half-width [m] of the hands' palms in the ball world (our choice; see the module docstring)
+PALM = 0.02
+#: the world of every ball play here: the default table world with palms on the hands
+WORLD = hum.WorldParams(palm=PALM)
 PERTURB_AT = 60  # step of the nudge in the switching run
 NUDGE = 0.03  # m toward the centre line (never past it)
 RMSE_PAPER = 0.0003
@@ -91,15 +95,19 @@ def perception(demos) -> np.ndarray:
     return np.concatenate([demos.ball, demos.sense[..., 2:]], axis=-1)
 
 
-def play_data(n_per_play: int, seed: int) -> dict:
-    """``n_per_play`` tutor demonstrations of each play, padded to one length.
+def play_data(n_per_play: int, seed: int, world: hum.WorldParams = WORLD) -> dict:
+    """``n_per_play`` tutor demonstrations of each play in ``world``, padded to one length.
 
-    Returns a dict with ``x`` (B, T, 11), ``mask`` (B, T), ``play`` (B,) (0 roll, 1 lift) and
-    ``events`` (name -> (B,) counts of ``cross``, ``grasp``, ``land``).
+    Returns a dict with ``x`` (B, T, 11), ``mask`` (B, T), ``play`` (B,) (0 roll, 1 lift),
+    ``lengths`` (B,) and ``events`` (name -> (B,) counts of ``cross``, ``grasp``, ``land``).
     """
+    if not isinstance(world, hum.WorldParams):
+        raise TypeError(f"world must be a WorldParams, got {type(world).__name__}")
     xs, ms, plays, ev = [], [], [], {e: [] for e in ("cross", "grasp", "land")}
     for k, task in enumerate(PLAYS.values()):
-        d = tutor.demonstrations(task, n_per_play, config.rng(seed + k), obj="ball")
+        d = tutor.demonstrations(
+            task, n_per_play, config.rng(seed + k), obj="ball", world_params=world
+        )
         xs.append(perception(d))
         ms.append(d.mask)
         plays += [k] * n_per_play
@@ -112,8 +120,32 @@ def play_data(n_per_play: int, seed: int) -> dict:
         "x": x,
         "mask": mask,
         "play": np.array(plays),
+        "lengths": mask.sum(axis=1).astype(int),
         "events": {e: np.concatenate(v) for e, v in ev.items()},
     }
+
+
+def replay_rolls(shifts, *, palm: float, seed: int = 0) -> tuple[np.ndarray, int]:
+    """The diagnosis of the world: play 1's tutor commands replayed with the ball moved.
+
+    The tutor plays play 1 once (in a world with hands of palm half-width ``palm``); its own
+    joint-target stream is then replayed, unchanged, in worlds whose ball starts shifted by
+    each ``(dx, dy)`` of ``shifts`` [m] from where the tutor had it. Returns ``(crossings
+    (S,), the tutor's crossings)``: how many rolls the same commands still make. A robot
+    that reproduces a play from its joints alone (a network's closed loop) meets exactly this.
+    """
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=float))
+    if shifts.ndim != 2 or shifts.shape[1] != 2 or not np.isfinite(shifts).all():
+        raise ValueError(
+            f"shifts must be finite (dx, dy) pairs of shape (S, 2), got {shifts.shape}"
+        )
+    world = hum.WorldParams(palm=palm)
+    plan = tutor.plan_demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
+    d = tutor.run_tutor(plan)
+    S = shifts.shape[0]
+    r = tutor.run_joint_targets(np.repeat(d.targets, S, axis=0), obj="ball",
+                                object_xy=plan.object_xy + shifts, world_params=world)  # fmt: skip
+    return r["events"]["cross"].sum(axis=1), int(d.events["cross"].sum())
 
 
 def batch_of(data: dict) -> nn.Batch:
@@ -159,20 +191,29 @@ def pb_separation(pb_learned: np.ndarray, pb_recognised: np.ndarray, play: np.nd
 # ---------------------------------------------------------------------------------------------
 # generation in the world
 # ---------------------------------------------------------------------------------------------
-def ball_world(B: int) -> L.HumanoidEnv:
+def ball_world(B: int, world: hum.WorldParams = WORLD) -> L.HumanoidEnv:
     """``B`` humanoids with the ball at the default place, sensing the 11-D ball perception."""
-    return L.HumanoidEnv(hum.HumanoidWorld(B, obj="ball"), sense="ball")
+    return L.HumanoidEnv(hum.HumanoidWorld(B, obj="ball", params=world), sense="ball")
 
 
-def generate(net, pb: np.ndarray, n_steps: int):
+def generate(net, pb: np.ndarray, n_steps: int, world: hum.WorldParams = WORLD):
     """Closed loop through the world from each PB row: returns the episode (B = len(pb))."""
     pb = np.atleast_2d(pb)
-    return L.run(L.humanoid_agent(net, sense="ball", pb=pb), ball_world(pb.shape[0]), n_steps)
+    agent = L.humanoid_agent(net, sense="ball", pb=pb)
+    return L.run(agent, ball_world(pb.shape[0], world), n_steps)
 
 
-def play_events(ep) -> dict:
-    """The world's counts per robot: ``rolls`` (cross events), ``grasps``, ``lands``."""
-    return {"rolls": ep.count("cross"), "grasps": ep.count("grasp"), "lands": ep.count("land")}
+def play_events(ep, n_steps=None) -> dict:
+    """The world's counts per robot: ``rolls`` (cross events), ``grasps``, ``lands``; with
+    ``n_steps`` (an int or one per robot) only the events of each robot's first steps."""
+    ev = {"rolls": "cross", "grasps": "grasp", "lands": "land"}
+    if n_steps is None:
+        return {k: ep.count(e) for k, e in ev.items()}
+    B = np.asarray(ep.events["cross"]).shape[0]
+    n = np.broadcast_to(np.asarray(n_steps, dtype=int), (B,))
+    T = np.asarray(ep.events["cross"]).shape[1]
+    upto = np.arange(T)[None, :] < n[:, None]
+    return {k: (np.asarray(ep.events[e]) & upto).sum(axis=1) for k, e in ev.items()}
 
 
 def matches(counts: dict, play: int, demo: dict) -> np.ndarray:
@@ -307,10 +348,12 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     net, hist = train(data, s["schedule"], seed, progress=bar if bar is not None else False)
     res.metrics["train_rmse"] = float(np.sqrt(hist[-1]))
 
-    # generation from each learned PB, judged in the world
+    # generation from each learned PB, judged in the world over its play's demonstrated length
     T = data["x"].shape[1]
+    gen_len = np.array([int(np.rint(data["lengths"][data["play"] == k].mean()))
+                        for k in range(len(PLAYS))])  # fmt: skip
     ep_gen = generate(net, net.pb, T)
-    counts = play_events(ep_gen)
+    counts = play_events(ep_gen, gen_len)
     match = [bool(matches({k: v[i:i + 1] for k, v in counts.items()}, i,
                           {e: v[data["play"] == i] for e, v in data["events"].items()})[0])
              for i in range(len(PLAYS))]  # fmt: skip

@@ -51,6 +51,12 @@ class WorldParams:
         Hand surfaces closer than this count as a clap.
     gravity, mu_roll, rim_restitution : float
         Gravity [m/s²], rolling friction (deceleration ``mu_roll · gravity``), rim bounce.
+    palm : float
+        Half-width [m] of the flat palm with which a hand pushes a rolling ball: the hand is
+        then a vertical paddle of half-width ``palm`` along x and z (thickened by
+        ``hand_radius``) and a ball it meets within that width is pushed straight along y.
+        0 (default): the hand pushes the ball as the sphere it is, and a push off the ball's
+        centre line deflects the ball sideways (see ``HumanoidWorld._ball_contacts``).
     dt : float
         Duration of one control step [s].
     n_sub : int
@@ -73,6 +79,7 @@ class WorldParams:
     gravity: float = 9.81
     mu_roll: float = 0.03
     rim_restitution: float = 0.3
+    palm: float = 0.0
     dt: float = 0.1
     n_sub: int = 10
     cross_band: float = 0.01
@@ -158,6 +165,11 @@ class HumanoidWorld:
         if params is not None and not isinstance(params, WorldParams):
             raise TypeError(f"params must be a WorldParams, got {type(params).__name__}")
         self.p = WorldParams() if params is None else params
+        if not (np.isfinite(self.p.palm) and self.p.palm >= 0.0):
+            raise ValueError(
+                f"WorldParams.palm (the half-width of a hand's palm) must be a finite number "
+                f">= 0 [m], got {self.p.palm!r}"
+            )
         self.reset(object_xy=object_xy, q0=q0)
 
     def __repr__(self) -> str:
@@ -514,16 +526,27 @@ class HumanoidWorld:
 
     def _ball_contacts(self, pos, vel, *, hands, hand_vel, rolling) -> None:
         """Hands push a rolling ball (inelastic contact along the horizontal normal): the ball
-        is moved out of the hand and takes at least the hand's normal speed (in place)."""
+        is moved out of the hand and takes at least the hand's normal speed (in place).
+
+        The contact point of a hand is its point nearest the ball: the hand centre for a
+        spherical hand (``palm = 0``), else the nearest point of its palm, a paddle of
+        half-width ``palm`` along x and z, so a ball met within the palm is pushed along y
+        only, whatever its offset from the hand centre."""
         r_sum = self.p.ball_radius + self.p.hand_radius
+        w = self.p.palm
         for a in range(2):
-            d = pos - hands[:, a]
+            c = hands[:, a]
+            if w > 0:
+                c = c.copy()
+                for ax in (0, 2):
+                    c[:, ax] = np.clip(pos[:, ax], c[:, ax] - w, c[:, ax] + w)
+            d = pos - c
             dist = np.linalg.norm(d, axis=-1)
             dxy = np.linalg.norm(d[:, :2], axis=-1)
             contact = rolling & (dist < r_sum) & (dxy > 1e-9)
             n = d[:, :2] / np.maximum(dxy, 1e-12)[:, None]
             need = np.sqrt(np.maximum(r_sum**2 - d[:, 2] ** 2, 0.0))
-            pos[:, :2] = np.where(contact[:, None], hands[:, a, :2] + n * need[:, None], pos[:, :2])
+            pos[:, :2] = np.where(contact[:, None], c[:, :2] + n * need[:, None], pos[:, :2])
             vn_hand = (hand_vel[:, a, :2] * n).sum(-1)
             vn_ball = (vel[:, :2] * n).sum(-1)
             dv = np.where(contact & (vn_ball < vn_hand), vn_hand - vn_ball, 0.0)
