@@ -383,66 +383,104 @@ class GatedNet(ModelBase):
         return out
 
     def _backward(self, cache, dY, beta):
-        """BPTT: ``(grads, d code (B, n_a), d m0 (B, n_m))`` from dL/dy of shape (T, B, n_x)."""
+        """BPTT: ``(grads, d code (B, n_a), d m0 (B, n_m))`` from dL/dy of shape (T, B, n_x).
+
+        One loop over time; the prediction is fed back with β (``beta`` an array, possibly 0).
+        """
         p = self.params
         G = {k: np.zeros_like(v) for k, v in p.items()}
         T, B, nx = dY.shape
         k = self.alpha * self._k_mem
+        beta = np.zeros(nx, self.dtype) if beta is None else beta
         pa = cache["pa"]
-        if beta is None:
-            flat = lambda a: a.reshape(T * B, a.shape[-1])  # noqa: E731
-            c = [flat(cache[n]) for n in ("xin", "xi", "m")]
-            c += [flat(np.broadcast_to(pa, (T, B, self.n_fma)))]
-            c += [flat(cache[n]) for n in ("pm", "g", "px", "pg", "xt")]
-            d_xi, d_m, d_xin, d_pa = self._back_from_memory(flat(dY), c, G)
-            d_xi = d_xi.reshape(T, B, -1)
-            d_m = d_m.reshape(T, B, -1)
-            carry = np.zeros((B, self.n_m), self.dtype)
-            for t in range(T - 1, -1, -1):  # the trace, backwards in time
-                carry = carry + d_m[t]
-                d_xi[t] += k * carry
-                carry = (1.0 - k) * carry
-            xi = cache["xi"]
-            d_h = flat(d_xi * xi * (1.0 - xi))
-            G["W_in"] += (d_h.T @ flat(cache["xin"])) / self.x_scale
+        d_pa_tot = np.zeros((B, self.n_fma), self.dtype)
+        carry = np.zeros((B, self.n_m), self.dtype)  # dL/dm_t from the later steps
+        d_next = np.zeros((B, nx), self.dtype)  # dL/dxin_{t+1}
+        for t in range(T - 1, -1, -1):
+            d_y = dY[t] + beta * d_next  # xin_{t+1} = (1 − β) X_{t+1} + β y_t
+            c = [cache[n][t] for n in ("xin", "xi", "m")] + [pa]
+            c += [cache[n][t] for n in ("pm", "g", "px", "pg", "xt")]
+            d_xi, d_m, d_xin, d_pa = self._back_from_memory(d_y, c, G)
+            d_pa_tot += d_pa
+            carry = carry + d_m
+            d_xi = d_xi + k * carry  # Eq. 11 backwards
+            carry = (1.0 - k) * carry
+            xi = cache["xi"][t]
+            d_h = d_xi * xi * (1.0 - xi)
+            G["W_in"] += (d_h.T @ cache["xin"][t]) / self.x_scale
             G["b_in"] += d_h.sum(0)
-            d_pa_tot = d_pa.reshape(T, B, -1).sum(0)
-        else:
-            d_pa_tot = np.zeros((B, self.n_fma), self.dtype)
-            carry = np.zeros((B, self.n_m), self.dtype)
-            d_next = np.zeros((B, nx), self.dtype)  # dL/dxin_{t+1}
-            for t in range(T - 1, -1, -1):
-                d_y = dY[t] + (beta * d_next if t < T - 1 else 0.0)
-                c = [cache[n][t] for n in ("xin", "xi", "m")] + [pa]
-                c += [cache[n][t] for n in ("pm", "g", "px", "pg", "xt")]
-                d_xi, d_m, d_xin, d_pa = self._back_from_memory(d_y, c, G)
-                d_pa_tot += d_pa
-                carry = carry + d_m
-                d_xi = d_xi + k * carry
-                carry = (1.0 - k) * carry
-                xi = cache["xi"][t]
-                d_h = d_xi * xi * (1.0 - xi)
-                G["W_in"] += (d_h.T @ cache["xin"][t]) / self.x_scale
-                G["b_in"] += d_h.sum(0)
-                d_xin = d_xin + (d_h @ p["W_in"]) / self.x_scale
-                d_next = d_xin  # xin_t = (1 − β) X_t + β y_{t−1}: y_{t−1} gets β d_next
+            d_next = d_xin + (d_h @ p["W_in"]) / self.x_scale
         G["W_a"] += d_pa_tot.T @ cache["code"]
         d_code = d_pa_tot @ p["W_a"]
         self._apply_cut(G)
         return G, d_code, carry
 
+    def _packed_loss(self, X, Tg, W, code, m0, need_grads):
+        """Teacher forcing (β = 0): every counted step at once, one loop for the trace only.
+
+        Only the counted steps (``W > 0``) go through the gated layers: the padding of a
+        mini-batch costs nothing. Equal to :meth:`_backward` with β = 0 (tested).
+        """
+        p = self.params
+        T, B, _ = X.shape
+        k = self.alpha * self._k_mem
+        xi_all = _sig(X @ (p["W_in"].T / self.x_scale) + p["b_in"])  # Eq. 10, all steps
+        M = np.empty((T, B, self.n_m), self.dtype)
+        m = m0
+        for t in range(T):
+            m = (1.0 - k) * m + k * xi_all[t]  # Eq. 11
+            M[t] = m
+        ti, bi = np.nonzero(W.any(axis=2))
+        if ti.size == 0:
+            raise ValueError("the batch counts no step (mask and weights are all 0)")
+        pa_b = code @ p["W_a"].T
+        xin, xi, mm, pa = X[ti, bi], xi_all[ti, bi], M[ti, bi], pa_b[bi]
+        pm, g, px, pg, xt, v, y = self._from_memory(xin, xi, mm, pa)
+        scale = 1.0 / (self.dt * self.v_scale)
+        e = (y - Tg[ti, bi]) * scale  # velocity error in units of v_scale
+        Wp = W[ti, bi]
+        denom = W.sum()
+        loss = float((Wp * e * e).sum() / denom)
+        if not np.isfinite(loss):
+            raise ValueError("GatedNet loss is not finite (NaN or inf): training diverged")
+        if not need_grads:
+            return loss, None, None
+        G = {n: np.zeros_like(a) for n, a in p.items()}
+        d_y = (2.0 * scale / denom) * Wp * e
+        d_xi, d_m, _, d_pa = self._back_from_memory(d_y, [xin, xi, mm, pa, pm, g, px, pg, xt], G)
+        D_xi = np.zeros_like(xi_all)
+        D_m = np.zeros_like(M)
+        D_xi[ti, bi] = d_xi
+        D_m[ti, bi] = d_m
+        carry = np.zeros((B, self.n_m), self.dtype)
+        for t in range(T - 1, -1, -1):  # the trace, backwards in time
+            carry += D_m[t]
+            D_xi[t] += k * carry
+            carry *= 1.0 - k
+        d_h = (D_xi * xi_all * (1.0 - xi_all)).reshape(T * B, -1)
+        G["W_in"] += (d_h.T @ X.reshape(T * B, -1)) / self.x_scale
+        G["b_in"] += d_h.sum(0)
+        S = (bi[None, :] == np.arange(B)[:, None]).astype(self.dtype)  # (B, N) row of each point
+        d_pa_b = S @ d_pa
+        G["W_a"] += d_pa_b.T @ code
+        d_code = d_pa_b @ p["W_a"]
+        self._apply_cut(G)
+        return loss, G, d_code
+
     # ------------------------------------------------------------------ loss
     def _loss_core(self, X, Tg, *, step_w, dim_w, code, beta, m0=None, need_grads=True):
         B = X.shape[1]
         m0 = np.zeros((B, self.n_m), self.dtype) if m0 is None else m0
+        W = step_w[:, :, None] * (1.0 if dim_w is None else dim_w)
+        W = np.ascontiguousarray(np.broadcast_to(W, Tg.shape), dtype=self.dtype)
+        if W.sum() <= 0:
+            raise ValueError("the batch counts no step (mask and weights are all 0)")
+        if beta is None:
+            return self._packed_loss(X, Tg, W, code, m0, need_grads)
         cache = self._forward(X, code, beta, m0)
         scale = 1.0 / (self.dt * self.v_scale)
         e = (cache["y"] - Tg) * scale  # velocity error in units of v_scale
-        W = step_w[:, :, None] * (1.0 if dim_w is None else dim_w)
-        W = np.broadcast_to(W, e.shape)
         denom = W.sum()
-        if denom <= 0:
-            raise ValueError("the batch counts no step (mask and weights are all 0)")
         loss = float((W * e * e).sum() / denom)
         if not np.isfinite(loss):
             raise ValueError("GatedNet loss is not finite (NaN or inf): training diverged")
