@@ -28,9 +28,9 @@ The parts:
     that also reports the current transition, primitive and places).
 ``markov_tutoring``
     plans, runs and records: a ``MarkovDemos``.
-``place_sensation``, ``places_from_vision``
-    where each place appears in the head angles (the robot's vision) and the sequence of
-    places a (generated) vision sequence visits: how transitions are read off a network's
+``place_sensation``, ``place_labels``, ``places_from_vision``
+    where each place appears in the head angles (the robot's vision), which place each step
+    looks at, and the sequence of places a (generated) vision sequence visits: how transitions are read off a network's
     motor imagery.
 
 The primitives ``approach``, ``grasp``, ``lift``, ``put_down``, ``release`` and ``home`` come
@@ -84,6 +84,7 @@ __all__ = [
     "MarkovTutor",
     "markov_tutoring",
     "place_chain",
+    "place_labels",
     "place_sensation",
     "places_from_vision",
     "plan_markov_tutoring",
@@ -538,26 +539,62 @@ def place_sensation(layout: str = "tani2014_chaos", states=PLACES) -> np.ndarray
     return hum.scale_joints(joints)[:, :2]
 
 
+def _check_vision(vision) -> np.ndarray:
+    v = np.asarray(vision, dtype=float)
+    if v.ndim not in (2, 3) or v.shape[-1] != 2:
+        raise ValueError(f"vision must have shape (T, 2) or (B, T, 2), got {np.shape(vision)}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("vision must be finite")
+    return v
+
+
+def place_labels(vision, centres=None, *, tol: float | None = None) -> np.ndarray:
+    """The place each step looks at: the index of the nearest place by head pan when within
+    ``tol`` of it, else -1 (between places, e.g. while the object is carried).
+
+    Parameters
+    ----------
+    vision : array_like, shape (..., T, 2)
+        Scaled head pan and tilt (``sense[..., :2]``), tutored or generated.
+    centres : array_like, shape (k, 2), optional
+        ``place_sensation()`` by default.
+    tol : float, optional
+        Largest pan distance from a place (default: a quarter of the smallest pan distance
+        between two places).
+
+    Returns
+    -------
+    ndarray of int, shape (..., T)
+    """
+    v = _check_vision(vision)
+    c = place_sensation() if centres is None else np.asarray(centres, dtype=float)
+    if c.ndim != 2 or c.shape[1] != 2 or c.shape[0] < 2:
+        raise ValueError(f"centres must have shape (k >= 2, 2), got {c.shape}")
+    pan = c[:, 0]
+    gaps = np.abs(pan[:, None] - pan[None])[~np.eye(len(pan), dtype=bool)]
+    tol = 0.25 * gaps.min() if tol is None else check_positive("tol", tol)
+    d = np.abs(v[..., 0, None] - pan)  # (..., T, k)
+    near = np.argmin(d, axis=-1)
+    return np.where(np.take_along_axis(d, near[..., None], -1)[..., 0] <= tol, near, -1)
+
+
 def places_from_vision(
     vision, centres=None, *, min_dwell: int = 15, tol: float | None = None, mask=None
 ) -> list[np.ndarray]:
     """The places a vision sequence visits, in order (immediate repeats collapsed).
 
-    A step is *at* place ``i`` when its head pan is nearest to place ``i``'s pan and within
-    ``tol`` of it; a *visit* is a run of at least ``min_dwell`` such steps (a carried object
-    passes the centre on its way from left to right without stopping there; our choice:
-    15 steps, 1.5 s, about a fifth of the time the object rests at a place).
+    A step is *at* place ``i`` when ``place_labels`` says so; a *visit* is a run of at least
+    ``min_dwell`` such steps (a carried object passes the centre on its way from left to right
+    without stopping there; our choice: 15 steps, 1.5 s, about a fifth of the time the object
+    rests at a place).
 
     Parameters
     ----------
     vision : array_like, shape (T, 2) or (B, T, 2)
         Scaled head pan and tilt (``sense[..., :2]``), tutored or generated.
-    centres : array_like, shape (k, 2), optional
-        ``place_sensation()`` by default.
+    centres, tol
+        As for ``place_labels``.
     min_dwell : int
-    tol : float, optional
-        Largest pan distance from a place (default: a quarter of the smallest pan distance
-        between two places).
     mask : array_like of bool, shape (B, T), optional
         Steps that count (e.g. ``Demos.mask``).
 
@@ -566,24 +603,11 @@ def places_from_vision(
     list of ndarray of int
         One array of place indices per sequence (lengths differ).
     """
-    v = np.asarray(vision, dtype=float)
-    one = v.ndim == 2
-    if one:
+    v = _check_vision(vision)
+    if v.ndim == 2:
         v = v[None]
-    if v.ndim != 3 or v.shape[-1] != 2:
-        raise ValueError(f"vision must have shape (T, 2) or (B, T, 2), got {np.shape(vision)}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("vision must be finite")
-    c = place_sensation() if centres is None else np.asarray(centres, dtype=float)
-    if c.ndim != 2 or c.shape[1] != 2 or c.shape[0] < 2:
-        raise ValueError(f"centres must have shape (k >= 2, 2), got {c.shape}")
     min_dwell = check_int("min_dwell", min_dwell)
-    pan = c[:, 0]
-    gaps = np.abs(pan[:, None] - pan[None])[~np.eye(len(pan), dtype=bool)]
-    tol = 0.25 * gaps.min() if tol is None else check_positive("tol", tol)
-    d = np.abs(v[..., 0, None] - pan)  # (B, T, k)
-    near = np.argmin(d, axis=-1)
-    at = np.where(np.take_along_axis(d, near[..., None], -1)[..., 0] <= tol, near, -1)
+    at = place_labels(v, centres, tol=tol)
     if mask is not None:
         m = np.asarray(mask, dtype=bool)
         if m.shape != at.shape:
