@@ -1,0 +1,98 @@
+"""The tasks of chapter 10 (seqbook.tasks.mtrnn_tasks): the tutor performs them, the judge reads
+them from the world's record, and a broken performance is judged as broken."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seqbook.robots import humanoid as hum
+from seqbook.tasks import mtrnn_tasks as mt
+
+
+def _judge(task, d, **kw):
+    return mt.judge(task, obj_pos=d.obj_pos, events=d.events, held=d.held, sense=d.sense,
+                    hands=d.hands, lengths=d.lengths, **kw)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def demos():
+    rng = np.random.default_rng(0)
+    return {k: mt.demonstrations(k, rng, positions=["4"]) for k in mt.TASKS}
+
+
+@pytest.mark.parametrize("task", sorted(mt.TASKS))
+def test_the_tutor_performs_every_task(demos, task):
+    j = _judge(task, demos[task])
+    assert j["success"].all(), j["symbols"]
+    assert j["symbols"][0] == mt.EXPECTED[task]
+    assert (j["count_error"] == 0).all() and (j["aborted"] == 0).all()
+
+
+def test_a_task_is_not_mistaken_for_another(demos):
+    for task in mt.TASKS:
+        for other in mt.TASKS:
+            if other != task:
+                assert not _judge(other, demos[task])["success"].any(), (task, other)
+
+
+def _synthetic(z_bumps, *, T=200, amp=0.05):
+    """An object that is grasped, lifted ``len(z_bumps)`` times to ``amp * bump``, released."""
+    B = 1
+    obj = np.zeros((B, T, 3))
+    obj[..., 0], obj[..., 2] = 0.16, 0.7
+    held = np.zeros((B, T), bool)
+    held[:, 10:190] = True
+    ev = {e: np.zeros((B, T), bool) for e in hum.EVENTS}
+    ev["grasp"][:, 10] = True
+    ev["release"][:, 190] = True
+    for i, b in enumerate(z_bumps):
+        t0 = 20 + 40 * i
+        obj[:, t0 : t0 + 20, 2] += amp * b * np.sin(np.linspace(0, np.pi, 20))
+    sense = np.tile(hum.scale_joints(np.r_[0.0, 0.0, hum.HOME]), (B, T, 1))
+    return dict(obj_pos=obj, events=ev, held=held, sense=sense)
+
+
+def test_counts_are_read_from_the_object_height():
+    assert mt.judge(1, **_synthetic([1, 1, 1]))["success"].all()
+    j = mt.judge(1, **_synthetic([1, 1, 1, 1]))
+    assert not j["success"].any() and j["count_error"].tolist() == [1]
+    j = mt.judge(1, **_synthetic([1, 1]))
+    assert not j["success"].any() and j["count_error"].tolist() == [1]
+
+
+def test_an_unfinished_primitive_is_counted_as_aborted():
+    j = mt.judge(1, **_synthetic([1, 0.4, 1, 1]))  # one lift stops short of half the amplitude
+    assert j["aborted"].tolist() == [1] and j["success"].all()
+    j = mt.judge(1, **_synthetic([1, 0.2, 1, 1]))  # a twitch is no primitive at all
+    assert j["aborted"].tolist() == [0]
+
+
+def test_a_robot_that_does_not_return_home_fails():
+    rec = _synthetic([1, 1, 1])
+    rec["sense"][:, -5:, 2:] = hum.scale_joints(np.r_[0.0, 0.0, hum.IK_REST])[2:]
+    j = mt.judge(1, **rec)
+    assert not j["success"].any() and j["sequence_ok"].all() and not j["home"].any()
+
+
+def test_a_dropped_object_breaks_the_sequence():
+    rec = _synthetic([1, 1, 1])
+    rec["events"]["release"][:, 50] = True  # let go during the second lift
+    assert not mt.judge(1, **rec)["success"].any()
+
+
+def test_symbols_map_the_tutor_labels():
+    assert mt.primitive_symbols(("approach", "lift", "put_down", "clap", "home")) == (
+        "reach", "UD", "UD", "CL", "home",
+    )  # fmt: skip
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="task must be one of"):
+        mt.judge(8, **_synthetic([1]))
+    rec = _synthetic([1])
+    del rec["events"]["clap"]
+    with pytest.raises(ValueError, match="clap"):
+        mt.judge(1, **rec)
+    with pytest.raises(ValueError, match="obj_pos"):
+        mt.read_symbols(np.zeros((1, 5, 2)), {}, np.zeros((1, 5), bool))
