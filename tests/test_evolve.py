@@ -12,7 +12,10 @@ from seqbook.evolve import (
     evolve,
     first_turn,
     goals_fitness,
+    progress,
+    pymunk_episodes,
     run_episodes,
+    stop_at_collision,
 )
 from seqbook.evolve.navigation import RANGES
 from seqbook.robots.controllers import Layout, bottleneck_layout
@@ -158,11 +161,56 @@ def test_run_episodes_is_the_twin():
     gm = NetworkGenome("standard", n_states=2)
     g = gm.low + (gm.high - gm.low) * np.random.default_rng(2).random((3, gm.n_genes))
     maze = BatchMaze()
-    ep = run_episodes(gm.controllers(g), 60, maze=maze, record_units=True)
+    ep = run_episodes(gm.controllers(g), 60, maze=maze, record_units=True, stop_on_collision=False)
     ref = maze.run(gm.controllers(g), 60, np.tile(maze.maze.home, (6, 1)))
     np.testing.assert_array_equal(ep.poses, ref["poses"])
     assert ep.units.shape == (61, 6, 9)
     np.testing.assert_array_equal(ep.collisions, ref["collisions"])
+    assert np.all(ep.stopped == -1)
+    # a collision ends the run: the same path up to the first contact, held from there on
+    st = run_episodes(gm.controllers(g), 60, maze=maze)
+    held, stop = stop_at_collision(ref["poses"], ref["in_contact"])
+    np.testing.assert_array_equal(st.poses, held)
+    np.testing.assert_array_equal(st.stopped, stop)
+    assert (stop > 0).any()  # random networks do hit walls within 6 s
+    for b in np.flatnonzero(stop > 0):
+        np.testing.assert_array_equal(st.poses[: stop[b] + 1, b], ref["poses"][: stop[b] + 1, b])
+        assert np.all(st.poses[stop[b] :, b] == ref["poses"][stop[b], b])
+        assert not ref["in_contact"][: stop[b] - 1, b].any() and ref["in_contact"][stop[b] - 1, b]
+
+
+def test_stop_at_collision_checks_shapes():
+    with pytest.raises(ValueError, match="must match"):
+        stop_at_collision(np.zeros((5, 2, 3)), np.zeros((5, 2), bool))
+
+
+def test_collision_free_runs_are_the_same_in_pymunk_and_the_twin():
+    # the cause of last session's replay disagreements: contacts (the two solvers differ at
+    # corners). Runs that end at their first contact never reach that code, so the two
+    # simulators must agree on every path and goal (to rounding), for wall-sliders as well
+    gm = NetworkGenome("bottleneck", n_states=4)
+    g = gm.low + (gm.high - gm.low) * np.random.default_rng(4).random((10, gm.n_genes))
+    a = run_episodes(gm.controllers(g), 200)
+    b = pymunk_episodes(gm.controllers(g), 200)
+    np.testing.assert_array_equal(a.stopped, b.stopped)
+    assert np.abs(a.poses - b.poses).max() < 1e-8
+    assert a.goals == b.goals
+    # without the rule the robots slide on along the walls and the solvers' difference shows
+    c = run_episodes(gm.controllers(g), 200, stop_on_collision=False)
+    d = pymunk_episodes(gm.controllers(g), 200, stop_on_collision=False)
+    assert np.abs(c.poses - d.poses).max() > 1e-6
+
+
+def test_progress_along_the_corridors():
+    maze = make_maze()
+    j = maze.junctions
+    pts = np.array([maze.home[:2], j[0], j[1], j[4], [j[4][0] + 0.45 + 0.15, j[4][1]]])
+    p = progress(maze, pts[None])
+    # one run per point (T = 1): home 0, then 0.6, 1.8, 2.4 and the branch end 2.85 m of 2.85
+    np.testing.assert_allclose(p, np.array([0.0, 0.6, 1.8, 2.4, 2.85]) / 2.85, atol=1e-12)
+    # the furthest point of a path counts, not the last
+    path = np.stack([maze.home[:2], j[0], maze.home[:2]])[:, None, :]
+    assert progress(maze, path)[0] == pytest.approx(0.6 / 2.85)
 
 
 def test_goals_fitness_counts_distinct_goals():
@@ -188,7 +236,7 @@ def test_fitness_shaping_is_less_than_a_goal():
     gm = NetworkGenome("bottleneck", n_states=4)
     g = gm.low + (gm.high - gm.low) * np.random.default_rng(0).random((6, gm.n_genes))
     f0 = Fitness(gm, n_steps=120, shaping=0.0)
-    f1 = Fitness(gm, n_steps=120, shaping=0.5)
+    f1 = Fitness(gm, n_steps=120, shaping=0.5)  # the tie-breaker: 0.5 × mean progress
     a, b = f0(g), f1(g)
     np.testing.assert_array_equal(a, f0.last)
     assert np.all((b - a >= 0) & (b - a <= 0.5)) and np.any(b > a)

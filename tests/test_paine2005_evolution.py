@@ -147,6 +147,19 @@ def test_claims_hold_and_fail_by_their_criteria():
 
 
 # ------------------------------------------------------------------ the chapter's exercises
+def _check_07_4(result, target):
+    from seqbook.exercises import check
+
+    tm, tg = result.arrays["tn_map"], result.arrays["tn_grid"]
+    i, j = np.argwhere(tm == target)[0]
+    assert check("07.4", (tg[i], tg[j]), quiet=True).ok
+    other = np.argwhere((tm != target) & (tm != ""))
+    if other.size:
+        i, j = other[0]
+        out = check("07.4", (tg[i], tg[j]), quiet=True)
+        assert not out.ok and target not in out.message
+
+
 def test_exercise_checks(result):
     from seqbook.exercises import ch07, check, get
     from seqbook.robots.controllers import bottleneck_layout
@@ -169,15 +182,14 @@ def test_exercise_checks(result):
         if hit.size:
             i, j = hit[0]
             assert check("07.3", (grid[i], grid[j]), quiet=True).ok is ok, side
-    tm, tg = result.arrays["tn_map"], result.arrays["tn_grid"]
+    tm = result.arrays["tn_map"]
     target = ch07.target_goal()
-    i, j = np.argwhere(tm == target)[0]
-    assert check("07.4", (tg[i], tg[j]), quiet=True).ok
-    other = np.argwhere((tm != target) & (tm != ""))
-    if other.size:
-        i, j = other[0]
-        out = check("07.4", (tg[i], tg[j]), quiet=True)
-        assert not out.ok and target not in out.message
+    if target is None:  # a quick-scale champion may crash on every route
+        assert not (tm != "").any()
+        out = check("07.4", (0.5, 0.5), quiet=True)
+        assert not out.ok and "book scale" in out.message
+    else:
+        _check_07_4(result, target)
     with pytest.raises(ValueError):
         ch07._pair([0.5, 1.5], "x")
     assert check("07.5", "b", quiet=True).ok and not check("07.5", "a", quiet=True).ok

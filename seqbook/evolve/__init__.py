@@ -6,7 +6,7 @@
   :class:`~seqbook.robots.controllers.CTRNNController` weights, biases, τ and task-neuron
   initial states), :class:`Fitness` (distinct goals reached from home, the whole population in
   one :class:`~seqbook.robots.mobile_batch.BatchMaze`), :func:`run_episodes`,
-  :func:`pymunk_goals` (Paine & Tani 2005; Tani, Nishimoto & Paine 2008, experiment 3).
+  :func:`pymunk_goals`; a wall contact ends a run (``STOP_ON_COLLISION``) (Paine & Tani 2005; Tani, Nishimoto & Paine 2008, experiment 3).
 """
 
 from seqbook.evolve.ga import GA, Evolution, evolve
@@ -17,8 +17,11 @@ from seqbook.evolve.navigation import (
     first_turn,
     goals_fitness,
     layout_for,
+    progress,
+    pymunk_episodes,
     pymunk_goals,
     run_episodes,
+    stop_at_collision,
 )
 
 __all__ = [
@@ -31,6 +34,9 @@ __all__ = [
     "first_turn",
     "goals_fitness",
     "layout_for",
+    "progress",
+    "pymunk_episodes",
     "pymunk_goals",
     "run_episodes",
+    "stop_at_collision",
 ]

@@ -16,9 +16,24 @@ Our choices (the papers give none of these):
   ``speed = max_speed (2 σ(MOTOR_GAIN (a_i − 1/2)) − 1)`` (fixed gain 6, not evolved);
 * episodes of ``n_steps = 350`` steps (35 s; the farthest goal is ≈ 2.9 m away, ≥ 20 s at the
   top speed);
-* the fitness adds a tie-breaker smaller than one goal, ``shaping × mean depth / 3``, with
-  ``depth`` the deepest branch level (0–3) a run entered; ``shaping = 0`` gives the papers'
-  fitness exactly. The reported goal counts never include it.
+* the fitness adds a tie-breaker smaller than one goal, ``shaping × mean progress``, with
+  ``progress`` (:func:`progress`) the share of a route from home to a goal that a run covered
+  along the corridors before it ended (at its furthest point); ``shaping = 0`` gives the
+  papers' fitness exactly. The reported goal counts never include it. (Last session's
+  tie-breaker was the deepest branch level entered, 0-3; with collisions ending the runs it is
+  flat for every robot that crashes before the first turn — almost every random network — so
+  evolution had nothing to climb.)
+
+Our reading of the task (Tani, Nishimoto & Paine 2008, §5.1-5.2): the lower level must do
+"collision-free maneuvering", and Fig. 17 counts a collision with the walls as an outcome of its
+own, beside the left and the right turn. So **a collision ends the run** (``STOP_ON_COLLISION``):
+from its first wall contact on, the robot stays where it touched, and only the path up to it is
+judged. (Without this rule the walls of our world, frictionless as pymunk's contact solver
+makes them, let a robot slide along them round every corner: the evolved robots of both
+networks touched a wall about half of the time, bumping their way to 7 of the 8 goals, and
+where a robot presses into a corner the twin's exact contact solution and pymunk's iterative
+one part — the replay disagreements came from such contacts. Collision-free runs are identical
+in the two simulators, to 1e-10 m.)
 """
 
 from __future__ import annotations
@@ -37,6 +52,8 @@ from seqbook.robots.mobile_batch import BatchMaze
 __all__ = [
     "RANGES",
     "MOTOR_GAIN",
+    "STOP_ON_COLLISION",
+    "stop_at_collision",
     "NetworkGenome",
     "layout_for",
     "Episodes",
@@ -44,7 +61,9 @@ __all__ = [
     "goals_fitness",
     "Fitness",
     "first_turn",
+    "progress",
     "pymunk_goals",
+    "pymunk_episodes",
 ]
 
 #: gene ranges (our choice, see the module docstring)
@@ -54,6 +73,8 @@ RANGES = {"weight": (-5.0, 5.0), "bias": (-5.0, 5.0), "log_tau": (0.0, float(np.
 MOTOR_GAIN = 6.0
 #: episode length in steps (dt = 0.1 s)
 N_STEPS = 350
+#: a wall contact ends the run (see the module docstring)
+STOP_ON_COLLISION = True
 
 
 def layout_for(network: str) -> Layout:
@@ -192,11 +213,18 @@ class Episodes:
         ``"L"``/``"R"``: the first level-1 branch entered; ``"none"``: neither (the robot stays
         in the trunk or against the end wall of the first junction).
     collisions : ndarray (B,) int
+        Onsets of wall contact in the simulation (with ``stop_on_collision`` the run ends at
+        the first; the simulation itself goes on, unjudged).
+    stopped : ndarray (B,) int
+        The step (index into ``poses``) at which the run ended by a collision, -1 if it did not
+        (always -1 without ``stop_on_collision``).
     """
 
-    def __init__(self, poses, units, goals, depth, first, collisions):
+    def __init__(self, poses, units, goals, depth, first, collisions, stopped=None):
         self.poses, self.units, self.goals = poses, units, goals
         self.depth, self.first, self.collisions = depth, first, collisions
+        B = poses.shape[1]
+        self.stopped = np.full(B, -1) if stopped is None else np.asarray(stopped)
 
 
 def _depth(maze, poses) -> np.ndarray:
@@ -208,6 +236,36 @@ def _depth(maze, poses) -> np.ndarray:
     x, y = poses[..., 0, None], poses[..., 1, None]
     inside = (x >= f[:, 0]) & (x <= f[:, 2]) & (y >= f[:, 1]) & (y <= f[:, 3])  # (T, B, 15)
     return np.max(np.where(inside.any(axis=0), level, 0), axis=-1)
+
+
+def progress(maze, poses) -> np.ndarray:
+    """How far along the maze each run got: the furthest point of its path, measured along
+    the corridors from home (trunk, then the branch of each level from its junction), as a
+    share of the route from home to the end of a level-3 branch; shape (B,), in [0, 1].
+
+    ``poses`` (T + 1, B, 2 or 3); the maze must be :func:`~seqbook.robots.mobile.make_maze`'s
+    H-tree (trunk, 2 + 4 + 8 branch rectangles, junctions in the same order)."""
+    f, j = maze.free, maze.junctions
+    if len(f) != 15 or len(j) != 7:
+        raise ValueError("the maze is not make_maze's three-level H-tree")
+    # branch k (1..14) leaves junction start[k]; the trunk (k = 0) leaves home
+    start = np.r_[0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6]
+    origin = np.concatenate([maze.home[None, :2], j[start[1:]]])  # (15, 2)
+    centre = 0.5 * (f[:, :2] + f[:, 2:])
+    axis = centre - origin
+    axis[0] = (0.0, 1.0)  # the trunk runs north from home
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    arm = 2.0 * np.linalg.norm(centre[1:] - origin[1:], axis=1)  # junction to next junction
+    level = np.repeat([0, 1, 2, 3], [1, 2, 4, 8])
+    trunk = float(np.linalg.norm(j[0] - maze.home[:2]))
+    per_level = np.array([0.0, trunk, trunk + arm[0], trunk + arm[0] + arm[2]])
+    total = per_level[3] + arm[-1]
+    p = np.asarray(poses, dtype=float)[..., :2]
+    x, y = p[..., 0, None], p[..., 1, None]  # (T, B, 1)
+    inside = (x >= f[:, 0]) & (x <= f[:, 2]) & (y >= f[:, 1]) & (y <= f[:, 3])  # (T, B, 15)
+    along = (x - origin[:, 0]) * axis[:, 0] + (y - origin[:, 1]) * axis[:, 1]
+    dist = np.where(inside, per_level[level] + np.maximum(along, 0.0), 0.0)
+    return np.clip(dist.max(axis=(0, 2)) / total, 0.0, 1.0)
 
 
 def first_turn(maze, poses, width=None) -> np.ndarray:
@@ -228,34 +286,83 @@ def first_turn(maze, poses, width=None) -> np.ndarray:
     return out.astype(str)
 
 
+def stop_at_collision(poses: np.ndarray, in_contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paths as judged when a collision ends the run: each robot's pose held from its
+    first wall contact on.
+
+    Parameters
+    ----------
+    poses : ndarray, shape (T + 1, B, 3)
+    in_contact : ndarray of bool, shape (T, B)
+        Wall contact after each step (``in_contact[t]`` belongs to ``poses[t + 1]``).
+
+    Returns
+    -------
+    poses : ndarray, shape (T + 1, B, 3)
+        A copy, frozen after the first contact.
+    stopped : ndarray of int, shape (B,)
+        Index into ``poses`` of the first contact, -1 for runs without one.
+    """
+    poses, hit = np.asarray(poses), np.asarray(in_contact, dtype=bool)
+    if poses.ndim != 3 or hit.shape != (poses.shape[0] - 1, poses.shape[1]):
+        raise ValueError(
+            f"poses (T + 1, B, 3) and in_contact (T, B) must match, got {poses.shape} and "
+            f"{hit.shape}"
+        )
+    any_hit = hit.any(axis=0)
+    stop = np.where(any_hit, hit.argmax(axis=0) + 1, poses.shape[0] - 1)
+    idx = np.minimum(np.arange(poses.shape[0])[:, None], stop[None, :])  # (T + 1, B)
+    held = np.take_along_axis(poses, np.repeat(idx[..., None], poses.shape[2], axis=2), axis=0)
+    return held, np.where(any_hit, stop, -1)
+
+
+def _episodes(m, poses, units, in_contact, collisions, stop_on_collision: bool) -> Episodes:
+    stopped = None
+    if stop_on_collision:
+        poses, stopped = stop_at_collision(poses, in_contact)
+    return Episodes(poses, units, m.goals_reached(poses), _depth(m, poses),
+                    first_turn(m, poses), collisions, stopped)  # fmt: skip
+
+
 def run_episodes(
     controller: CTRNNController,
     n_steps: int = N_STEPS,
     *,
     maze: BatchMaze | None = None,
     record_units: bool = False,
+    stop_on_collision: bool = STOP_ON_COLLISION,
 ) -> Episodes:
-    """Run every network of ``controller`` once from home in the numpy twin, one loop over time."""
+    """Run every network of ``controller`` once from home in the numpy twin, one loop over time.
+
+    With ``stop_on_collision`` a wall contact ends a run (:func:`stop_at_collision`)."""
     maze = maze or BatchMaze()
     B = controller.batch
     controller.reset()
     robots = maze.robots(np.tile(maze.maze.home, (B, 1)))
     poses = np.empty((n_steps + 1, B, 3))
+    in_contact = np.empty((n_steps, B), dtype=bool)
     units = np.empty((n_steps + 1, B, controller.n_neurons)) if record_units else None
     poses[0] = robots.poses
     if record_units:
         units[0] = controller.units()
+    ended = np.zeros(B, dtype=bool)
     with np.errstate(divide="ignore", invalid="ignore"):
         for t in range(n_steps):
             wheels = controller(robots._read())
             robots._advance(wheels)
             poses[t + 1, :, :2] = robots.xy.T
             poses[t + 1, :, 2] = robots.th
+            in_contact[t] = robots.in_contact
             if record_units:
                 units[t + 1] = controller.units()
-    m = maze.maze
-    return Episodes(poses, units, m.goals_reached(poses), _depth(m, poses),
-                    first_turn(m, poses), robots.collisions.copy())  # fmt: skip
+            elif stop_on_collision:
+                ended |= robots.in_contact
+                if ended.all():  # every run has ended: the rest would not be judged
+                    poses[t + 2 :] = poses[t + 1]
+                    in_contact[t + 1 :] = True
+                    break
+    return _episodes(maze.maze, poses, units, in_contact, robots.collisions.copy(),
+                     stop_on_collision)  # fmt: skip
 
 
 def goals_fitness(goals, P: int, K: int) -> np.ndarray:
@@ -271,30 +378,41 @@ def goals_fitness(goals, P: int, K: int) -> np.ndarray:
 class Fitness:
     """The fitness of a population: ``Fitness(genome_map, ...)(genomes) -> (P,)``.
 
-    Distinct goals reached over the genome's task states plus ``shaping × mean depth / 3``
+    Distinct goals reached over the genome's task states plus ``shaping × mean progress``
     (see the module docstring); ``last`` keeps the goal counts of the last call."""
 
     def __init__(self, genome: NetworkGenome, n_steps: int = N_STEPS, shaping: float = 0.1,
-                 maze: BatchMaze | None = None):  # fmt: skip
+                 maze: BatchMaze | None = None,
+                 stop_on_collision: bool = STOP_ON_COLLISION):  # fmt: skip
         if not (np.isfinite(shaping) and 0 <= shaping < 1):
             raise ValueError(f"shaping must be in [0, 1) (less than one goal), got {shaping}")
         self.genome, self.n_steps, self.shaping = genome, int(n_steps), float(shaping)
         self.maze = maze or BatchMaze()
+        self.stop_on_collision = bool(stop_on_collision)
         self.last = None
 
     def __call__(self, genomes) -> np.ndarray:
         g = self.genome._genomes(genomes)
         P, K = g.shape[0], self.genome.n_states
-        ep = run_episodes(self.genome.controllers(g), self.n_steps, maze=self.maze)
+        ep = run_episodes(self.genome.controllers(g), self.n_steps, maze=self.maze,
+                          stop_on_collision=self.stop_on_collision)  # fmt: skip
         goals = goals_fitness(ep.goals, P, K)
         self.last = goals
-        depth = ep.depth.reshape(P, K).mean(axis=1)
-        return goals + self.shaping * depth / 3.0
+        prog = progress(self.maze.maze, ep.poses).reshape(P, K).mean(axis=1)
+        return goals + self.shaping * prog
 
 
-def pymunk_goals(controller: CTRNNController, n_steps: int = N_STEPS, maze=None) -> list:
-    """The goals reached when the same networks drive robots in the pymunk world."""
+def pymunk_episodes(controller: CTRNNController, n_steps: int = N_STEPS, maze=None,
+                    stop_on_collision: bool = STOP_ON_COLLISION) -> Episodes:  # fmt: skip
+    """:func:`run_episodes` in the pymunk world (``seqbook.robots.mobile.run_maze``)."""
     m = maze.maze if isinstance(maze, BatchMaze) else (maze or BatchMaze().maze)
     controller.reset()
     out = run_maze(controller, n_steps, np.tile(m.home, (controller.batch, 1)), walls=m)
-    return m.goals_reached(out["poses"])
+    return _episodes(m, out["poses"], None, out["in_contact"], out["collisions"],
+                     stop_on_collision)  # fmt: skip
+
+
+def pymunk_goals(controller: CTRNNController, n_steps: int = N_STEPS, maze=None,
+                 stop_on_collision: bool = STOP_ON_COLLISION) -> list:  # fmt: skip
+    """The goals reached when the same networks drive robots in the pymunk world."""
+    return pymunk_episodes(controller, n_steps, maze, stop_on_collision).goals

@@ -49,16 +49,17 @@ def _pair(answer, what: str) -> np.ndarray:
     return a
 
 
-def target_goal() -> str:
+def target_goal() -> str | None:
     """The goal of exercise 07.4: the champion's reached goal that the fewest task-neuron
-    starts of the map lead to (the hardest to hit)."""
+    starts of the map lead to (the hardest to hit); None when no start of the map reaches a
+    goal (a champion of a few generations, as at ``quick`` scale, may crash on every route)."""
     res = _STATE.get("result")
     if res is None:
         _champion()
     m = res.arrays["tn_map"]
     names, counts = np.unique(m[m != ""], return_counts=True)
     if names.size == 0:
-        raise ValueError("the champion reaches no goal from the task-neuron map")
+        return None
     return str(names[np.argmin(counts)])
 
 
@@ -165,6 +166,12 @@ def _tn(answer):
     a = _pair(answer, "task-neuron initial activations")
     gm, g = _champion()
     want = target_goal()
+    if want is None:
+        return False, (
+            "this run's champion reaches no goal from any start of its task-neuron map (too few "
+            "generations: every route ends at a wall), so there is no target; run the chapter at "
+            "book scale"
+        )
     got = run_episodes(gm.controllers(g, task_a0=a[None, None]),
                        _STATE["result"].metrics["n_steps"]).goals[0]  # fmt: skip
     if got == want:

@@ -16,8 +16,8 @@ task neurons). What is run:
 3. on the *champion* (the bottleneck run with most goals, the first such run on ties):
    - the clamp map (Fig. 17): the two bottleneck neurons clamped at every point of a grid of
      activations from the start; each run is classed by the first junction: ``left``,
-     ``right``, or ``collision`` (entered neither branch: stuck against the junction's end
-     wall or elsewhere);
+     ``right``, or ``collision`` (entered neither branch: it hit a wall first — the junction's
+     end wall or a side wall — or, rarely, ran out of time without a turn);
    - the task-neuron map (Fig. 18): the robot started from every point of a grid of task-neuron
      initial activations; the plane is cut into 4 × 4 cells, and the *purity* of the first
      (third) turn is the fraction of goal-reaching starts whose first (third) turn is the
@@ -33,9 +33,18 @@ task neurons). What is run:
 4. the best individual of every run of both networks replayed in the pymunk world: the fraction
    of its runs that end in the same goal (or in none) as in the numpy twin.
 
+The task as the paper states it (§5.1): the lower level must manage "collision-free
+maneuvering", and Fig. 17 counts a collision with the walls as an outcome beside the two turns.
+So a wall contact **ends a run** (``seqbook.evolve.navigation.STOP_ON_COLLISION``): only the
+path before it is judged, in the twin as in the pymunk replay. Last session's runs had no such
+rule; the robots of both networks slid along the frictionless walls about half of the time and
+reached 7 of the 8 goals alike, and the replay disagreed exactly where a robot pressed into a
+corner (the twin solves a two-wall contact exactly, pymunk's iterative solver stops short).
+
 Our choices (the papers give none): the GA's operators and sizes (``seqbook.evolve.ga``),
-the gene ranges, motor mapping, episode length and the fitness tie-breaker
-(``seqbook.evolve.navigation``); the sizes per scale (``settings``). At ``book`` scale a run is
+the gene ranges, motor mapping, episode length and the fitness tie-breaker (the share of a
+route covered before the run ended; ``seqbook.evolve.navigation``); the sizes per scale
+(``settings``). At ``book`` scale a run is
 shorter and smaller than the paper's (see ``settings``); ``paper`` is the paper's 20 runs × 200
 generations × 80 individuals for both networks.
 """
