@@ -11,7 +11,8 @@ frozen. :class:`OnlinePBRegressor` does it online over a sliding window of the r
 bound through their PB (Sugita & Tani 2005; Tani 2014, §III-B): ``regress_pb(..., pb_target=p_other,
 k_b=...)`` and :meth:`RNNPB.bind_pb` apply ``Δρ = -ε ∂E/∂ρ + k_b (p_other - p)``.
 
-Training two bound modules (one optimiser step each, then the mutual pull)::
+Training two bound modules (one optimiser step each, then the mutual pull; :func:`fit_bound`
+is this loop)::
 
     for epoch in range(epochs):
         for net, opt in ((lang, opt_l), (beh, opt_b)):
@@ -52,6 +53,9 @@ from seqbook.nn._jordan import JordanNet
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.optim import make_optimizer
 from seqbook.nn.state import State
+from seqbook.nn.train import _update
+
+__all__ = ["RNNPB", "OnlinePBRegressor", "fit_bound"]
 
 
 class RNNPB(JordanNet):
@@ -442,3 +446,114 @@ class OnlinePBRegressor:
         """Feed (B, T, n_x) observations step by step; PB after each step, shape (B, T, n_pb)."""
         obs = check_finite_array("observations", observations, ndim=3)
         return np.stack([self.step(obs[:, t])[0] for t in range(obs.shape[1])], axis=1)
+
+
+def fit_bound(
+    a: RNNPB,
+    b: RNNPB,
+    batch_a,
+    batch_b,
+    opt_a,
+    opt_b,
+    epochs: int,
+    *,
+    pairs,
+    k_b: float,
+    callback=None,
+    progress: bool = False,
+    desc: str = "bound training",
+) -> np.ndarray:
+    """Train two RNNPBs bound through their PB (Sugita & Tani 2005; Tani 2014, §III-B).
+
+    Each epoch: one optimiser step of ``a`` on ``batch_a`` and of ``b`` on ``batch_b`` (each
+    PB by its own prediction error, as :func:`~seqbook.nn.fit`), then the mutual pull of the
+    bound pairs, from the PB values after both steps::
+
+        ρ_a[i] += k_b (σ(ρ_b[j]) − σ(ρ_a[i])),   ρ_b[j] += k_b (σ(ρ_a[i]) − σ(ρ_b[j]))
+
+    for every ``(i, j)`` in ``pairs``. Rows of either module that appear in no pair are trained
+    unbound (by their own error alone). With plain gradient descent (the paper's rule) the
+    own-error step shrinks as the error falls and the pull wins; with Adam the own-error step
+    of ρ stays about ``lr``, so the gap left between bound PBs scales like ``lr / k_b``: choose
+    ``k_b`` well above the learning rate.
+
+    Parameters
+    ----------
+    a, b : RNNPB
+        E.g. the linguistic and the behavioural module.
+    batch_a, batch_b : Batch
+        Their training data (``index`` selects each row's PB).
+    opt_a, opt_b : SGD or Adam
+    epochs : int
+    pairs : array_like of int, shape (n_pairs, 2)
+        ``(row of a.rho, row of b.rho)`` of each bound pair; each row at most once per module.
+    k_b : float
+        Binding strength (0: the modules learn independently).
+    callback : callable, optional
+        ``callback(epoch, loss_a, loss_b)`` after each epoch; returning ``True`` stops.
+    progress : bool
+        tqdm bar.
+
+    Returns
+    -------
+    ndarray, shape (epochs_run, 2)
+        Loss of ``a`` and of ``b`` before each update.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from seqbook.nn import Adam, Batch
+    >>> g = np.random.default_rng(0)
+    >>> a = RNNPB(2, 6, 2, 2, n_seq=2, rng=g)
+    >>> b = RNNPB(3, 6, 2, 2, n_seq=3, rng=g)
+    >>> xa, xb = g.uniform(0.2, 0.8, (2, 5, 2)), g.uniform(0.2, 0.8, (3, 5, 3))
+    >>> h = fit_bound(a, b, Batch(xa[:, :-1], xa[:, 1:]), Batch(xb[:, :-1], xb[:, 1:]),
+    ...               Adam(0.05), Adam(0.05), 300, pairs=[(0, 0), (1, 2)], k_b=0.2)
+    >>> h.shape, bool(np.abs(a.pb - b.pb[[0, 2]]).max() < 0.05)
+    ((300, 2), True)
+    """
+    for name, m in (("a", a), ("b", b)):
+        if not isinstance(m, RNNPB):
+            raise TypeError(f"{name} must be an RNNPB, got {type(m).__name__}")
+    if a.n_pb != b.n_pb:
+        raise ValueError(
+            f"bound modules need the same number of PB units, got {a.n_pb} and {b.n_pb}"
+        )
+    epochs = check_int("epochs", epochs)
+    a._pull(np.zeros(a.n_pb), k_b)  # validates k_b
+    P = np.asarray(pairs)
+    if P.size == 0:
+        P = np.zeros((0, 2), dtype=int)
+    if P.ndim != 2 or P.shape[1] != 2 or P.dtype.kind not in "iu":
+        raise ValueError(f"pairs must be integers of shape (n_pairs, 2), got {P.dtype} {P.shape}")
+    for col, m, name in ((0, a, "a"), (1, b, "b")):
+        rows = P[:, col]
+        if rows.size and (rows.min() < 0 or rows.max() >= m.n_seq):
+            raise ValueError(
+                f"pairs[:, {col}] must be rows of {name}.rho in [0, {m.n_seq}), got {rows.tolist()}"
+            )
+        if np.unique(rows).size != rows.size:
+            raise ValueError(
+                f"pairs[:, {col}] names a row of {name}.rho more than once: {rows.tolist()}"
+            )
+    ia, ib = P[:, 0], P[:, 1]
+    history = np.empty((epochs, 2))
+    it = range(epochs)
+    if progress:
+        from tqdm.auto import tqdm
+
+        it = tqdm(it, desc=desc, leave=False)
+    n = 0
+    for epoch in it:
+        kw = dict(loss_kwargs={}, keys=None, masks={}, epoch=epoch)
+        history[epoch, 0] = _update(a, batch_a, optimizer=opt_a, **kw)
+        history[epoch, 1] = _update(b, batch_b, optimizer=opt_b, **kw)
+        if ia.size and k_b > 0:
+            # binding (Tani 2014, §III-B): Δρ_L += k_b (p_B − p_L), Δρ_B += k_b (p_L − p_B)
+            p_a, p_b = a.pb[ia], b.pb[ib]
+            a.bind_pb(p_b, k_b, index=ia)
+            b.bind_pb(p_a, k_b, index=ib)
+        n = epoch + 1
+        if callback is not None and callback(epoch, history[epoch, 0], history[epoch, 1]):
+            break
+    return history[:n]

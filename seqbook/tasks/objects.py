@@ -17,6 +17,14 @@ stopping distance and raised angle); ``varied_start`` draws small variations of 
 start pose and of the object positions. Without an ``rng`` the tutor is exactly the fixed
 controller the library has always had.
 
+For learning (Tani 2014, §III-B: 3 tutored trials of each of 18 sentences, with slight
+variation of the object and start positions), :func:`demonstrations` records ``n`` varied
+demonstrations of each (behaviour, target) pair as the 26-D perception, :func:`to_unit` /
+:func:`from_unit` scale the perception into [0, 1] and back (``observation_bounds``),
+:func:`command_from_prediction` is the adapter by which a network's predicted perception drives
+the robot (its predicted wheel speeds become the wheel commands, its predicted arm angle the arm
+rate), and :func:`succeeded` judges an episode from the simulation's events.
+
 Examples
 --------
 >>> from seqbook.robots.mobile_objects import ObjectsScene, run_objects
@@ -32,10 +40,32 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seqbook._checks import check_generator, check_nonnegative
-from seqbook.robots.mobile_objects import BEHAVIOURS, ObjectsScene, ObjectsWorld
+from seqbook._checks import check_finite_array, check_generator, check_int, check_nonnegative
+from seqbook.robots.mobile_objects import (
+    BEHAVIOURS,
+    OBSERVATION_NAMES,
+    ObjectsScene,
+    ObjectsWorld,
+    observation_bounds,
+    run_objects,
+)
 
-__all__ = ["ObjectsTutor", "TutorParams", "tutor", "varied_start"]
+__all__ = [
+    "EVENT_OF",
+    "Demonstrations",
+    "ObjectsTutor",
+    "TutorParams",
+    "command_from_prediction",
+    "demonstrations",
+    "from_unit",
+    "succeeded",
+    "to_unit",
+    "tutor",
+    "varied_start",
+]
+
+#: the event of ``ObjectsWorld.events()`` that says a behaviour was done
+EVENT_OF = {"point": "pointed", "push": "pushed", "hit": "struck"}
 
 
 def _wrap(a):
@@ -60,6 +90,8 @@ class TutorParams:
         The robot stops to hit at ``arm_length − hit_margin`` [m] from the object's centre.
     hit_raise : float
         Arm angle [rad] from which the swing starts (π/2: to the left).
+    max_turn : float
+        Limit of the turn rate [rad/s].
     """
 
     turn_gain: float = 6.0
@@ -69,17 +101,26 @@ class TutorParams:
     push_speed: float = 0.12
     hit_margin: float = 0.03
     hit_raise: float = np.pi / 2
+    max_turn: float = 3.0
 
     @classmethod
-    def varied(cls, rng: np.random.Generator, *, spread: float = 1.0) -> TutorParams:
-        """Parameters with small random variation (standard deviations × ``spread``):
-        turn gain 5 %, push distance 0.02 m, push speed 0.01 m/s, hit margin 0.005 m, raised
-        angle 0.08 rad; each clipped at ±2σ. Draws 5 normals from ``rng``, in that order."""
+    def varied(
+        cls, rng: np.random.Generator, *, spread: float = 1.0, base: TutorParams | None = None
+    ) -> TutorParams:
+        """Parameters with small random variation (standard deviations × ``spread``) around
+        ``base`` (default: the fixed tutor's): turn gain 5 %, push distance 0.02 m, push speed
+        0.01 m/s, hit margin 0.005 m, raised angle 0.08 rad; each clipped at ±2σ. Draws 5
+        normals from ``rng``, in that order."""
         check_generator("rng", rng)
         check_nonnegative("spread", spread)
         z = np.clip(rng.normal(0.0, 1.0, 5), -2.0, 2.0) * spread
-        d = cls()
+        d = cls() if base is None else base
+        if not isinstance(d, TutorParams):
+            raise TypeError(f"base must be TutorParams, got {type(d).__name__}")
         return cls(
+            aim_tol=d.aim_tol,
+            arm_gain=d.arm_gain,
+            max_turn=d.max_turn,
             turn_gain=d.turn_gain * (1.0 + 0.05 * z[0]),
             push_distance=d.push_distance + 0.02 * z[1],
             push_speed=d.push_speed + 0.01 * z[2],
@@ -184,7 +225,7 @@ class ObjectsTutor:
         err = float(_wrap(np.arctan2(to[1], to[0]) - th))
         ph = self.phase
         self.t_phase += 1
-        omega = float(np.clip(prm.turn_gain * err, -3.0, 3.0))
+        omega = float(np.clip(prm.turn_gain * err, -prm.max_turn, prm.max_turn))
         if ph == "turn":
             cmd = (*drive(0.0, omega), arm_to(world, np.pi))
             if abs(err) < prm.aim_tol:
@@ -292,3 +333,210 @@ def varied_start(
         sc.object_positions() + np.clip(rng.normal(0.0, 1.0, (3, 2)), -2.0, 2.0) * object_sigma
     )
     return pose, objects
+
+
+# --------------------------------------------------------------------------------------------
+# demonstrations, scaling, the adapter and the judge
+# --------------------------------------------------------------------------------------------
+N_OBS = len(OBSERVATION_NAMES)
+
+
+def to_unit(observations, scene: ObjectsScene | None = None) -> np.ndarray:
+    """The 26 observations (..., 26) scaled into [0, 1] by ``observation_bounds`` (clipped:
+    a collision can briefly exceed the wheel-torque bound)."""
+    obs = check_finite_array("observations", observations, shape=(..., N_OBS))
+    lo, hi = observation_bounds(scene)
+    return np.clip((obs - lo) / (hi - lo), 0.0, 1.0)
+
+
+def from_unit(x, scene: ObjectsScene | None = None) -> np.ndarray:
+    """Inverse of :func:`to_unit`: scaled perception (..., 26) back to world units."""
+    x = check_finite_array("x", x, shape=(..., N_OBS))
+    lo, hi = observation_bounds(scene)
+    return lo + x * (hi - lo)
+
+
+def command_from_prediction(y, sensation, scene: ObjectsScene | None = None) -> np.ndarray:
+    """The agent adapter: a predicted perception (B, 26) in [0, 1] → commands (B, 3).
+
+    The predicted wheel speeds (``wheel_left``, ``wheel_right``) are the wheel commands (the
+    world senses the commanded wheel speeds a step later), clipped to the robot's top speed; the
+    predicted arm angle becomes the arm rate that reaches it in one step,
+    ``(φ̂_{t+1} − φ_t) / dt``, clipped to the arm's top rate (our choice of gain: 1 / dt).
+
+    Parameters
+    ----------
+    y : ndarray, shape (B, 26)
+        Predicted next perception, scaled as :func:`to_unit`.
+    sensation : ndarray, shape (B, 26)
+        What the robot senses now, in world units (its arm angle ``φ_t`` is the last entry).
+    scene : ObjectsScene, optional
+
+    Returns
+    -------
+    ndarray, shape (B, 3)
+        ``(v_left, v_right, arm_rate)`` [m/s, m/s, rad/s].
+    """
+    sc = scene or ObjectsScene()
+    y = check_finite_array("y", y, ndim=2, shape=(None, N_OBS))
+    s = check_finite_array("sensation", sensation, ndim=2, shape=(y.shape[0], N_OBS))
+    pred = from_unit(y, sc)
+    vmax = sc.robot.max_speed
+    wheels = np.clip(pred[:, 23:25], -vmax, vmax)
+    rate = np.clip((pred[:, 25] - s[:, 25]) / sc.robot.dt, -sc.arm_max_rate, sc.arm_max_rate)
+    return np.concatenate([wheels, rate[:, None]], axis=1)
+
+
+def succeeded(events: dict, behaviour: str, target: str, scene: ObjectsScene | None = None):
+    """Did an episode do ``behaviour`` to ``target`` and nothing else? (judged by the world)
+
+    True when the behaviour's event (``EVENT_OF``) names exactly the target object and no other
+    act (pointed / pushed / struck) happened to any object.
+
+    Parameters
+    ----------
+    events : dict
+        ``ObjectsWorld.events()`` of the episode.
+    behaviour : {"point", "push", "hit"}
+    target : str
+        A place or a colour of ``scene``.
+    """
+    sc = scene or ObjectsScene()
+    if behaviour not in BEHAVIOURS:
+        raise ValueError(f"unknown behaviour {behaviour!r}: expected one of {BEHAVIOURS}")
+    missing = [k for k in EVENT_OF.values() if k not in events]
+    if missing:
+        raise ValueError(f"events must be ObjectsWorld.events() (with {missing}), got {events!r}")
+    colour = sc.colours[sc.object_index(target)]
+    want = EVENT_OF[behaviour]
+    others = [k for k in EVENT_OF.values() if k != want]
+    return bool(events[want] == {colour} and not any(events[k] for k in others))
+
+
+@dataclass(frozen=True)
+class Demonstrations:
+    """Recorded tutor demonstrations (B = tasks × n, task-major).
+
+    Attributes
+    ----------
+    observations : ndarray, shape (B, T + 1, 26)
+        What the robot sensed, in world units (``OBSERVATION_NAMES``).
+    perception : ndarray, shape (B, T + 1, 26)
+        The same scaled into [0, 1] (:func:`to_unit`): what a network learns.
+    commands : ndarray, shape (B, T, 3)
+    poses : ndarray, shape (B, T + 1, 3)
+    objects : ndarray, shape (B, T + 1, 3, 2)
+    behaviour, target : tuple of str, length B
+    task : ndarray of int, shape (B,)
+        Which (behaviour, target) pair each row shows.
+    events : tuple of dict
+        ``ObjectsWorld.events()`` of each demonstration.
+    success : ndarray of bool, shape (B,)
+        :func:`succeeded` of each demonstration.
+    """
+
+    observations: np.ndarray
+    perception: np.ndarray
+    commands: np.ndarray
+    poses: np.ndarray
+    objects: np.ndarray
+    behaviour: tuple
+    target: tuple
+    task: np.ndarray
+    events: tuple
+    success: np.ndarray
+
+    @property
+    def B(self) -> int:
+        return self.observations.shape[0]
+
+
+def demonstrations(
+    tasks,
+    n: int,
+    rng: np.random.Generator,
+    *,
+    n_steps: int = 150,
+    scene: ObjectsScene | None = None,
+    spread: float = 1.0,
+    params: TutorParams | None = None,
+    **start_variation,
+) -> Demonstrations:
+    """``n`` varied demonstrations of each (behaviour, target) pair by the scripted tutor.
+
+    Each demonstration starts from :func:`varied_start` (small jitter of the robot's home pose
+    and of the objects, ``start_variation`` passed on) and is shown by a tutor with varied
+    parameters (``TutorParams.varied(rng, spread=spread)``), in a fresh pymunk space, for
+    ``n_steps`` steps (the tutor holds still once done).
+
+    Parameters
+    ----------
+    tasks : sequence of (behaviour, target)
+        E.g. ``[("point", "left"), ("push", "red")]``.
+    n : int
+        Demonstrations per task (paper: 3).
+    rng : numpy.random.Generator
+    n_steps : int
+        Steps per demonstration (0.05 s each; paper: "more than 100").
+    scene : ObjectsScene, optional
+    spread : float
+        Scale of the tutor's parameter variation (0: the fixed tutor from varied starts).
+    params : TutorParams, optional
+        The tutor's parameters around which they vary (default: the fixed tutor's).
+
+    Returns
+    -------
+    Demonstrations
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> d = demonstrations([("point", "red"), ("hit", "right")], 2, np.random.default_rng(0),
+    ...                    n_steps=120)
+    >>> d.perception.shape, d.task.tolist(), d.success.tolist()
+    ((4, 121, 26), [0, 0, 1, 1], [True, True, True, True])
+    """
+    sc = scene or ObjectsScene()
+    check_generator("rng", rng)
+    n = check_int("n", n)
+    n_steps = check_int("n_steps", n_steps)
+    check_nonnegative("spread", spread)
+    tasks = [tuple(t) for t in tasks]
+    if not tasks:
+        raise ValueError("tasks must hold at least one (behaviour, target) pair, got none")
+    for t in tasks:
+        if len(t) != 2:
+            raise ValueError(f"each task must be a (behaviour, target) pair, got {t!r}")
+        if t[0] not in BEHAVIOURS:
+            raise ValueError(f"unknown behaviour {t[0]!r}: expected one of {BEHAVIOURS}")
+        sc.object_index(t[1])
+    keys = ("observations", "commands", "poses", "objects")
+    rec = {k: [] for k in keys}
+    beh, tgt, task, events, ok = [], [], [], [], []
+    for k, (b, target) in enumerate(tasks):
+        for _ in range(n):
+            pose, objects = varied_start(rng, sc, **start_variation)
+            prm = TutorParams.varied(rng, spread=spread, base=params)
+            ep = run_objects(
+                ObjectsTutor(b, target, sc, params=prm), n_steps, sc, pose, objects=objects
+            )
+            for key in keys:
+                rec[key].append(ep[key])
+            beh.append(b)
+            tgt.append(target)
+            task.append(k)
+            events.append(ep["events"])
+            ok.append(succeeded(ep["events"], b, target, sc))
+    obs = np.stack(rec["observations"])
+    return Demonstrations(
+        observations=obs,
+        perception=to_unit(obs, sc),
+        commands=np.stack(rec["commands"]),
+        poses=np.stack(rec["poses"]),
+        objects=np.stack(rec["objects"]),
+        behaviour=tuple(beh),
+        target=tuple(tgt),
+        task=np.array(task),
+        events=tuple(events),
+        success=np.array(ok),
+    )

@@ -1,0 +1,176 @@
+"""The proto-language of chapter 09 (seqbook.tasks.language), the linguistic module's loss with
+the start output weighted 0, and the binding of two RNNPBs (seqbook.nn.fit_bound)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import seqbook.nn as nn
+from seqbook.tasks import language as lang
+
+
+# --------------------------------------------------------------------------------- sentences
+def test_eighteen_sentences_of_three_verbs_and_six_nouns():
+    assert len(lang.SENTENCES) == 18 == len(set(lang.SENTENCES))
+    assert {lang.parse(s)[0] for s in lang.SENTENCES} == set(lang.VERBS)
+    assert {lang.parse(s)[1] for s in lang.SENTENCES} == set(lang.NOUNS)
+    assert len(lang.WORDS) == 9 and lang.N_UNITS == 10
+
+
+def test_synonyms_name_one_object():
+    for place, colour in lang.OBJECT_NOUNS:
+        assert lang.synonym(place) == colour and lang.synonym(colour) == place
+        assert lang.object_of(place) == lang.object_of(colour)
+    assert [lang.object_of(n) for n in ("left", "centre", "right")] == [0, 1, 2]
+
+
+def test_heldout_sets():
+    assert lang.HELDOUT_SETS[0] == ("push red", "push left", "point green", "point right")
+    for unbound in lang.HELDOUT_SETS:
+        assert len(set(unbound)) == 4
+        bound = lang.bound_sentences(unbound)
+        assert len(bound) == 14 and not set(bound) & set(unbound)
+        # each held-out behaviour is held out with both its nouns (the synonyms)
+        for s in unbound:
+            v, n = lang.parse(s)
+            assert f"{v} {lang.synonym(n)}" in unbound
+    assert len(set(lang.REMOVED_8)) == 8 and len(lang.bound_sentences(lang.REMOVED_8)) == 10
+    assert len({frozenset(u) for u in lang.HELDOUT_SETS}) == 3
+
+
+def test_coding_round_trip_and_the_start_symbol():
+    x = lang.encode(lang.SENTENCES)
+    assert x.shape == (18, 3, 10)
+    assert np.all(x.sum(axis=2) == 1) and np.all(x[:, 0, 9] == 1) and not x[:, 1:, 9].any()
+    inputs, target, w = lang.next_word(lang.SENTENCES)
+    assert lang.decode(target) == list(lang.SENTENCES)
+    assert np.array_equal(inputs[:, 1], target[:, 0])  # the verb is read after it is predicted
+    assert np.all(w[..., :9] == 1) and np.all(w[..., 9] == 0)
+
+
+@pytest.mark.parametrize(
+    "bad, err",
+    [
+        ("push", ValueError),
+        ("push red now", ValueError),
+        ("kick red", ValueError),
+        ("push purple", ValueError),
+        (3, TypeError),
+    ],
+)
+def test_bad_sentences_are_refused(bad, err):
+    with pytest.raises(err, match="sentence"):
+        lang.encode([bad])
+
+
+def test_other_bad_input():
+    with pytest.raises(ValueError, match="distinct"):
+        lang.check_sentences(["push red", "push red"])
+    with pytest.raises(ValueError, match="at least one"):
+        lang.encode([])
+    with pytest.raises(ValueError, match="unknown noun"):
+        lang.object_of("purple")
+    with pytest.raises(ValueError, match="shape"):
+        lang.decode(np.zeros((2, 3, 10)))
+
+
+# ------------------------------------------------------------------ the linguistic module's loss
+def _ling(n_seq=4, seed=0):
+    return nn.RNNPB(lang.N_UNITS, 7, 3, 2, n_seq=n_seq, rng=np.random.default_rng(seed))
+
+
+def test_the_start_output_is_not_a_target():
+    """Weighting the start unit 0 gives the paper's 9 outputs: its target does not count."""
+    net = _ling()
+    x, target, w = lang.next_word(lang.SENTENCES[:4])
+    loss, grads = net.loss_and_grad(nn.Batch(x, target, weights=w))
+    other = target.copy()
+    other[..., 9] = 0.77  # any value for the start unit's target
+    loss2, grads2 = net.loss_and_grad(nn.Batch(x, other, weights=w))
+    assert loss == loss2 and all(np.array_equal(grads[k], grads2[k]) for k in grads)
+    # without the weights it would count
+    assert net.loss(nn.Batch(x, other)) != net.loss(nn.Batch(x, target))
+
+
+def test_gradient_of_the_weighted_linguistic_loss_matches_finite_differences():
+    rng = np.random.default_rng(1)
+    net = _ling()
+    for k in net.params:
+        net.params[k] += 0.3 * rng.normal(size=net.params[k].shape)
+    x, target, w = lang.next_word(lang.SENTENCES[:4])
+    batch = nn.Batch(x, target, weights=w)
+    report = nn.gradcheck(lambda p: net.loss_and_grad(batch), net.params, rng, n_entries=12)
+    assert nn.worst(report) < 1e-6, nn.format_report(report)
+
+
+# --------------------------------------------------------------------------------- binding
+def _pair(seed=0):
+    g = np.random.default_rng(seed)
+    a = nn.RNNPB(3, 6, 2, 2, n_seq=3, rng=g)
+    b = nn.RNNPB(4, 6, 2, 2, n_seq=4, rng=g)
+    xa, xb = g.uniform(0.1, 0.9, (3, 6, 3)), g.uniform(0.1, 0.9, (4, 6, 4))
+    return a, b, nn.Batch(xa[:, :-1], xa[:, 1:]), nn.Batch(xb[:, :-1], xb[:, 1:])
+
+
+PAIRS = np.array([(0, 0), (1, 1), (2, 3)])  # b's row 2 is trained unbound
+
+
+def test_without_binding_each_module_trains_as_fit_alone():
+    a, b, ba, bb = _pair()
+    h = nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 40, pairs=PAIRS, k_b=0.0)
+    a2, b2, _, _ = _pair()
+    ha = nn.fit(a2, ba, nn.Adam(0.02), 40)
+    hb = nn.fit(b2, bb, nn.Adam(0.02), 40)
+    assert np.array_equal(h[:, 0], ha) and np.array_equal(h[:, 1], hb)
+    for m, m2 in ((a, a2), (b, b2)):
+        assert all(np.array_equal(m.params[k], m2.params[k]) for k in m.params)
+
+
+def test_binding_pulls_the_bound_pairs_together_and_leaves_the_unbound_row_free():
+    gaps = {}
+    for k_b in (0.0, 0.2, 1.0):
+        a, b, ba, bb = _pair()
+        nn.fit_bound(a, b, ba, bb, nn.Adam(0.05), nn.Adam(0.05), 150, pairs=PAIRS, k_b=k_b)
+        gaps[k_b] = np.abs(a.pb - b.pb[PAIRS[:, 1]]).max()
+        free = b.pb[2]
+    # with Adam the own-error step of ρ stays about lr, so the gap shrinks like lr / k_b
+    assert gaps[1.0] < 0.1 < 0.3 < gaps[0.2] < gaps[0.0]
+    assert not np.allclose(free, 0.5)  # the unbound row learned from its own error
+
+
+def test_one_binding_step_is_the_papers_rule():
+    """Δρ_a = k_b (p_b − p_a) and Δρ_b = k_b (p_a − p_b), from the PBs after both updates."""
+
+    class Still:  # an optimiser that does not move: only the pull changes ρ
+        def step(self, params, grads, keys=None):
+            pass
+
+    a, b, ba, bb = _pair()
+    opt = Still()
+    a.params["rho"][:] = np.random.default_rng(2).normal(size=a.params["rho"].shape)
+    ra, rb = a.params["rho"].copy(), b.params["rho"].copy()
+    pa, pb = a.pb.copy(), b.pb.copy()
+    nn.fit_bound(a, b, ba, bb, opt, Still(), 1, pairs=PAIRS, k_b=0.3)
+    i, j = PAIRS[:, 0], PAIRS[:, 1]
+    assert np.allclose(a.params["rho"][i], ra[i] + 0.3 * (pb[j] - pa[i]))
+    assert np.allclose(b.params["rho"][j], rb[j] + 0.3 * (pa[i] - pb[j]))
+    assert np.array_equal(b.params["rho"][2], rb[2])
+
+
+def test_bad_binding_arguments():
+    a, b, ba, bb = _pair()
+    opt = nn.Adam(0.01)
+    with pytest.raises(ValueError, match=r"shape \(n_pairs, 2\)"):
+        nn.fit_bound(a, b, ba, bb, opt, opt, 1, pairs=[0, 1], k_b=0.1)
+    with pytest.raises(ValueError, match="rows of b.rho"):
+        nn.fit_bound(a, b, ba, bb, opt, opt, 1, pairs=[(0, 9)], k_b=0.1)
+    with pytest.raises(ValueError, match="more than once"):
+        nn.fit_bound(a, b, ba, bb, opt, opt, 1, pairs=[(0, 1), (1, 1)], k_b=0.1)
+    with pytest.raises(ValueError, match="k_b"):
+        nn.fit_bound(a, b, ba, bb, opt, opt, 1, pairs=PAIRS, k_b=-1.0)
+    with pytest.raises(TypeError, match="RNNPB"):
+        nn.fit_bound(a, nn.CTRNN(2, 3, 2), ba, bb, opt, opt, 1, pairs=PAIRS, k_b=0.1)
+    c = nn.RNNPB(4, 6, 2, 3, n_seq=4)
+    with pytest.raises(ValueError, match="same number of PB units"):
+        nn.fit_bound(a, c, ba, bb, opt, opt, 1, pairs=PAIRS, k_b=0.1)
