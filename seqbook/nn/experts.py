@@ -286,37 +286,41 @@ class GatedExperts(ModelBase):
         return W, self.params["W_in"], self.params["b"]
 
     def _readout(self, A):
-        """``y^i = σ(W_out^i a^i + b_out^i)`` for A (..., E, B, H) -> (..., E, B, n_out)."""
-        Z = np.matmul(A, np.swapaxes(self.params["W_out"], -1, -2))
+        """``y^i = σ(W_out^i a^i + b_out^i)`` for A (E, ..., H) -> (E, ..., n_out)."""
+        E = self.E
+        shp = A.shape
+        Z = np.matmul(A.reshape(E, -1, shp[-1]), np.swapaxes(self.params["W_out"], 1, 2))
         Z += self.params["b_out"][:, None, :]
-        return act.sigmoid(Z, Z)
+        return act.sigmoid(Z, Z).reshape(shp[:-1] + (self.n_out,))
 
     def _run(self, X, u_init, *, gates=None, targets=None, beta=None, sigma2=None):
-        """The forward pass on X (T, B, n_in). Returns the cache (time first, experts second).
+        """The forward pass on X (T, B, n_in). Returns the cache (experts first: (E, T, B, ·)).
 
         Gates: given (T, B, E); from the targets (posterior: windowed errors up to and including
         the step); or (neither) from the errors of the steps seen so far (bottom-up).
         """
-        T, B, _ = X.shape
+        T, B, n_in = X.shape
         E, H = self.E, self.H
         s2 = self.sigma2 if sigma2 is None else sigma2
         W, W_in, b = self._weights()
         WT = np.swapaxes(W, 1, 2) * self.inv_tau  # (E, H, H): a @ W^T / τ
-        U = np.empty((T, E, B, H), self.dtype)
-        A = np.empty((T, E, B, H), self.dtype)
+        W_inT = np.swapaxes(W_in, 1, 2) * self.inv_tau  # (E, n_in, H)
+        b_tau = (b * self.inv_tau)[:, None, :]  # (E, 1, H)
+        U = np.empty((E, T, B, H), self.dtype)
+        A = np.empty((E, T, B, H), self.dtype)
         Xt = np.array(X, dtype=self.dtype)  # x~_t (the fed-back mix overwrites it)
         fb = beta is not None
         online = gates is None and targets is None
         step_gated = fb or online
         if not step_gated:
-            # the input drive of every step at once: (W_in x_t + b) / τ, (T, E, B, H)
-            D = np.einsum("tbi,ehi->tebh", Xt, W_in) + b[None, :, None, :]
-            D *= self.inv_tau
+            # the input drive of every step at once: (W_in x_t + b) / τ, (E, T·B, H)
+            D = np.matmul(Xt.reshape(1, T * B, n_in), W_inT) + b_tau
+            D = D.reshape(E, T, B, H)
         u = np.broadcast_to(u_init, (E, B, H))
         a = np.tanh(u)
         a_init = a
         G = None if gates is None else np.asarray(gates, self.dtype)
-        Yx = np.empty((T, E, B, self.n_out), self.dtype) if step_gated else None
+        Yx = np.empty((E, T, B, self.n_out), self.dtype) if step_gated else None
         Gs = np.empty((T, B, E), self.dtype) if (step_gated and G is None) else None
         Y = np.empty((T, B, self.n_out), self.dtype) if step_gated else None
         win = np.zeros((self.window, B, E))  # past errors (bottom-up gating)
@@ -324,24 +328,22 @@ class GatedExperts(ModelBase):
             if step_gated:
                 if fb and t > 0:
                     Xt[t] = (1.0 - beta) * X[t] + beta * Y[t - 1]
-                d = np.matmul(Xt[t], np.swapaxes(W_in, 1, 2)) + b[:, None, :]
-                d *= self.inv_tau
+                d = np.matmul(Xt[t], W_inT) + b_tau
             else:
-                d = D[t]
-            # Tani et al. 2008, §4.1 (Eq. 2 of the experts, leaky CTRNN units, τ = 5)
+                d = D[:, t]
+            # the experts' leaky units (τ = 5, §4.1): u_t = (1 - 1/τ) u_{t-1} + (W a + W_in x + b)/τ
             un = np.matmul(a, WT)
             un += d
             un += self.decay * u
-            U[t] = un
-            a = np.tanh(un, out=A[t])
+            U[:, t] = un
+            a = np.tanh(un)
+            A[:, t] = a
             u = un
             if step_gated:
                 yx = self._readout(a)  # (E, B, n_out)
-                Yx[t] = yx
+                Yx[:, t] = yx
                 if G is not None:
                     g = G[t]
-                elif targets is not None:
-                    raise ValueError("targets with mix > 0: give gates instead")  # pragma: no cover
                 else:
                     if t == 0:
                         g = np.full((B, E), 1.0 / E)
@@ -356,7 +358,7 @@ class GatedExperts(ModelBase):
                     win = np.roll(win, 1, axis=0)
                     win[0] = e_now
         if not step_gated:
-            Yx = self._readout(A)  # (T, E, B, n_out)
+            Yx = self._readout(A)  # (E, T, B, n_out)
         cache = dict(U=U, A=A, Xt=Xt, Yx=Yx, a_init=a_init, u_init=u_init)
         if step_gated:
             cache["G"] = G if G is not None else Gs
@@ -366,8 +368,8 @@ class GatedExperts(ModelBase):
     def _posterior(self, cache, Tg, mask, sigma2):
         """Errors, windowed errors and gates from the targets (T, B, n_out)."""
         Yx = cache["Yx"]
-        diff = Yx - Tg[:, None]  # (T, E, B, n_out)
-        e = np.swapaxes((diff**2).mean(axis=-1), 1, 2)  # (T, B, E)
+        diff = Yx - Tg[None]  # (E, T, B, n_out)
+        e = np.moveaxis(np.einsum("etbo,etbo->etb", diff, diff), 0, -1) / self.n_out  # (T, B, E)
         er, n, m = _window_forward(e, self.window, mask)
         g = gates_from_errors(er, sigma2)
         return diff, e, er, n, m, g
@@ -412,16 +414,16 @@ class GatedExperts(ModelBase):
         out = {}
         if Tg is not None:
             _, e, er, _, _, g = self._posterior(cache, self._tb(Tg), None, self.sigma2)
-            Y = np.einsum("tbe,tebo->tbo", g, cache["Yx"])
+            Y = np.einsum("tbe,etbo->tbo", g, cache["Yx"])
             out.update(errors=self._bt(e), windowed=self._bt(er))
         elif "Y" in cache:
             g, Y = cache["G"], cache["Y"]
         else:  # given gates, open loop
             g = G
-            Y = np.einsum("tbe,tebo->tbo", g, cache["Yx"])
+            Y = np.einsum("tbe,etbo->tbo", g, cache["Yx"])
         out.update(
             y=self._bt(Y),
-            y_experts=np.transpose(cache["Yx"], (2, 0, 1, 3)).copy(),
+            y_experts=np.transpose(cache["Yx"], (2, 1, 0, 3)).copy(),
             gates=self._bt(g),
             u=self._flat_units(cache["U"]),
             a=self._flat_units(cache["A"]),
@@ -430,9 +432,9 @@ class GatedExperts(ModelBase):
         return out
 
     def _flat_units(self, U):
-        """(T, E, B, H) -> (B, T, E·H), expert-major."""
-        T, E, B, H = U.shape
-        return np.transpose(U, (2, 0, 1, 3)).reshape(B, T, E * H).copy()
+        """(E, T, B, H) -> (B, T, E·H), expert-major."""
+        E, T, B, H = U.shape
+        return np.transpose(U, (2, 1, 0, 3)).reshape(B, T, E * H).copy()
 
     def _check_gates(self, gates, B, T):
         g = check_finite_array("gates", gates, ndim=3, shape=(B, T, self.E), dtype=self.dtype)
@@ -494,6 +496,7 @@ class GatedExperts(ModelBase):
         u0 = np.zeros((E, B, H), self.dtype)
         cache = self._run(X, u0, targets=Tg)
         diff, e, er, n, m, g = self._posterior(cache, Tg, mask, s2)
+        self._last_gates = g
         # F = Σ_t w_t φ_t / Σ w,  φ_t = −2σ² log((1/E) Σ_i exp(−er_t^i / 2σ²))
         s = -er / (2 * s2)
         smax = s.max(axis=-1)
@@ -505,45 +508,52 @@ class GatedExperts(ModelBase):
         # dF/der = w g / Σw ; dF/de through the window; de/dy = 2 (y - target) / n_out
         Gr = (sw / total)[..., None] * g
         de = _window_backward(Gr, n, m, self.window)  # (T, B, E)
-        dY = diff * (2.0 / self.n_out) * np.swapaxes(de, 1, 2)[..., None]  # (T, E, B, n_out)
         Yx = cache["Yx"]
-        dZ = dY * Yx * (1.0 - Yx)
-        A = cache["A"]
+        # dF/dz = dF/dy σ'(z), σ' = y (1 - y)   (E, T, B, n_out)
+        dZ = diff
+        dZ *= (2.0 / self.n_out) * np.moveaxis(de, -1, 0)[..., None]
+        dZ *= Yx
+        dZ *= 1.0 - Yx
         grads = self._bptt(cache, dZ)
+        A = cache["A"]
         TB = T * B
         grads["W_out"] = np.matmul(
-            np.transpose(dZ, (1, 3, 0, 2)).reshape(E, self.n_out, TB),
-            np.transpose(A, (1, 0, 2, 3)).reshape(E, TB, H),
+            np.swapaxes(dZ.reshape(E, TB, self.n_out), 1, 2), A.reshape(E, TB, H)
         )
-        grads["b_out"] = dZ.sum(axis=(0, 2))
+        grads["b_out"] = dZ.sum(axis=(1, 2))
         return loss, {k: grads[k] for k in self.params}
 
     def _bptt(self, cache, dZ):
-        """BPTT of every expert at once from dE/dz (T, E, B, n_out) of the readout."""
+        """BPTT of every expert at once from dE/dz (E, T, B, n_out) of the readout."""
         A, Xt = cache["A"], cache["Xt"]
-        T, E, B, H = A.shape
+        E, T, B, H = A.shape
         W, _, _ = self._weights()
         W_tau = W * self.inv_tau  # (E, H, H)
-        dA = np.matmul(dZ, self.params["W_out"][None])  # (T, E, B, H): W_out^T e_t
-        dU = np.empty_like(A)
+        TB = T * B
+        # the readout's error W_out^T e_t of every step, and f'(u) = 1 - a², before the loop
+        dU = np.matmul(dZ.reshape(E, TB, self.n_out), self.params["W_out"]).reshape(E, T, B, H)
+        fp = 1.0 - A * A
         delta = np.zeros((E, B, H), self.dtype)
         for t in range(T - 1, -1, -1):
-            # error from step t+1 through W/τ, plus the readout's error at t
+            # error from step t+1 through W/τ, plus the readout's error at t, through f'(u_t);
+            # plus the leak (1 - 1/τ) of the unit's own error at t+1
             da = np.matmul(delta, W_tau)
-            da += dA[t]
-            d = da * (1.0 - A[t] ** 2)
-            d += self.decay * delta  # the leak (1 - 1/τ) of the unit's own error at t+1
-            dU[t] = d
-            delta = d
+            da += dU[:, t]
+            da *= fp[:, t]
+            da += self.decay * delta
+            dU[:, t] = da
+            delta = da
         # dE/dW^i = Σ_t (1/τ) δ_t^i a_{t-1}^i ; a_{-1} = tanh(u_{-1})
-        Aprev = np.concatenate([np.broadcast_to(cache["a_init"], (1, E, B, H)), A[:-1]], axis=0)
-        TB = T * B
-        dUe = np.transpose(dU, (1, 3, 0, 2)).reshape(E, H, TB)
-        dW = np.matmul(dUe, np.transpose(Aprev, (1, 0, 2, 3)).reshape(E, TB, H)) * self.inv_tau
+        Aprev = np.empty_like(A)
+        Aprev[:, 0] = cache["a_init"]
+        Aprev[:, 1:] = A[:, :-1]
+        dUf = dU.reshape(E, TB, H)
+        dUT = np.swapaxes(dUf, 1, 2)  # (E, H, T·B)
+        dW = np.matmul(dUT, Aprev.reshape(E, TB, H)) * self.inv_tau
         if self.W_mask is not None:
             dW *= self.W_mask
-        dW_in = np.matmul(dUe, Xt.reshape(TB, self.n_in)) * self.inv_tau
-        db = dU.sum(axis=(0, 2)) * self.inv_tau
+        dW_in = np.matmul(dUT, Xt.reshape(TB, self.n_in)) * self.inv_tau
+        db = dUf.sum(axis=1) * self.inv_tau
         return {"W": dW, "W_in": dW_in, "b": db}
 
     def errors(self, sense) -> dict:
