@@ -124,3 +124,104 @@ def test_the_tutor_runs_in_the_closed_loop_runner():
     ref = run_objects(T.tutor("push", "right"), STEPS)
     ep = L.run(T.tutor("push", "right"), ObjectsWorld(), STEPS)
     np.testing.assert_array_equal(ep.commands[0], ref["commands"])
+
+
+# ----------------------------------------------------------------- chapter 09: the 18 sentences
+def _sentences():
+    from seqbook.tasks import language
+
+    return [language.parse(s) for s in language.SENTENCES]
+
+
+@pytest.fixture(scope="module")
+def demos18():
+    """One varied demonstration of each of the 18 sentences, by the chapter's gentler tutor."""
+    prm = T.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15)
+    return T.demonstrations(_sentences(), 1, np.random.default_rng(0), n_steps=150, params=prm)
+
+
+def test_the_tutor_carries_out_all_18_sentences_with_colour_and_place_synonyms(demos18):
+    d = demos18
+    assert d.perception.shape == (18, 151, 26) and d.commands.shape == (18, 150, 3)
+    assert d.success.all(), [(b, t) for b, t, ok in zip(d.behaviour, d.target, d.success) if not ok]
+    assert 0.0 <= d.perception.min() and d.perception.max() <= 1.0
+    # a colour and its place are the same object: the same act is done to it
+    for i, (b, t) in enumerate(_sentences()):
+        colour = SCENE.colours[SCENE.object_index(t)]
+        assert d.events[i][T.EVENT_OF[b]] == {colour}
+
+
+def test_demonstrations_vary_and_repeat_with_the_rng():
+    tasks = [("hit", "blue")]
+    a = T.demonstrations(tasks, 3, np.random.default_rng(5), n_steps=40)
+    b = T.demonstrations(tasks, 3, np.random.default_rng(5), n_steps=40)
+    assert np.array_equal(a.observations, b.observations)
+    starts = a.poses[:, 0]
+    assert np.ptp(starts, axis=0).min() > 0  # three different start poses
+    assert not np.array_equal(a.objects[0, 0], a.objects[1, 0])  # and object positions
+    assert a.task.tolist() == [0, 0, 0] and a.B == 3
+
+
+def _replay(commands):
+    it = iter(commands)
+    return lambda world: next(it)
+
+
+def test_the_adapter_replays_a_demonstration():
+    """Fed the tutor's own next perception, the adapter's commands redo the act in the world:
+    the wheels are the next sensed wheel speeds, the arm rate reaches the next arm angle."""
+    prm = T.TutorParams(turn_gain=2.0, max_turn=1.0)
+    for behaviour, target in [("point", "green"), ("hit", "left")]:
+        g = np.random.default_rng(3)
+        pose, objects = T.varied_start(g)
+        demo = run_objects(
+            T.ObjectsTutor(behaviour, target, params=prm), STEPS, SCENE, pose, objects=objects
+        )
+        obs = demo["observations"]
+        cmd = T.command_from_prediction(T.to_unit(obs[1:]), obs[:-1])
+        np.testing.assert_allclose(cmd[:, :2], demo["commands"][:, :2], atol=1e-12)
+        ep = run_objects(_replay(cmd), STEPS, SCENE, pose, objects=objects)
+        assert T.succeeded(ep["events"], behaviour, target), ep["events"]
+        # a broken adapter (the predicted arm angle dropped: arm rate 0) no longer does the act
+        bad = cmd * np.array([1.0, 1.0, 0.0])
+        ep = run_objects(_replay(bad), STEPS, SCENE, pose, objects=objects)
+        assert not T.succeeded(ep["events"], behaviour, target)
+
+
+def test_scaling_round_trip_and_bounds():
+    g = np.random.default_rng(0)
+    x = g.uniform(0, 1, (4, 26))
+    np.testing.assert_allclose(T.to_unit(T.from_unit(x)), x, atol=1e-12)
+    lo, hi = mo.observation_bounds()
+    assert np.array_equal(
+        T.to_unit(np.stack([lo - 1, hi + 1])), np.stack([np.zeros(26), np.ones(26)])
+    )
+
+
+def test_the_judge_wants_the_right_act_on_the_right_object_and_nothing_else():
+    ev = {"pointed": set(), "pushed": {"red"}, "struck": set()}
+    assert T.succeeded(ev, "push", "red") and T.succeeded(ev, "push", "left")
+    assert not T.succeeded(ev, "push", "blue")  # the wrong object
+    assert not T.succeeded(ev, "hit", "red")  # the wrong act
+    assert not T.succeeded(dict(ev, struck={"red"}), "push", "red")  # and something else too
+    assert not T.succeeded(dict(ev, pushed={"red", "blue"}), "push", "red")
+    with pytest.raises(ValueError, match="unknown behaviour"):
+        T.succeeded(ev, "kick", "red")
+    with pytest.raises(ValueError, match="events must be"):
+        T.succeeded({"pushed": set()}, "push", "red")
+
+
+def test_bad_demonstration_input():
+    g = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="unknown behaviour"):
+        T.demonstrations([("kick", "red")], 1, g)
+    with pytest.raises(ValueError, match="unknown object"):
+        T.demonstrations([("push", "purple")], 1, g)
+    with pytest.raises(ValueError, match="pair"):
+        T.demonstrations([("push",)], 1, g)
+    with pytest.raises(ValueError, match="at least one"):
+        T.demonstrations([], 1, g)
+    with pytest.raises(TypeError, match="base must be TutorParams"):
+        T.TutorParams.varied(g, base=3)
+    with pytest.raises(ValueError, match="shape"):
+        T.command_from_prediction(np.zeros((2, 26)), np.zeros((3, 26)))
