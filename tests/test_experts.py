@@ -19,8 +19,9 @@ from seqbook.nn.experts import (
 
 
 def experts(E=4, H=5, n=3, window=3, sigma2=0.01, seed=0):
-    return GatedExperts(n, H, n, n_experts=E, window=window, sigma2=sigma2,
-                        rng=np.random.default_rng(seed))
+    return GatedExperts(
+        n, H, n, n_experts=E, window=window, sigma2=sigma2, rng=np.random.default_rng(seed)
+    )
 
 
 def data(B=2, T=9, n=3, seed=1):
@@ -28,8 +29,9 @@ def data(B=2, T=9, n=3, seed=1):
 
 
 def hierarchy(seed=0):
-    low = GatedExperts(10, 4, 10, n_experts=3, window=2, sigma2=0.01,
-                       rng=np.random.default_rng(seed))
+    low = GatedExperts(
+        10, 4, 10, n_experts=3, window=2, sigma2=0.01, rng=np.random.default_rng(seed)
+    )
     return ExpertHierarchy(low, n_higher=6, n_task=3, rng=np.random.default_rng(seed + 1))
 
 
@@ -38,18 +40,24 @@ def hierarchy(seed=0):
 def test_lower_gradient_equals_finite_differences(window):
     m = experts(window=window)
     b = nn.next_step_batch(data())
-    rep = nn.gradcheck(lambda p: m.loss_and_grad(b), m.params, np.random.default_rng(0),
-                       n_entries=12)
+    rep = nn.gradcheck(
+        lambda p: m.loss_and_grad(b), m.params, np.random.default_rng(0), n_entries=12
+    )
     assert nn.worst(rep) < 1e-6, nn.format_report(rep)
 
 
 def test_lower_gradient_with_mask_and_step_weights():
     m = experts()
     x = data()
-    b = nn.Batch(x[:, :-1], x[:, 1:], mask=np.array([[1] * 9, [1] * 6 + [0] * 3]),
-                 weights=np.random.default_rng(2).uniform(0, 2, (2, 9)))
-    rep = nn.gradcheck(lambda p: m.loss_and_grad(b), m.params, np.random.default_rng(0),
-                       n_entries=12)
+    b = nn.Batch(
+        x[:, :-1],
+        x[:, 1:],
+        mask=np.array([[1] * 9, [1] * 6 + [0] * 3]),
+        weights=np.random.default_rng(2).uniform(0, 2, (2, 9)),
+    )
+    rep = nn.gradcheck(
+        lambda p: m.loss_and_grad(b), m.params, np.random.default_rng(0), n_entries=12
+    )
     assert nn.worst(rep) < 1e-6, nn.format_report(rep)
     assert np.isclose(m.loss(b), m.loss_and_grad(b)[0], rtol=1e-12)
 
@@ -71,12 +79,33 @@ def test_gradient_is_gate_weighted_bptt():
     assert nn.worst(rep) < 1e-6, nn.format_report(rep)
 
 
+def test_closed_loop_training_feeds_back_the_gated_prediction():
+    """mix > 0 (feedback_grad="paper"): the loss reads the gated prediction as the next input;
+    as β -> 0 it is the open-loop objective and gradient."""
+    m = experts()
+    x = data()
+    b = nn.next_step_batch(x)
+    l0, g0 = m.loss_and_grad(b)
+    l1, g1 = m.loss_and_grad(b, mix=1e-12, feedback_grad="paper")
+    assert abs(l0 - l1) < 1e-12 and all(np.allclose(g0[k], g1[k], atol=1e-12) for k in g0)
+    beta = np.array([0.0, 1.0, 1.0])
+    lb, _ = m.loss_and_grad(b, mix=beta, feedback_grad="paper")
+    assert np.isclose(m.loss(b, mix=beta), lb) and not np.isclose(lb, l0)
+    # the inputs it trained on: dims 1-2 are the gated prediction of the step before
+    out = m.forward(x[:, :-1], gates=m.forward(x[:, :-1], targets=x[:, 1:])["gates"])
+    assert out["y"].shape == (2, 9, 3)
+
+
 def test_higher_gradient_equals_finite_differences():
     h = hierarchy()
     s = data(B=3, T=8, n=10)
     hb = h.higher_batch(s, [0, 1, 2])
-    rep = nn.gradcheck(lambda p: h.higher.loss_and_grad(hb, mix=h.higher_mix()),
-                       h.higher.params, np.random.default_rng(0), n_entries=10)
+    rep = nn.gradcheck(
+        lambda p: h.higher.loss_and_grad(hb, mix=h.higher_mix()),
+        h.higher.params,
+        np.random.default_rng(0),
+        n_entries=10,
+    )
     assert nn.worst(rep) < 1e-6, nn.format_report(rep)
     # only the error code is a target (vision and task are inputs, not predicted)
     assert np.all(hb.weights[..., :3] == 1) and np.all(hb.weights[..., 3:] == 0)
@@ -166,8 +195,10 @@ def test_the_lower_level_follows_the_model_contract(tmp_path):
 def test_bad_input_is_refused_with_a_clear_message():
     m = experts()
     b = nn.next_step_batch(data())
-    with pytest.raises(ValueError, match="open loop"):
+    with pytest.raises(ValueError, match="exact gradient only open loop"):
         m.loss_and_grad(b, mix=0.3)
+    with pytest.raises(ValueError, match="feedback_grad"):
+        m.loss_and_grad(b, mix=0.3, feedback_grad="truncated")
     with pytest.raises(ValueError, match=r"shape \(B, T, 3\)"):
         m.loss_and_grad(nn.next_step_batch(data(n=4)))
     with pytest.raises(ValueError, match="sum to 1"):
@@ -207,8 +238,11 @@ def test_competition_segments_two_primitives():
     """Two experts, a sequence that alternates between two movements: each gets one."""
     t = np.arange(160)
     seg = (t // 40) % 2  # 0: a slow sine, 1: a fast one
-    x = 0.5 + 0.3 * np.where(seg[:, None] == 0, np.sin(2 * np.pi * t[:, None] / 40 + [0, 1]),
-                             np.sin(2 * np.pi * t[:, None] / 10 + [0, 2]))
+    x = 0.5 + 0.3 * np.where(
+        seg[:, None] == 0,
+        np.sin(2 * np.pi * t[:, None] / 40 + [0, 1]),
+        np.sin(2 * np.pi * t[:, None] / 10 + [0, 2]),
+    )
     m = GatedExperts(2, 8, 2, n_experts=2, window=5, sigma2=1e-3, rng=np.random.default_rng(1))
     b = nn.next_step_batch(x[None])
     hist = nn.fit(m, b, nn.Adam(0.02), 400)

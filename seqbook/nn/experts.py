@@ -237,7 +237,9 @@ class GatedExperts(ModelBase):
         self.dtype = check_dtype(dtype)
         tau_a = np.asarray(tau, dtype=float)
         if tau_a.ndim != 0:
-            raise ValueError(f"tau must be one number (all experts' units), got shape {tau_a.shape}")
+            raise ValueError(
+                f"tau must be one number (all experts' units), got shape {tau_a.shape}"
+            )
         self.tau = check_tau(float(tau_a), self.E * self.H)
         self.tau_value = float(tau_a)
         self.sigma2 = check_positive("sigma2", sigma2)
@@ -249,7 +251,9 @@ class GatedExperts(ModelBase):
         )
         self.params = {
             "W": np.stack([init.scaled_recurrent(H, rng, weight_scale, dt) for _ in range(E)]),
-            "W_in": np.stack([init.glorot_uniform((H, self.n_in), rng, dtype=dt) for _ in range(E)]),
+            "W_in": np.stack(
+                [init.glorot_uniform((H, self.n_in), rng, dtype=dt) for _ in range(E)]
+            ),
             "b": np.zeros((E, H), dt),
             "W_out": np.stack(
                 [init.glorot_uniform((self.n_out, H), rng, dtype=dt) for _ in range(E)]
@@ -276,8 +280,9 @@ class GatedExperts(ModelBase):
 
     def __repr__(self) -> str:
         head = super().__repr__().splitlines()
-        head.insert(1, f"  experts: {self.E} × {self.H} units, σ² = {self.sigma2:g}, "
-                       f"window = {self.window}")
+        head.insert(
+            1, f"  experts: {self.E} × {self.H} units, σ² = {self.sigma2:g}, window = {self.window}"
+        )
         return "\n".join(head)
 
     # ------------------------------------------------------------------ pieces
@@ -293,7 +298,7 @@ class GatedExperts(ModelBase):
         Z += self.params["b_out"][:, None, :]
         return act.sigmoid(Z, Z).reshape(shp[:-1] + (self.n_out,))
 
-    def _run(self, X, u_init, *, gates=None, targets=None, beta=None, sigma2=None):
+    def _run(self, X, u_init, *, gates=None, targets=None, beta=None, sigma2=None, mask=None):
         """The forward pass on X (T, B, n_in). Returns the cache (experts first: (E, T, B, ·)).
 
         Gates: given (T, B, E); from the targets (posterior: windowed errors up to and including
@@ -324,6 +329,10 @@ class GatedExperts(ModelBase):
         Gs = np.empty((T, B, E), self.dtype) if (step_gated and G is None) else None
         Y = np.empty((T, B, self.n_out), self.dtype) if step_gated else None
         win = np.zeros((self.window, B, E))  # past errors (bottom-up gating)
+        Tg = None if (targets is None or not fb) else np.asarray(targets, self.dtype)
+        if Tg is not None:
+            M = np.ones((T, B)) if mask is None else np.asarray(mask, float)
+            E_hist = np.zeros((T, B, E))
         for t in range(T):
             if step_gated:
                 if fb and t > 0:
@@ -344,6 +353,14 @@ class GatedExperts(ModelBase):
                 Yx[:, t] = yx
                 if G is not None:
                     g = G[t]
+                elif Tg is not None:
+                    # training with feedback: the posterior gates of the step (its own error
+                    # included), as _posterior computes them after an open-loop pass
+                    E_hist[t] = ((yx - Tg[t][None]) ** 2).mean(axis=-1).T * M[t][:, None]
+                    lo = max(0, t - self.window + 1)
+                    cnt = np.maximum(M[lo : t + 1].sum(axis=0), 1.0)[:, None]
+                    g = gates_from_errors(E_hist[lo : t + 1].sum(axis=0) / cnt, s2)
+                    Gs[t] = g
                 else:
                     if t == 0:
                         g = np.full((B, E), 1.0 / E)
@@ -407,8 +424,9 @@ class GatedExperts(ModelBase):
         if targets is not None:
             Tg = check_finite_array("targets", targets, ndim=3, shape=(B, T, self.n_out))
             if beta is not None or G is not None:
-                raise ValueError("targets set the gates of training: give them with mix = 0 "
-                                 "and without gates")
+                raise ValueError(
+                    "targets set the gates of training: give them with mix = 0 and without gates"
+                )
         u0 = np.zeros((self.E, B, self.H), self.dtype)
         cache = self._run(self._tb(X), u0, gates=G, targets=Tg, beta=beta)
         out = {}
@@ -443,7 +461,7 @@ class GatedExperts(ModelBase):
         return g
 
     def loss_and_grad(self, batch: Batch, mix=0.0, feedback_grad: str = "exact", *, sigma2=None):
-        """The soft-minimum objective F of the windowed errors and its exact gradient.
+        """The soft-minimum objective F of the windowed errors and its gradient.
 
         The gradient is gate-weighted BPTT: expert ``i``'s error at step ``k`` counts with the
         mean gate ``g^i`` of the windows that contain ``k`` (see the module docstring).
@@ -453,11 +471,13 @@ class GatedExperts(ModelBase):
         batch : Batch
             Inputs (B, T, n_in), targets (B, T, n_out); ``mask`` and step ``weights`` (B, T)
             weight the steps (per-dim weights are refused).
-        mix : 0
-            The experts learn open loop (teacher forcing; the gated feedback has no exact
-            gradient here): any other value is refused.
-        feedback_grad : str
-            Accepted for the contract; unused.
+        mix : float or ndarray (n_in,)
+            β: the input is ``(1 - β) x_t + β y_{t-1}`` with ``y`` the gated prediction under
+            the training gates (closed-loop training, as chapter 05 needed). With β > 0 only
+            ``feedback_grad="paper"`` is offered: the fed-back inputs are held fixed in the
+            backward pass (the exact path through the gated feedback is not implemented).
+        feedback_grad : {"exact", "paper"}
+            ``"exact"`` (β = 0: the exact gradient) or ``"paper"`` (see ``mix``).
         sigma2 : float, optional
             σ² of this call (e.g. an annealing schedule); default the model's.
 
@@ -467,20 +487,19 @@ class GatedExperts(ModelBase):
         grads : dict, the keys and shapes of ``params``
         """
         beta = self._prep_mix(mix, feedback_grad)
-        if beta is not None:
+        if beta is not None and feedback_grad == "exact":
             raise ValueError(
-                "GatedExperts learns open loop (teacher forcing): mix must be 0, got "
-                f"{np.asarray(mix).tolist()}"
+                "GatedExperts has the exact gradient only open loop (mix = 0); with mix "
+                f"{np.asarray(mix).tolist()} pass feedback_grad='paper' (fed-back inputs held fixed)"
             )
-        return self._loss(batch, sigma2, need_grad=True)
+        return self._loss(batch, sigma2, need_grad=True, beta=beta)
 
     def loss(self, batch: Batch, mix=0.0, *, sigma2=None) -> float:
         """The objective F alone (see :meth:`loss_and_grad`)."""
-        if self._prep_mix(mix, "exact") is not None:
-            raise ValueError("GatedExperts learns open loop (teacher forcing): mix must be 0")
-        return self._loss(batch, sigma2, need_grad=False)[0]
+        beta = self._prep_mix(mix, "exact")
+        return self._loss(batch, sigma2, need_grad=False, beta=beta)[0]
 
-    def _loss(self, batch, sigma2, *, need_grad):
+    def _loss(self, batch, sigma2, *, need_grad, beta=None):
         batch = self._check_batch(batch, self.n_in, self.n_out)
         if batch.weights is not None and batch.weights.ndim == 3:
             raise ValueError("GatedExperts weighs steps, not output dims: weights must be (B, T)")
@@ -494,7 +513,7 @@ class GatedExperts(ModelBase):
         T, B = mask.shape
         E, H = self.E, self.H
         u0 = np.zeros((E, B, H), self.dtype)
-        cache = self._run(X, u0, targets=Tg)
+        cache = self._run(X, u0, targets=Tg, beta=beta, mask=mask)
         diff, e, er, n, m, g = self._posterior(cache, Tg, mask, s2)
         self._last_gates = g
         # F = Σ_t w_t φ_t / Σ w,  φ_t = −2σ² log((1/E) Σ_i exp(−er_t^i / 2σ²))
@@ -588,11 +607,13 @@ class GatedExperts(ModelBase):
             ``y_experts`` (None before the first step), ``window`` (B, window, E) past errors.
         """
         if c0 is not None or pb is not None:
-            raise ValueError("GatedExperts has no learned initial state or PB: c0 and pb must "
-                             "be None")
+            raise ValueError(
+                "GatedExperts has no learned initial state or PB: c0 and pb must be None"
+            )
         if context is not None:
-            u = check_finite_array("context", context, ndim=2, shape=(None, self.E * self.H),
-                                   dtype=self.dtype)
+            u = check_finite_array(
+                "context", context, ndim=2, shape=(None, self.E * self.H), dtype=self.dtype
+            )
             u = np.array(u)
             if B is not None and u.shape[0] != B:
                 raise ValueError(f"context has {u.shape[0]} rows, B = {B}")
@@ -606,8 +627,9 @@ class GatedExperts(ModelBase):
     def _new_state(self, u, y=None, yx=None, window=None, t: int = 0):
         B = u.shape[0]
         win = np.zeros((B, self.window, self.E)) if window is None else window
-        return State(self, {"u": u, "a": np.tanh(u), "y": y, "y_experts": yx, "window": win},
-                     t=t, vector="u")
+        return State(
+            self, {"u": u, "a": np.tanh(u), "y": y, "y_experts": yx, "window": win}, t=t, vector="u"
+        )
 
     def step(self, x, state: State, *, mix=None, gates=None):
         """One step of every expert: ``(y_t, new state)``.
@@ -647,8 +669,11 @@ class GatedExperts(ModelBase):
         yx = self._readout(np.tanh(un))  # (E, B, n_out)
         y = np.einsum("be,ebo->bo", g, yx)
         new = self._new_state(
-            un.transpose(1, 0, 2).reshape(B, E * H).copy(), y=y, yx=yx.transpose(1, 0, 2).copy(),
-            window=win, t=state.t + 1,
+            un.transpose(1, 0, 2).reshape(B, E * H).copy(),
+            y=y,
+            yx=yx.transpose(1, 0, 2).copy(),
+            window=win,
+            t=state.t + 1,
         )
         new._set("gates", g)
         return y.copy(), new
@@ -682,12 +707,12 @@ class GatedExperts(ModelBase):
         C = np.zeros((E * H, E * H))
         Wm = np.ones((E, H, H)) if self.W_mask is None else self.W_mask
         for i in range(E):
-            C[i * H:(i + 1) * H, i * H:(i + 1) * H] = Wm[i]
+            C[i * H : (i + 1) * H, i * H : (i + 1) * H] = Wm[i]
         return C
 
     def _with_connectivity(self, C):
         E, H = self.E, self.H
-        mask = np.stack([C[i * H:(i + 1) * H, i * H:(i + 1) * H] for i in range(E)])
+        mask = np.stack([C[i * H : (i + 1) * H, i * H : (i + 1) * H] for i in range(E)])
         arrays, meta = self.to_checkpoint()
         arrays["const.W_mask"] = mask
         arrays["W"] = arrays["W"] * mask
@@ -722,12 +747,15 @@ class GatedExperts(ModelBase):
         if self.n_in != self.n_out:
             raise ValueError(f"closed loop needs n_in == n_out, got {self.n_in}, {self.n_out}")
         E, H = self.E, self.H
-        g = np.full(E, 1.0 / E) if gates is None else check_finite_array(
-            "gates", gates, ndim=1, shape=(E,))
+        g = (
+            np.full(E, 1.0 / E)
+            if gates is None
+            else check_finite_array("gates", gates, ndim=1, shape=(E,))
+        )
         if np.any(g < 0) or not np.isclose(g.sum(), 1.0):
             raise ValueError("gates must be non-negative and sum to 1")
         W, W_in, b = self._weights()
-        W_out, b_out = self.params["W_out"], self.params["b_out"]
+        W_out = self.params["W_out"]
 
         def parts(x):
             u = np.asarray(x, float).reshape(-1, E, H).transpose(1, 0, 2)  # (E, B, H)
@@ -747,7 +775,12 @@ class GatedExperts(ModelBase):
             Bn = u.shape[1]
             fp = 1.0 - a**2  # (E, B, H)
             # dy/du^j = g_j diag(y_j (1 - y_j)) W_out^j diag(f'_j): (B, n, E, H)
-            dy = g[:, None, None, None] * (yx * (1 - yx))[..., None] * W_out[:, None] * fp[:, :, None, :]
+            dy = (
+                g[:, None, None, None]
+                * (yx * (1 - yx))[..., None]
+                * W_out[:, None]
+                * fp[:, :, None, :]
+            )
             dy = dy.transpose(1, 2, 0, 3)  # (B, n, E, H)
             # block (e, j): W_in^e / τ @ dy/du^j
             J = np.einsum("ehn,bnjk->behjk", W_in * self.inv_tau, dy)
@@ -759,8 +792,14 @@ class GatedExperts(ModelBase):
         def sample_state(n, rng):
             return rng.standard_normal((n, E * H))
 
-        return ClosedLoop(step=step, n=E * H, groups=self._units_layout()[1], jacobian=jacobian,
-                          sample_state=sample_state, names="membrane potentials u of the experts")
+        return ClosedLoop(
+            step=step,
+            n=E * H,
+            groups=self._units_layout()[1],
+            jacobian=jacobian,
+            sample_state=sample_state,
+            names="membrane potentials u of the experts",
+        )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -826,14 +865,21 @@ class ExpertHierarchy(Checkpointable):
         self.n_seq = self.n_task
         self.vision = np.asarray(vision, dtype=int).reshape(-1)
         if self.vision.size and (self.vision.min() < 0 or self.vision.max() >= self.n_in):
-            raise ValueError(f"vision dims must lie in [0, {self.n_in}), got {self.vision.tolist()}")
+            raise ValueError(
+                f"vision dims must lie in [0, {self.n_in}), got {self.vision.tolist()}"
+            )
         c0v = np.broadcast_to(np.asarray(code0, dtype=float), (self.E,)).copy()
         self.code0 = check_finite_array("code0", c0v, ndim=1, shape=(self.E,))
         n_h_in = self.E + self.vision.size + self.n_task
         if higher is None:
             higher = CTRNN(
-                n_h_in, check_int("n_higher", n_higher), n_h_in, tau=tau_higher,
-                activation="tanh", readout="sigmoid", rng=rng,
+                n_h_in,
+                check_int("n_higher", n_higher),
+                n_h_in,
+                tau=tau_higher,
+                activation="tanh",
+                readout="sigmoid",
+                rng=rng,
             )
         if not isinstance(higher, CTRNN) or higher.n_in != n_h_in or higher.n_out != n_h_in:
             raise ValueError(
@@ -863,8 +909,10 @@ class ExpertHierarchy(Checkpointable):
     def __repr__(self) -> str:
         low = repr(self.lower).replace("\n", "\n  ")
         high = repr(self.higher).replace("\n", "\n  ")
-        return (f"ExpertHierarchy(E={self.E}, n_task={self.n_task}, vision={self.vision.tolist()})"
-                f"\n  lower: {low}\n  higher: {high}")
+        return (
+            f"ExpertHierarchy(E={self.E}, n_task={self.n_task}, vision={self.vision.tolist()})"
+            f"\n  lower: {low}\n  higher: {high}"
+        )
 
     # ------------------------------------------------------------------ the higher level's data
     def task_vectors(self, index) -> np.ndarray:
@@ -922,8 +970,10 @@ class ExpertHierarchy(Checkpointable):
         context : None
         """
         if c0 is not None or context is not None:
-            raise ValueError("ExpertHierarchy starts from the neutral state: c0 and context "
-                             "must be None (choose the task with index or pb)")
+            raise ValueError(
+                "ExpertHierarchy starts from the neutral state: c0 and context "
+                "must be None (choose the task with index or pb)"
+            )
         if pb is not None:
             tv = check_finite_array("pb", pb, ndim=2, shape=(None, self.n_task))
         else:
@@ -1040,8 +1090,13 @@ class ExpertHierarchy(Checkpointable):
         def sample_state(n, rng):
             return rng.standard_normal((n, nl + Nh))
 
-        return ClosedLoop(step=step, n=nl + Nh, groups=groups, sample_state=sample_state,
-                          names="potentials [u_lower; u_higher]")
+        return ClosedLoop(
+            step=step,
+            n=nl + Nh,
+            groups=groups,
+            sample_state=sample_state,
+            names="potentials [u_lower; u_higher]",
+        )
 
     # ------------------------------------------------------------------ checkpoints
     def to_checkpoint(self):
@@ -1069,5 +1124,6 @@ class ExpertHierarchy(Checkpointable):
         lower = GatedExperts.from_checkpoint(la, meta["lower"])
         higher = CTRNN.from_checkpoint(ha, meta["higher"])
         cfg = meta["config"]
-        return cls(lower, n_task=cfg["n_task"], vision=cfg["vision"], code0=arrays["code0"],
-                   higher=higher)
+        return cls(
+            lower, n_task=cfg["n_task"], vision=cfg["vision"], code0=arrays["code0"], higher=higher
+        )
