@@ -214,6 +214,10 @@ def _answers_08():
         "08.3": 50 * sum(min(t, 30) for t in range(160)),
         "08.4": k,
         "08.5": sep,
+        "08.6": X.V_HAND_08_6
+        * np.sqrt(X.R_SUM_08_6**2 - X.DX_08_6**2)
+        * X.DX_08_6
+        / X.R_SUM_08_6**2,
     }
     wrong = {
         "08.1": 8331,
@@ -221,6 +225,7 @@ def _answers_08():
         "08.3": 50 * 30 * 160,
         "08.4": k + X.NUDGE_AT_08_4,
         "08.5": np.linalg.norm(L_[0] - L_[1]),
+        "08.6": X.V_HAND_08_6 * X.DX_08_6 / X.R_SUM_08_6,
     }
     return right, wrong
 
@@ -253,6 +258,11 @@ def test_a_palm_pushes_the_ball_straight_a_sphere_hand_deflects_it():
     v_palm, v_sphere = _push_off_centre(E.PALM), _push_off_centre(0.0)
     assert v_palm[1] == pytest.approx(0.3) and abs(v_palm[0]) < 1e-12
     assert v_sphere[1] > 0.2 and abs(v_sphere[0]) > 0.02  # a sideways share of the push
+    # exercise 08.6's formula is the world's: v_x = v n_y n_x along the line of the centres
+    r = hum.WorldParams().ball_radius + hum.WorldParams().hand_radius
+    dy = r - 0.003
+    n = np.array([0.006, dy]) / np.hypot(0.006, dy)
+    assert v_sphere[0] == pytest.approx(0.3 * n[1] * n[0], rel=1e-9)
 
 
 def test_a_negative_palm_is_refused():

@@ -24,6 +24,9 @@ def pb_path_08_4() -> np.ndarray:
     return PB_LEARNED_08_4[0] + s[:, None] * (PB_LEARNED_08_4[1] - PB_LEARNED_08_4[0]) + wobble
 
 
+#: exercise 08.6: a sphere hand's push off the ball's centre line (m, m/s)
+R_SUM_08_6, DX_08_6, V_HAND_08_6 = 0.045, 0.006, 0.3
+
 #: exercise 08.5: learned PBs, recognised PBs and their plays
 PB_LEARNED_08_5 = np.array([[0.20, 0.30], [0.80, 0.60]])
 PB_RECOGNISED_08_5 = np.array([[0.25, 0.28], [0.18, 0.36], [0.70, 0.62], [0.86, 0.55]])
@@ -160,3 +163,34 @@ def _separation(answer):
     if abs(s - dist / np.mean(np.std(R, axis=0))) < 1e-4:
         return False, "the spread is the mean distance from the learned PB, not a std of all PBs"
     return False, "that ratio is " + ("too large" if s > ref else "too small")
+
+
+@exercise(
+    "08.6",
+    "The sideways share of a push by a sphere hand",
+    section="Can the tutor's own commands roll the ball?",
+    hints=(
+        "the contact normal points from the hand centre to the ball centre: n = (dx, dy) / r "
+        "with dy = √(r² − dx²); the ball takes the hand's speed along n, v_n = v · n_y, so its "
+        "velocity is v_n · n",
+    ),
+)
+def _sideways(answer):
+    vx = number(answer, "the ball's sideways speed v_x [m/s]")
+    r, dx, v = R_SUM_08_6, DX_08_6, V_HAND_08_6
+    dy = np.sqrt(r**2 - dx**2)
+    ref = v * (dy / r) * (dx / r)
+    if abs(vx - ref) < 1e-5:
+        vy = v * (dy / r) ** 2
+        return True, (
+            f"v_x = {ref:.4f} m/s beside v_y = {vy:.3f} m/s: over a 12 cm roll the ball drifts "
+            f"{100 * 0.12 * ref / vy:.1f} cm sideways, past the other hand's centre; a palm "
+            "pushes along y only"
+        )
+    if abs(vx + ref) < 1e-5:
+        return False, "the sign: the ball is pushed away from the hand, toward its own offset"
+    if abs(vx - v * dx / r) < 1e-5:
+        return False, "the ball takes the hand's speed along the normal only, v · n_y, not all of v"
+    if abs(vx) < 1e-9:
+        return False, "that is a palm's push; a sphere hand pushes along the line of the centres"
+    return False, "that speed is " + ("too large" if abs(vx) > ref else "too small")

@@ -8,13 +8,13 @@ An ``RNNPB(11, 50, 70, 2)`` learns two ball plays of the humanoid tutor from its
 * play 2, ``LIFT``: ``approach``, ``grasp``, ``lift``, ``drop_ball`` six times (grasp the ball at
   the centre, lift it, let it fall).
 
-Each play gets one PB vector ``σ(ρ)``, learned with the weights by BPTT (the demonstrations of one
-play share it through ``Batch.index``). Then, all judged in the simulated world:
+As in the paper, each play is one demonstration of six cycles with its own PB vector ``σ(ρ)``,
+learned with the weights by BPTT. Then, all judged in the simulated world:
 
 1. **generation** — the network acts from each learned PB in closed loop through the world (it
-   senses the world, its predicted joints are the arm targets) and the world's events say what it
-   did: rolls are counted from ``cross`` events (the ball crossing the centre line), lift-drops
-   from ``grasp`` and ``land`` events;
+   senses the world, its predicted joints are the arm targets) and the world's events over the
+   play's demonstrated length say what it did: rolls are counted from ``cross`` events (the ball
+   crossing the centre line), lift-drops from ``grasp`` and ``land`` events;
 2. **recognition** — new demonstrations (another seed) are classified by PB regression from
    vision only (the three ball dims count; the joints come from the network's own prediction);
 3. **the switch** (Fig. 4) — the robot plays play 1 from its PB while an
@@ -25,15 +25,24 @@ play share it through ``Batch.index``). Then, all judged in the simulated world:
    same run without the nudge must keep rolling (``kept_rolling``: no switch, no grasp, at least
    two rolls); ``window_sweep`` repeats the nudge for three window lengths (our addition).
 
-Measured (seed 0, ``book``, on a loaded 2-core machine: the experiment 5-12 min): train RMSE
-0.0128 (paper < 0.0003), PB separation 3.8, recognition 6/6, but from either learned PB the
-robot's hands miss the ball (no cross, grasp or land event), the online regression drifts toward
-play 2's PB without a grasp, and the unperturbed robot does not roll either: the generation, switch
-and control claims do not hold at this budget.
+The world's hands (our choice: ``PALM``). With the humanoid's spherical hands, play 1 cannot be
+reproduced by any robot that replays joint angles: a sphere pushes the ball along the line of the
+two centres, so a stroke a few millimetres off the ball's centre line sends it sideways, the
+other hand catches it off-centre, and the error grows with every roll. The tutor rolls only
+because it re-aligns its hands with the ball's true position before every stroke. Its own joint
+commands, replayed with the ball 2 mm further forward, make 1 crossing instead of 11
+(:func:`replay_rolls`). Every ball world here therefore gives the hands flat palms of half-width
+``PALM`` = 2 cm (``WorldParams(palm=...)``, a QRIO-sized hand): a ball met within the palm is
+pushed straight along y, and the same commands roll the ball with it moved by 1 cm in any
+direction. Play 2 is unaffected (the grasp was already tolerant).
+
+Budgets. ``book`` trains 20 000 Adam epochs (a share of the 15-minute chapter that leaves room
+for the closed-loop runs; about 4 minutes of the experiment on a quiet 2-core machine), ``paper``
+the published 50 000; both in stages of falling learning rate (our choice).
 
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
-gradient descent, and far fewer epochs at ``book`` scale (``paper`` scale runs its 50 000).
+gradient descent; the world, the hands and the tutor are simulated.
 """
 
 from __future__ import annotations
@@ -309,10 +318,12 @@ def _settings(scale: str) -> dict:
     s = config.by_scale(
         dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003)], rec_iter=20, T_switch=40,
              perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
-        dict(n_demo=2, n_new=3, schedule=[(1000, 0.01), (800, 0.003), (400, 0.001)],
-             rec_iter=150, T_switch=160, perturb_at=PERTURB_AT, passes=50, window=30,
+        dict(n_demo=1, n_new=3, schedule=[(2000, 0.01), (4000, 0.003), (4000, 0.001),
+                                          (5000, 0.0003), (5000, 0.0001)],
+             rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
-        dict(n_demo=2, n_new=5, schedule=[(20000, 0.01), (20000, 0.003), (10000, 0.001)],
+        dict(n_demo=1, n_new=5, schedule=[(5000, 0.01), (10000, 0.003), (10000, 0.001),
+                                          (15000, 0.0003), (10000, 0.0001)],
              rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         scale,
@@ -323,7 +334,7 @@ def _settings(scale: str) -> dict:
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """All measurements of chapter 08 at ``scale`` (see the module docstring).
 
-    ``quick`` runs every code path with tiny budgets (a minute); ``book`` trains 2200 Adam
+    ``quick`` runs every code path with tiny budgets (a minute); ``book`` trains 20 000 Adam
     epochs; ``paper`` the published 50 000.
     """
     scale = config.check_scale(scale)
@@ -342,6 +353,11 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
             bar.set_postfix_str(stage)
 
     res = Result()
+    # the diagnosis: play 1's tutor commands replayed with the ball a few mm off, without and
+    # with palms (the hands' shape decides whether a play is reproducible by its commands)
+    shift = np.linspace(-0.01, 0.01, 11)
+    shifts = np.concatenate([np.c_[shift, 0 * shift], np.c_[0 * shift, shift]])
+    replay = {p: replay_rolls(shifts, palm=p, seed=seed) for p in (0.0, PALM)}
     data = play_data(s["n_demo"], seed)
     if bar is not None:
         bar.set_postfix_str("training")
@@ -413,6 +429,11 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         noswitch_pb=ep_no.agent["pb"],
         noswitch_obj_pos=ep_no.world["obj_pos"],
         windows=np.array(s["windows"]),
+        replay_shift=shift,
+        replay_rolls_sphere=replay[0.0][0].reshape(2, -1),
+        replay_rolls_palm=replay[PALM][0].reshape(2, -1),
+        replay_rolls_tutor=np.array([replay[0.0][1], replay[PALM][1]]),
+        gen_length=gen_len,
         perturb_at=np.array(s["perturb_at"]),
     )
     res.model = net  # the trained network, for the chapter's own explorations
