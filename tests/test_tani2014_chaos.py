@@ -101,6 +101,12 @@ def test_imagery_is_the_closed_loop_and_the_lesion_holds(small):
     np.testing.assert_allclose(
         img["vision"][:, -1], coding.vision.decode(q / q.sum(1, keepdims=True))
     )
+    # started with the sensed first input it is the model's own closed-loop generation
+    x0 = coding.encode(demos.sense[:2, 0])
+    gen = model.generate(x0, 30, index=[0, 1])
+    img_x0 = C.imagery(model, coding, u0, 30, x0=x0)
+    q = gen["y"][:, :, vis]
+    np.testing.assert_allclose(img_x0["vision"], coding.vision.decode(q), atol=1e-10)
     les = C.imagery(model, coding, u0, 30, hold_slow_at=10, record_units=True)
     assert np.ptp(les["slow"][:, 10:], axis=1).max() == 0.0  # held constant
     assert np.ptp(img["slow"][:, 10:], axis=1).max() > 0.0  # the intact one moves

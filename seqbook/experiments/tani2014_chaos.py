@@ -51,6 +51,7 @@ networks per condition, 100 MLE samples × 100 000 steps, 300 transitions of ima
 from __future__ import annotations
 
 import functools
+import json
 import time
 
 import numpy as np
@@ -161,8 +162,8 @@ def settings(scale: str) -> dict:
         "quick": dict(common, n_networks=1, n_sequences=3, n_transitions=3, speed=1.0,
                       epochs=20, imagery_transitions=12, mle_samples=4, mle_steps=1500,
                       mle_transient=200, fig_steps=400),
-        "book": dict(common, n_networks=3, n_sequences=8, n_transitions=8, speed=1.0,
-                     epochs=1000, imagery_transitions=100, mle_samples=20, mle_steps=20_000,
+        "book": dict(common, n_networks=3, n_sequences=6, n_transitions=6, speed=1.0,
+                     epochs=700, imagery_transitions=100, mle_samples=20, mle_steps=20_000,
                      mle_transient=1000, fig_steps=1500),
         "paper": dict(common, n_networks=100, n_sequences=24, n_transitions=20, speed=2 / 3,
                       epochs=5000, imagery_transitions=300, mle_samples=100, mle_steps=100_000,
@@ -211,7 +212,7 @@ def as_float64(model: MTRNN) -> MTRNN:
     return type(model).from_checkpoint(arrays, meta)
 
 
-def imagery(model: MTRNN, coding: SOMCoding, u0: np.ndarray, steps: int, *,
+def imagery(model: MTRNN, coding: SOMCoding, u0: np.ndarray, steps: int, *, x0=None,
             hold_slow_at: int | None = None, record_units: bool = False) -> dict:  # fmt: skip
     """Closed-loop motor imagery: the prediction is the next input, no world.
 
@@ -220,6 +221,11 @@ def imagery(model: MTRNN, coding: SOMCoding, u0: np.ndarray, steps: int, *,
 
     Parameters
     ----------
+    u0 : ndarray, shape (B, N)
+        Initial potentials (e.g. ``model.initial_state(index=...).u``, the learned ones).
+    x0 : ndarray, shape (B, n_code), optional
+        The first input (a training sequence's first code, as in training); without it the
+        loop starts from the prediction of ``u0``.
     hold_slow_at : int, optional
         The lesion: from this step on the slow units' potentials stay at their values then.
     record_units : bool
@@ -244,7 +250,11 @@ def imagery(model: MTRNN, coding: SOMCoding, u0: np.ndarray, steps: int, *,
     u = np.array(u0, dtype=float)
     held = None
     for t in range(steps):
-        u = cl.step(u)
+        if t == 0 and x0 is not None:
+            # Tani 2014, Eq. 3 with the sensed first input, as in training
+            u = np.asarray(model.step(x0, model.initial_state(context=u))[1].u)
+        else:
+            u = cl.step(u)
         if hold_slow_at is not None and t >= hold_slow_at:
             if held is None:
                 held = u[:, slow].copy()
@@ -336,7 +346,8 @@ def network_run(*, condition: str, tau_slow: float, seed: int, data_seed: int, a
     u0 = np.asarray(model.initial_state(index=np.arange(n_sequences)).u)
     steps = int(round(imagery_transitions * STEPS_PER_TRANSITION / speed))
     dwell = max(2, int(round(15 / speed)))
-    img = imagery(model, coding, u0, steps)
+    x0 = coding.encode(demos.sense[:, 0])
+    img = imagery(model, coding, u0, steps, x0=x0)
     stats = transition_stats(places_from_vision(img["vision"], min_dwell=dwell))
     out = {
         "loss": float(history[-1]),
@@ -359,11 +370,13 @@ def network_run(*, condition: str, tau_slow: float, seed: int, data_seed: int, a
                               transient=mle_transient, rng=config.rng(seed + 1))  # fmt: skip
             out[f"mle_{method}_{part}"] = est.exponents
     if analyse == "full":
-        les = imagery(model, coding, u0, steps + LESION_AT, hold_slow_at=LESION_AT)
+        les = imagery(model, coding, u0, steps + LESION_AT, x0=x0, hold_slow_at=LESION_AT)
         ls = transition_stats(places_from_vision(les["vision"][:, LESION_AT:], min_dwell=dwell))
         out.update(lesion_periodic=ls["periodic"], lesion_stalled=ls["stalled"],
                    lesion_counts=ls["counts"], lesion_visits=ls["visits"])  # fmt: skip
-        fig = imagery(model, coding, u0[:1], fig_steps, record_units=True)
+        fig = imagery(model, coding, u0[:1], fig_steps, x0=x0[:1], record_units=True)
+        arrays, meta = model.to_checkpoint()
+        out.update(model_arrays=arrays, model_meta=json.dumps(meta))
         out.update(fig_vision=fig["vision"][0], fig_proprio=fig["proprio"][0],
                    fig_fast=fig["fast"][0], fig_slow=fig["slow"][0],
                    fig_place=place_labels(fig["vision"][0]),
@@ -393,6 +406,17 @@ def _tasks(cfg: dict, seed: int) -> list[dict]:
                               seed=int(seeds[gi * n + r]),
                               data_seed=int(data_seeds[cond])))  # fmt: skip
     return tasks
+
+
+def trained_model(result: Result) -> MTRNN:
+    """The first trained network of the 50 % chain (τ_s = 100) of a result, in float64."""
+    if not isinstance(result, Result) or "model_meta" not in result.arrays:
+        raise TypeError(
+            "trained_model() expects the Result of seqbook.experiments.tani2014_chaos.run(...), "
+            f"got {type(result).__name__}"
+        )
+    arrays = {k[6:]: v for k, v in result.arrays.items() if k.startswith("model:")}
+    return MTRNN.from_checkpoint(arrays, json.loads(str(result.arrays["model_meta"])))
 
 
 def _network_mean(runs: list, key: str) -> tuple[float, float, np.ndarray]:
@@ -464,6 +488,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
     for key in ("fig_vision", "fig_proprio", "fig_fast", "fig_slow", "fig_place",
                 "fig_lesion_vision", "tutored_vision", "tutored_places", "loss_history"):  # fmt: skip
         res.arrays[key] = np.asarray(first[key])
+    for k, v in first["model_arrays"].items():
+        res.arrays[f"model:{k}"] = np.asarray(v)
+    res.arrays["model_meta"] = np.array(first["model_meta"])
     res.arrays["counts_lesion"] = np.stack([r["lesion_counts"] for r in main])
     res.arrays["entropy_rate_networks"] = np.array([r["entropy_rate"] for r in main])
     _add_claims(res)
