@@ -171,7 +171,7 @@ def test_claims_fail_when_an_ingredient_is_broken(result):
         assert not bad.claim(cid)["holds"], cid
 
 
-def test_bad_input():
+def test_bad_input(small):
     with pytest.raises(ValueError, match="condition must be one of"):
         C.tutoring_data("33", 0, 2, 2, 1.0)
     with pytest.raises(ValueError, match="analyse must be"):
@@ -180,5 +180,11 @@ def test_bad_input():
                           "n_sequences", "n_transitions", "speed", "epochs", "lr", "mix",
                           "som_epochs", "imagery_transitions", "mle_samples", "mle_steps",
                           "mle_transient", "fig_steps")})  # fmt: skip
+    with pytest.raises(ValueError, match=r"u0 must have shape \(B, 160\)"):
+        C.imagery(small[2], small[1], np.zeros((2, 5)), 10)
+    with pytest.raises(ValueError, match="x0 must have shape"):
+        C.imagery(small[2], small[1], np.zeros((2, 160)), 10, x0=np.zeros((2, 3)))
+    with pytest.raises(TypeError, match="trained_model"):
+        C.trained_model(Result())
     with pytest.raises(ValueError, match="unknown scale"):
         C.settings("huge")

@@ -42,8 +42,9 @@ training with the closed-loop mix ``mix`` (the network's prediction makes up tha
 input while training, so that closed-loop imagery stays on the learned manifold); learned
 initial potentials of all 30 slow units; the training length (``settings``); the visit reading
 (15 steps within a quarter of the pan distance between places); MLE transient and lengths
-per scale. At ``book`` scale the data are shortened (``settings``: fewer and shorter
-sequences, 85 steps per transition, fewer networks, shorter imagery and MLE runs); ``paper``
+per scale. At ``book`` scale the data are shortened: 3 networks per condition, each trained
+700 epochs on 6 sequences × 6 transitions (≈ 525 steps each, 85 steps per transition), 100
+transitions of imagery per run, MLE from 20 samples × 20 000 steps (``settings``); ``paper``
 is the paper's 24 sequences × 20 transitions (≈ 2500 steps each: ``speed = 2/3``), 100
 networks per condition, 100 MLE samples × 100 000 steps, 300 transitions of imagery.
 """
@@ -57,6 +58,7 @@ import time
 import numpy as np
 
 from seqbook import config
+from seqbook._checks import check_int
 from seqbook.analysis.periodicity import is_periodic
 from seqbook.dynamics import network_mle
 from seqbook.experiments import OURS, Result
@@ -237,6 +239,14 @@ def imagery(model: MTRNN, coding: SOMCoding, u0: np.ndarray, steps: int, *, x0=N
         ``vision`` (B, steps, 2): decoded head pan and tilt; with ``record_units`` also
         ``proprio`` (B, steps, 8), ``fast``, ``slow`` (B, steps, 30).
     """
+    u0 = np.asarray(u0, dtype=float)
+    if u0.ndim != 2 or u0.shape[1] != model.N:
+        raise ValueError(f"u0 must have shape (B, {model.N}) (potentials), got {u0.shape}")
+    steps = check_int("steps", steps)
+    if x0 is not None and np.shape(x0) != (u0.shape[0], model.n_in):
+        raise ValueError(
+            f"x0 must have shape ({u0.shape[0]}, {model.n_in}) (codes), got {np.shape(x0)}"
+        )
     cl = model.closed_loop_map()
     g = model.groups()
     vis, fast, slow = g["vision"], g["fast"], g["slow"]
