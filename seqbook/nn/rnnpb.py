@@ -48,8 +48,10 @@ from collections import deque
 import numpy as np
 from scipy.special import expit
 
+from seqbook._checks import check_generator
 from seqbook.nn._checks import check_finite_array, check_int
 from seqbook.nn._jordan import JordanNet
+from seqbook.nn.batch import Batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.optim import make_optimizer
 from seqbook.nn.state import State
@@ -459,6 +461,8 @@ def fit_bound(
     *,
     pairs,
     k_b: float,
+    input_noise=0.0,
+    rng: np.random.Generator | None = None,
     callback=None,
     progress: bool = False,
     desc: str = "bound training",
@@ -489,6 +493,13 @@ def fit_bound(
         ``(row of a.rho, row of b.rho)`` of each bound pair; each row at most once per module.
     k_b : float
         Binding strength (0: the modules learn independently).
+    input_noise : float or (float, float)
+        Standard deviation of Gaussian noise added to the inputs of ``batch_a`` and of
+        ``batch_b`` (one number: both), drawn anew each epoch; the targets stay clean, so a
+        module learns to predict the demonstrated next step from a slightly wrong present (a
+        regulariser for acting in closed loop). Default 0: the batches as given.
+    rng : numpy.random.Generator
+        Needed when ``input_noise`` is not 0.
     callback : callable, optional
         ``callback(epoch, loss_a, loss_b)`` after each epoch; returning ``True`` stops.
     progress : bool
@@ -537,6 +548,18 @@ def fit_bound(
                 f"pairs[:, {col}] names a row of {name}.rho more than once: {rows.tolist()}"
             )
     ia, ib = P[:, 0], P[:, 1]
+    sig = np.broadcast_to(np.asarray(input_noise, dtype=float), (2,))
+    if not np.all(np.isfinite(sig)) or np.any(sig < 0):
+        raise ValueError(f"input_noise must be finite numbers >= 0, got {input_noise!r}")
+    if np.any(sig > 0):
+        check_generator("rng", rng)
+
+    def noisy(batch, s):
+        if s == 0:
+            return batch
+        x = batch.inputs + rng.normal(0.0, s, batch.inputs.shape)
+        return Batch(x, batch.targets, batch.mask, batch.index, batch.weights)
+
     history = np.empty((epochs, 2))
     it = range(epochs)
     if progress:
@@ -546,8 +569,8 @@ def fit_bound(
     n = 0
     for epoch in it:
         kw = dict(loss_kwargs={}, keys=None, masks={}, epoch=epoch)
-        history[epoch, 0] = _update(a, batch_a, optimizer=opt_a, **kw)
-        history[epoch, 1] = _update(b, batch_b, optimizer=opt_b, **kw)
+        history[epoch, 0] = _update(a, noisy(batch_a, sig[0]), optimizer=opt_a, **kw)
+        history[epoch, 1] = _update(b, noisy(batch_b, sig[1]), optimizer=opt_b, **kw)
         if ia.size and k_b > 0:
             # binding (Tani 2014, §III-B): Δρ_L += k_b (p_B − p_L), Δρ_B += k_b (p_L − p_B)
             p_a, p_b = a.pb[ia], b.pb[ib]

@@ -1,0 +1,530 @@
+"""Chapter 09: binding words and actions — two RNNPBs bound through their PB (Tani 2014, §III-B,
+after Sugita & Tani 2005).
+
+Two modules learn together:
+
+* the **linguistic** RNNPB, ``RNNPB(10, 50, 4, 6)``, reads a two-word imperative sentence one
+  word a step (9 words and a start symbol, :mod:`seqbook.tasks.language`) and predicts the next
+  word; the start unit's output is weighted 0 in the loss (``Batch(weights=)``), so its 10
+  outputs act as the paper's 9;
+* the **behavioural** RNNPB, ``RNNPB(26, 70, 4, 6)``, predicts the robot's next 26-D perception
+  (21 camera features, 2 torques, 2 wheel speeds, the arm angle) in the pymunk objects scene, from
+  3 tutor demonstrations of each of the 18 sentences (:func:`seqbook.tasks.objects.demonstrations`).
+
+Each sentence has a PB vector in each module. For the 14 *bound* sentences both PBs are learned by
+their own module's error and pulled toward each other (``Δρ_L += k_b (p_B − p_L)`` and back;
+:func:`seqbook.nn.fit_bound`); the 4 *unbound* behaviours (set 0 of
+``tasks.language.HELDOUT_SETS``, the paper's: ``push red|left``, ``point green|right``) are learned
+by the behavioural module alone, and their sentences are never shown to the linguistic module.
+
+Then, judged in the simulated world: each of the 18 sentences is *recognised* by PB regression in
+the linguistic module (weights frozen), and that PB drives the behavioural module in closed loop:
+it senses the world, its predicted wheel speeds are the wheel commands and its predicted arm angle
+becomes the arm rate (:func:`seqbook.tasks.objects.command_from_prediction`). A sentence succeeds
+when the world's events show the right act on the right object and no other act
+(:func:`seqbook.tasks.objects.succeeded`). The recognised PBs of the 18 sentences, on their first
+two principal components, are probed for verb and object (leave-one-out linear probes: the grid of
+Fig. 7), and the distance between synonymous sentences is compared with the distance between
+sentences with the same verb and different objects (``synonym_distance_ratio``). At ``paper``
+scale the whole experiment is repeated for the 3 held-out sets, and once with 8 sentences removed
+(``REMOVED_8``).
+
+Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
+Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
+bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
+
+Our choices (the paper leaves them open): Adam instead of gradient descent; the binding strength
+``K_B``; word targets 0/1; 150 steps (7.5 s) per demonstration; the gentler tutor of
+``TUTOR`` (turn gain 2 /s, at most 1 rad/s) so that a demonstration's turn spans several steps; the
+torque dims weighted ``TORQUE_WEIGHT`` in the behavioural loss (they are spiky at contacts) and the
+motor dims ``MOTOR_WEIGHT`` (they move the robot); input noise ``INPUT_NOISE`` on the behavioural
+module's inputs in training (the targets stay clean: a regulariser for acting in closed loop); the
+arm-rate gain 1 / dt of the adapter; test worlds from new random starts (``seed + 1000``); PB
+regression by Adam from PB 0.5.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from seqbook import analysis, config, nn
+from seqbook import loop as L
+from seqbook.experiments import Result
+from seqbook.robots.mobile_objects import ObjectsScene, ObjectsWorld
+from seqbook.tasks import language as lang
+from seqbook.tasks import objects as O
+
+DESCRIPTION = (
+    "Chapter 09: linguistic and behavioural RNNPBs bound through PB — 18 sentences, 4 never "
+    "bound, recognised and carried out in the pymunk objects scene (Tani 2014, §III-B)"
+)
+METRICS = (
+    "lang_rmse",
+    "behav_rmse",
+    "success_bound",
+    "success_unbound",
+    "pb_verb_probe_accuracy",
+    "pb_noun_probe_accuracy",
+    "synonym_distance_ratio",
+    "heldout_sets",
+    "success_unbound_when_8_removed",
+)
+CLAIMS = (
+    "lang_rmse_small",
+    "behav_rmse_small",
+    "bound_sentences_carried_out",
+    "unbound_sentences_carried_out",
+    "pb_grid",
+    "synonyms_together",
+    "heldout_sets_generalise",
+    "removing_8_loses_generalisation",
+)
+
+N_WORDS = lang.N_UNITS  # 9 words + the start symbol
+LANG_SIZES = dict(n_hidden=50, n_context=4, n_pb=6)  # Tani 2014, §III-B
+BEHAV_SIZES = dict(n_x=26, n_hidden=70, n_context=4, n_pb=6)
+LANG_RMSE_PAPER, BEHAV_RMSE_PAPER = 0.0091, 0.025
+#: binding strength k_b (our choice)
+K_B = 0.5
+#: the tutor whose demonstrations are learned (our choice: turns spread over several steps)
+TUTOR = O.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15)
+#: loss weight of the two torque dims in the behavioural module (our choice)
+TORQUE_WEIGHT = 0.2
+#: loss weight of the three motor dims (wheel speeds, arm angle), which drive the robot (our choice)
+MOTOR_WEIGHT = 3.0
+#: input noise of the behavioural module in training (our choice; scaled units)
+INPUT_NOISE = 0.02
+N_STEPS = 150
+PROBE_MIN = 0.9
+SYNONYM_RATIO_MAX = 0.5
+
+
+# ---------------------------------------------------------------------------------------------
+# data
+# ---------------------------------------------------------------------------------------------
+def sentence_tasks(sentences=lang.SENTENCES) -> list[tuple[str, str]]:
+    """``(behaviour, target)`` of each sentence: ``"push red"`` → ``("push", "red")``."""
+    return [lang.parse(s) for s in lang.check_sentences(sentences)]
+
+
+def language_batch(sentences) -> nn.Batch:
+    """Next-word batch of the linguistic module (row i has PB row i; start output weighted 0)."""
+    x, target, w = lang.next_word(sentences)
+    return nn.Batch(x, target, weights=w)
+
+
+def behaviour_weights(
+    T: int, B: int, torque_weight: float = TORQUE_WEIGHT, motor_weight: float = MOTOR_WEIGHT
+) -> np.ndarray:
+    """Loss weights (B, T, 26) of the behavioural module: 1 for vision, ``torque_weight`` for
+    the two torques, ``motor_weight`` for the wheel speeds and the arm angle."""
+    w = np.ones(BEHAV_SIZES["n_x"])
+    w[21:23] = torque_weight
+    w[23:26] = motor_weight
+    return np.broadcast_to(w, (B, T, w.size)).copy()
+
+
+def behaviour_batch(demos: O.Demonstrations, torque_weight: float = TORQUE_WEIGHT) -> nn.Batch:
+    """Next-step batch of the behavioural module; row b uses the PB of its sentence (``task``)."""
+    x = demos.perception
+    w = behaviour_weights(x.shape[1] - 1, x.shape[0], torque_weight)
+    return nn.Batch(x[:, :-1], x[:, 1:], index=demos.task, weights=w)
+
+
+def demonstrations(n_demo: int, seed: int, n_steps: int = N_STEPS) -> O.Demonstrations:
+    """``n_demo`` tutor demonstrations of each of the 18 sentences (row task k = sentence k)."""
+    return O.demonstrations(
+        sentence_tasks(), n_demo, config.rng(seed), n_steps=n_steps, params=TUTOR
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# the two modules, trained together
+# ---------------------------------------------------------------------------------------------
+def modules(n_bound: int, seed: int = 0) -> tuple[nn.RNNPB, nn.RNNPB]:
+    """The untrained linguistic (``n_bound`` PB rows) and behavioural (18 rows) RNNPBs."""
+    g = config.rng(seed)
+    ling = nn.RNNPB(N_WORDS, n_seq=n_bound, rng=g, **LANG_SIZES)
+    beh = nn.RNNPB(n_seq=len(lang.SENTENCES), rng=g, **BEHAV_SIZES)
+    return ling, beh
+
+
+def train(
+    demos,
+    unbound,
+    schedule,
+    *,
+    seed: int = 0,
+    k_b: float = K_B,
+    input_noise: float = INPUT_NOISE,
+    progress=False,
+):
+    """Train both modules with the sentences of ``unbound`` left unbound.
+
+    Parameters
+    ----------
+    demos : Demonstrations
+        Of the 18 sentences (``demonstrations``).
+    unbound : sequence of str
+        Sentences the linguistic module never sees (their behaviours are learned unbound).
+    schedule : list of (epochs, lr)
+        Adam stages (both modules).
+    k_b : float
+        Binding strength.
+    input_noise : float
+        Input noise of the behavioural module (the linguistic one reads clean words).
+    progress : bool or tqdm bar
+        A bar is advanced by the epochs.
+
+    Returns
+    -------
+    ling, beh : RNNPB
+    history : ndarray (epochs, 2)
+        MSE of the linguistic and of the behavioural module per epoch.
+    bound : list of str
+        The bound sentences, in the order of the linguistic module's PB rows.
+    """
+    bound = lang.bound_sentences(unbound)
+    ling, beh = modules(len(bound), seed)
+    pairs = np.array([(i, lang.SENTENCES.index(s)) for i, s in enumerate(bound)])
+    batch_l, batch_b = language_batch(bound), behaviour_batch(demos)
+    opt_l, opt_b = nn.Adam(schedule[0][1]), nn.Adam(schedule[0][1])
+    bar = progress if hasattr(progress, "update") else None
+    cb = None
+    if bar is not None:
+
+        def cb(epoch, loss_l, loss_b):
+            bar.update(1)  # returns None: training goes on
+
+    hist, g = [], config.rng(seed + 7)
+    for epochs, lr in schedule:
+        opt_l.lr = opt_b.lr = lr
+        hist.append(
+            nn.fit_bound(ling, beh, batch_l, batch_b, opt_l, opt_b, epochs, pairs=pairs,
+                         k_b=k_b, input_noise=(0.0, input_noise), rng=g, callback=cb,
+                         progress=progress is True)
+        )  # fmt: skip
+    return ling, beh, np.concatenate(hist), bound
+
+
+def recognise(ling: nn.RNNPB, sentences, iterations: int, lr: float = 0.1) -> np.ndarray:
+    """PB regression of each sentence in the linguistic module (weights frozen); (n, 6)."""
+    pb, _ = ling.regress_pb(
+        language_batch(sentences), iterations=iterations, lr=lr, optimizer="adam"
+    )
+    return pb
+
+
+# ---------------------------------------------------------------------------------------------
+# acting in the world
+# ---------------------------------------------------------------------------------------------
+class SceneBatch(L.Env):
+    """B objects scenes (one pymunk space each) stepped together as one world of B robots.
+
+    The model is stepped once for all B robots (a batch); pymunk has no batch, so each scene is
+    stepped in turn. ``summary()`` is the list of each scene's ``events()``.
+    """
+
+    command_name = "(v_left, v_right, arm_rate)"
+    event_names = ("body_contact",)
+
+    def __init__(self, worlds):
+        worlds = list(worlds)
+        if not worlds or not all(isinstance(w, ObjectsWorld) for w in worlds):
+            raise TypeError("worlds must be a non-empty sequence of ObjectsWorld")
+        self.envs = [L.ObjectsEnv(w) for w in worlds]
+        self.worlds = worlds
+        self.world = self
+        self.B = len(worlds)
+        e = self.envs[0]
+        self.n_sense, self.n_command = e.n_sense, e.n_command
+        self.sense_names, self.sense_groups = e.sense_names, e.sense_groups
+
+    def sense(self) -> np.ndarray:
+        return np.concatenate([e.sense() for e in self.envs])
+
+    def step(self, command: np.ndarray) -> dict:
+        ev = [e.step(command[i : i + 1]) for i, e in enumerate(self.envs)]
+        return {"body_contact": np.concatenate([v["body_contact"] for v in ev])}
+
+    def snapshot(self) -> dict:
+        snaps = [e.snapshot() for e in self.envs]
+        return {k: np.concatenate([s[k] for s in snaps]) for k in snaps[0]}
+
+    def summary(self) -> list:
+        return [e.summary() for e in self.envs]
+
+
+def fresh_scenes(n: int, rng: np.random.Generator, scene: ObjectsScene | None = None):
+    """``n`` fresh scenes from new random starts (``tasks.objects.varied_start``)."""
+    sc = scene or ObjectsScene()
+    out = []
+    for _ in range(n):
+        pose, objects = O.varied_start(rng, sc)
+        out.append(ObjectsWorld(sc, pose, objects=objects))
+    return out
+
+
+def behaviour_agent(beh: nn.RNNPB, pb: np.ndarray, scene: ObjectsScene | None = None):
+    """The behavioural module as an agent: scaled sensation in, predicted perception → command."""
+    sc = scene or ObjectsScene()
+    return L.ModelAgent(
+        beh,
+        to_input=lambda s: O.to_unit(s, sc),
+        to_command=lambda y, s: O.command_from_prediction(y, s, sc),
+        pb=np.atleast_2d(pb),
+        name="behaviour module",
+    )
+
+
+def act(beh: nn.RNNPB, pb: np.ndarray, sentences, n_steps: int, rng: np.random.Generator):
+    """Each PB row drives the behavioural module in its own fresh scene for ``n_steps``.
+
+    Returns ``(episode, success (n,) bool)``; success as judged by the world's events.
+    """
+    tasks = sentence_tasks(sentences)
+    pb = np.atleast_2d(pb)
+    if pb.shape[0] != len(tasks):
+        raise ValueError(f"pb must have one row per sentence ({len(tasks)}), got {pb.shape[0]}")
+    env = SceneBatch(fresh_scenes(len(tasks), rng))
+    ep = L.run(behaviour_agent(beh, pb), env, n_steps)
+    ok = np.array([O.succeeded(ev, b, t) for ev, (b, t) in zip(ep.final, tasks, strict=True)])
+    return ep, ok
+
+
+# ---------------------------------------------------------------------------------------------
+# the PB grid
+# ---------------------------------------------------------------------------------------------
+def labels(sentences=lang.SENTENCES) -> tuple[np.ndarray, np.ndarray]:
+    """Verb (0 point, 1 push, 2 hit) and object (0 left/red, 1 centre/blue, 2 right/green)."""
+    vn = [lang.parse(s) for s in sentences]
+    return (
+        np.array([lang.VERBS.index(v) for v, _ in vn]),
+        np.array([lang.object_of(n) for _, n in vn]),
+    )
+
+
+def synonym_distance_ratio(pb: np.ndarray, sentences=lang.SENTENCES) -> float:
+    """Mean PB distance of synonymous sentences (same verb, the colour and the place of one
+    object) over the mean distance of sentences with the same verb and different objects."""
+    verb, obj = labels(sentences)
+    D = np.linalg.norm(pb[:, None] - pb[None], axis=-1)
+    i, j = np.triu_indices(len(sentences), 1)
+    same_verb = verb[i] == verb[j]
+    syn = same_verb & (obj[i] == obj[j])
+    other = same_verb & (obj[i] != obj[j])
+    return float(D[i[syn], j[syn]].mean() / max(D[i[other], j[other]].mean(), 1e-12))
+
+
+def pb_grid(pb: np.ndarray, seed: int, sentences=lang.SENTENCES) -> dict:
+    """The PB vectors on their first two principal components, and leave-one-out linear probes
+    of verb and object there (Fig. 7). Returns ``pcs`` (n, 2), ``pca``, ``verb``, ``noun``
+    (ProbeResults), ``synonym_ratio``."""
+    p = analysis.pca(pb, n_components=2)
+    Z = p.transform(pb)
+    verb, obj = labels(sentences)
+    n = len(sentences)
+    g = config.rng(seed)
+    pv = analysis.probe(Z, verb, rng=g, n_folds=n)
+    po = analysis.probe(Z, obj, rng=g, n_folds=n)
+    return {
+        "pcs": Z,
+        "pca": p,
+        "verb": pv,
+        "noun": po,
+        "synonym_ratio": synonym_distance_ratio(pb, sentences),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# one condition, and the whole experiment
+# ---------------------------------------------------------------------------------------------
+def condition(demos, unbound, s: dict, seed: int, bar=None) -> dict:
+    """Train with ``unbound`` held out, recognise all 18 sentences, act them out in the world."""
+    ling, beh, hist, bound = train(
+        demos, unbound, s["schedule"], seed=seed, progress=bar if bar is not None else False
+    )
+    pb = recognise(ling, lang.SENTENCES, s["rec_iter"])
+    ep, ok = act(beh, pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000))
+    is_unbound = np.array([x in unbound for x in lang.SENTENCES])
+    return {
+        "ling": ling,
+        "beh": beh,
+        "history": hist,
+        "bound": bound,
+        "pb": pb,
+        "episode": ep,
+        "success": ok,
+        "unbound": is_unbound,
+    }
+
+
+def _settings(scale: str) -> dict:
+    return config.by_scale(
+        dict(n_demo=1, n_steps=N_STEPS, schedule=[(20, 0.01), (10, 0.003)], rec_iter=30),
+        dict(n_demo=3, n_steps=N_STEPS, schedule=[(3000, 0.01), (2000, 0.003), (1000, 0.001)],
+             rec_iter=500),
+        dict(n_demo=3, n_steps=N_STEPS, schedule=[(30000, 0.01), (15000, 0.003),
+                                                  (5000, 0.001)], rec_iter=1000),
+        scale,
+    )  # fmt: skip
+
+
+def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+    """All measurements of chapter 09 at ``scale`` (see the module docstring).
+
+    ``quick`` runs every code path with tiny budgets; ``book`` trains 6000 epochs from 3
+    demonstrations of each sentence; ``paper`` trains the published 50 000 and adds the three
+    held-out sets and the 8-removed condition (5 trainings: hours).
+    """
+    scale = config.check_scale(scale)
+    s = _settings(scale)
+    epochs = sum(e for e, _ in s["schedule"])
+    n_cond = 1 + (3 if scale == "paper" else 0)  # set 0 once; sets 1, 2 and 8 removed at paper
+    bar = None
+    if progress:
+        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
+
+        bar = tqdm(total=n_cond * epochs, desc="tani2014_language", unit="epoch", mininterval=1.0)
+    demos = demonstrations(s["n_demo"], seed, s["n_steps"])
+    main = condition(demos, lang.HELDOUT_SETS[0], s, seed, bar)
+    res = Result()
+    m = res.metrics
+    hist = main["history"]
+    m["lang_rmse"] = float(np.sqrt(hist[-1, 0]))
+    m["behav_rmse"] = float(np.sqrt(hist[-1, 1]))
+    ok, unb = main["success"], main["unbound"]
+    m["success_bound"] = int(ok[~unb].sum())
+    m["success_unbound"] = int(ok[unb].sum())
+    grid = pb_grid(main["pb"], seed)
+    m["pb_verb_probe_accuracy"] = grid["verb"].test_accuracy
+    m["pb_noun_probe_accuracy"] = grid["noun"].test_accuracy
+    m["synonym_distance_ratio"] = grid["synonym_ratio"]
+    m["heldout_sets"] = None
+    m["success_unbound_when_8_removed"] = None
+    if scale == "paper":
+        sets = [int(ok[unb].sum())]
+        for k in (1, 2):
+            c = condition(demos, lang.HELDOUT_SETS[k], s, seed, bar)
+            sets.append(int(c["success"][c["unbound"]].sum()))
+        m["heldout_sets"] = sets
+        c8 = condition(demos, lang.REMOVED_8, s, seed, bar)
+        m["success_unbound_when_8_removed"] = int(c8["success"][c8["unbound"]].sum())
+    if bar is not None:
+        bar.close()
+
+    # generation from the behaviour module's own learned PBs (the module alone, no language)
+    _, ok_learned = act(
+        main["beh"], main["beh"].pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000)
+    )
+    ep = main["episode"]
+    res.arrays.update(
+        history=hist,
+        sentences=np.array(lang.SENTENCES),
+        unbound=unb,
+        success=ok,
+        success_from_learned_pb=ok_learned,
+        pb_recognised=main["pb"],
+        pb_language=main["ling"].pb,
+        pb_behaviour=main["beh"].pb,
+        pcs=grid["pcs"],
+        pca_components=grid["pca"].components,
+        pca_mean=grid["pca"].mean,
+        explained_variance_ratio=grid["pca"].explained_variance_ratio,
+        demo_perception=demos.perception,
+        demo_poses=demos.poses,
+        demo_objects=demos.objects,
+        demo_task=demos.task,
+        poses=ep.world["pose"],
+        arm_angle=ep.world["arm_angle"],
+        objects=ep.world["objects"],
+        sensation=ep.sensation,
+        prediction=ep.agent["y"],
+        events=np.array([{k: sorted(v) for k, v in e.items() if isinstance(v, set)}
+                         for e in ep.final], dtype=object),
+    )  # fmt: skip
+    res.models = {"language": main["ling"], "behaviour": main["beh"]}
+    res.bound = main["bound"]
+    _add_claims(res, scale)
+    return res
+
+
+def _add_claims(res: Result, scale: str) -> None:
+    m = res.metrics
+    res.add_claim(
+        "The linguistic module learns the bound sentences to a small error",
+        f"RMSE {LANG_RMSE_PAPER}",
+        round(m["lang_rmse"], 4),
+        m["lang_rmse"] <= 2 * LANG_RMSE_PAPER,
+        id="lang_rmse_small",
+        source="Tani 2014, §III-B",
+        criterion=f"final RMSE over the 9 word outputs ≤ 2 × {LANG_RMSE_PAPER}",
+    )
+    res.add_claim(
+        "The behavioural module learns the 54 demonstrations to a small error",
+        f"RMSE {BEHAV_RMSE_PAPER}",
+        round(m["behav_rmse"], 4),
+        m["behav_rmse"] <= 2 * BEHAV_RMSE_PAPER,
+        id="behav_rmse_small",
+        source="Tani 2014, §III-B",
+        criterion=f"final (weighted) RMSE over the 26 outputs ≤ 2 × {BEHAV_RMSE_PAPER}",
+    )
+    res.add_claim(
+        "The robot carries out every bound sentence, recognised by PB regression",
+        "correct actions for all 18 sentences",
+        f"{m['success_bound']} / 14",
+        m["success_bound"] == 14,
+        id="bound_sentences_carried_out",
+        source="Tani 2014, §III-B",
+        criterion="14 / 14: the world's events show the right act on the right object, nothing else",
+    )
+    res.add_claim(
+        "The robot carries out the 4 sentences never bound to their behaviour",
+        "correct actions for the 4 unbound sentences",
+        f"{m['success_unbound']} / 4",
+        m["success_unbound"] == 4,
+        id="unbound_sentences_carried_out",
+        source="Tani 2014, §III-B, Fig. 7",
+        criterion="4 / 4 judged by the world's events",
+    )
+    grid_ok = min(m["pb_verb_probe_accuracy"], m["pb_noun_probe_accuracy"]) >= PROBE_MIN
+    res.add_claim(
+        "The recognised PBs form a verb × noun grid on their first two principal components",
+        "a 2-D grid: one dimension for verbs, one for nouns",
+        {"verb": round(m["pb_verb_probe_accuracy"], 3),
+         "noun": round(m["pb_noun_probe_accuracy"], 3)},
+        grid_ok,
+        id="pb_grid",
+        source="Tani 2014, §III-B, Fig. 7",
+        criterion=f"leave-one-out linear probes on PC 1-2 of the 18 PBs: verb and object ≥ {PROBE_MIN}",
+    )  # fmt: skip
+    res.add_claim(
+        "Synonymous sentences (the colour and the place of one object) lie close together",
+        "sentences with synonymous nouns appear close",
+        round(m["synonym_distance_ratio"], 3),
+        m["synonym_distance_ratio"] < SYNONYM_RATIO_MAX,
+        id="synonyms_together",
+        source="Tani 2014, §III-B, Fig. 7",
+        criterion=f"mean PB distance of synonyms / of same-verb other-object pairs < {SYNONYM_RATIO_MAX}",
+    )
+    at_paper = scale == "paper"
+    sets = m["heldout_sets"]
+    res.add_claim(
+        "The generalisation holds for 3 different sets of 4 unbound sentences",
+        "the same generalisation in every case",
+        sets if at_paper else "not run below paper scale",
+        bool(at_paper and all(k == 4 for k in sets)),
+        id="heldout_sets_generalise",
+        source="Tani 2014, §III-B",
+        criterion="4 / 4 unbound sentences carried out for each of HELDOUT_SETS (paper scale only)",
+    )
+    s8 = m["success_unbound_when_8_removed"]
+    res.add_claim(
+        "With 8 sentences removed from the bound learning the generalisation is lost",
+        "lost when more than four sentences are removed",
+        f"{s8} / 8" if at_paper else "not run below paper scale",
+        bool(at_paper and s8 < 4),
+        id="removing_8_loses_generalisation",
+        source="Tani 2014, §III-B",
+        criterion="fewer than 4 of the 8 unbound sentences carried out (paper scale only)",
+    )

@@ -1,0 +1,148 @@
+"""Chapter 09's experiment (Tani 2014 §III-B): bound linguistic and behavioural RNNPBs, the
+sentences acted out in the pymunk scene, the PB grid and the claims."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import seqbook.loop as L
+import seqbook.nn as nn
+from seqbook.experiments import check_declared
+from seqbook.experiments import tani2014_language as E
+from seqbook.robots.mobile_objects import ObjectsWorld
+from seqbook.tasks import language as lang
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return E.run("quick", seed=0, progress=False)
+
+
+def test_run_returns_the_declared_metrics_and_claims(quick):
+    check_declared(E, quick)
+    m = quick.metrics
+    for k in ("success_bound", "success_unbound"):
+        assert isinstance(m[k], int)
+    assert 0 <= m["success_bound"] <= 14 and 0 <= m["success_unbound"] <= 4
+    for k in ("pb_verb_probe_accuracy", "pb_noun_probe_accuracy"):
+        assert 0.0 <= m[k] <= 1.0
+    assert m["heldout_sets"] is None and m["success_unbound_when_8_removed"] is None
+    a = quick.arrays
+    assert a["pb_recognised"].shape == (18, 6) and a["pcs"].shape == (18, 2)
+    assert a["unbound"].sum() == 4 and a["success"].shape == (18,)
+    assert a["poses"].shape[:2] == (18, E.N_STEPS + 1)
+    assert quick.bound == lang.bound_sentences(lang.HELDOUT_SETS[0])
+    assert np.isfinite(a["history"]).all() and a["history"].shape[1] == 2
+
+
+def test_the_modules_have_the_papers_sizes():
+    ling, beh = E.modules(14)
+    assert (ling.n_x, ling.n_h, ling.n_c, ling.n_pb, ling.n_seq) == (10, 50, 4, 6, 14)
+    assert (beh.n_x, beh.n_h, beh.n_c, beh.n_pb, beh.n_seq) == (26, 70, 4, 6, 18)
+
+
+def test_the_linguistic_module_recognises_the_sentences_it_learned():
+    """PB regression finds, for each learned sentence, a PB that regenerates it."""
+    bound = lang.bound_sentences(lang.HELDOUT_SETS[0])
+    ling, _ = E.modules(len(bound))
+    nn.fit(ling, E.language_batch(bound), nn.Adam(0.02), 1500)
+    pb = E.recognise(ling, bound, iterations=500)
+    x, _, _ = lang.next_word(bound)
+    y = ling.forward(x, pb=pb)["y"]
+    assert lang.decode(y) == bound
+    # a network that never learned recognises nothing
+    fresh, _ = E.modules(len(bound))
+    y0 = fresh.forward(x, pb=E.recognise(fresh, bound, iterations=200))["y"]
+    assert sum(a == b for a, b in zip(lang.decode(y0), bound, strict=True)) < len(bound) / 2
+
+
+def test_training_runs_every_epoch_with_a_progress_bar():
+    """A bar whose update() returns True (tqdm's does when it redraws) must not stop training."""
+
+    class Bar:
+        n = 0
+
+        def update(self, k):
+            self.n += k
+            return True
+
+    demos = E.demonstrations(1, 0, n_steps=12)
+    bar = Bar()
+    _, _, hist, _ = E.train(demos, lang.HELDOUT_SETS[0], [(3, 0.01), (2, 0.003)], progress=bar)
+    assert hist.shape == (5, 2) and bar.n == 5
+
+
+def test_the_scene_batch_steps_each_scene_as_alone():
+    cmds = np.array([[0.05, 0.08, -2.0], [0.1, 0.02, 1.0]])
+    agent = L.FunctionAgent(lambda s: cmds[: len(s)], name="fixed")
+    both = L.run(agent, E.SceneBatch([ObjectsWorld(), ObjectsWorld()]), 20)
+    for b in range(2):
+        one = L.run(L.FunctionAgent(lambda s, b=b: cmds[b : b + 1]), ObjectsWorld(), 20)
+        np.testing.assert_array_equal(both.sensation[b], one.sensation[0])
+        np.testing.assert_array_equal(both.world["pose"][b], one.world["pose"][0])
+    assert len(both.final) == 2 and "pushed" in both.final[0]
+    with pytest.raises(TypeError, match="ObjectsWorld"):
+        E.SceneBatch([])
+
+
+def test_a_behaviour_module_that_predicts_nothing_carries_out_no_sentence():
+    _, beh = E.modules(14)
+    beh.params["W_U"][:] = 0.0  # constant prediction: the robot idles
+    ep, ok = E.act(beh, beh.pb, lang.SENTENCES, 60, np.random.default_rng(0))
+    assert not ok.any() and ep.commands.shape == (18, 60, 3)
+    with pytest.raises(ValueError, match="one row per sentence"):
+        E.act(beh, beh.pb[:3], lang.SENTENCES, 5, np.random.default_rng(0))
+
+
+def _grid_pb(noise=0.0, seed=0):
+    verb, obj = E.labels()
+    g = np.random.default_rng(seed)
+    pb = np.zeros((18, 6))
+    pb[:, 0], pb[:, 1] = 0.2 + 0.3 * verb, 0.2 + 0.3 * obj
+    return pb + noise * g.normal(size=pb.shape)
+
+
+def test_a_verb_by_noun_grid_passes_the_probes_and_a_scrambled_one_does_not():
+    good = E.pb_grid(_grid_pb(0.02), seed=0)
+    assert good["verb"].test_accuracy == 1.0 and good["noun"].test_accuracy == 1.0
+    assert good["synonym_ratio"] < E.SYNONYM_RATIO_MAX
+    bad_pb = np.random.default_rng(1).uniform(0, 1, (18, 6))  # no structure
+    bad = E.pb_grid(bad_pb, seed=0)
+    assert min(bad["verb"].test_accuracy, bad["noun"].test_accuracy) < E.PROBE_MIN
+    assert bad["synonym_ratio"] > E.SYNONYM_RATIO_MAX
+
+
+def _metrics(**over):
+    m = dict(lang_rmse=0.01, behav_rmse=0.03, success_bound=14, success_unbound=4,
+             pb_verb_probe_accuracy=1.0, pb_noun_probe_accuracy=1.0, synonym_distance_ratio=0.1,
+             heldout_sets=[4, 4, 4], success_unbound_when_8_removed=1)  # fmt: skip
+    m.update(over)
+    return m
+
+
+def _claims(scale, **over):
+    res = E.Result()
+    res.metrics.update(_metrics(**over))
+    E._add_claims(res, scale)
+    return {c["id"]: c["holds"] for c in res.claims}
+
+
+def test_the_claims_follow_their_criteria():
+    assert all(_claims("paper").values())
+    below = _claims("book")
+    assert not below["heldout_sets_generalise"] and not below["removing_8_loses_generalisation"]
+    broken = {
+        "lang_rmse_small": dict(lang_rmse=0.05),
+        "behav_rmse_small": dict(behav_rmse=0.08),
+        "bound_sentences_carried_out": dict(success_bound=13),
+        "unbound_sentences_carried_out": dict(success_unbound=3),
+        "pb_grid": dict(pb_noun_probe_accuracy=0.5),
+        "synonyms_together": dict(synonym_distance_ratio=0.9),
+        "heldout_sets_generalise": dict(heldout_sets=[4, 2, 4]),
+        "removing_8_loses_generalisation": dict(success_unbound_when_8_removed=8),
+    }
+    for cid, over in broken.items():
+        got = _claims("paper", **over)
+        assert not got[cid], cid
+        assert all(v for k, v in got.items() if k != cid), (cid, got)
