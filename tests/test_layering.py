@@ -27,6 +27,7 @@ FORBIDDEN: dict[str, set[str]] = {
     "dynamics": {"robots", "tasks", "loop", "viz", "experiments", "exercises"},
     "selforg": {"nn", "robots", "tasks", "loop", "viz", "experiments", "exercises"},
     "evolve": {"nn", "tasks", "loop", "viz", "experiments", "exercises"},
+    "compare": {"viz", "experiments", "exercises"},
 }
 #: modules at the bottom that no layer file may pull upward from
 SHARED_BOTTOM = ("_checks.py", "config.py", "io.py", "parallel.py", "_source.py")

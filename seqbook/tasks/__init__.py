@@ -13,6 +13,7 @@
 ``seqbook.tasks.araujo``           the trajectories of Araújo & Barreto (2002)
 ``seqbook.tasks.digits``           Hershey digit-writing demonstrations (Droniou et al. 2014)
 ``seqbook.tasks.lasa``             the LASA human handwriting set (Khansari-Zadeh & Billard 2011)
+``seqbook.tasks.benchmarks``       the common tasks of chapter 13 (every model side by side)
 ================================  ==========================================================
 
 ``tasks`` sits above ``robots`` (a tutor acts in a world) and knows no network.
