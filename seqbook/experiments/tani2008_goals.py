@@ -22,8 +22,10 @@ Measured (metric names as in the book's issue #14):
    5 trials each; the paper's Fig. 5);
 3. the initial-context map (Fig. 6): ``c0_goal_silhouette`` vs ``c0_position_silhouette``;
 4. recognition (Fig. 7): the 2 initial-context values searched from (0.5, 0.5) with the weights
-   frozen, to fit the *vision* of new demonstrations (trained and unseen object positions);
-   ``recognition_accuracy`` (nearest goal cluster), the search paths in ``arrays``;
+   frozen, so that the sequence the network *generates* from them (closed loop) fits the
+   *vision* of new demonstrations (trained and unseen object positions), each sequence by its
+   own error (:func:`recognise`); ``recognition_accuracy`` (nearest goal cluster), the search
+   paths in ``arrays``;
 5. the τ trade-off (§3.3): the same network trained with τ/2 and 2τ —
    ``tau_{half,double}_goal_success`` and ``tau_{half,double}_position_error`` against the
    nominal ``goal_success`` and ``position_error``;
@@ -119,8 +121,12 @@ WARMUP = 0.0
 #: branch; in the world the object moves only after the hands do, so that network has no goal
 #: of its own (we measured it: the behaviour then follows the object's position, not ``c0``)
 TRAIN_MIX = np.ones(10)
-#: recognition (Fig. 7): iterations and η of the search (momentum 0.9, Eq. 5)
-REC_ITERATIONS, REC_LR = 300, 20.0
+#: recognition (Fig. 7): iterations and η of the search (momentum 0.9, Eq. 5). η is the step on
+#: each observed sequence's own mean vision error: the searches of several sequences run in one
+#: batch, but each ``c0`` follows only its own sequence (as if it were searched alone). Our
+#: choice of η by the search's own objective: of 0.5, 2 and 8 (300 iterations, a book-scale
+#: network) 8 left the lowest vision error (0.0013, 0.00076, 0.00066)
+REC_ITERATIONS, REC_LR = 300, 8.0
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
 
@@ -485,7 +491,14 @@ def recognise(net, sense: np.ndarray, *, iterations: int = REC_ITERATIONS, lr: f
     """Search the 2 initial-context values that best explain the *vision* of observed sequences,
     from the neutral (0.5, 0.5), with the weights frozen (Tani et al. 2008, §3.1, Eq. 5; Fig. 7).
 
-    Only the 2 head dims are observed; the arm inputs come from the network's own prediction.
+    The error is that of "the sequence pattern generated from this initial context state" (§3.1):
+    the network runs closed loop from the first observed sensation (its own prediction is its
+    next input on every dim, as in training) and only the 2 head dims are compared with the
+    observation. (Last session fed the observed head angles in at every step: a next-step
+    prediction of a slowly changing signal that it reads is nearly right whatever ``c0`` says,
+    so the error hardly told the goals apart.) Each sequence's ``c0`` follows its own error with
+    step ``lr`` (the batch loss is a mean over the ``B`` sequences, so the optimiser's step is
+    ``lr × B``).
 
     Parameters
     ----------
@@ -501,9 +514,16 @@ def recognise(net, sense: np.ndarray, *, iterations: int = REC_ITERATIONS, lr: f
         The search, as activations (start at 0.5).
     """
     mask = np.r_[1.0, 1.0, np.zeros(8)]
+    B = np.shape(sense)[0]
     with _one_thread():
         c0, _, path = net.infer_initial_state(
-            sense, mask=mask, iterations=iterations, lr=lr, optimizer="sgd", return_path=True
+            sense,
+            mask=mask,
+            iterations=iterations,
+            lr=lr * B,
+            optimizer="sgd",
+            closed_loop=True,
+            return_path=True,
         )
     return c0, expit(path)
 
