@@ -202,6 +202,36 @@ def test_recognition_path_starts_neutral_and_lowers_the_vision_error(trained):
     assert np.allclose(expit(c0), path[-1])
 
 
+def test_recognition_of_a_sequence_does_not_depend_on_its_batch(trained):
+    # each observed sequence follows its own error: recognised alone or among 8 others, the
+    # same search (a loss averaged over the batch would shrink every step by the batch size)
+    net, data, _ = trained
+    alone, _ = E.recognise(net, data["sense"][:1], iterations=15)
+    batch, _ = E.recognise(net, data["sense"][:9], iterations=15)
+    np.testing.assert_allclose(batch[0], alone[0], rtol=1e-9, atol=1e-12)
+    assert np.abs(alone).max() > 1e-3  # the search moved
+
+
+def test_recognition_fits_the_generated_vision_not_a_one_step_prediction(trained):
+    # the error is that of the sequence generated from c0 (closed loop, §3.1): two contexts
+    # that generate different head paths must give different errors for the same observation
+    net, data, _ = trained
+    obs = data["sense"][:1]
+    mask = np.r_[1.0, 1.0, np.zeros(8)]
+    losses = []
+    for c in ([-3.0, -3.0], [3.0, 3.0]):
+        _, h = net.infer_initial_state(obs, mask=mask, iterations=1, lr=1e-12, optimizer="sgd",
+                                       closed_loop=True, c0_init=np.array([c]))  # fmt: skip
+        losses.append(h[0])
+    assert abs(losses[0] - losses[1]) > 1e-7
+    c0, path = E.recognise(net, obs, iterations=40)
+    _, h_end = net.infer_initial_state(obs, mask=mask, iterations=1, lr=1e-12, optimizer="sgd",
+                                       closed_loop=True, c0_init=c0)  # fmt: skip
+    _, h_start = net.infer_initial_state(obs, mask=mask, iterations=1, lr=1e-12, optimizer="sgd",
+                                         closed_loop=True, c0_init=np.zeros((1, 2)))  # fmt: skip
+    assert h_end[0] < h_start[0]  # the search lowered the closed-loop vision error
+
+
 def test_act_runs_the_network_in_the_world_and_shuffled_contexts_change_the_behaviour(trained):
     net, data, _ = trained
     idx = np.array([0, 9, 18])  # one sequence per goal, object at the left
