@@ -47,6 +47,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "tani2014_rnnpb",  # chapter 08
     "tani2014_chaos",  # chapter 11
     "droniou2014",  # chapter 12
+    "comparison",  # chapter 13
 )
 
 
