@@ -1,0 +1,694 @@
+"""Chapter 06: behaviour primitives from competing experts (Tani, Nishimoto & Paine 2008, exp. 2).
+
+Sixteen CTRNN experts (τ = 5) compete to predict the humanoid's sensation (2 head angles that
+track the object, 8 arm joints); softmax gates on their windowed errors decide which expert
+speaks, and each expert learns where its gate is open (:class:`seqbook.nn.experts.GatedExperts`).
+A slower CTRNN (τ = 20) learns to predict the experts' error vector from its own previous
+prediction, the vision and a task vector, and in generation it opens the gates top-down
+(:class:`seqbook.nn.experts.ExpertHierarchy`). Three tasks (§4.2): ``touch_both`` (grasp with
+both hands, let go, home), ``lift_3x`` (grasp, up and down three times, release, home) and
+``alternate_touch_8x`` (eight alternating touches, home), the object at training positions 0–5
+and test positions 6–8 (layout ``tani2008_exp2`` of :mod:`seqbook.tasks.positions`).
+
+**Developmental tutoring** (§4.2) runs through :mod:`seqbook.loop`: session 1 is passive
+guidance (the tutor moves the arms); in sessions 2 and 3 the robot acts under its own network
+at :data:`BLEND` of the command while the tutor supplies the rest
+(``seqbook.loop.blend(network, tutor, 0.5)``), and the blended trajectories — what the robot
+sensed — are re-learned starting from the previous weights. The baseline trains a fresh network
+once on the session-1 data with the same total epochs.
+
+Every success is judged **in the world** (:mod:`seqbook.loop.judge_cycles`): cycles counted
+from the object's height, the object never dropped, touches that alternate, the hands back
+home. Metrics (names of the book's issue #15; per-task values are lists in task order 1, 2, 3):
+
+* ``task_success_train``, ``task_success_test``: after session 3, closed loop in the world;
+* ``batch_task_success``: the baseline (the paper: tasks 2 and 3 fail without development);
+* ``session_success``: per session (after its training) and task, training positions;
+* ``n_active_experts``: experts whose gate is the open one on ≥ :data:`ACTIVE_SHARE` of the
+  steps the robot generates after session 3;
+* ``primitive_gate_purity``: with the tutor's primitive labels (never a network input), the
+  share of the steps of each (task, primitive) whose dominant gate is that primitive's usual one;
+* ``pantomime_cycles_task2``: task 2 with vision cut after step 0 (the network reads its own
+  prediction of the head angles: per-dim mix 1) and the object taken out of reach; the hands'
+  up–down cycles counted from the world (paper: the 3 cycles are reproduced);
+* ``frozen_vision_cycles_task2``: the same with the vision input frozen as if the object stood
+  still at the centre (paper: the movement freezes);
+* ``sigma_sweep``: gate entropy and mean success for three values of σ² (our addition).
+
+Our choices (the paper is silent; all are module constants): the experts' size
+(:data:`N_HIDDEN`), σ² and the error window (:data:`SIGMA2`, :data:`WINDOW`), the higher
+level's size and its log code of the errors, Adam instead of the paper's momentum rule, the
+epochs per scale, the steps per run (:data:`T_STEPS`), the judging thresholds and the far
+position of the object in the pantomime (:data:`AWAY_XY`).
+
+Random streams: the weights from ``seed``; the tutor's variation of session ``k`` from
+``spawn_seeds(seed + 1, 3)[k]``; the test trials from ``seed + 2``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+
+import numpy as np
+
+from seqbook import config
+from seqbook.experiments import OURS, Result
+from seqbook.loop import Hook, blend, cut_sense, displace_object, humanoid_agent, tutor_agent
+from seqbook.loop import judge_cycles as jc
+from seqbook.loop import run as run_loop
+from seqbook.nn import Adam, fit, next_step_batch
+from seqbook.nn.experts import ExpertHierarchy, GatedExperts, gate_entropy
+from seqbook.robots import humanoid as hum
+from seqbook.tasks.positions import object_positions
+
+DESCRIPTION = (
+    "Chapter 06: 16 CTRNN experts under a slow gating CTRNN — developmental tutoring of a "
+    "humanoid, primitives in the gates, pantomime (Tani et al. 2008, exp. 2)"
+)
+
+_TANI08 = "Tani, Nishimoto & Paine 2008"
+
+#: the three tasks of experiment 2, in the paper's order (tutor tasks of seqbook.tasks)
+TASKS: tuple[str, ...] = ("touch_both", "lift_3x", "alternate_touch_8x")
+#: training and test positions (layout ``tani2008_exp2``)
+TRAIN_POSITIONS: tuple[str, ...] = ("0", "1", "2", "3", "4", "5")
+TEST_POSITIONS: tuple[str, ...] = ("6", "7", "8")
+#: steps of every demonstration and run (0.1 s each; the longest task takes about 160)
+T_STEPS = 170
+#: sizes: 16 experts (paper), hidden units per expert and of the higher level (ours)
+N_EXPERTS, N_HIDDEN, N_HIGHER = 16, 10, 24
+#: time constants (paper: 5 and 20)
+TAU_LOW, TAU_HIGH = 5.0, 20.0
+#: σ² of Eq. 8 and the window of the error average (ours; the paper hand-tuned σ²)
+SIGMA2, WINDOW = 1e-4, 10
+#: σ² values of the sweep (ours)
+SIGMA_SWEEP = (2.5e-5, 1e-4, 4e-4)
+#: share of the network in the blended command of sessions 2-3 (the paper's 50 % gain)
+BLEND = 0.5
+#: share of the own (gated) prediction in the experts' input during training, per dim (ours, as
+#: chapter 05 found necessary): the arm joints closed loop — in the world the arm goes where
+#: the network predicted it — the head angles read from the data
+TRAIN_MIX = np.r_[0.0, 0.0, np.ones(8)]
+#: Adam's step sizes of the lower level in sessions 1, 2, 3 (smaller when re-learning from the
+#: previous weights) and of the higher level (ours)
+LR_LOW, LR_HIGH = (0.01, 0.003, 0.003), 0.01
+#: an expert counts as active when its gate is the largest on this share of the steps
+ACTIVE_SHARE = 0.02
+#: where the object is put at step 1 of the pantomime runs: out of the hands' reach [m]
+AWAY_XY = (0.36, 0.19)
+#: hand-height thresholds [m] above the object's resting centre of one up-down cycle
+HAND_LOW, HAND_HIGH = 0.02, 0.04
+
+#: epochs per session (lower level, higher level) and of each σ²-sweep network, per scale
+#: (quick runs every code path on shortened runs of ``T`` steps, in which no task can finish)
+SCALES = {
+    "quick": {"low": (6, 2, 2), "high": (10, 4, 4), "sweep": (4, 4), "test_trials": 1, "T": 60},
+    "book": {
+        "low": (1200, 400, 400),
+        "high": (800, 400, 400),
+        "sweep": (200, 300),
+        "test_trials": 2,
+        "T": T_STEPS,
+    },
+    "paper": {
+        "low": (50000, 10000, 10000),
+        "high": (5000, 5000, 5000),
+        "sweep": (20000, 5000),
+        "test_trials": 5,
+        "T": T_STEPS,
+    },
+}
+
+#: the metric keys of :func:`run`
+METRICS: tuple[str, ...] = (
+    "task_success_train",
+    "task_success_test",
+    "batch_task_success",
+    "session_success",
+    "n_active_experts",
+    "primitive_gate_purity",
+    "pantomime_cycles_task2",
+    "frozen_vision_cycles_task2",
+    "sigma_sweep",
+    "teacher_success",
+    "blended_success",
+    "train_error",
+    "gate_entropy",
+    "n_epochs_low",
+    "n_epochs_high",
+    "sigma2",
+    "seconds",
+)
+
+#: the claim ids of :func:`run`, in table order
+CLAIMS: tuple[str, ...] = (
+    "all_tasks_after_session3",
+    "generalises_to_test_positions",
+    "development_beats_batch",
+    "batch_fails_tasks_2_3",
+    "several_experts_active",
+    "gates_follow_primitives",
+    "pantomime_reproduces_cycles",
+    "frozen_vision_freezes",
+    "sigma_controls_sharpness",
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# the model
+# ---------------------------------------------------------------------------------------------
+def make_model(seed: int = 0, *, sigma2: float = SIGMA2, n_experts: int = N_EXPERTS):
+    """The two levels: ``GatedExperts(10, N_HIDDEN, 10)`` × ``n_experts`` under a CTRNN of
+    ``N_HIGHER`` units (τ = 20) reading the error code, vision and a 3-D task vector."""
+    rng = config.rng(seed)
+    low = GatedExperts(
+        10, N_HIDDEN, 10, n_experts=n_experts, tau=TAU_LOW, sigma2=sigma2, window=WINDOW, rng=rng
+    )
+    return ExpertHierarchy(
+        low, n_higher=N_HIGHER, n_task=len(TASKS), vision=(0, 1), tau_higher=TAU_HIGH, rng=rng
+    )
+
+
+def _one_thread():
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover
+        return contextlib.nullcontext()
+    return threadpool_limits(1)
+
+
+def train_levels(
+    model: ExpertHierarchy,
+    sense: np.ndarray,
+    task: np.ndarray,
+    epochs_low: int,
+    epochs_high: int,
+    *,
+    lr_low: float = LR_LOW[0],
+    progress: bool = False,
+    desc: str = "",
+) -> dict:
+    """The lower level first, then the higher one on the lower level's errors (§4.1).
+
+    Both start from the model's current weights (sessions 2-3 re-learn from the previous ones).
+
+    Parameters
+    ----------
+    model : ExpertHierarchy
+    sense : ndarray, shape (N, T + 1, 10)
+        Teaching sequences (next-step prediction).
+    task : ndarray of int, shape (N,)
+    epochs_low, epochs_high : int
+
+    Returns
+    -------
+    dict
+        ``"low"`` and ``"high"`` loss histories.
+    """
+    batch = next_step_batch(sense)
+    with _one_thread():
+        h_low = fit(
+            model.lower,
+            batch,
+            Adam(lr_low),
+            epochs_low,
+            progress=progress,
+            desc=f"{desc} experts",
+            loss_kwargs={"mix": TRAIN_MIX, "feedback_grad": "paper"},
+        )
+        hb = model.higher_batch(sense, task)
+        h_high = fit(
+            model.higher,
+            hb,
+            Adam(LR_HIGH),
+            epochs_high,
+            loss_kwargs={"mix": model.higher_mix()},
+            progress=progress,
+            desc=f"{desc} gating net",
+        )
+    return {"low": h_low, "high": h_high}
+
+
+# ---------------------------------------------------------------------------------------------
+# teaching and acting in the world
+# ---------------------------------------------------------------------------------------------
+def _positions(names) -> np.ndarray:
+    return object_positions("tani2008_exp2", names)[1]
+
+
+def act(model, task_idx, object_xy, *, T: int = T_STEPS, hooks=(), record_states: bool = True):
+    """The hierarchy acting in a batch of humanoid worlds: top-down gates, the predicted arm
+    joints as the position controller's targets.
+
+    Parameters
+    ----------
+    model : ExpertHierarchy
+    task_idx : int or ndarray (B,)
+    object_xy : ndarray (B, 2) or (2,)
+    T : int
+    hooks : sequence of seqbook.loop hooks
+    record_states : bool
+        Record the state (``ep.agent["state.gates"]`` the gate openings, ...).
+
+    Returns
+    -------
+    seqbook.loop.Episode
+    """
+    xy = np.atleast_2d(np.asarray(object_xy, dtype=float))
+    idx = np.broadcast_to(np.asarray(task_idx), (xy.shape[0],)).astype(int)
+    B = max(xy.shape[0], idx.size)
+    xy = np.broadcast_to(xy, (B, 2))
+    agent = humanoid_agent(model, index=idx, record_states=record_states)
+    with _one_thread():
+        return run_loop(agent, hum.HumanoidWorld(B, object_xy=xy), T, hooks=hooks)
+
+
+def teaching_session(model, seed: int, *, positions=TRAIN_POSITIONS, T: int = T_STEPS) -> dict:
+    """One tutoring session through the loop: every task at every position, one batched world
+    per task. ``model=None``: passive guidance (the tutor alone, session 1); otherwise the
+    command is ``(1 - BLEND) tutor + BLEND network`` (sessions 2-3).
+
+    Returns
+    -------
+    dict
+        ``sense`` (N, T + 1, 10) what the robot sensed (N = tasks × positions, task-major),
+        ``task`` (N,), ``labels`` (N, T) the tutor's primitive index (analysis only),
+        ``label_names`` (per task), ``q`` (N, T + 1, 10) head and arm joints, ``obj_pos``,
+        ``success`` (N,) the task judged in the world, ``tutor_q`` (N, T, 8) the tutor's part.
+    """
+    xy = _positions(positions)
+    n = xy.shape[0]
+    seeds = config.spawn_seeds(seed, len(TASKS))
+    parts = []
+    for k, task in enumerate(TASKS):
+        tutor, world = tutor_agent(task, n, config.rng(seeds[k]), object_xy=xy)
+        if model is None:
+            agent = tutor
+        else:
+            net = humanoid_agent(model, index=np.full(n, k), name="network")
+            agent = blend(net, tutor, 1.0 - BLEND)  # weight = the tutor's share
+        with _one_thread():
+            ep = run_loop(agent, world, T, record=("world", "agent"))
+        pre = "" if model is None else "b."
+        parts.append(
+            {
+                "sense": ep.sensation,
+                "labels": np.asarray(ep.agent[pre + "label"]),
+                "q": np.concatenate([ep.world["head"], ep.world["q"]], -1),
+                "obj_pos": ep.world["obj_pos"],
+                "success": jc.task_success(ep, task),
+                "tutor_q": np.asarray(ep.agent[pre + "targets"]),
+            }
+        )
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    out["task"] = np.repeat(np.arange(len(TASKS)), n)
+    return out
+
+
+def evaluate(
+    model,
+    positions,
+    rng: np.random.Generator,
+    trials: int = 1,
+    sigma: float = 0.002,
+    *,
+    T: int = T_STEPS,
+) -> dict:
+    """Every task at every position (``trials`` jittered trials each) in one batched world.
+
+    Returns
+    -------
+    dict
+        ``success`` (n_tasks,) the fraction judged successful, ``episode``, ``task`` (B,).
+    """
+    xy = np.repeat(_positions(positions), trials, axis=0)
+    xy = xy + sigma * np.clip(rng.standard_normal(xy.shape), -2.5, 2.5)
+    k = xy.shape[0]
+    task = np.repeat(np.arange(len(TASKS)), k)
+    ep = act(model, task, np.tile(xy, (len(TASKS), 1)), T=T)
+    ok = np.zeros(task.size, bool)
+    for i, name in enumerate(TASKS):
+        rows = task == i
+        ok[rows] = jc.task_success(_rows(ep, rows), name)
+    return {
+        "success": np.array([ok[task == i].mean() for i in range(len(TASKS))]),
+        "ok": ok,
+        "episode": ep,
+        "task": task,
+    }
+
+
+def _rows(ep, rows):
+    """An episode restricted to some robots (for the judges)."""
+    from seqbook.loop import Episode
+
+    def sel(d):
+        return {k: np.asarray(v)[rows] for k, v in d.items()}
+
+    return Episode(
+        sensation=ep.sensation[rows],
+        commands=ep.commands[rows],
+        events=sel(ep.events),
+        world=sel(ep.world),
+        agent={},
+        hooks={},
+        final={},
+        sense_names=ep.sense_names,
+    )
+
+
+def hand_cycles(ep) -> np.ndarray:
+    """Up–down cycles of the hands (their mean height above the object's resting centre at the
+    start: rise above ``HAND_HIGH``, fall below ``HAND_LOW``), counted from the world, (B,)."""
+    hands = np.asarray(ep.world["hands"])[..., 2].mean(axis=-1)  # (B, T + 1)
+    z0 = np.asarray(ep.world["obj_pos"])[:, :1, 2]
+    return hum.count_cycles(hands - z0, HAND_LOW, HAND_HIGH, axis=1)
+
+
+class FreezeVision(Hook):
+    """The vision dims of the sensation held at fixed values from ``start`` on (the paper's
+    control: "the inputs were fixed as if the object were constantly positioned in the
+    center")."""
+
+    name = "freeze_vision"
+
+    def __init__(self, values, *, start: int = 1, dims=(0, 1)):
+        self.values = np.asarray(values, float)
+        self.start_step = int(start)
+        self.dims = np.asarray(dims, int)
+
+    def sensation(self, t: int, s: np.ndarray) -> np.ndarray:
+        if t < self.start_step:
+            return s
+        s = s.copy()
+        s[:, self.dims] = self.values
+        return s
+
+
+def centre_vision() -> np.ndarray:
+    """The head angles (scaled) looking at a box resting at the centre of the training grid."""
+    xy = _positions(TRAIN_POSITIONS).mean(axis=0)
+    return hum.HumanoidWorld(1, object_xy=xy).sense()[0, :2]
+
+
+def pantomime(model, *, frozen: bool = False, position: str = "2", T: int = T_STEPS):
+    """Task 2 without the object: at step 1 the object is put out of reach (:data:`AWAY_XY`);
+    the vision input is the network's own prediction from step 1 on (``frozen=False``: the
+    pantomime, per-dim mix 1 on the head angles) or frozen at :func:`centre_vision`
+    (``frozen=True``). Returns the episode."""
+    xy = _positions([position])
+    hooks = [displace_object(1, to=AWAY_XY)]
+    hooks.append(FreezeVision(centre_vision()) if frozen else cut_sense("vision", start=1))
+    return act(model, 1, xy, T=T, hooks=hooks)
+
+
+# ---------------------------------------------------------------------------------------------
+# analysis
+# ---------------------------------------------------------------------------------------------
+def primitive_purity(gates: np.ndarray, labels: np.ndarray, task: np.ndarray) -> float:
+    """Share of the steps of each (task, primitive) whose dominant gate is the one most often
+    dominant for that primitive (the tutor's labels; pooled over all primitives)."""
+    win = np.asarray(gates).argmax(-1)  # (N, T)
+    key = np.asarray(task)[:, None] * 1000 + np.asarray(labels)
+    correct = 0
+    for k in np.unique(key):
+        w = win[key == k]
+        correct += np.bincount(w).max()
+    return float(correct / win.size)
+
+
+def active_experts(gates: np.ndarray, share: float = ACTIVE_SHARE) -> int:
+    """Experts whose gate is the largest on at least ``share`` of the steps."""
+    g = np.asarray(gates)
+    counts = np.bincount(g.argmax(-1).ravel(), minlength=g.shape[-1])
+    return int((counts >= share * counts.sum()).sum())
+
+
+def joint_speed(q: np.ndarray) -> np.ndarray:
+    """Arm speed per step: the norm of the change of the 8 arm joints [rad / step], (..., T)."""
+    q = np.asarray(q)
+    return np.linalg.norm(np.diff(q[..., 2:], axis=-2), axis=-1)
+
+
+# ---------------------------------------------------------------------------------------------
+# the experiment
+# ---------------------------------------------------------------------------------------------
+def _add_claims(res: Result) -> None:
+    M = res.metrics
+    tr, te, ba = (
+        np.array(M[k]) for k in ("task_success_train", "task_success_test", "batch_task_success")
+    )
+    res.add_claim(
+        "After three tutoring sessions the robot performs all three tasks at the trained "
+        "positions (judged in the world)",
+        "all three 'nearly perfectly' by the 3rd session",
+        [round(float(v), 2) for v in tr],
+        bool(np.all(tr >= 0.8)),
+        id="all_tasks_after_session3",
+        source=f"{_TANI08}, §4.3, Fig. 10",
+        criterion="task_success_train >= 0.8 for each task",
+    )
+    res.add_claim(
+        "The tasks generalise to untrained object positions",
+        "'even for untrained positions of the object' (6, 7)",
+        [round(float(v), 2) for v in te],
+        bool(np.all(te >= 0.8)),
+        id="generalises_to_test_positions",
+        source=f"{_TANI08}, §4.3, Fig. 9",
+        criterion="task_success_test >= 0.8 for each task (positions 6, 7, 8)",
+    )
+    res.add_claim(
+        "The developmental scheme beats one batch training with the same epochs on task 2 or 3",
+        "one-shot batch training failed on tasks 2 and 3",
+        {
+            "developmental": [round(float(v), 2) for v in tr[1:]],
+            "batch": [round(float(v), 2) for v in ba[1:]],
+        },
+        bool(tr[1] > ba[1] or tr[2] > ba[2]),
+        id="development_beats_batch",
+        source=f"{_TANI08}, §4.3; §6 (developmental tutoring)",
+        criterion="task_success_train > batch_task_success on task 2 or on task 3",
+    )
+    res.add_claim(
+        "Without the developmental scheme tasks 2 and 3 fail",
+        "tasks 2 and 3 fail",
+        [round(float(v), 2) for v in ba],
+        bool(ba[1] < 0.5 and ba[2] < 0.5),
+        id="batch_fails_tasks_2_3",
+        source=f"{_TANI08}, §4.3",
+        criterion="batch_task_success < 0.5 on tasks 2 and 3",
+    )
+    res.add_claim(
+        "Several experts share the work (local representations of primitives)",
+        "gates 0, 1, 3, 10, 11, 13, 15 open in Fig. 10 (7 of 16)",
+        M["n_active_experts"],
+        bool(M["n_active_experts"] >= 3),
+        id="several_experts_active",
+        source=f"{_TANI08}, §4.3, Fig. 10",
+        criterion=f"n_active_experts >= 3 (dominant on >= {ACTIVE_SHARE:.0%} of the steps)",
+    )
+    res.add_claim(
+        "The gates segment the sensory-motor flow into the tutor's primitives",
+        "ApB, Li, Hm, ApL, Tch each encoded by one gate",
+        round(float(M["primitive_gate_purity"]), 3),
+        bool(M["primitive_gate_purity"] >= 0.7),
+        id="gates_follow_primitives",
+        source=f"{_TANI08}, §4.3, Fig. 10",
+        criterion="primitive_gate_purity >= 0.7 (tutor's labels, never a network input)",
+    )
+    res.add_claim(
+        "Pantomime: with vision imagined after step 0 the 3 up-down cycles of task 2 appear",
+        "the cyclic movement of bringing the object up and down is well imitated",
+        int(M["pantomime_cycles_task2"]),
+        bool(M["pantomime_cycles_task2"] == 3),
+        id="pantomime_reproduces_cycles",
+        source=f"{_TANI08}, §4.3 (pantomime)",
+        criterion="hand cycles counted in the world == 3",
+    )
+    res.add_claim(
+        "With vision frozen instead the movement freezes after the grasp",
+        "the motor movement was frozen after the object was grasped",
+        int(M["frozen_vision_cycles_task2"]),
+        bool(
+            M["frozen_vision_cycles_task2"] < M["pantomime_cycles_task2"]
+            and M["frozen_vision_cycles_task2"] <= 1
+        ),
+        id="frozen_vision_freezes",
+        source=f"{_TANI08}, §4.3 (pantomime)",
+        criterion="frozen-vision hand cycles <= 1 and fewer than the pantomime's",
+    )
+    ent = [s["gate_entropy"] for s in M["sigma_sweep"]]
+    res.add_claim(
+        "A larger σ² opens the gates less selectively (higher gate entropy)",
+        "σ² has to be hand-tuned (no numbers)",
+        [round(float(e), 3) for e in ent],
+        bool(ent[0] < ent[1] < ent[2]),
+        id="sigma_controls_sharpness",
+        source=OURS,
+        criterion="gate entropy increases with σ² over the sweep",
+    )
+
+
+def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+    """Developmental tutoring in 3 sessions vs one batch training; analyses; claims.
+
+    Parameters
+    ----------
+    scale : {"quick", "book", "paper"}
+    seed : int
+    progress : bool
+
+    Returns
+    -------
+    Result
+    """
+    scale = config.check_scale(scale)
+    S = SCALES[scale]
+    T = S["T"]
+    t0 = time.perf_counter()
+    session_seeds = config.spawn_seeds(seed + 1, 3)
+    model = make_model(seed)
+    res = Result()
+    A = res.arrays
+    session_success, blended_success, histories = [], [], []
+    vel_teach, vel_robot, teach_data = [], [], []
+    eval_rng = config.rng(seed + 2)
+    for k in range(3):
+        data = teaching_session(None if k == 0 else model, session_seeds[k], T=T)
+        teach_data.append(data)
+        if k > 0:
+            blended_success.append(
+                [float(data["success"][data["task"] == i].mean()) for i in range(len(TASKS))]
+            )
+        h = train_levels(
+            model,
+            data["sense"],
+            data["task"],
+            S["low"][k],
+            S["high"][k],
+            lr_low=LR_LOW[k],
+            progress=progress,
+            desc=f"session {k + 1}",
+        )
+        histories.append(h)
+        ev = evaluate(model, TRAIN_POSITIONS, eval_rng, T=T)
+        session_success.append(ev["success"].tolist())
+        # the velocity profiles of task 1 at position 0 (Fig. 13): teaching and generated
+        vel_teach.append(joint_speed(data["q"][0]))
+        q_gen = np.concatenate([ev["episode"].world["head"], ev["episode"].world["q"]], -1)
+        vel_robot.append(joint_speed(q_gen[0]))
+        A[f"session{k + 1}_gates"] = np.asarray(ev["episode"].agent["state.gates"])[
+            [0, 8, 14]
+        ]  # task 1 pos 0, task 2 pos 2, task 3 pos 2
+        A[f"session{k + 1}_sense"] = ev["episode"].sensation[[0, 8, 14]]
+    final = evaluate(model, TRAIN_POSITIONS, eval_rng, trials=S["test_trials"], T=T)
+    test = evaluate(model, TEST_POSITIONS, eval_rng, trials=S["test_trials"], T=T)
+    gates_gen = np.asarray(final["episode"].agent["state.gates"])
+    # the primitives in the gates: posterior gates of the final experts on session 3's data
+    d3 = teach_data[-1]
+    post = model.lower.errors(d3["sense"])
+    purity = primitive_purity(post["gates"], d3["labels"], d3["task"])
+
+    # the baseline: a fresh network, session-1 data only, the same total epochs
+    base = make_model(seed)
+    train_levels(
+        base,
+        teach_data[0]["sense"],
+        teach_data[0]["task"],
+        sum(S["low"]),
+        sum(S["high"]),
+        progress=progress,
+        desc="batch",
+    )
+    batch = evaluate(base, TRAIN_POSITIONS, eval_rng, trials=S["test_trials"], T=T)
+
+    # pantomime and frozen vision (task 2)
+    ep_p = pantomime(model, T=T)
+    ep_f = pantomime(model, frozen=True, T=T)
+
+    # the σ² sweep (batch training on session-1 data, our addition)
+    sweep = []
+    for s2 in SIGMA_SWEEP:
+        m = make_model(seed, sigma2=s2)
+        train_levels(
+            m,
+            teach_data[0]["sense"],
+            teach_data[0]["task"],
+            S["sweep"][0],
+            S["sweep"][1],
+            progress=progress,
+            desc=f"σ²={s2:g}",
+        )
+        g = m.lower.errors(teach_data[0]["sense"])["gates"]
+        ev = evaluate(m, TRAIN_POSITIONS, eval_rng, T=T)
+        sweep.append(
+            {"sigma2": s2, "gate_entropy": gate_entropy(g), "success": float(ev["success"].mean())}
+        )
+
+    res.metrics.update(
+        task_success_train=final["success"].tolist(),
+        task_success_test=test["success"].tolist(),
+        batch_task_success=batch["success"].tolist(),
+        session_success=session_success,
+        n_active_experts=active_experts(gates_gen),
+        primitive_gate_purity=purity,
+        pantomime_cycles_task2=int(hand_cycles(ep_p)[0]),
+        frozen_vision_cycles_task2=int(hand_cycles(ep_f)[0]),
+        sigma_sweep=sweep,
+        teacher_success=float(teach_data[0]["success"].mean()),
+        blended_success=blended_success,
+        train_error=float((post["errors"] * post["gates"]).sum(-1).mean()),
+        gate_entropy=gate_entropy(post["gates"]),
+        n_epochs_low=int(sum(S["low"])),
+        n_epochs_high=int(sum(S["high"])),
+        sigma2=SIGMA2,
+        seconds=round(time.perf_counter() - t0, 1),
+    )
+    # arrays for the figures
+    n_pos = len(TRAIN_POSITIONS) * S["test_trials"]
+    i2 = n_pos + 2 * S["test_trials"]  # task 2 at position 2 (its first trial)
+    A.update(
+        vel_teach=np.stack(vel_teach),
+        vel_robot=np.stack(vel_robot),
+        history_low=np.concatenate([h["low"] for h in histories]),
+        history_high=np.concatenate([h["high"] for h in histories]),
+        session_bounds=np.cumsum([len(h["low"]) for h in histories]),
+        final_gates=gates_gen,
+        final_sense=final["episode"].sensation,
+        final_task=final["task"],
+        final_q=np.concatenate([final["episode"].world["head"], final["episode"].world["q"]], -1),
+        final_obj=np.asarray(final["episode"].world["obj_pos"]),
+        final_ok=final["ok"],
+        posterior_gates=post["gates"],
+        teach_labels=d3["labels"],
+        teach_task=d3["task"],
+        teach_sense=d3["sense"],
+        teach_q=d3["q"],
+        teach_obj=d3["obj_pos"],
+        pantomime_sense=ep_p.sensation[0],
+        pantomime_hands=np.asarray(ep_p.world["hands"])[0],
+        pantomime_gates=np.asarray(ep_p.agent["state.gates"])[0],
+        pantomime_pred=np.asarray(ep_p.agent["y"])[0],
+        frozen_sense=ep_f.sensation[0],
+        frozen_hands=np.asarray(ep_f.world["hands"])[0],
+        frozen_gates=np.asarray(ep_f.agent["state.gates"])[0],
+        object_rest_z=np.asarray(ep_p.world["obj_pos"])[0, 0, 2],
+        world_task2_hands=np.asarray(final["episode"].world["hands"])[i2],
+        final_trials=np.array(S["test_trials"]),
+        batch_ok=batch["ok"],
+    )
+    for name, arr in model.params.items():
+        A[f"net_{name}"] = np.array(arr)
+    A["net_code0"] = model.code0.copy()
+    _add_claims(res)
+    return res
+
+
+def trained_model(res: Result) -> ExpertHierarchy:
+    """The developmentally trained model of a :func:`run` result, rebuilt from its arrays."""
+    model = make_model(0, sigma2=float(res.metrics["sigma2"]))
+    for name, arr in model.params.items():
+        arr[...] = res.arrays[f"net_{name}"]
+    model.code0[...] = res.arrays["net_code0"]
+    return model

@@ -1,0 +1,146 @@
+"""Chapter 06's experiment (Tani, Nishimoto & Paine 2008, exp. 2) and its world judges."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seqbook.config import rng
+from seqbook.experiments import check_declared
+from seqbook.experiments import tani2008_experts as E
+from seqbook.loop import FunctionAgent, run, tutor_agent
+from seqbook.loop import judge_cycles as jc
+from seqbook.robots import humanoid as hum
+from seqbook.tasks.positions import object_positions
+
+
+@pytest.fixture(scope="module")
+def result():
+    return E.run("quick", seed=0, progress=False)
+
+
+def test_quick_run_declares_its_metrics_and_claims(result):
+    check_declared(E, result)
+    M = result.metrics
+    for k in ("task_success_train", "task_success_test", "batch_task_success"):
+        assert len(M[k]) == 3 and all(0.0 <= v <= 1.0 for v in M[k])
+    assert len(M["session_success"]) == 3 and len(M["blended_success"]) == 2
+    assert [s["sigma2"] for s in M["sigma_sweep"]] == list(E.SIGMA_SWEEP)
+    assert 1 <= M["n_active_experts"] <= E.N_EXPERTS
+    assert 0.0 < M["primitive_gate_purity"] <= 1.0
+    # quick runs are too short for tasks 2 and 3; task 1 fits (the full runs: tutor_runs below)
+    assert M["teacher_success"] >= 1 / 3 - 1e-9
+    A = result.arrays
+    assert A["final_gates"].shape[-1] == E.N_EXPERTS
+    np.testing.assert_allclose(A["final_gates"].sum(-1), 1.0)
+    assert A["vel_teach"].shape[0] == 3 and A["vel_robot"].shape[0] == 3
+    for c in result.claims:
+        assert c["source"] and c["criterion"] and isinstance(c["holds"], bool)
+
+
+def test_the_trained_model_is_rebuilt_from_the_result(result):
+    m = E.trained_model(result)
+    for k, v in m.params.items():
+        np.testing.assert_array_equal(v, result.arrays[f"net_{k}"])
+
+
+# ----------------------------------------------------------------------------- judges
+@pytest.fixture(scope="module")
+def tutor_runs():
+    _, xy = object_positions("tani2008_exp2", ["0", "7"])
+    out = {}
+    for task in E.TASKS:
+        agent, world = tutor_agent(task, 2, rng(5), object_xy=xy)
+        out[task] = run(agent, world, E.T_STEPS)
+    return out
+
+
+def test_the_tutor_passes_every_judge(tutor_runs):
+    for task, ep in tutor_runs.items():
+        assert jc.task_success(ep, task).all(), jc.task_report(ep, task)
+    assert jc.lift_cycles(tutor_runs["lift_3x"]).tolist() == [3, 3]
+    assert jc.alternations(tutor_runs["alternate_touch_8x"]).tolist() == [8, 8]
+    assert E.hand_cycles(tutor_runs["lift_3x"]).tolist() == [3, 3]
+    assert E.hand_cycles(tutor_runs["touch_both"]).tolist() == [0, 0]
+
+
+def test_each_judge_fails_a_broken_performance():
+    # two lifts instead of three; the same hand touching twice in a row; a drop in the air
+    two = ["approach", "grasp"] + ["lift", "put_down"] * 2 + ["release", "home"]
+    agent, world = tutor_agent(two, 1, rng(1))
+    ep = run(agent, world, E.T_STEPS)
+    assert jc.lift_cycles(ep).tolist() == [2] and not jc.task_success(ep, "lift_3x")[0]
+    same = ["hover"] + ["touch_left", "touch_left", "touch_right"] * 3 + ["home"]
+    agent, world = tutor_agent(same, 1, rng(1))
+    ep = run(agent, world, 200)
+    assert jc.alternations(ep)[0] < 8 and not jc.task_success(ep, "alternate_touch_8x")[0]
+    drop = ["approach", "grasp", "lift", "release", "home"]
+    agent, world = tutor_agent(drop, 1, rng(1))
+    ep = run(agent, world, 80)
+    assert jc.dropped(ep)[0]
+    # standing still at home: nothing grasped, touched or lifted
+    still = FunctionAgent(lambda s: np.tile(hum.HOME, (len(s), 1)))
+    ep = run(still, hum.HumanoidWorld(1), 30)
+    assert not any(jc.task_success(ep, t)[0] for t in E.TASKS)
+    with pytest.raises(ValueError, match="no judge"):
+        jc.task_report(ep, "clap_3x")
+
+
+def test_analysis_helpers_can_fail():
+    labels = np.repeat(np.arange(4), 10)[None]  # 4 primitives of 10 steps
+    task = np.zeros(1, int)
+    one_each = np.eye(4)[labels]  # a gate per primitive
+    assert E.primitive_purity(one_each, labels, task) == 1.0
+    noise = np.eye(4)[np.random.default_rng(0).integers(0, 4, labels.shape)]
+    assert E.primitive_purity(noise, labels, task) < 0.7
+    assert E.active_experts(one_each) == 4
+    assert E.active_experts(np.eye(4)[np.zeros_like(labels)]) == 1
+
+
+def test_claims_do_not_hold_when_an_ingredient_is_broken(result):
+    """Rebuild the claims from metrics with one ingredient broken: that claim fails."""
+    from seqbook.experiments import Result
+
+    def claims_with(**changes):
+        res = Result(metrics={**result.metrics, **changes})
+        E._add_claims(res)
+        return {c["id"]: c["holds"] for c in res.claims}
+
+    good = {
+        "task_success_train": [1.0, 1.0, 1.0],
+        "task_success_test": [1.0, 1.0, 1.0],
+        "batch_task_success": [1.0, 0.0, 0.0],
+        "n_active_experts": 7,
+        "primitive_gate_purity": 0.9,
+        "pantomime_cycles_task2": 3,
+        "frozen_vision_cycles_task2": 0,
+        "sigma_sweep": [
+            {"sigma2": s, "gate_entropy": e, "success": 1.0}
+            for s, e in zip(E.SIGMA_SWEEP, (0.1, 0.2, 0.3))
+        ],
+    }
+    assert all(claims_with(**good).values())
+    broken = {
+        "all_tasks_after_session3": {"task_success_train": [1.0, 0.5, 1.0]},
+        "development_beats_batch": {"batch_task_success": [1.0, 1.0, 1.0]},
+        "batch_fails_tasks_2_3": {"batch_task_success": [1.0, 0.9, 0.0]},
+        "several_experts_active": {"n_active_experts": 1},
+        "gates_follow_primitives": {"primitive_gate_purity": 0.4},
+        "pantomime_reproduces_cycles": {"pantomime_cycles_task2": 1},
+        "frozen_vision_freezes": {"frozen_vision_cycles_task2": 3},
+    }
+    for cid, change in broken.items():
+        assert not claims_with(**{**good, **change})[cid], cid
+
+
+def test_pantomime_hooks_cut_vision_and_take_the_object_away(result):
+    m = E.trained_model(result)
+    ep = E.pantomime(m, T=40)
+    pos = np.asarray(ep.world["obj_pos"])[0]
+    np.testing.assert_allclose(pos[-1, :2], E.AWAY_XY)  # out of reach from step 1
+    x = np.asarray(ep.agent["state.x_used"])[0]  # what the model read: its own vision after 0
+    np.testing.assert_allclose(x[0, :2], ep.sensation[0, 0, :2])
+    assert not np.allclose(x[5:, :2], ep.sensation[0, 5:-1, :2])
+    ep_f = E.pantomime(m, frozen=True, T=40)
+    frozen = np.asarray(ep_f.sensation)[0, 1:-1, :2]
+    np.testing.assert_allclose(frozen, np.broadcast_to(E.centre_vision(), frozen.shape))
