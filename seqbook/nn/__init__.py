@@ -33,7 +33,7 @@ True
 True
 """
 
-from seqbook.nn import activations, contract, init, losses
+from seqbook.nn import activations, contract, experts, init, losses
 from seqbook.nn.batch import Batch, next_step_batch, pad_batch
 from seqbook.nn.closed_loop import ClosedLoop
 from seqbook.nn.contract import RecurrentModel
