@@ -160,6 +160,38 @@ def _check_07_4(result, target):
         assert not out.ok and target not in out.message
 
 
+def _champion_result():
+    """A Result around the champion of the book-scale run of this session (seed 0, run 0; its
+    genome stored in tests/data), with small clamp and task-neuron maps computed here."""
+    from pathlib import Path
+
+    g = np.load(Path(__file__).parent / "data" / "paine2005_book_champion.npz")["genome"]
+    gm = NetworkGenome("bottleneck", n_states=8)
+    res = Result()
+    res.metrics.update(n_states=8, n_steps=350)
+    grid_c, grid_t = np.linspace(0.02, 0.98, 7), np.linspace(0.05, 0.95, 8)
+    res.arrays.update(champion_genome=g, clamp_grid=grid_c, tn_grid=grid_t,
+                      clamp_map=P.clamp_map(gm, g[None], grid_c, 350),
+                      tn_map=P.tn_map(gm, g[None], grid_t, 350))  # fmt: skip
+    return res
+
+
+def test_exercises_with_a_champion_that_reaches_goals():
+    from seqbook.evolve import run_episodes
+    from seqbook.exercises import ch07
+
+    res = _champion_result()
+    ch07._STATE.clear()
+    ch07.use(res)
+    goals = run_episodes(NetworkGenome("bottleneck").controllers(res.arrays["champion_genome"][None]),
+                         350).goals  # fmt: skip
+    assert len({x for x in goals if x}) == 5  # the stored champion still reaches its 5 goals
+    target = ch07.target_goal()
+    assert target is not None and (res.arrays["tn_map"] == target).any()
+    _check_07_4(res, target)
+    ch07._STATE.clear()
+
+
 def test_exercise_checks(result):
     from seqbook.exercises import ch07, check, get
     from seqbook.robots.controllers import bottleneck_layout
