@@ -36,9 +36,17 @@ commands, replayed with the ball 2 mm further forward, make 1 crossing instead o
 pushed straight along y, and the same commands roll the ball with it moved by 1 cm in any
 direction. Play 2 is unaffected (the grasp was already tolerant).
 
-Budgets. ``book`` trains 20 000 Adam epochs (a share of the 15-minute chapter that leaves room
-for the closed-loop runs; about 4 minutes of the experiment on a quiet 2-core machine), ``paper``
-the published 50 000; both in stages of falling learning rate (our choice).
+Training (our choices where the paper is silent). Adam in stages of falling step size. In the
+first half the network reads the demonstration at every step (teacher forcing); in the second
+half its 8 arm inputs are ``ARM_BETA`` = 0.5 of its own prediction and half the demonstration
+(:func:`arm_mix`), because in the world the sensed joints *are* the targets it predicted one step
+earlier (the position controller follows them): trained only with teacher forcing, the network
+never meets its own arm errors, and in closed loop it settles with the pushing hand a centimetre
+short of the ball instead of striking it. The ball inputs always come from the demonstration, as
+they come from the world. ``train_rmse`` is the teacher-forced RMSE of the final network (the
+paper's training error). ``book`` trains 20 000 epochs (what fits beside the closed-loop runs in
+the chapter's 15 minutes: about 4 minutes of the experiment on a quiet 2-core machine),
+``paper`` the published 50 000.
 
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
@@ -89,6 +97,8 @@ VISION = np.r_[np.ones(3), np.zeros(8)]  # the ball dims of the 11-D perception
 PALM = 0.02
 #: the world of every ball play here: the default table world with palms on the hands
 WORLD = hum.WorldParams(palm=PALM)
+#: share of the own prediction in the arm inputs in the second half of training (our choice)
+ARM_BETA = 0.5
 PERTURB_AT = 60  # step of the nudge in the switching run
 NUDGE = 0.03  # m toward the centre line (never past it)
 RMSE_PAPER = 0.0003
@@ -166,18 +176,36 @@ def batch_of(data: dict) -> nn.Batch:
 # ---------------------------------------------------------------------------------------------
 # learning
 # ---------------------------------------------------------------------------------------------
+def arm_mix(beta: float) -> np.ndarray:
+    """The input mix of training: a share ``beta`` of the own prediction in the 8 arm inputs,
+    none in the 3 ball inputs, shape (11,)."""
+    if not (np.isfinite(beta) and 0.0 <= beta <= 1.0):
+        raise ValueError(f"the arm's share of the own prediction must lie in [0, 1], got {beta!r}")
+    return np.r_[np.zeros(3), np.full(8, float(beta))]
+
+
 def train(data: dict, schedule, seed: int = 0, progress=False):
     """Train ``RNNPB(11, 50, 70, 2)`` with one PB per play; Adam over ``schedule``.
 
-    ``schedule`` is a list of ``(epochs, lr)``; ``progress`` a bool or a tqdm bar advanced by the
-    epochs. Returns ``(net, history)`` with the MSE per epoch.
+    ``schedule`` is a list of ``(epochs, lr)`` or ``(epochs, lr, beta)``: ``beta`` (default 0)
+    is the share of the network's own prediction in its 8 arm inputs in that stage
+    (:func:`arm_mix`; the ball inputs are always the demonstration's). ``progress`` a bool or
+    a tqdm bar advanced by the epochs. Returns ``(net, history)`` with the training loss (MSE)
+    per epoch.
     """
+    stages = []
+    for st in schedule:
+        if len(st) not in (2, 3):
+            raise ValueError(
+                f"a stage of the schedule is (epochs, lr) or (epochs, lr, beta), got {st!r}"
+            )
+        stages.append((int(st[0]), float(st[1]), float(st[2]) if len(st) == 3 else 0.0))
     net = nn.RNNPB(N_X, N_HIDDEN, N_CONTEXT, N_PB, n_seq=len(PLAYS), rng=config.rng(seed))
     batch = batch_of(data)
     bar = progress if hasattr(progress, "update") else None
-    opt = nn.Adam(schedule[0][1])
+    opt = nn.Adam(stages[0][1])
     hist = []
-    for epochs, lr in schedule:
+    for epochs, lr, beta in stages:
         opt.lr = lr
         cb = None
         if bar is not None:
@@ -185,8 +213,17 @@ def train(data: dict, schedule, seed: int = 0, progress=False):
             def cb(epoch, loss, bar=bar):
                 bar.update(1)
 
-        hist.append(nn.fit(net, batch, opt, epochs, callback=cb, progress=progress is True))
+        kw = {"mix": arm_mix(beta)} if beta > 0 else None
+        hist.append(nn.fit(net, batch, opt, epochs, loss_kwargs=kw, callback=cb,
+                           progress=progress is True))  # fmt: skip
     return net, np.concatenate(hist)
+
+
+def open_loop_rmse(net, data: dict) -> float:
+    """RMSE of the next-step prediction over the 11 outputs with the demonstrations as input
+    (the training error the paper reports)."""
+    loss, _ = net.loss_and_grad(batch_of(data))
+    return float(np.sqrt(loss))
 
 
 def pb_separation(pb_learned: np.ndarray, pb_recognised: np.ndarray, play: np.ndarray) -> float:
@@ -316,14 +353,14 @@ def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
 # ---------------------------------------------------------------------------------------------
 def _settings(scale: str) -> dict:
     s = config.by_scale(
-        dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003)], rec_iter=20, T_switch=40,
-             perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
+        dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003, ARM_BETA)], rec_iter=20,
+             T_switch=40, perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
         dict(n_demo=1, n_new=3, schedule=[(2000, 0.01), (4000, 0.003), (4000, 0.001),
-                                          (5000, 0.0003), (5000, 0.0001)],
+                                          (6000, 0.001, ARM_BETA), (4000, 0.0003, ARM_BETA)],
              rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         dict(n_demo=1, n_new=5, schedule=[(5000, 0.01), (10000, 0.003), (10000, 0.001),
-                                          (15000, 0.0003), (10000, 0.0001)],
+                                          (15000, 0.001, ARM_BETA), (10000, 0.0003, ARM_BETA)],
              rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         scale,
@@ -339,7 +376,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """
     scale = config.check_scale(scale)
     s = _settings(scale)
-    epochs = sum(e for e, _ in s["schedule"])
+    epochs = sum(st[0] for st in s["schedule"])
     n_stages = 4 + len(s["windows"])
     bar = None
     if progress:
@@ -362,7 +399,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     if bar is not None:
         bar.set_postfix_str("training")
     net, hist = train(data, s["schedule"], seed, progress=bar if bar is not None else False)
-    res.metrics["train_rmse"] = float(np.sqrt(hist[-1]))
+    res.metrics["train_rmse"] = open_loop_rmse(net, data)
 
     # generation from each learned PB, judged in the world over its play's demonstrated length
     T = data["x"].shape[1]
@@ -413,6 +450,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         gen_sensation=ep_gen.sensation,
         gen_prediction=ep_gen.agent["y"],
         gen_obj_pos=ep_gen.world["obj_pos"],
+        gen_hands=ep_gen.world["hands"],
+        gen_counts=np.array([counts["rolls"], counts["grasps"], counts["lands"]]),
         rec_pb=pb_rec,
         rec_path=path,
         rec_play=new["play"],
