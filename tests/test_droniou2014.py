@@ -99,3 +99,28 @@ def test_claims_follow_their_criteria(quick):
     assert res.claim("memory_needed")["holds"] is False  # 1.1 < 1.2 × 1.0
     assert res.claim("rotation_interpolates")["holds"] is False  # 2.5 > 2 × 1.0
     assert res.claim("lasa_learned")["holds"] is True
+
+
+def test_broken_ingredients_break_the_headline_claims(quick):
+    """A network that does not move fails recognition; an 'ablation' that keeps the same
+    network (nothing removed) is not measurably worse."""
+    d = dg.digit_demos(2, rng=np.random.default_rng(0))
+    paths = d.paths()
+    clf = TemplateClassifier(E.N_RESAMPLE, arc_dims=(0, 1)).fit([p[:, :2] for p in paths], d.labels)
+    tmpl = E.mean_templates(paths, d.labels, 10)
+    still = GatedNet(3, 10, n_xi=4, n_fma=4, n_g=4, n_fg=4, n_xt=4, codes=np.eye(10))
+    still.params["W_out"][:] = 0.0  # commands no velocity: only the noise moves the pen
+    rng = np.random.default_rng(0)
+    s = E.score_repertoire(still, d, clf, tmpl, 2, rng)
+    same = E.score_repertoire(still, d, clf, tmpl, 2, np.random.default_rng(0))
+    res = E.Result()
+    res.metrics = dict(quick.metrics)
+    res.metrics.update(
+        digit_recognition_rate=s["rate"],
+        mean_shape_error=float(s["errors"].mean()),
+        memory_ablation_shape_error=float(same["errors"].mean()),
+    )
+    E._add_claims(res)
+    assert s["rate"] <= 0.3
+    assert res.claim("digits_recognised")["holds"] is False
+    assert res.claim("memory_needed")["holds"] is False
