@@ -174,3 +174,25 @@ def test_bad_binding_arguments():
     c = nn.RNNPB(4, 6, 2, 3, n_seq=4)
     with pytest.raises(ValueError, match="same number of PB units"):
         nn.fit_bound(a, c, ba, bb, opt, opt, 1, pairs=PAIRS, k_b=0.1)
+
+
+def test_input_noise_is_drawn_from_the_rng_and_only_where_asked():
+    runs = []
+    for noise, seed in ((0.0, None), (0.05, 0), (0.05, 0), (0.05, 1), ((0.0, 0.05), 0)):
+        a, b, ba, bb = _pair()
+        g = None if seed is None else np.random.default_rng(seed)
+        h = nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 20, pairs=PAIRS, k_b=0.5,
+                         input_noise=noise, rng=g)  # fmt: skip
+        runs.append(h)
+    clean, n0, n0_again, n1, only_b = runs
+    assert np.array_equal(n0, n0_again) and not np.array_equal(n0, n1)
+    assert not np.array_equal(clean, n0)
+    assert np.array_equal(only_b[:1, 0], clean[:1, 0])  # module a read clean inputs at epoch 0
+    assert not np.array_equal(only_b[:, 1], clean[:, 1])
+    a, b, ba, bb = _pair()
+    with pytest.raises(TypeError, match="rng"):
+        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
+                     input_noise=0.1)  # fmt: skip
+    with pytest.raises(ValueError, match="input_noise"):
+        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
+                     input_noise=-0.1, rng=np.random.default_rng(0))  # fmt: skip
