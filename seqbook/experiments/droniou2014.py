@@ -81,6 +81,7 @@ LASA_SHAPES = ("Angle", "GShape", "NShape", "Sshape", "WShape", "Leaf_1")
 RECOGNITION_MIN = 0.9
 ABLATION_RATIO_MIN = 1.2
 ROTATION_RATIO_MAX = 2.0
+CORNER_MARGIN = 1.1
 LASA_ERROR_MAX_CM = 1.0
 N_RESAMPLE = 64
 
@@ -380,11 +381,11 @@ def _add_claims(res: Result) -> None:
         "memory needed at sharp corners (2, 9) and crossings (4, 6, 8)",
         {"corner digits": round(m["corner_digits_ablation_ratio"], 2),
          "others": round(m["other_digits_ablation_ratio"], 2)},
-        m["corner_digits_ablation_ratio"] > m["other_digits_ablation_ratio"],
+        m["corner_digits_ablation_ratio"] >= CORNER_MARGIN * m["other_digits_ablation_ratio"],
         id="memory_at_corners",
         source="Droniou et al. 2014, §VI",
-        criterion="mean per-digit error ratio (without / with memory) of 2, 4, 6, 8, 9 > that "
-        "of 0, 1, 3, 5, 7",
+        criterion=f"mean per-digit error ratio (without / with memory) of 2, 4, 6, 8, 9 ≥ "
+        f"{CORNER_MARGIN} × that of 0, 1, 3, 5, 7 (one seed)",
     )  # fmt: skip
     res.add_claim(
         "Rotation angles never shown are generated about as well as the trained ones",
