@@ -45,6 +45,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "tani2008_goals",  # chapter 05
     "paine2005_evolution",  # chapter 07
     "tani2014_rnnpb",  # chapter 08
+    "tani2014_language",  # chapter 09
     "tani2014_chaos",  # chapter 11
     "droniou2014",  # chapter 12
     "comparison",  # chapter 13
