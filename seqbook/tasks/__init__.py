@@ -7,6 +7,7 @@
                                    ``TutorPolicy``, ``demonstrations`` (Tani et al. 2008, 2014)
 ``seqbook.tasks.positions``        named object positions of the papers' experiments
 ``seqbook.tasks.objects``          tutors of the objects scene (point / push / hit; Tani 2014)
+``seqbook.tasks.language``         the 18 two-word sentences and their word coding (Tani 2014)
 ``seqbook.tasks.markov``           continuous tutoring by a Markov chain over places (Tani 2014 §III-D)
 ``seqbook.tasks.minjerk``          minimum-jerk profiles and splines (Flash & Hogan 1985)
 ``seqbook.tasks.arm``              PUMA 560 trajectories (states ``[p; θ; τ]``)
