@@ -83,6 +83,31 @@ def test_dead_units_of_jordan_type_nets():
         compare.dead_units_copy(net, np.array([99]))
 
 
+def test_dead_units_of_the_gated_network():
+    from seqbook.nn.gated import GatedNet
+
+    net = GatedNet(2, 3, n_xi=4, n_fma=6, n_g=3, n_fg=5, n_xt=4, codes=np.eye(3))
+    g = net.unit_groups()
+    broken = compare.dead_units_copy(net, np.r_[g["xi"][1], g["g"][0], g["xi_tilde"][2]])
+    p = broken.params
+    assert np.all(p["W_xi"][:, 1] == 0) and np.all(p["W_m"][:, 1] == 0)
+    assert np.all(p["W_g2"][:, 0] == 0) and np.all(p["W_out"][:, 2] == 0)
+    assert np.count_nonzero(p["W_out"] == 0) == 2  # only that column
+    with pytest.raises(ValueError, match="xi, g and xi_tilde"):
+        compare.dead_units_copy(net, g["code"])
+
+
+def test_som_code_round_trip(branching):
+    a = compare.make("mtrnn_som", budget=FAST)
+    a.learn(branching)
+    code = a.scaler(branching.sequences)
+    assert code.shape == (3, branching.length, 36)
+    np.testing.assert_allclose(code.sum(-1), 1.0)
+    back = a.scaler.inverse(code)
+    # the map quantises: back near the states, within a map cell
+    assert np.abs(back - branching.sequences).max() < 0.2
+
+
 # --------------------------------------------------------------------------- adapters
 @pytest.mark.parametrize("name", list(compare.MODELS))
 def test_every_adapter_speaks_the_interface(name, learned, branching):
@@ -104,7 +129,8 @@ def test_every_adapter_speaks_the_interface(name, learned, branching):
             a.recognise(branching.sequences)
     else:
         assert a.recognise(branching.sequences).shape == (3,)
-        assert a.memory() == sum(v.size for v in a.model.params.values())
+        extra = a.scaler.som.prototypes.size if name == "mtrnn_som" else 0
+        assert a.memory() == sum(v.size for v in a.model.params.values()) + extra
 
 
 def test_selforg_stores_in_one_shot_and_resumes_midway(eight):

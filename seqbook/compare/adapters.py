@@ -50,9 +50,12 @@ __all__ = [
     "Budget",
     "CannotRepresent",
     "CTRNNAdapter",
+    "GatedAdapter",
     "JordanAdapter",
     "MODELS",
     "MTRNNAdapter",
+    "MTRNNSOMAdapter",
+    "SOMCode",
     "ModelAdapter",
     "NetAdapter",
     "RNNPBAdapter",
@@ -246,7 +249,8 @@ class ModelAdapter:
 # ---------------------------------------------------------------------------------------------
 class SelfOrgAdapter(ModelAdapter):
     """``seqbook.selforg.SequenceMemory``: one-shot storage, recall with fixed and delay-line
-    context (Araújo & Barreto 2002). ``N = K × stored states`` neurons, K = 3 redundant winners,
+    context (Araújo & Barreto 2002). ``N = 2 K × stored states`` neurons (those that store
+    something are the units counted, and the ones that can fail), K = 3 redundant winners,
     memory depth D = 3; the winner at recall is the copy stored in the present context
     (``recognise="context"``, as chapter 02 runs it). Identity: the fixed context (the first
     state of a closed sequence, the last — the goal — of an open one)."""
@@ -259,8 +263,10 @@ class SelfOrgAdapter(ModelAdapter):
 
     def _learn(self, task):
         n_items = task.n_seq * task.length  # every state, the closing one included
+        # twice K × the states: a state that a later sequence repeats only approximately can
+        # take fresh winners; neurons left free hold nothing and are not counted or broken
         self.net = SequenceMemory(
-            self.K * n_items, task.dim, K=self.K, depth=self.DEPTH, a_min=0.9, beta=1e3,
+            2 * self.K * n_items, task.dim, K=self.K, depth=self.DEPTH, a_min=0.9, beta=1e3,
             eps=1e-6, rng=self.seed,
         )  # fmt: skip
         self.net.fit_scaling(task.sequences.reshape(-1, task.dim))
@@ -293,17 +299,19 @@ class SelfOrgAdapter(ModelAdapter):
         new = type(self)(seed=self.seed, budget=self.budget)
         new.task = self.task
         new.net = self.net.copy()
-        n = int(round(fraction * self.net.N))
+        used = np.flatnonzero(self.net.stores)
+        n = int(round(fraction * used.size))
         if n:
-            new.net.disable(rng.choice(self.net.N, n, replace=False))
+            new.net.disable(rng.choice(used, n, replace=False))
         return new
 
     def _memory(self):
         n = self.net
-        return int(n.W_s.size + n.W_f.size + n.W_v.size + np.count_nonzero(n.M))
+        width = n.W_s.shape[1] + n.W_f.shape[1] + n.W_v.shape[1]
+        return int(n.n_used * width + np.count_nonzero(n.M))
 
     def _n_units(self):
-        return int(self.net.N)
+        return int(self.net.n_used)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -331,7 +339,7 @@ class NetAdapter(ModelAdapter):
     def _learn(self, task):
         from seqbook import config
 
-        self.scaler = Scaler(task.sequences)
+        self.scaler = self._coder(task)
         seqs = np.stack(
             [_laps(task.sequences[j], task.closed[j], self.budget.laps) for j in range(task.n_seq)]
         )
@@ -340,6 +348,11 @@ class NetAdapter(ModelAdapter):
             self.model, nn.next_step_batch(self.scaler(seqs)), nn.Adam(self.budget.lr),
             epochs=self.budget.epochs, loss_kwargs={"mix": self.budget.mix},
         )  # fmt: skip
+
+    def _coder(self, task):
+        """The map from a task's states to the network's inputs (``__call__``) and back
+        (``inverse``): per-component scaling to [0.1, 0.9]."""
+        return Scaler(task.sequences)
 
     # ---------------------------------------------------------------- running
     def _identity_state(self, model, idx):
@@ -497,6 +510,86 @@ class MTRNNAdapter(NetAdapter):
         return np.concatenate([g["fast"], g["slow"]])
 
 
+class SOMCode:
+    """States → a Kohonen map's population code and back (Tani 2014, §II-B: the MTRNN's
+    sparse I/O): ``q = softmax(−‖s − k_i‖² / σ)`` of the scaled state ``s``, and back
+    ``Σ q_i k_i`` unscaled."""
+
+    def __init__(self, scaler: Scaler, som, sigma: float):
+        self.scaler, self.som, self.sigma = scaler, som, float(sigma)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.som.encode(self.scaler(x), sigma=self.sigma)
+
+    def inverse(self, q: np.ndarray) -> np.ndarray:
+        return self.scaler.inverse(self.som.decode(q))
+
+
+class MTRNNSOMAdapter(MTRNNAdapter):
+    """The MTRNN with the Kohonen-coded I/O of Tani (2014, §II-B, §III-C): a 6 × 6 map
+    (``seqbook.nn.som.KohonenMap``) of the task's scaled states, fitted on the training data;
+    the network reads and predicts the map's softmax code (σ = 0.01), one softmax group with
+    the KL loss; the prediction is decoded as the expected prototype. The map's prototypes count
+    in ``memory``; its fitting in ``train_seconds``."""
+
+    name = "mtrnn_som"
+    identity = "learned initial state of the slow units"
+    SHAPE, SIGMA, SOM_EPOCHS = (6, 6), 0.01, 30
+
+    def _coder(self, task):
+        from seqbook import config
+        from seqbook.nn.som import KohonenMap
+
+        sc = Scaler(task.sequences)
+        rng = config.rng(self.seed)
+        som = KohonenMap(self.SHAPE, task.dim, rng=rng)
+        som.fit(sc(task.sequences), n_epochs=self.SOM_EPOCHS, rng=rng)
+        return SOMCode(sc, som, self.SIGMA)
+
+    def build(self, task, rng):
+        n = self.SHAPE[0] * self.SHAPE[1]
+        return nn.MTRNN(
+            [("x", n, "softmax")], n_fast=self.N_FAST, n_slow=self.N_SLOW,
+            tau_io=self.TAU[0], tau_fast=self.TAU[1], tau_slow=self.TAU[2], n_seq=task.n_seq,
+            c0_units="slow", rng=rng,
+        )  # fmt: skip
+
+    def _memory(self):
+        return super()._memory() + int(self.scaler.som.prototypes.size)
+
+
+class GatedAdapter(NetAdapter):
+    """``nn.gated.GatedNet`` (Droniou, Ivaldi & Sigaud 2014): position → velocity through two
+    gated (factored) layers, a memory trace, and a one-hot action code per sequence as the
+    identity; recognition searches the code. Sizes ξ 12, factors 24, g 12, factors 24, ξ̃ 12;
+    one step per control period (dt = 1), memory rate α = 0.1 (the paper's 0.02 is for its
+    1000-point digits); trained like every other net here — end to end by the common budget,
+    not by the paper's four stages."""
+
+    name = "gated"
+    identity = "action code a"
+    SIZES = {"n_xi": 12, "n_fma": 24, "n_g": 12, "n_fg": 24, "n_xt": 12}
+
+    def build(self, task, rng):
+        from seqbook.nn.gated import GatedNet
+
+        return GatedNet(
+            task.dim, task.n_seq, **self.SIZES, alpha=0.1, dt=1.0, x_scale=1.0, v_scale=0.1,
+            codes=np.eye(task.n_seq), rng=rng,
+        )  # fmt: skip
+
+    def fault_units(self):
+        g = self.model.unit_groups()
+        return np.concatenate([g["xi"], g["g"], g["xi_tilde"]])
+
+    def _neutral_state(self, model, idx):
+        # the action code is an intention held apart from the state: a midway start keeps it
+        return model.initial_state(index=idx)
+
+    def _learned_codes(self):
+        return self.model.codes
+
+
 #: model name -> adapter class, in table order
 MODELS: dict[str, type[ModelAdapter]] = {}
 
@@ -509,7 +602,15 @@ def register(cls: type[ModelAdapter]) -> type[ModelAdapter]:
     return cls
 
 
-for _cls in (SelfOrgAdapter, CTRNNAdapter, JordanAdapter, RNNPBAdapter, MTRNNAdapter):
+for _cls in (
+    SelfOrgAdapter,
+    CTRNNAdapter,
+    JordanAdapter,
+    RNNPBAdapter,
+    MTRNNAdapter,
+    MTRNNSOMAdapter,
+    GatedAdapter,
+):
     register(_cls)
 
 

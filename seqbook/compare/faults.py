@@ -8,7 +8,9 @@ model's unit layout (``model.unit_groups()``):
   ``W_out`` of a CTRNN; an MTRNN reads its output from the I/O units themselves, so those are
   not offered as fault units by ``seqbook.compare``);
 - ``JordanCTRNN`` / ``RNNPB``: a hidden unit's column of ``W_U`` (hidden → bottom layer), a
-  bottom unit's (context or sensory) column of ``W_H`` (bottom → hidden).
+  bottom unit's (context or sensory) column of ``W_H`` (bottom → hidden);
+- ``GatedNet`` (Droniou et al. 2014): an ``xi`` unit's columns of ``W_xi`` and ``W_m`` (its
+  memory trace), a ``g`` unit's column of ``W_g2``, a ``xi_tilde`` unit's column of ``W_out``.
 
 The self-organising memory has its own faults (``SequenceMemory.disable``).
 
@@ -36,7 +38,7 @@ def dead_units_copy(model, dead):
 
     Parameters
     ----------
-    model : CTRNN, MTRNN, JordanCTRNN or RNNPB
+    model : CTRNN, MTRNN, JordanCTRNN, RNNPB or GatedNet
     dead : array_like of int
         Indices into the model's unit numbering (``model.unit_groups()["all"]``).
 
@@ -65,6 +67,20 @@ def dead_units_copy(model, dead):
             )
         p["W_H"][:, idx[idx < nb]] = 0.0
         p["W_U"][:, idx[idx >= nb] - nb] = 0.0
+    elif "W_g2" in p:  # the gated network: io, memory, xi, g, xi_tilde, code (in that order)
+        allowed = np.concatenate([groups["xi"], groups["g"], groups["xi_tilde"]])
+        if not np.all(np.isin(idx, allowed)):
+            raise ValueError(
+                "the gated network's units that can die are xi, g and xi_tilde (the I/O, the "
+                "memory trace and the action code are not neurons of a layer)"
+            )
+        xi = idx[np.isin(idx, groups["xi"])] - groups["xi"][0]
+        g = idx[np.isin(idx, groups["g"])] - groups["g"][0]
+        xt = idx[np.isin(idx, groups["xi_tilde"])] - groups["xi_tilde"][0]
+        p["W_xi"][:, xi] = 0.0  # xi -> the factors of the lower gated net
+        p["W_m"][:, xi] = 0.0  # ... and, through its memory trace, -> the upper net
+        p["W_g2"][:, g] = 0.0  # g -> the factors of the lower gated net
+        p["W_out"][:, xt] = 0.0  # xi_tilde -> the velocity decoder
     elif "W" in p:  # leaky nets: one layer of units
         p["W"][:, idx] = 0.0
         if "W_out" in p:

@@ -2,9 +2,10 @@
 
 No paper compares these models; this experiment is the book's own. Every model of
 :data:`seqbook.compare.MODELS` (the self-organising memory of Araújo & Barreto 2002, the CTRNN,
-the Jordan-type CTRNN of Tani et al. 2008, the RNNPB and the MTRNN of Tani 2014) learns every
-task of :mod:`seqbook.tasks.benchmarks` with the same budget, and each (model, task) cell is
-measured the same way:
+the Jordan-type CTRNN of Tani et al. 2008, the RNNPB and the MTRNN of Tani 2014 — with plain
+sigmoid I/O and with the Kohonen-coded I/O of Tani 2014, §II-B — and the gated network of
+Droniou et al. 2014) learns every task of :mod:`seqbook.tasks.benchmarks` with the same budget,
+and each (model, task) cell is measured the same way:
 
 ``generation_error``
     closed loop from the first state, each sequence given its identity the model's way (two
@@ -43,9 +44,11 @@ single sequence) holds ``"not applicable: <reason>"``. ``winners`` names the mod
 generation error per task, ``left_out`` what the library does not offer yet.
 
 Budget (``budget`` metric): every gradient model gets the same full-batch Adam epochs, step
-size and training mix ratio, closed sequences over 2 laps, 32 recurrent units in total
-(CTRNN 32; Jordan and RNNPB 16 hidden + 16 context; MTRNN 20 fast + 8 slow, plus the I/O units),
-150 recognition steps. The memory stores each state in K = 3 neurons, depth D = 3.
+size and training mix ratio, closed sequences over 2 laps, about 32 hidden units (CTRNN 32;
+Jordan and RNNPB 16 hidden + 16 context; MTRNN 20 fast + 8 slow, plus the I/O units; the gated
+net 12 + 12 + 12 units and 2 × 24 factors), 150 recognition steps. The gated network is
+trained end to end like the others, not by the paper's four stages. The memory stores each
+state in K = 3 neurons, depth D = 3.
 
 Seeds: the cell of (model, task) uses seed ``spawn_seeds(seed, cells)[cell]`` for its initial
 weights, noise and faults; the sweep runs through :func:`seqbook.parallel.sweep`.
@@ -63,7 +66,8 @@ from seqbook.experiments import OURS, Result
 from seqbook.tasks import benchmarks
 
 DESCRIPTION = (
-    "Chapter 13: every model (self-organising memory, CTRNN, Jordan CTRNN, RNNPB, MTRNN) on the "
+    "Chapter 13: every model (self-organising memory, CTRNN, Jordan CTRNN, RNNPB, MTRNN, gated "
+    "net) on the "
     "common tasks — ambiguity, shared states, branching, handwriting, stochastic branching, a "
     "robot in the loop (the book's own comparison)"
 )
@@ -81,9 +85,7 @@ MEASURES: tuple[str, ...] = (
     "midway_start_error",
 )
 #: what the library does not offer yet (name -> reason), reported in ``left_out``
-LEFT_OUT: dict[str, str] = {
-    "gated": "the gated network of chapter 12 (seqbook.nn.gated): not yet in the library",
-}
+LEFT_OUT: dict[str, str] = {}
 FAULT_FRACTIONS = (0.05, 0.2)
 RECOGNITION_NOISE = 0.02
 WINDOW = 3
@@ -381,3 +383,73 @@ def _claims(res: Result) -> None:
         id="no_single_winner", source=OURS,
         criterion="the per-task winners of generation_error are not all one model",
     )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# reading the table (the chapter's sentences come from these, never from fixed text)
+# ---------------------------------------------------------------------------------------------
+#: measures where larger is better (the others: smaller is better)
+HIGHER_IS_BETTER = frozenset({"ambiguity_success", "recognition_accuracy"})
+
+
+def value(metrics: dict, measure: str, model: str, task: str):
+    """The number a table cell ranks by: the last σ of ``noise_robustness``, the 20 % of
+    ``fault_robustness``, the value itself otherwise; ``None`` for a marked cell."""
+    v = metrics[key(measure, model, task)]
+    if isinstance(v, str):
+        return None
+    if isinstance(v, (list, tuple)):
+        return float(v[-1])
+    return float(v)
+
+
+def ranking(metrics: dict, measure: str, task: str) -> list[str]:
+    """The models from best to worst on one measure of one task (marked cells left out)."""
+    vals = {m: value(metrics, measure, m, task) for m in MODEL_NAMES}
+    vals = {m: v for m, v in vals.items() if v is not None}
+    sign = -1.0 if measure in HIGHER_IS_BETTER else 1.0
+    return sorted(vals, key=lambda m: sign * vals[m])
+
+
+def table_rows(metrics: dict, measure: str) -> tuple[list[str], list[list]]:
+    """``(header, rows)`` of one measure: a row per task, a column per model; a marked cell
+    shows its mark ("cannot represent", "not applicable") without the reason."""
+    header = ["task"] + list(MODEL_NAMES)
+    rows = []
+    for t in TASK_NAMES:
+        row = [t]
+        for m in MODEL_NAMES:
+            v = metrics[key(measure, m, t)]
+            row.append(v.split(":")[0] if isinstance(v, str) else v)
+        rows.append(row)
+    return header, rows
+
+
+def reasons(metrics: dict) -> dict[str, str]:
+    """Every distinct reason of a marked cell -> the cells that carry it."""
+    out: dict[str, list[str]] = {}
+    for k, v in metrics.items():
+        if "[" in k and isinstance(v, str):
+            out.setdefault(v, []).append(k)
+    return {r: ", ".join(ks) for r, ks in out.items()}
+
+
+def verdicts(metrics: dict) -> list[str]:
+    """One sentence per task naming, from the measurements, the best model on generation, on
+    noise, on faults and on the midway start."""
+    lines = []
+    for t in TASK_NAMES:
+        parts = []
+        for q, what in (
+            ("generation_error", "generation"),
+            ("noise_robustness", f"noise σ = {metrics['noise_sigmas'][-1]:g}"),
+            ("fault_robustness", f"{int(100 * FAULT_FRACTIONS[-1])} % dead units"),
+            ("midway_start_error", "midway start"),
+            ("recognition_accuracy", "recognition"),
+        ):
+            order = ranking(metrics, q, t)
+            if order:
+                best = order[0]
+                parts.append(f"{what}: {best} ({value(metrics, q, best, t):.3g})")
+        lines.append(f"{t}: " + "; ".join(parts))
+    return lines
