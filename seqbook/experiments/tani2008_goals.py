@@ -107,9 +107,15 @@ LIFT_HEIGHT, MOVE_DISTANCE, FORWARD_DISTANCE = 0.03, 0.05, 0.02
 TAU, ALPHA = 10.0, 0.1
 #: η and the momentum of Eq. 4 for the weights
 LR, MOMENTUM = 4.0, 0.9
-#: η of Eq. 5 for the initial contexts. The loss is a mean over all sequences, but each initial
-#: context gets the error of its own sequence only (1/27 of a weight's share): with the weights'
-#: η they would hardly move within the book's epochs; this larger η is our choice
+#: η of Eq. 5 for the initial contexts: **our departure from the paper**, whose Eq. 4 and 5 share
+#: one η. (The loss is a mean over the sequences, so one η for both is exactly the paper's rule:
+#: a weight sums the errors of all 27 sequences, a context gets its own sequence's.) With the
+#: paper's equal η the contexts stay near 0.5 within the book's epochs — measured at 4000 epochs:
+#: all 27 within 0.43-0.55, MSE 0.0083, no goal reached — so the book uses a 50 times larger η.
+#: Its measured cost: each context also learns its sequence's object position (with the
+#: centre's contexts the success at the left / right positions is 1/3 each, with each position's
+#: own contexts 1, 1 and 2/3 at the left, centre and right; 3 trials per goal), which is why the
+#: position tests of the chapter fail
 LR_C0 = 200.0
 #: epochs (as a share of all) during which only the weights learn and the initial contexts stay
 #: at 0.5 (0: both learn from the start, as in the paper)
