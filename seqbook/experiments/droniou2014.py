@@ -88,14 +88,14 @@ N_RESAMPLE = 64
 SETTINGS = {
     "quick": dict(n_per_digit=3, sizes=(24, 48, 16, 24, 24), epochs=(2, 2, 2, 3),
                   rot_epochs=(2, 2, 2, 3), lasa_epochs=(2, 2, 2, 3), lasa_shapes=2,
-                  lasa_points=120, n_gen=2, lr=3e-3, dtype="float32"),
-    "book": dict(n_per_digit=20, sizes=(100, 300, 100, 100, 100), epochs=(5, 5, 5, 60),
-                 rot_epochs=(20, 20, 20, 200), lasa_epochs=(20, 20, 20, 200), lasa_shapes=6,
-                 lasa_points=200, n_gen=N_GENERATIONS, lr=3e-3, dtype="float32"),
+                  lasa_points=120, n_gen=2, lr=3e-3, lr_end=1e-3, dtype="float32"),
+    "book": dict(n_per_digit=20, sizes=(100, 300, 100, 100, 100), epochs=(5, 5, 5, 90),
+                 rot_epochs=(20, 20, 20, 200), lasa_epochs=(20, 20, 20, 120), lasa_shapes=6,
+                 lasa_points=200, n_gen=N_GENERATIONS, lr=3e-3, lr_end=3e-4, dtype="float32"),
     "paper": dict(n_per_digit=dg.N_PAPER, sizes=(100, 1000, 100, 100, 100),
                   epochs=(20, 20, 20, 300), rot_epochs=(50, 50, 50, 1000),
                   lasa_epochs=(50, 50, 50, 1000), lasa_shapes=6, lasa_points=200,
-                  n_gen=N_GENERATIONS, lr=1e-3, dtype="float64"),
+                  n_gen=N_GENERATIONS, lr=1e-3, lr_end=None, dtype="float64"),
 }  # fmt: skip
 
 
@@ -181,7 +181,7 @@ def train_network(kind: str, scale: str, seed: int) -> dict:
         raise ValueError(
             f"kind must be 'repertoire', 'ablation', 'rotation' or 'lasa', got {kind!r}"
         )
-    hist = train(net, x, lengths, index, epochs=epochs, lr=s["lr"], rng=rng)
+    hist = train(net, x, lengths, index, epochs=epochs, lr=s["lr"], lr_end=s["lr_end"], rng=rng)
     arrays, meta = net.to_checkpoint()
     return {"arrays": arrays, "meta": meta, "history": hist,
             "seconds": time.perf_counter() - t0}  # fmt: skip

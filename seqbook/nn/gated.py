@@ -1277,6 +1277,7 @@ def fine_tune(
     points: int = 1000,
     progress: bool = False,
     mix=0.0,
+    lr_end: float | None = None,
 ) -> np.ndarray:
     """Stage 4: every matrix on the velocity error, mini-batches of ~``points`` points.
 
@@ -1289,6 +1290,9 @@ def fine_tune(
         Each trajectory's row of ``model.codes``.
     mix : float
         Closed-loop mix during training (0: teacher forcing, the paper's).
+    lr_end : float, optional
+        Learning rate of the last epoch: the rate falls geometrically from ``lr`` to it (our
+        choice; default: constant ``lr``, as the paper).
 
     Returns
     -------
@@ -1306,7 +1310,11 @@ def fine_tune(
         from tqdm.auto import tqdm
 
         it = tqdm(it, desc="fine-tuning", leave=False)
+    if lr_end is not None:
+        lr_end = check_scalar("lr_end", lr_end, minimum=0.0, min_inclusive=False)
     for epoch in it:
+        if lr_end is not None and epochs > 1:
+            opt.lr = lr * (lr_end / lr) ** (epoch / (epochs - 1))
         tot, n = 0.0, 0
         for rows in trajectory_batches(lengths, rng, points):
             T = int(lengths[rows].max())
@@ -1333,6 +1341,7 @@ def train(
     rng: np.random.Generator | None = None,
     points: int = 1000,
     progress: bool = False,
+    lr_end: float | None = None,
 ) -> dict:
     """The paper's training, in order: autoencoders, gated autoencoder, upper net, fine-tuning.
 
@@ -1343,6 +1352,8 @@ def train(
     lr, optimizer
         The paper: SGD, lr 0.001, momentum 0.95; our default: Adam, lr 0.001 (our choice:
         it reaches the same error in far fewer epochs, which the book's time budget needs).
+    lr_end : float, optional
+        Final learning rate of the fine-tuning (see :func:`fine_tune`).
 
     Returns
     -------
@@ -1367,5 +1378,5 @@ def train(
                     model, x, lengths, index, ae["aux"], epochs=e[2], **kw
                 )
     if e[3]:
-        out["fine"] = fine_tune(model, x, lengths, index, epochs=e[3], **kw)
+        out["fine"] = fine_tune(model, x, lengths, index, epochs=e[3], lr_end=lr_end, **kw)
     return out
