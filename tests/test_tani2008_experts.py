@@ -144,3 +144,21 @@ def test_pantomime_hooks_cut_vision_and_take_the_object_away(result):
     ep_f = E.pantomime(m, frozen=True, T=40)
     frozen = np.asarray(ep_f.sensation)[0, 1:-1, :2]
     np.testing.assert_allclose(frozen, np.broadcast_to(E.centre_vision(), frozen.shape))
+
+
+def test_registered_and_the_exercise_checks_judge():
+    from seqbook.exercises import check
+    from seqbook.experiments import EXPERIMENTS
+    from seqbook.nn.experts import gates_from_errors
+
+    assert "tani2008_experts" in EXPERIMENTS
+    assert EXPERIMENTS.index("tani2008_experts") == EXPERIMENTS.index("tani2008_goals") + 1
+    from seqbook.exercises import ch06
+
+    right = gates_from_errors(ch06.ERRORS_061, ch06.SIGMA2_061)[1]
+    assert check("06.1", right, quiet=True).ok
+    wrong = check("06.1", gates_from_errors(ch06.ERRORS_061, ch06.SIGMA2_061)[3], quiet=True)
+    assert not wrong.ok and "count from 0" in str(wrong)
+    assert check("06.2", 0.001 / (2 * np.log(9)), quiet=True).ok
+    assert not check("06.2", 1e-3, quiet=True).ok
+    assert check("06.5", None, quiet=True).status == "not attempted"

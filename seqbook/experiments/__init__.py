@@ -43,6 +43,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "bptt_basics",  # chapter 03
     "attractors_chaos",  # chapter 04
     "tani2008_goals",  # chapter 05
+    "tani2008_experts",  # chapter 06
     "paine2005_evolution",  # chapter 07
     "tani2014_rnnpb",  # chapter 08
     "tani2014_language",  # chapter 09
