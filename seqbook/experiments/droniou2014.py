@@ -404,5 +404,5 @@ def _add_claims(res: Result) -> None:
         id="lasa_learned",
         source=OURS,
         criterion=f"mean shape error of noisy generations ≤ {LASA_ERROR_MAX_CM} cm "
-        "(shapes about 10 cm)",
+        "(the shapes are about 4.5 cm across)",
     )
