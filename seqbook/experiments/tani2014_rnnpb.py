@@ -443,6 +443,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
 
     res.arrays.update(
         history=hist,
+        train_beta=np.concatenate(
+            [np.full(st[0], st[2] if len(st) == 3 else 0.0) for st in s["schedule"]]
+        ),
         pb_learned=net.pb,
         demo_x=data["x"],
         demo_mask=data["mask"],
