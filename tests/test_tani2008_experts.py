@@ -122,7 +122,7 @@ def test_claims_do_not_hold_when_an_ingredient_is_broken(result):
     assert all(claims_with(**good).values())
     broken = {
         "all_tasks_after_session3": {"task_success_train": [1.0, 0.5, 1.0]},
-        "development_beats_batch": {"batch_task_success": [1.0, 1.0, 1.0]},
+        "development_beats_batch": {"batch_task_success": [1.0, 0.9, 0.9]},  # within the margin
         "batch_fails_tasks_2_3": {"batch_task_success": [1.0, 0.9, 0.0]},
         "several_experts_active": {"n_active_experts": 1},
         "gates_follow_primitives": {"primitive_gate_purity": 0.4},

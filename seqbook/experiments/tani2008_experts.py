@@ -97,6 +97,8 @@ LR_LOW, LR_HIGH = (0.01, 0.003, 0.003), 0.01
 ACTIVE_SHARE = 0.02
 #: where the object is put at step 1 of the pantomime runs: out of the hands' reach [m]
 AWAY_XY = (0.36, 0.19)
+#: how much more often (share of trials) the developmental robot must succeed than the batch one
+BEAT_MARGIN = 0.25
 #: hand-height thresholds [m] above the object's resting centre of one up-down cycle
 HAND_LOW, HAND_HIGH = 0.02, 0.04
 
@@ -465,10 +467,11 @@ def _add_claims(res: Result) -> None:
             "developmental": [round(float(v), 2) for v in tr[1:]],
             "batch": [round(float(v), 2) for v in ba[1:]],
         },
-        bool(tr[1] > ba[1] or tr[2] > ba[2]),
+        bool(tr[1] >= ba[1] + BEAT_MARGIN or tr[2] >= ba[2] + BEAT_MARGIN),
         id="development_beats_batch",
         source=f"{_TANI08}, §4.3; §6 (developmental tutoring)",
-        criterion="task_success_train > batch_task_success on task 2 or on task 3",
+        criterion=f"task_success_train >= batch_task_success + {BEAT_MARGIN} on task 2 or on "
+        "task 3 (one seed; 0.25 = 3 of the 12 trials of a task)",
     )
     res.add_claim(
         "Without the developmental scheme tasks 2 and 3 fail",
