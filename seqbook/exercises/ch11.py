@@ -98,9 +98,15 @@ def _entropy(answer):
         return True, f"h = {ref:.4f} bits: less than the 1 bit of the 50 % chain"
     if abs(h - c.entropy_rate()) < 1e-4:
         return False, "that is in nats (natural log); the exercise asks for bits"
-    rows = -np.nansum(np.where(c.P > 0, c.P * np.log2(np.where(c.P > 0, c.P, 1)), 0), axis=1)
-    if abs(h - rows.mean()) < 1e-4:
-        return False, "the rows are weighted equally; weight each by the chain's stationary π"
+    pi = c.stationary()
+    if abs(h - float(-(pi * np.log2(pi)).sum())) < 1e-4:
+        return False, (
+            "that is the entropy of where the object lies (of π); the rate asks how uncertain "
+            "the next place is given the current one"
+        )
+    right_row = c.P[2][c.P[2] > 0]
+    if abs(h - float(-(right_row * np.log2(right_row)).sum())) < 1e-4:
+        return False, "that is the entropy of the right place's row only; average over all rows"
     if abs(h - 1.0) < 1e-4:
         return False, "that is the 50 % chain's rate; one row of this chain is not a fair coin"
     return False, "that rate is " + ("too large" if h > ref else "too small")
@@ -108,22 +114,22 @@ def _entropy(answer):
 
 @exercise(
     "11.2",
-    "How often the 12.5 % chain finds the object on the right",
+    "How often the 12.5 % chain leaves the object on the left",
     section="The tutor: a Markov chain over three places",
     hints=("solve π = π P with Σ π = 1 (the left eigenvector of P for eigenvalue 1)",),
 )
 def _stationary(answer):
     from seqbook.tasks.markov import TUTORED
 
-    p = number(answer, "the stationary probability of 'right'")
+    p = number(answer, "the stationary probability of 'left'")
     pi = TUTORED["p12"].stationary()
-    if abs(p - pi[2]) < 1e-4:
+    if abs(p - pi[0]) < 1e-4:
         return True, f"π = {np.round(pi, 4).tolist()} (left, centre, right)"
     if abs(p - 1 / 3) < 1e-4:
         return False, "1/3 holds for the 50 % chain only; the 12.5 % chain is not symmetric"
-    if any(abs(p - q) < 1e-4 for q in pi[:2]):
+    if any(abs(p - q) < 1e-4 for q in pi[1:]):
         return False, "that is the share of another place (the states are left, centre, right)"
-    return False, "that share is " + ("too large" if p > pi[2] else "too small")
+    return False, "that share is " + ("too large" if p > pi[0] else "too small")
 
 
 @exercise(
