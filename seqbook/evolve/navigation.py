@@ -21,8 +21,9 @@ Our choices (the papers give none of these):
   along the corridors before it ended (at its furthest point); ``shaping = 0`` gives the
   papers' fitness exactly. The reported goal counts never include it. (Last session's
   tie-breaker was the deepest branch level entered, 0-3; with collisions ending the runs it is
-  flat for every robot that crashes before the first turn — almost every random network — so
-  evolution had nothing to climb.)
+  flat for every robot that crashes before the first turn — almost every random network. One
+  bottleneck run, seed 1, 40 generations × 40: 1 goal with the depth tie-breaker, 7 with this
+  one.)
 
 Our reading of the task (Tani, Nishimoto & Paine 2008, §5.1-5.2): the lower level must do
 "collision-free maneuvering", and Fig. 17 counts a collision with the walls as an outcome of its
