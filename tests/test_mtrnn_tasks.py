@@ -62,9 +62,9 @@ def test_counts_are_read_from_the_object_height():
 
 
 def test_an_unfinished_primitive_is_counted_as_aborted():
-    j = mt.judge(1, **_synthetic([1, 0.4, 1, 1]))  # one lift stops short of half the amplitude
+    j = mt.judge(1, **_synthetic([1, 0.52, 1, 1]))  # one lift stops short of 60 %
     assert j["aborted"].tolist() == [1] and j["success"].all()
-    j = mt.judge(1, **_synthetic([1, 0.2, 1, 1]))  # a twitch is no primitive at all
+    j = mt.judge(1, **_synthetic([1, 0.3, 1, 1]))  # a twitch is no primitive at all
     assert j["aborted"].tolist() == [0]
 
 

@@ -47,6 +47,7 @@ EXPERIMENTS: tuple[str, ...] = (
     "paine2005_evolution",  # chapter 07
     "tani2014_rnnpb",  # chapter 08
     "tani2014_language",  # chapter 09
+    "tani2014_mtrnn",  # chapter 10
     "tani2014_chaos",  # chapter 11
     "droniou2014",  # chapter 12
     "comparison",  # chapter 13

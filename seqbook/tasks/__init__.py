@@ -9,6 +9,7 @@
 ``seqbook.tasks.objects``          tutors of the objects scene (point / push / hit; Tani 2014)
 ``seqbook.tasks.language``         the 18 two-word sentences and their word coding (Tani 2014)
 ``seqbook.tasks.markov``           continuous tutoring by a Markov chain over places (Tani 2014 §III-D)
+``seqbook.tasks.mtrnn_tasks``      chapter 10's primitive chains and their judge (Tani 2014 §III-C)
 ``seqbook.tasks.minjerk``          minimum-jerk profiles and splines (Flash & Hogan 1985)
 ``seqbook.tasks.arm``              PUMA 560 trajectories (states ``[p; θ; τ]``)
 ``seqbook.tasks.araujo``           the trajectories of Araújo & Barreto (2002)

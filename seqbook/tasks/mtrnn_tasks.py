@@ -175,38 +175,48 @@ def primitive_symbols(label_names) -> tuple:
     return tuple(_PRIMITIVE_SYMBOL.get(n, n) for n in label_names)
 
 
-def _schmitt(x: np.ndarray, low: float, high: float):
-    """Per-step completion flags of high-then-low excursions, and aborted excursions.
+def _cycles(x: np.ndarray, rise: float, abort: float):
+    """Per-step completion flags of rise-and-fall cycles, and of aborted rises.
 
-    ``x`` (B, T). Returns ``done`` (B, T) True at the step an excursion that reached ``high``
-    falls back below ``low``, and ``aborted`` (B, T) True where one that passed
-    ``(low + high) / 2`` falls back below ``low`` without reaching ``high``.
+    ``x`` (B, T). A cycle is a rise of more than ``rise`` above the lowest value since the last
+    cycle, then a fall of more than ``rise`` below the highest value since (so a signal that
+    creeps between cycles is still read right). Returns ``done`` (B, T), True at the step a
+    cycle completes, and ``aborted`` (B, T), True where a rise of more than ``abort`` (but not
+    ``rise``) falls back by more than ``abort``.
     """
     B, T = x.shape
     up = np.zeros(B, bool)
-    mid = np.zeros(B, bool)
+    lo = x[:, 0].copy()  # while down: the base of the coming rise
+    hi = x[:, 0].copy()  # the highest point since the base (down) or since the rise (up)
     done = np.zeros((B, T), bool)
     aborted = np.zeros((B, T), bool)
-    half = 0.5 * (low + high)
     for t in range(T):
         xt = x[:, t]
-        mid |= xt > half
-        fall = xt < low
-        done[:, t] = up & fall
-        aborted[:, t] = mid & ~up & fall
-        up = (up | (xt > high)) & ~fall
-        mid &= ~fall
+        new_base = ~up & (xt < lo)
+        lo = np.where(new_base, xt, lo)
+        hi = np.where(new_base, xt, np.maximum(hi, xt))
+        rose = ~up & (xt - lo > rise)
+        fell = up & (hi - xt > rise)
+        gave_up = ~up & ~rose & (hi - lo > abort) & (hi - xt > abort)
+        done[:, t] = fell
+        aborted[:, t] = gave_up
+        up = (up | rose) & ~fell
+        restart = fell | gave_up
+        lo = np.where(restart, xt, lo)
+        hi = np.where(restart, xt, hi)
     return done, aborted
 
 
 def read_symbols(
-    obj_pos, events, held, *, hands=None, lengths=None, high: float = 0.5, low: float = 0.2
+    obj_pos, events, held, *, hands=None, lengths=None, rise: float = 0.6, abort: float = 0.45
 ):
     """The primitive symbols an episode shows, in order, read from the world's record.
 
-    A cyclic primitive (``UD``, ``LR``, ``FB``) counts when the object's displacement from its
-    start along z, +y or +x rises above ``high`` × its taught amplitude (``AMPLITUDES``) and
-    falls back below ``low`` × it; it is placed at the step it falls back. ``G`` and ``R`` are
+    A cyclic primitive (``UD``, ``LR``, ``FB``) counts when the object, along z, y or x, rises
+    by more than ``rise`` × its taught amplitude (``AMPLITUDES``) and falls back by as much; it
+    is placed at the step it falls back. Rises and falls are measured from the lowest and
+    highest points since the last cycle, not from the start: a dragged or set-down box creeps
+    by a few millimetres per cycle. ``G`` and ``R`` are
     the world's grasp and release onsets, ``CL`` its clap onsets, ``TL`` / ``TR`` a touch onset of
     one hand alone while nothing is held and no grasp follows within 5 steps (with ``hands``:
     and that hand is above the object's top half, a touch from above, not a side contact).
@@ -222,16 +232,16 @@ def read_symbols(
         Hand centres [m] (``episode.world["hands"]``).
     lengths : array_like of int, shape (B,), optional
         Steps that count per episode (default all).
-    high, low : float
-        Thresholds as shares of the amplitude.
+    rise, abort : float
+        Shares of the amplitude: a full cycle rises and falls by ``rise``; a rise by more than
+        ``abort`` that falls back without reaching ``rise`` is an unfinished primitive.
 
     Returns
     -------
     symbols : list of tuple of str
         One sequence per episode.
     aborted : ndarray of int, shape (B,)
-        Excursions that passed half-way to ``high`` and fell back without reaching it: a
-        primitive that did not finish.
+        Unfinished primitives (see ``abort``).
     """
     P = check_finite_array("obj_pos", obj_pos, ndim=3, shape=(None, None, 3))
     H = np.asarray(held, dtype=bool)
@@ -258,7 +268,7 @@ def read_symbols(
     aborted = np.zeros(B, int)
     for sym, axis in (("UD", 2), ("LR", 1), ("FB", 0)):
         a = AMPLITUDES[sym]
-        done, ab = _schmitt(d[..., axis], low * a, high * a)
+        done, ab = _cycles(d[..., axis], rise * a, abort * a)
         marks[sym] = done & valid
         aborted += (ab & valid).sum(1)
 
@@ -299,7 +309,7 @@ def _counts(symbols) -> dict:
 
 
 def judge(
-    task, *, obj_pos, events, held, sense, hands=None, lengths=None, high=0.5, low=0.2
+    task, *, obj_pos, events, held, sense, hands=None, lengths=None, rise=0.6, abort=0.45
 ) -> dict:
     """Did each episode perform ``task``? Judged from the world's record only.
 
@@ -310,7 +320,7 @@ def judge(
     Parameters
     ----------
     task : int
-    obj_pos, events, held, hands, lengths, high, low
+    obj_pos, events, held, hands, lengths, rise, abort
         As for :func:`read_symbols`.
     sense : array_like, shape (B, T, 10)
         The scaled sensations (the arm joints are its last 8 dims).
@@ -327,7 +337,7 @@ def judge(
     B = S.shape[0]
     T = min(S.shape[1], np.shape(held)[1])
     symbols, aborted = read_symbols(
-        obj_pos, events, held, hands=hands, lengths=lengths, high=high, low=low
+        obj_pos, events, held, hands=hands, lengths=lengths, rise=rise, abort=abort
     )
     L = np.full(B, T) if lengths is None else np.minimum(np.asarray(lengths, dtype=int), T)
     last = S[np.arange(B), L - 1]

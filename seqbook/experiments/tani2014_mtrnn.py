@@ -1,0 +1,606 @@
+"""Chapter 10: a functional hierarchy from multiple timescales (Tani 2014, §II-B and §III-C,
+after Yamashita & Tani 2008).
+
+The humanoid learns five tasks, each a chain of behaviour primitives (reach and grasp, up–down,
+left–right, forward–backward, clap, touch) from home and back, with the object at five positions
+2 cm apart. One MTRNN learns them all: slow context units (τ = 70; two of them hold the
+intention as their initial state), fast context units (τ = 5) and two softmax I/O groups
+(τ = 2) that read and predict the Kohonen codes of vision (6×6) and proprioception (8×8). The
+network acts in the world through :class:`seqbook.loop.SOMCoding` and the runner; every task is
+judged from the world's record (primitive sequence and repetition counts,
+:mod:`seqbook.tasks.mtrnn_tasks`), never from the network's prediction.
+
+Then: the measured timescales of slow and fast units; two novel tasks learned by retraining only
+the slow units' weights and two new intention rows (everything else frozen, and shown to be
+unchanged); the τ-ratio sweep of Fig. 12 (through :func:`seqbook.parallel.sweep`); noise on the
+slow units ("fluid compositionality").
+
+Choices the paper leaves open are module constants marked "our choice".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from seqbook import config
+from seqbook.analysis import timescales
+from seqbook.experiments import OURS, Result
+from seqbook.loop import SOMCoding, noise
+from seqbook.loop import run as run_loop
+from seqbook.nn import MTRNN, Adam, fit, init, next_step_batch
+from seqbook.robots import humanoid as hum
+from seqbook.robots.humanoid import HumanoidWorld
+from seqbook.tasks import mtrnn_tasks as mt
+from seqbook.tasks.positions import object_positions
+
+DESCRIPTION = (
+    "Chapter 10: an MTRNN with Kohonen-coded vision and proprioception learns five primitive "
+    "chains on the humanoid, composes two novel ones by retraining only its slow units, and the "
+    "τ ratio decides whether it can (Tani 2014, §III-C; Yamashita & Tani 2008)"
+)
+_TANI14 = "Tani 2014"
+
+#: Kohonen maps (paper: 6×6 vision, 8×8 proprioception, σ ≈ 0.01 in the paper's scaling)
+VISION_MAP, PROPRIO_MAP = (6, 6), (8, 8)
+#: softmax temperatures of the vision and proprioception codes: our choice, for our [0, 1]
+#: joints (the paper's σ ≈ 0.01 blurs our maps: decoding then mixes neighbouring postures)
+SIGMA = (0.001, 0.003)
+#: the map training (batch map, width 4 → 0.15 cells, rate 0.5 → 0.02): our choice
+SOM_EPOCHS, SOM_WIDTH = 300, (4.0, 0.15)
+#: unit counts: slow 20 (2 of them intention units), fast 30 (the text; Fig. 10 shows 60)
+N_SLOW, N_FAST, N_INTENTION = 20, 30, 2
+#: time constants (paper): I/O 2, fast 5, slow 70
+TAU_IO, TAU_FAST, TAU_SLOW = 2.0, 5.0, 70.0
+#: Adam step size and gradient-norm clip: our choice (the paper uses plain gradient descent)
+LR, CLIP = 0.02, 1.0
+#: share of the network's own prediction in its input during training (our choice, after the
+#: MTRNN literature's 0.9 : 0.1 mix of own prediction and target). We measured the alternatives
+#: at 1000-1500 epochs: fed the demonstration (0) or half of it (0.5), the network follows the
+#: sensed object position and ignores its intention; at 0.9 the intentions differ
+TRAIN_MIX = 0.9
+#: share of the network's own prediction in its input while it acts in the world (our choice:
+#: the same as in training)
+ACT_MIX = TRAIN_MIX
+#: standard deviation of the random initial intentions c0 (our choice: distinct starting
+#: intentions break the symmetry between the sequences; the paper does not say how c0 starts)
+C0_STD = 3.0
+#: float32 arithmetic for training and acting (our choice: about 1.6 × faster than float64)
+DTYPE = np.float32
+#: the world (our choice): a grasp tolerates a 15 mm gap between hand and box, a clap 15 mm
+#: between the hands, a touch 10 mm (the default world's 5-6 mm are finer than the 8 × 8
+#: proprioceptive code places the hands; the paper's robot had compliant hands); the hold lets
+#: go beyond 30 mm. ``task_success_default_world`` reports the same runs in the default world.
+WORLD = hum.WorldParams(grasp_tol=0.015, release_tol=0.03, clap_tol=0.015, touch_tol=0.01)
+#: steps the final posture is held after each demonstration (the robot must stay at home)
+HOLD = 10
+#: the τ ratios of Fig. 12 (τ_f = 5)
+RATIOS = (1.0, 2.0, 5.0, 10.0, 14.0)
+#: noise on the slow units' potentials in the perturbation test (our choice of size)
+SLOW_NOISE = 0.5
+
+#: the metric keys of :func:`run`
+METRICS: tuple[str, ...] = (
+    "train_rmse",
+    "task_success",
+    "task_success_per_task",
+    "task_success_default_world",
+    "slow_fast_timescale_ratio",
+    "tau_slow_measured",
+    "tau_fast_measured",
+    "novel_task_success",
+    "novel_train_rmse",
+    "frozen_max_change",
+    "ratio_sweep",
+    "perturbed_slow_count_error",
+    "perturbed_slow_aborted",
+    "perturbed_slow_success",
+    "n_epochs",
+    "n_novel_epochs",
+    "n_fast",
+)
+#: the claim ids of :func:`run`, in table order
+CLAIMS: tuple[str, ...] = (
+    "train_rmse",
+    "task_success",
+    "slow_is_slower",
+    "novel_tasks",
+    "frozen_unchanged",
+    "sweep_basic_flat",
+    "sweep_additional_rises",
+    "sweep_novel_fail_small_ratio",
+    "slow_noise_counts",
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# data
+# ---------------------------------------------------------------------------------------------
+def task_data(tasks, *, seed: int, positions=None, repeats: int = 1, T: int | None = None):
+    """Demonstrations of ``tasks`` at the layout's positions, each held at its final posture
+    until a common length.
+
+    Returns
+    -------
+    dict
+        ``sense`` (B, T, 10), ``task`` (B,), ``position`` (B,) index into the layout,
+        ``object_xy`` (B, 2) nominal positions, ``lengths`` (B,) the tutor's lengths, ``labels``
+        (B, T) primitive symbols (analysis only; ``""`` after the end), ``T``.
+    """
+    names, xy = object_positions(mt.LAYOUT, positions)
+    rng = config.rng(seed)
+    demos = [
+        mt.demonstrations(k, rng, positions=names, repeats=repeats, world_params=WORLD)
+        for k in tasks
+    ]
+    T = int(max(d.lengths.max() for d in demos) + HOLD) if T is None else int(T)
+    B = sum(d.sense.shape[0] for d in demos)
+    sense = np.empty((B, T, 10))
+    labels = np.full((B, T), "", dtype=object)
+    lengths, task, pos = [], [], []
+    row = 0
+    for k, d in zip(tasks, demos):
+        sym = np.array(mt.primitive_symbols(d.label_names), dtype=object)
+        for b, L in enumerate(d.lengths):
+            L = min(int(L), T)
+            sense[row, :L] = d.sense[b, :L]
+            sense[row, L:] = d.sense[b, L - 1]
+            labels[row, :L] = sym[d.labels[b, :L]]
+            lengths.append(L)
+            task.append(k)
+            pos.append(b // repeats)
+            row += 1
+    return {
+        "sense": sense,
+        "task": np.array(task),
+        "position": np.array(pos),
+        "object_xy": xy[np.array(pos)],
+        "lengths": np.array(lengths),
+        "labels": labels,
+        "T": T,
+    }
+
+
+def make_coding(sense, *, seed: int) -> SOMCoding:
+    """The two Kohonen maps trained on ``sense`` and frozen (6×6 vision, 8×8 proprioception)."""
+    return SOMCoding.fit(
+        sense,
+        rng=config.rng(seed),
+        n_epochs=SOM_EPOCHS,
+        shapes=(VISION_MAP, PROPRIO_MAP),
+        width=SOM_WIDTH,
+        sigma=SIGMA,
+    )
+
+
+def make_network(coding: SOMCoding, n_seq: int, *, ratio: float = TAU_SLOW / TAU_FAST,
+                 n_fast: int = N_FAST, seed: int = 0) -> MTRNN:  # fmt: skip
+    """The paper's MTRNN: I/O groups of the codes (τ 2), ``n_fast`` fast (τ 5) and 20 slow
+    (τ = ratio · 5) context units, 2 slow intention units with a learned initial state per
+    sequence, the level connectivity (slow and I/O not connected, vision and proprio apart)."""
+    net = MTRNN(
+        coding.out_groups,
+        n_fast=n_fast,
+        n_slow=N_SLOW,
+        tau_io=TAU_IO,
+        tau_fast=TAU_FAST,
+        tau_slow=ratio * TAU_FAST,
+        n_seq=n_seq,
+        dtype=DTYPE,
+        rng=config.rng(seed),
+    )
+    rng = config.rng(seed + 1)
+    net.params["c0"][:] = rng.normal(0.0, C0_STD, net.params["c0"].shape)
+    return net
+
+
+def _batch(coding: SOMCoding, sense, index):
+    return next_step_batch(coding.encode(sense), index=np.asarray(index))
+
+
+def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progress=False,
+          desc="training") -> np.ndarray:  # fmt: skip
+    """Train ``net`` on the codes of ``sense`` (KL per softmax group; Adam, clipped)."""
+    index = np.arange(len(sense)) if index is None else np.asarray(index)
+    return fit(
+        net,
+        _batch(coding, sense, index),
+        Adam(LR, clip=CLIP),
+        epochs,
+        loss_kwargs={"mix": TRAIN_MIX},
+        trainable=trainable,
+        progress=progress,
+        desc=desc,
+    )
+
+
+def decoded_rmse(net, coding, sense, index) -> float:
+    """RMS error of the decoded one-step predictions against the scaled sensations."""
+    X = coding.encode(sense)
+    y = net.forward(X[:, :-1], index=np.asarray(index), mix=TRAIN_MIX)["y"]
+    return float(np.sqrt(np.mean((coding.decode(y) - sense[:, 1:]) ** 2)))
+
+
+def slow_trainable(net: MTRNN, new_rows) -> dict:
+    """What the novel-task training may change: the slow units' incoming weights and biases
+    (the "higher network", our reading of the paper) and the intention rows ``new_rows``."""
+    g = net.groups()
+    W = np.zeros(net.params["W"].shape, bool)
+    W[g["slow"], :] = True
+    W &= net.W_mask.astype(bool)
+    b = np.zeros(net.N, bool)
+    b[g["slow"]] = True
+    c0 = np.zeros(net.params["c0"].shape, bool)
+    c0[np.asarray(new_rows)] = True
+    return {"W": W, "b": b, "c0": c0}
+
+
+def randomize_slow(net: MTRNN, *, seed: int) -> None:
+    """New random incoming weights (and zero biases) of the slow units, drawn as at
+    initialisation (std ``1 / sqrt(N)``): Fig. 12's additional training starts from them."""
+    g = net.groups()["slow"]
+    rng = config.rng(seed)
+    fresh = init.normal((len(g), net.N), 1.0 / np.sqrt(net.N), rng, net.dtype)
+    net.params["W"][g, :] = fresh * net.W_mask[g, :]
+    net.params["b"][g] = 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# acting in the world
+# ---------------------------------------------------------------------------------------------
+def act(net, coding, data, index, *, T: int | None = None, hooks=(), record_states=True,
+        world_params=None):  # fmt: skip
+    """Run the network in the humanoid world from intentions ``index`` at the rows' object
+    positions (``world_params``: default ``WORLD``); returns the episode."""
+    T = int(data["T"] - 1 if T is None else T)
+    params = WORLD if world_params is None else world_params
+    world = HumanoidWorld(len(index), object_xy=data["object_xy"], params=params)
+    agent = coding.agent(net, index=np.asarray(index), record_states=record_states, mix=ACT_MIX)
+    return run_loop(agent, world, T, hooks=hooks)
+
+
+def _restored(net, params: dict, n_seq: int):
+    """A copy of ``net`` with ``params`` (the network as the basic training left it)."""
+    base = net.copy()
+    for k, v in params.items():
+        base.params[k] = v.copy()
+    base.n_seq = n_seq
+    return base
+
+
+def judge_episode(ep, tasks) -> dict:
+    """Judge every robot of ``ep`` against its task (``tasks`` (B,)); world record only."""
+    tasks = np.asarray(tasks)
+    B = len(tasks)
+    success = np.zeros(B, bool)
+    count_error = np.zeros(B, int)
+    aborted = np.zeros(B, int)
+    symbols = [None] * B
+    for k in np.unique(tasks):
+        rows = np.flatnonzero(tasks == k)
+        j = mt.judge(
+            int(k),
+            obj_pos=ep.world["obj_pos"][rows],
+            events={e: v[rows] for e, v in ep.events.items()},
+            held=ep.events["held"][rows],
+            sense=ep.sensation[rows],
+            hands=ep.world["hands"][rows],
+        )
+        success[rows] = j["success"]
+        count_error[rows] = j["count_error"]
+        aborted[rows] = j["aborted"]
+        for r, s in zip(rows, j["symbols"]):
+            symbols[r] = s
+    return {"success": success, "count_error": count_error, "aborted": aborted,
+            "symbols": symbols}  # fmt: skip
+
+
+def measured_timescales(ep, net) -> dict:
+    """Autocorrelation times (e-folding, steps) of the slow and fast units' activity in ``ep``
+    (pooled over the robots, each run about its own mean, lags up to the run's length)."""
+    g = net.groups()
+    units = ep.agent["units"]  # (B, T, N)
+    slow, fast = units[..., g["slow"]], units[..., g["fast"]]
+    lag = units.shape[1] - 2
+    ts = timescales.autocorrelation_time(slow, max_lag=lag)
+    tf = timescales.autocorrelation_time(fast, max_lag=lag)
+    return {
+        "slow": float(np.nanmedian(ts)),
+        "fast": float(np.nanmedian(tf)),
+        "ratio": float(timescales.timescale_ratio(slow, fast, max_lag=lag)),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# one τ ratio, from scratch: the unit of the sweep
+# ---------------------------------------------------------------------------------------------
+def _sizes(scale: str) -> dict:
+    return {
+        "epochs": config.by_scale(30, 1500, 5000, scale),
+        "novel_epochs": config.by_scale(20, 600, 5000, scale),
+        "positions": config.by_scale(("0", "4"), None, None, scale),
+        "sweep_ratios": config.by_scale((1.0, 14.0), (2.0, 14.0), RATIOS, scale),
+        "sweep_repeats": config.by_scale(1, 1, 5, scale),
+        "noise_trials": config.by_scale(1, 2, 5, scale),
+    }
+
+
+def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = False,
+                    keep: bool = False) -> dict:  # fmt: skip
+    """Train the basic tasks at τ_s/τ_f = ``ratio`` from scratch, then the novel tasks with the
+    slow units re-randomised and only they trained; judge both in the world.
+
+    Returns plain numbers (a sweep task): ``basic_rmse``, ``additional_rmse``,
+    ``basic_success``, ``novel_success`` (per novel task), and with ``keep`` also the objects.
+    """
+    sz = _sizes(scale)
+    basic = task_data(mt.BASIC_TASKS, seed=seed, positions=sz["positions"])
+    coding = make_coding(basic["sense"], seed=seed + 1)
+    B = len(basic["task"])
+    net = make_network(coding, B, ratio=ratio, seed=seed + 2)
+    hist = train(net, coding, basic["sense"], sz["epochs"], progress=progress,
+                 desc=f"basic, τ ratio {ratio:g}")  # fmt: skip
+    basic_rmse = decoded_rmse(net, coding, basic["sense"], np.arange(B))
+    ep = act(net, coding, basic, np.arange(B))
+    jb = judge_episode(ep, basic["task"])
+    out = {
+        "ratio": float(ratio),
+        "basic_rmse": basic_rmse,
+        "basic_loss": float(hist[-1]),
+        "basic_success": float(jb["success"].mean()),
+    }
+    novel = task_data(mt.NOVEL_TASKS, seed=seed + 3, positions=sz["positions"])
+    before = {k: v.copy() for k, v in net.params.items()}
+    new = net.add_sequences(len(novel["task"]))
+    net.params["c0"][new] = config.rng(seed + 5).normal(0.0, C0_STD, (len(new), N_INTENTION))
+    randomize_slow(net, seed=seed + 4)
+    mask = slow_trainable(net, new)
+    nh = train(net, coding, novel["sense"], sz["novel_epochs"], index=new, trainable=mask,
+               progress=progress, desc=f"novel, τ ratio {ratio:g}")  # fmt: skip
+    out["additional_rmse"] = decoded_rmse(net, coding, novel["sense"], new)
+    out["additional_loss"] = float(nh[-1])
+    epn = act(net, coding, novel, new)
+    jn = judge_episode(epn, novel["task"])
+    out["novel_success"] = [float(jn["success"][novel["task"] == k].mean()) for k in mt.NOVEL_TASKS]
+    if keep:
+        out.update(
+            net=net, coding=coding, basic=basic, novel=novel, hist=hist, novel_hist=nh,
+            episode=ep, judged=jb, novel_episode=epn, novel_judged=jn, before=before,
+            mask=mask, new_rows=new,
+        )  # fmt: skip
+    return out
+
+
+def sweep_task(ratio: float, scale: str, seed: int) -> dict:
+    """One point of the τ-ratio sweep (a top-level function, so sweep workers import it)."""
+    out = basic_and_novel(ratio=ratio, scale=scale, seed=seed)
+    return {k: out[k] for k in ("ratio", "basic_rmse", "additional_rmse", "basic_success",
+                                "novel_success")}  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# the experiment
+# ---------------------------------------------------------------------------------------------
+def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int = 1,
+        scheduler=None, cache_dir=None) -> Result:  # fmt: skip
+    """Tani (2014, §III-C) at ``scale``; every behaviour judged in the humanoid world.
+
+    Sizes (quick / book / paper): basic training 30 / 1500 / 5000 epochs (paper 5000), novel
+    training 20 / 600 / 5000; positions 2 / 5 / 5; the τ-ratio sweep over {1, 14} / {2, 14} /
+    {1, 2, 5, 10, 14} with 1 / 1 / 5 repetitions (the book's ratio 14 is the main network);
+    noise trials 1 / 2 / 5 per task and position.
+    """
+    from seqbook.parallel import sweep
+
+    scale = config.check_scale(scale)
+    sz = _sizes(scale)
+    res = Result()
+    m, arr = res.metrics, res.arrays
+    ratio0 = TAU_SLOW / TAU_FAST
+
+    # 1-3. the main network: basic tasks, the world, the novel tasks
+    main = basic_and_novel(ratio=ratio0, scale=scale, seed=seed, progress=progress, keep=True)
+    net, coding, basic = main["net"], main["coding"], main["basic"]
+    B = len(basic["task"])
+    m["train_rmse"] = main["basic_rmse"]
+    m["task_success"] = main["basic_success"]
+    jb = main["judged"]
+    m["task_success_per_task"] = [float(jb["success"][basic["task"] == k].mean())
+                                  for k in mt.BASIC_TASKS]  # fmt: skip
+    # the same intentions in the default world (6 mm grasp, 5 mm clap and touch tolerances)
+    base_net = _restored(net, main["before"], B)
+    ep_default = act(base_net, coding, basic, np.arange(B), record_states=False,
+                     world_params=hum.WorldParams())  # fmt: skip
+    m["task_success_default_world"] = float(
+        judge_episode(ep_default, basic["task"])["success"].mean()
+    )
+    ts = measured_timescales(main["episode"], main["net"])
+    m["slow_fast_timescale_ratio"] = ts["ratio"]
+    m["tau_slow_measured"], m["tau_fast_measured"] = ts["slow"], ts["fast"]
+    m["novel_task_success"] = main["novel_success"]
+    m["novel_train_rmse"] = main["additional_rmse"]
+    before, mask = main["before"], main["mask"]
+    change = 0.0
+    for k, v in before.items():
+        now = net.params[k][: v.shape[0]] if k == "c0" else net.params[k]
+        frozen = ~mask[k][: v.shape[0]] if k in mask else np.ones(v.shape, bool)
+        change = max(change, float(np.abs(now - v)[frozen].max(initial=0.0)))
+    m["frozen_max_change"] = change
+    m["n_epochs"], m["n_novel_epochs"], m["n_fast"] = sz["epochs"], sz["novel_epochs"], N_FAST
+    ep = main["episode"]
+    g = net.groups()
+    arr.update(
+        history=main["hist"],
+        novel_history=main["novel_hist"],
+        teach_sense=basic["sense"],
+        teach_labels=basic["labels"].astype(str),
+        task=basic["task"],
+        position=basic["position"],
+        gen_sense=ep.sensation,
+        gen_fast=ep.agent["units"][..., g["fast"]],
+        gen_slow=ep.agent["units"][..., g["slow"]],
+        gen_success=jb["success"],
+        novel_teach_sense=main["novel"]["sense"],
+        novel_teach_labels=main["novel"]["labels"].astype(str),
+        novel_task=main["novel"]["task"],
+        novel_gen_sense=main["novel_episode"].sensation,
+        novel_gen_fast=main["novel_episode"].agent["units"][..., g["fast"]],
+        novel_gen_slow=main["novel_episode"].agent["units"][..., g["slow"]],
+        novel_gen_success=main["novel_judged"]["success"],
+        obj_pos=ep.world["obj_pos"],
+        joints=ep.world["q"],
+    )
+    res.model, res.coding = net, coding
+
+    # 4. slow-unit noise: repetition counts change, primitives still finish
+    rng = config.rng(seed + 10)
+    rows = np.tile(np.arange(B), sz["noise_trials"])
+    data = {"T": basic["T"], "object_xy": basic["object_xy"][rows]}
+    epn = act(base_net, coding, data, rows, hooks=[noise("slow", SLOW_NOISE, rng, what="u")],
+              record_states=False)  # fmt: skip
+    jn = judge_episode(epn, basic["task"][rows])
+    m["perturbed_slow_count_error"] = float(jn["count_error"].mean())
+    m["perturbed_slow_aborted"] = float((jn["aborted"] > 0).mean())
+    m["perturbed_slow_success"] = float(jn["success"].mean())
+    arr["noise_symbols"] = np.array([" ".join(s) for s in jn["symbols"]])
+
+    # 5. the τ-ratio sweep (Fig. 12)
+    tasks = []
+    seeds = config.spawn_seeds(seed, len(sz["sweep_ratios"]) * sz["sweep_repeats"])
+    i = 0
+    for r in sz["sweep_ratios"]:
+        for _ in range(sz["sweep_repeats"]):
+            if scale != "paper" and r == ratio0:
+                i += 1
+                continue  # the main network is this point
+            tasks.append({"ratio": float(r), "scale": scale, "seed": int(seeds[i])})
+            i += 1
+    done = sweep(sweep_task, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
+                 progress=progress, desc="τ ratio sweep")  # fmt: skip
+    if scale != "paper":
+        done.append({k: main[k] for k in ("ratio", "basic_rmse", "additional_rmse",
+                                          "basic_success", "novel_success")})  # fmt: skip
+    sweep_rows = []
+    for r in sz["sweep_ratios"]:
+        pts = [d for d in done if d["ratio"] == float(r)]
+        sweep_rows.append(
+            {
+                "ratio": float(r),
+                "basic_rmse": float(np.mean([d["basic_rmse"] for d in pts])),
+                "additional_rmse": float(np.mean([d["additional_rmse"] for d in pts])),
+                "basic_success": float(np.mean([d["basic_success"] for d in pts])),
+                "novel_success": [
+                    float(np.mean([d["novel_success"][j] for d in pts]))
+                    for j in range(len(mt.NOVEL_TASKS))
+                ],  # fmt: skip
+                "n": len(pts),
+            }
+        )
+    m["ratio_sweep"] = sweep_rows
+    _add_claims(res)
+    return res
+
+
+def _add_claims(res: Result) -> None:
+    m = res.metrics
+    src = f"{_TANI14}, §III-C"
+    res.add_claim(
+        "The basic tasks are learned to a small error",
+        0.009,
+        round(m["train_rmse"], 4),
+        m["train_rmse"] < 0.03,
+        id="train_rmse",
+        source=f"{src} (RMSE after 5000 epochs)",
+        criterion="decoded one-step RMSE of the scaled sensation < 0.03 (ours, [0, 1] joints)",
+    )
+    res.add_claim(
+        "Every task is performed at every object position, judged in the world",
+        "24 / 25",
+        round(m["task_success"], 3),
+        m["task_success"] >= 0.8,
+        id="task_success",
+        source=src,
+        criterion="share of task × position runs whose primitive sequence and counts, read from "
+        "the object and events, are the task's and that end at home ≥ 0.8",
+    )
+    r = m["slow_fast_timescale_ratio"]
+    res.add_claim(
+        "Slow context units change much more slowly than fast ones",
+        "slow units change slowly (Fig. 10, 11)",
+        round(r, 2),
+        bool(np.isfinite(r) and r > 2.0) or bool(r == np.inf),
+        id="slow_is_slower",
+        source=f"{src}, Fig. 10-11",
+        criterion="median e-folding time of the slow units' activity in the world / that of the "
+        "fast units > 2",
+    )
+    ns = m["novel_task_success"]
+    res.add_claim(
+        "Novel tasks 6 and 7 are composed by retraining only the slow network",
+        "both succeed",
+        ns,
+        all(s >= 0.8 for s in ns),
+        id="novel_tasks",
+        source=f"{src}, Fig. 11",
+        criterion="each novel task succeeds at ≥ 80 % of the positions, judged in the world",
+    )
+    res.add_claim(
+        "Fast, I/O and old intention parameters stay exactly as they were",
+        "only the higher network's weights change",
+        m["frozen_max_change"],
+        m["frozen_max_change"] == 0.0,
+        id="frozen_unchanged",
+        source=src,
+        criterion="max |Δ| over all frozen entries == 0",
+    )
+    rows = m["ratio_sweep"]
+    basic = [row["basic_rmse"] for row in rows]
+    add = {row["ratio"]: row["additional_rmse"] for row in rows}
+    res.add_claim(
+        "The basic-task error hardly depends on the τ ratio",
+        "almost constant",
+        [round(b, 4) for b in basic],
+        max(basic) < 1.5 * min(basic),
+        id="sweep_basic_flat",
+        source=f"{src}, Fig. 12",
+        criterion="max / min basic RMSE over the swept ratios < 1.5",
+    )
+    small = [a for rt, a in add.items() if rt < 5]
+    large = [a for rt, a in add.items() if rt >= 5]
+    rises = bool(small and large and min(small) > 1.2 * max(large))
+    res.add_claim(
+        "The additional-task error rises for ratios below 5",
+        "rises below 5",
+        {f"{k:g}": round(v, 4) for k, v in add.items()},
+        rises,
+        id="sweep_additional_rises",
+        source=f"{src}, Fig. 12",
+        criterion="every swept ratio < 5 has additional RMSE > 1.2 × the largest at ratio ≥ 5",
+    )
+    fail = [row for row in rows if row["ratio"] <= 2]
+    ok = [row for row in rows if row["ratio"] >= 5]
+    holds = (
+        bool(fail and ok)
+        and all(min(row["novel_success"]) < 0.8 for row in fail)
+        and all(min(row["novel_success"]) >= 0.8 for row in ok)
+    )
+    res.add_claim(
+        "With τ ratio 1 or 2 the novel tasks fail; with 5 or more they succeed",
+        "ratios 1-2 fail both novel tasks",
+        {f"{row['ratio']:g}": row["novel_success"] for row in rows},
+        holds,
+        id="sweep_novel_fail_small_ratio",
+        source=f"{src}, Fig. 12",
+        criterion="at every swept ratio ≤ 2 a novel task succeeds < 80 %, at every ratio ≥ 5 "
+        "both ≥ 80 %",
+    )
+    ce, ab = m["perturbed_slow_count_error"], m["perturbed_slow_aborted"]
+    res.add_claim(
+        "Noise on the slow units changes repetition counts by about one, while every primitive "
+        "still finishes",
+        "counts ±1, primitives intact",
+        {"count_error": round(ce, 3), "aborted_share": round(ab, 3)},
+        0.0 < ce <= 1.5 and ab <= 0.2,
+        id="slow_noise_counts",
+        source=OURS + f" (after {src}: fluid compositionality)",
+        criterion="0 < mean |count − taught| ≤ 1.5 and ≤ 20 % of runs with an unfinished primitive",
+    )

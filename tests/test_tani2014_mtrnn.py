@@ -1,0 +1,178 @@
+"""Chapter 10's experiment (Tani 2014 §III-C): the MTRNN with Kohonen-coded I/O in the world."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seqbook.experiments import Result, check_declared
+from seqbook.experiments import tani2014_mtrnn as E
+from seqbook.tasks import mtrnn_tasks as mt
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return E.run("quick", seed=0, progress=False)
+
+
+def test_run_returns_the_declared_metrics_and_claims(quick):
+    check_declared(E, quick)
+    m = quick.metrics
+    assert 0.0 <= m["task_success"] <= 1.0 and np.isfinite(m["train_rmse"])
+    assert len(m["novel_task_success"]) == 2
+    assert [r["ratio"] for r in m["ratio_sweep"]] == [1.0, 14.0]
+    assert quick.arrays["gen_slow"].shape[-1] == E.N_SLOW
+    assert quick.arrays["gen_fast"].shape[-1] == E.N_FAST
+
+
+def test_the_network_has_the_papers_levels(quick):
+    net = quick.model
+    g = net.groups()
+    assert len(g["vision"]) == 36 and len(g["proprio"]) == 64 and len(g["slow"]) == 20
+    assert net.tau_io == 2 and net.tau_fast == 5 and net.tau_slow == 70
+    assert net.c0_units.tolist() == g["slow"][:2].tolist()
+    W = net.params["W"]
+    assert np.all(W[np.ix_(g["io"], g["slow"])] == 0) and np.all(W[np.ix_(g["slow"], g["io"])] == 0)
+    assert np.all(W[np.ix_(g["vision"], g["proprio"])] == 0)
+
+
+def test_novel_training_changes_only_the_slow_network(quick):
+    """The frozen entries are bit for bit what they were; the slow rows did change."""
+    assert quick.metrics["frozen_max_change"] == 0.0
+    net = quick.model
+    g = net.groups()
+    mask = E.slow_trainable(net, [net.n_seq - 1])
+    assert mask["W"][g["slow"]].any() and not mask["W"][g["fast"]].any()
+    assert not mask["W"][g["io"]].any() and mask["c0"].sum() == net.params["c0"].shape[1]
+
+
+def test_noise_on_the_slow_units_reaches_the_network():
+    """The noise hook perturbs the slow potentials (and nothing else) of the running agent."""
+    import seqbook.loop as L
+    from seqbook.robots.humanoid import HumanoidWorld
+
+    data = E.task_data([4], seed=0, positions=["2"])
+    coding = E.make_coding(data["sense"], seed=1)
+    net = E.make_network(coding, 1, seed=2)
+    quiet = E.act(net, coding, data, [0], T=15)
+    loud = E.act(net, coding, data, [0], T=15,
+                 hooks=[L.noise("slow", 1.0, np.random.default_rng(0), what="u")])  # fmt: skip
+    g = net.groups()
+    diff = np.abs(quiet.agent["units"] - loud.agent["units"])
+    # before the first step only the slow potentials are perturbed; the fast units feel it
+    # through their weights, far less
+    assert diff[:, 0][:, g["slow"]].max() > 0.05
+    assert diff[:, 0][:, g["fast"]].max() < 0.1 * diff[:, 0][:, g["slow"]].max()
+    assert isinstance(HumanoidWorld(1), HumanoidWorld)
+
+
+def test_timescales_are_measured_from_activity():
+    """A slow and a fast leaky unit driven by noise: the measured ratio is about the τ ratio."""
+
+    class _Ep:  # the parts of an episode measured_timescales reads
+        pass
+
+    class _Net:
+        def groups(self):
+            return {"slow": np.array([0]), "fast": np.array([1])}
+
+    rng = np.random.default_rng(0)
+    T, B = 400, 8
+    u = np.zeros((B, T, 2))
+    for t in range(1, T):
+        u[:, t] = u[:, t - 1] * (1 - 1 / np.array([40.0, 4.0])) + rng.normal(size=(B, 2)) * 0.1
+    ep = _Ep()
+    ep.agent = {"units": u}
+    ts = E.measured_timescales(ep, _Net())
+    assert 5 < ts["ratio"] < 15 and ts["slow"] > ts["fast"]
+
+
+def _metrics(**over):
+    m = {k: 0.0 for k in E.METRICS}
+    m.update(
+        train_rmse=0.01,
+        task_success=0.92,
+        slow_fast_timescale_ratio=6.0,
+        novel_task_success=[1.0, 0.8],
+        frozen_max_change=0.0,
+        ratio_sweep=[
+            {"ratio": 1.0, "basic_rmse": 0.01, "additional_rmse": 0.05, "novel_success": [0, 0.2]},
+            {"ratio": 2.0, "basic_rmse": 0.011, "additional_rmse": 0.04, "novel_success": [0.4, 0]},
+            {"ratio": 5.0, "basic_rmse": 0.01, "additional_rmse": 0.02, "novel_success": [1, 1]},
+            {"ratio": 14.0, "basic_rmse": 0.01, "additional_rmse": 0.018, "novel_success": [1, 1]},
+        ],
+        perturbed_slow_count_error=0.8,
+        perturbed_slow_aborted=0.05,
+    )
+    m.update(over)
+    return m
+
+
+def _sweep(**change):
+    rows = [dict(r) for r in _metrics()["ratio_sweep"]]
+    for r in rows:
+        for k, f in change.items():
+            r[k] = f(r)
+    return rows
+
+
+@pytest.mark.parametrize(
+    ("over", "fails"),
+    [
+        ({"train_rmse": 0.08}, "train_rmse"),
+        ({"task_success": 0.6}, "task_success"),
+        ({"slow_fast_timescale_ratio": 1.1}, "slow_is_slower"),
+        ({"novel_task_success": [1.0, 0.2]}, "novel_tasks"),
+        ({"frozen_max_change": 1e-9}, "frozen_unchanged"),
+        ({"ratio_sweep": _sweep(basic_rmse=lambda r: 0.01 * r["ratio"])}, "sweep_basic_flat"),
+        ({"ratio_sweep": _sweep(additional_rmse=lambda r: 0.02)}, "sweep_additional_rises"),
+        ({"ratio_sweep": _sweep(novel_success=lambda r: [1, 1])}, "sweep_novel_fail_small_ratio"),
+        ({"perturbed_slow_count_error": 0.0}, "slow_noise_counts"),
+        ({"perturbed_slow_aborted": 0.6}, "slow_noise_counts"),
+    ],
+)
+def test_each_claim_fails_when_its_ingredient_fails(over, fails):
+    good = Result(metrics=_metrics())
+    E._add_claims(good)
+    assert good.all_hold, [c["id"] for c in good.claims if not c["holds"]]
+    bad = Result(metrics=_metrics(**over))
+    E._add_claims(bad)
+    assert [c["id"] for c in bad.claims if not c["holds"]] == [fails]
+
+
+def test_a_network_that_ignores_its_intention_fails_the_tasks():
+    """All intentions equal (one c0 for every task): at most one task's sequence can come out,
+    so the world's judge cannot pass the five tasks."""
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["2"])
+    coding = E.make_coding(data["sense"], seed=1)
+    net = E.make_network(coding, 5, seed=2)
+    net.params["c0"][:] = 0.0
+    ep = E.act(net, coding, data, np.arange(5), record_states=False)
+    j = E.judge_episode(ep, data["task"])
+    assert j["success"].sum() <= 1
+
+
+def test_exercise_answers():
+    from seqbook.exercises import ch10 as X
+    from seqbook.exercises import check
+    from seqbook.robots.humanoid.events import count_cycles
+
+    d2 = ((X.PROTOTYPES_10_2 - X.X_10_2) ** 2).sum(-1)
+    q = np.exp(-d2 / X.SIGMA_10_2)
+    right = {
+        "10.1": 13892,
+        "10.2": q / q.sum(),
+        "10.3": X.TAU_10_3,
+        "10.4": (1 - 1 / 70) ** 50,
+        "10.5": "a",
+        "10.6": int(count_cycles(X.height_10_6(), X.LOW_10_6, X.HIGH_10_6)),
+    }
+    for ex, a in right.items():
+        assert check(ex, a, quiet=True).ok, ex
+    assert right["10.6"] == 4
+    wrong = {"10.1": 22500, "10.2": [1 / 3] * 3, "10.3": 9.0, "10.4": 0.001, "10.5": "b",
+             "10.6": 5}  # fmt: skip
+    for ex, a in wrong.items():
+        out = check(ex, a, quiet=True)
+        assert not out.ok, ex
+    assert not check("10.1", None, quiet=True).ok
