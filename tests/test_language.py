@@ -196,3 +196,16 @@ def test_input_noise_is_drawn_from_the_rng_and_only_where_asked():
     with pytest.raises(ValueError, match="input_noise"):
         nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
                      input_noise=-0.1, rng=np.random.default_rng(0))  # fmt: skip
+
+
+def test_loss_kwargs_reach_each_module_as_fit_passes_them():
+    a, b, ba, bb = _pair()
+    mix = np.array([0.0, 0.5, 0.5, 1.0])
+    h = nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 15, pairs=PAIRS, k_b=0.0,
+                     loss_kwargs=({}, {"mix": mix}))  # fmt: skip
+    a2, b2, _, _ = _pair()
+    hb = nn.fit(b2, bb, nn.Adam(0.02), 15, loss_kwargs={"mix": mix})
+    assert np.array_equal(h[:, 1], hb)
+    with pytest.raises(TypeError, match="pair of dicts"):
+        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.0,
+                     loss_kwargs={"mix": 0.5})  # fmt: skip

@@ -29,6 +29,14 @@ sentences with the same verb and different objects (``synonym_distance_ratio``).
 scale the whole experiment is repeated for the 3 held-out sets, and once with 8 sentences removed
 (``REMOVED_8``).
 
+Measured (seed 0, ``book``, 6000 epochs; 29 min on a heavily loaded 2-core machine, about 10 min of
+CPU): RMSE 0.0029 (linguistic) and 0.024 (behavioural), both at or below the paper's; the bound
+PBs agree within 0.001; but 0 / 14 bound and 1 / 4 unbound sentences are carried out, and from
+its own learned PBs the behavioural module carries out only 4 / 18 (its closed loop drifts off
+the demonstrations); recognised PBs lie 0.1-0.5 per unit from the learned ones; probes 0.83
+(verb) and 0.61 (object), synonym ratio 0.73. The claims on success, the grid and the synonyms do
+not hold at this budget.
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
@@ -94,6 +102,18 @@ TORQUE_WEIGHT = 0.2
 MOTOR_WEIGHT = 3.0
 #: input noise of the behavioural module in training (our choice; scaled units)
 INPUT_NOISE = 0.02
+#: share of its own prediction the behavioural module reads on the motor dims (wheel speeds, arm
+#: angle) in training: in the world these are echoes of its own commands (our choice)
+MOTOR_MIX = 0.0
+
+
+def motor_mix(beta: float = MOTOR_MIX) -> np.ndarray:
+    """Per-input mix (26,) of the behavioural module's training: ``beta`` on dims 23-25."""
+    m = np.zeros(BEHAV_SIZES["n_x"])
+    m[23:26] = beta
+    return m
+
+
 N_STEPS = 150
 PROBE_MIN = 0.9
 SYNONYM_RATIO_MAX = 0.5
@@ -201,8 +221,9 @@ def train(
         opt_l.lr = opt_b.lr = lr
         hist.append(
             nn.fit_bound(ling, beh, batch_l, batch_b, opt_l, opt_b, epochs, pairs=pairs,
-                         k_b=k_b, input_noise=(0.0, input_noise), rng=g, callback=cb,
-                         progress=progress is True)
+                         k_b=k_b, input_noise=(0.0, input_noise), rng=g,
+                         loss_kwargs=({}, {"mix": motor_mix()}) if MOTOR_MIX else None,
+                         callback=cb, progress=progress is True)
         )  # fmt: skip
     return ling, beh, np.concatenate(hist), bound
 

@@ -463,6 +463,7 @@ def fit_bound(
     k_b: float,
     input_noise=0.0,
     rng: np.random.Generator | None = None,
+    loss_kwargs=None,
     callback=None,
     progress: bool = False,
     desc: str = "bound training",
@@ -500,6 +501,9 @@ def fit_bound(
         regulariser for acting in closed loop). Default 0: the batches as given.
     rng : numpy.random.Generator
         Needed when ``input_noise`` is not 0.
+    loss_kwargs : (dict, dict), optional
+        Extra keyword arguments of ``a.loss_and_grad`` and ``b.loss_and_grad`` (e.g.
+        ``({}, {"mix": beta})`` to feed some of ``b``'s own predictions back in training).
     callback : callable, optional
         ``callback(epoch, loss_a, loss_b)`` after each epoch; returning ``True`` stops.
     progress : bool
@@ -560,6 +564,11 @@ def fit_bound(
         x = batch.inputs + rng.normal(0.0, s, batch.inputs.shape)
         return Batch(x, batch.targets, batch.mask, batch.index, batch.weights)
 
+    if loss_kwargs is None:
+        loss_kwargs = ({}, {})
+    if not (isinstance(loss_kwargs, (tuple, list)) and len(loss_kwargs) == 2
+            and all(isinstance(k, dict) for k in loss_kwargs)):  # fmt: skip
+        raise TypeError(f"loss_kwargs must be a pair of dicts (for a, for b), got {loss_kwargs!r}")
     history = np.empty((epochs, 2))
     it = range(epochs)
     if progress:
@@ -568,9 +577,13 @@ def fit_bound(
         it = tqdm(it, desc=desc, leave=False)
     n = 0
     for epoch in it:
-        kw = dict(loss_kwargs={}, keys=None, masks={}, epoch=epoch)
-        history[epoch, 0] = _update(a, noisy(batch_a, sig[0]), optimizer=opt_a, **kw)
-        history[epoch, 1] = _update(b, noisy(batch_b, sig[1]), optimizer=opt_b, **kw)
+        kw = dict(keys=None, masks={}, epoch=epoch)
+        history[epoch, 0] = _update(
+            a, noisy(batch_a, sig[0]), optimizer=opt_a, loss_kwargs=loss_kwargs[0], **kw
+        )
+        history[epoch, 1] = _update(
+            b, noisy(batch_b, sig[1]), optimizer=opt_b, loss_kwargs=loss_kwargs[1], **kw
+        )
         if ia.size and k_b > 0:
             # binding (Tani 2014, §III-B): Δρ_L += k_b (p_B − p_L), Δρ_B += k_b (p_L − p_B)
             p_a, p_b = a.pb[ia], b.pb[ib]
