@@ -176,3 +176,26 @@ def test_exercise_answers():
         out = check(ex, a, quiet=True)
         assert not out.ok, ex
     assert not check("10.1", None, quiet=True).ok
+
+
+def test_every_hint_points_to_a_section_of_the_chapter():
+    import json
+    from pathlib import Path
+
+    from seqbook import exercises
+
+    nb = json.loads(
+        Path(__file__).parents[1].joinpath("chapters/10_multiple_timescales.ipynb").read_text()
+    )
+    heads = [
+        line.lstrip("#").strip()
+        for c in nb["cells"]
+        if c["cell_type"] == "markdown"
+        for line in "".join(c["source"]).splitlines()
+        if line.startswith("#")
+    ]
+    ids = exercises.registered(10)
+    assert len(ids) >= 5
+    for ex_id in ids:
+        sec = exercises.get(ex_id).section
+        assert any(sec in h for h in heads), (ex_id, sec)

@@ -134,7 +134,7 @@ def _tau_check(answer):
 @exercise(
     "10.4",
     "How far back a slow unit remembers its error",
-    section="BPTT with time constants",
+    section="The MTRNN: three levels, three time constants",
     hints=(
         "by Eq. 7 a unit passes the share (1 − 1/τ) of its delta error one step back to "
         "itself; over k steps that is (1 − 1/τ)^k",
@@ -183,7 +183,7 @@ def _sweep_check(answer):
 @exercise(
     "10.6",
     "Count the up–down primitives the world shows",
-    section="Judging a task in the world",
+    section="The tasks, and how the world judges them",
     hints=(
         "a cycle counts when the height rises above the high threshold and then falls below "
         "the low one (a Schmitt trigger)",
