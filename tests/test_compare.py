@@ -48,7 +48,7 @@ def test_half_a_lap_off_takes_the_wrong_lobe_at_every_crossing(eight):
 
 def test_transition_error_of_known_paths():
     t = B.stochastic_branching()
-    left, right = B._lobe(-1, B.LOBE_STATES), B._lobe(+1, B.LOBE_STATES)
+    left, right = B.lobe(-1, B.LOBE_STATES), B.lobe(+1, B.LOBE_STATES)
     alternating = np.concatenate([left, right] * 6)[None]
     # P̂ = [[0, 1], [1, 0]] against [[.5, .5], [.75, .25]]: TV 0.5 and 0.25
     assert M.transition_error(t, alternating) == pytest.approx(0.375)

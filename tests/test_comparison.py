@@ -109,3 +109,74 @@ def test_claims_fail_when_their_ingredient_is_broken(result):
 def test_bad_scale():
     with pytest.raises(ValueError, match="scale"):
         C.settings("huge")
+
+
+# --------------------------------------------------------------------------- the exercises
+def test_exercise_sections_exist_in_the_chapter():
+    import json
+    from pathlib import Path
+
+    from seqbook import exercises
+
+    path = Path(__file__).resolve().parents[1] / "chapters" / "13_models_side_by_side.ipynb"
+    heads = [
+        line.lstrip("#").strip()
+        for cell in json.loads(path.read_text())["cells"]
+        if cell["cell_type"] == "markdown"
+        for line in "".join(cell["source"]).splitlines()
+        if line.startswith("#")
+    ]
+    ids = exercises.registered(13)
+    assert len(ids) >= 5
+    for ex_id in ids:
+        assert any(exercises.get(ex_id).section in h for h in heads), ex_id
+
+
+def test_exercise_checks_accept_the_right_answers_and_explain_wrong_ones(result):
+    from seqbook import compare, nn
+    from seqbook.exercises import ch13, check
+
+    ch13.use(result)
+    f20 = {
+        n: result.metrics[C.key("fault_robustness", n, "figure_eight")][1] for n in C.MODEL_NAMES
+    }
+    worst = max(f20, key=f20.get)
+
+    class Elman(compare.NetAdapter):
+        name = "elman_x"
+
+        def build(self, task, rng):
+            return nn.CTRNN(task.dim, 8, task.dim, tau=1.0, n_seq=task.n_seq, c0_units=[0], rng=rng)
+
+        def fault_units(self):
+            return self.model.unit_groups()["hidden"]
+
+    class Leaky(Elman):
+        name = "leaky_x"
+
+        def build(self, task, rng):
+            return nn.CTRNN(task.dim, 8, task.dim, tau=2.0, n_seq=task.n_seq, c0_units=[0], rng=rng)
+
+    right = {"13.1": 1210, "13.2": 0.375, "13.3": worst, "13.4": "c", "13.5": Elman, "13.6": "b"}
+    for ex_id, ans in right.items():
+        assert check(ex_id, ans, quiet=True).ok, ex_id
+    wrong = [
+        ("13.1", 1186, "initial states"),
+        ("13.1", 1176, "biases"),
+        ("13.2", 0.75, "half the sum"),
+        ("13.2", 0.5, "one row"),
+        ("13.4", "a", "not A"),
+        ("13.5", Leaky, "every τ must be 1"),
+        ("13.6", "d", "not D"),
+    ]
+    other = next(n for n in C.MODEL_NAMES if n != worst)
+    wrong.append(
+        ("13.3", other, "with 20 % dead units" if other != min(f20, key=f20.get) else "most robust")
+    )
+    for ex_id, ans, words in wrong:
+        out = check(ex_id, ans, quiet=True)
+        assert not out.ok and words in out.message, (ex_id, out.message)
+        assert str(right[ex_id]) not in out.message or ex_id in ("13.4", "13.6"), (
+            ex_id,
+            out.message,
+        )

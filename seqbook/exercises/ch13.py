@@ -10,24 +10,28 @@ _STATE: dict = {}
 
 
 def use(result) -> None:
-    """Give the checks the chapter's comparison result (``seqbook.experiments.comparison``)."""
+    """Give the checks the chapter's measurements: the Result of
+    ``seqbook.experiments.comparison.run`` or the dict of ``comparison.run_task("figure_eight")``."""
     from seqbook.experiments import Result
+    from seqbook.experiments import comparison as C
 
-    if not isinstance(result, Result) or "winners" not in result.metrics:
+    metrics = result.metrics if isinstance(result, Result) else result
+    need = [C.key("fault_robustness", m, "figure_eight") for m in C.MODEL_NAMES]
+    if not isinstance(metrics, dict) or any(k not in metrics for k in need):
         raise TypeError(
-            "use() expects the Result of seqbook.experiments.comparison.run(...), got "
-            f"{type(result).__name__}"
+            "use() expects the Result of seqbook.experiments.comparison.run(...) or the dict of "
+            f"comparison.run_task('figure_eight', ...), got {type(result).__name__}"
         )
-    _STATE["result"] = result
+    _STATE["metrics"] = metrics
 
 
-def _result():
-    if "result" not in _STATE:
+def _metrics():
+    if "metrics" not in _STATE:
         raise ValueError(
             "the check reads the chapter's measurements: run the experiment cell, which calls "
             "ex13.use(result), first"
         )
-    return _STATE["result"]
+    return _STATE["metrics"]
 
 
 # --------------------------------------------------------------------------- 13.1
@@ -109,10 +113,9 @@ def _tv_check(answer):
 def _fault_check(answer):
     from seqbook.experiments import comparison as C
 
-    res = _result()
+    m = _metrics()
     if not isinstance(answer, str) or answer.strip() not in C.MODEL_NAMES:
         raise ValueError(f"answer with a model name, one of {list(C.MODEL_NAMES)}, got {answer!r}")
-    m = res.metrics
     f20 = {n: m[C.key("fault_robustness", n, "figure_eight")][1] for n in C.MODEL_NAMES}
     worst = max(f20, key=f20.get)
     name = answer.strip()

@@ -237,6 +237,25 @@ def cell(model: str, task: str, scale: str, seed: int) -> dict:
     return out
 
 
+def cell_seeds(seed: int = 0) -> dict[tuple[str, str], int]:
+    """The seed of every (model, task) cell of :func:`run` (``spawn_seeds`` in table order)."""
+    cells = [(m, t) for t in TASK_NAMES for m in MODEL_NAMES]
+    return dict(zip(cells, config.spawn_seeds(seed, len(cells))))
+
+
+def run_task(task: str, scale: str = "book", seed: int = 0) -> dict:
+    """The metrics of one task's column for every model, as :func:`run` measures them (the
+    same seeds), without the other tasks: ``{"<measure>[model][task]": value}``."""
+    if task not in TASK_NAMES:
+        raise ValueError(f"unknown task {task!r}: expected one of {list(TASK_NAMES)}")
+    seeds = cell_seeds(seed)
+    out = {}
+    for m in MODEL_NAMES:
+        o = cell(m, task, scale, seeds[(m, task)])
+        out.update({key(q, m, task): o[q] for q in MEASURES})
+    return out
+
+
 def _winners(res: Result) -> dict:
     win = {}
     for t in TASK_NAMES:

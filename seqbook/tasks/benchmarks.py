@@ -58,6 +58,7 @@ __all__ = [
     "figure_eight",
     "goal_branching",
     "handwriting",
+    "lobe",
     "make",
     "puma_figure_eight",
     "puma_world",
@@ -403,7 +404,7 @@ LOBE_P = ((0.5, 0.5), (0.75, 0.25))
 LOBE_STATES = 12
 
 
-def _lobe(side: int, n: int) -> np.ndarray:
+def lobe(side: int, n: int = LOBE_STATES) -> np.ndarray:
     """One loop of ``n`` states from the hub (0.5, 0.5) round the left (-1) or right (+1) lobe,
     a circle of radius 0.2 through the hub; the hub itself is state 0."""
     ang = 2 * np.pi * np.arange(n) / n
@@ -441,7 +442,7 @@ def stochastic_branching(n_paths: int = 4, n_laps: int = 8, seed: int = 0,
     n_laps = check_int("n_laps", n_laps, 2)
     chain = MarkovChain(P, states=["left", "right"])
     lobes = chain.sample(n_laps, n_paths, rng=config.rng(seed))
-    loops = [_lobe(-1, LOBE_STATES), _lobe(+1, LOBE_STATES)]
+    loops = [lobe(-1, LOBE_STATES), lobe(+1, LOBE_STATES)]
     seqs = np.stack([np.concatenate([loops[k] for k in row] + [loops[0][:1]]) for row in lobes])
     tips = np.array([[0.1, 0.5], [0.9, 0.5]])
     return _make(
