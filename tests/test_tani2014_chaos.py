@@ -88,6 +88,19 @@ def test_transition_statistics_on_known_sequences():
     assert np.isnan(C.transition_stats([np.array([0, 1, 0])])["p_right_centre"])
 
 
+def test_spearman():
+    x = np.array([1.0, 2.0, 3.0, 4.0])
+    assert C.spearman(x, x**3) == pytest.approx(1.0)
+    assert C.spearman(x, -x) == pytest.approx(-1.0)
+    assert C.spearman([1, 2, 2, 3], [1, 3, 2, 4]) == pytest.approx(0.9486832980505138)
+    assert np.isnan(C.spearman([1, 2], [1, 2])) and np.isnan(C.spearman(x, np.ones(4)))
+
+
+def test_lesion_counts_a_stall_apart(result):
+    m = result.metrics
+    assert 0 <= m["lesion_periodic"] + m["lesion_stalled_fraction"] <= 1 + 1e-12
+
+
 def test_imagery_is_the_closed_loop_and_the_lesion_holds(small):
     demos, coding, model = small
     u0 = np.asarray(model.initial_state(index=[0, 1]).u)
@@ -147,8 +160,11 @@ def test_claims_fail_when_an_ingredient_is_broken(result):
         subnet_projection_fast_mean=0.0010,
         mle_slow_tau50=-0.0001,
         mle_slow_tau20=-0.005,
-        lesion_periodic=1.0,
+        lesion_periodic=0.95,
+        lesion_stalled_fraction=0.05,
         symbolic_entropy_rate=0.97,
+        chaos_entropy_correlation=0.8,
+        n_networks_correlated=9,
     )
     ok = _broken(result, **good)
     assert ok.all_hold, [c["id"] for c in ok.claims if not c["holds"]]
@@ -164,6 +180,8 @@ def test_claims_fail_when_an_ingredient_is_broken(result):
         "tau_lowers_mle": dict(mle_slow_tau20=0.0),
         "tau_mle_negative": dict(mle_slow_tau50=0.0005),
         "lesion_periodic": dict(lesion_periodic=0.3),  # chaos survives the lesion
+        "lesion_stops_switching": dict(lesion_periodic=0.3, lesion_stalled_fraction=0.2),
+        "chaos_goes_with_switching": dict(chaos_entropy_correlation=-0.1),
         "entropy_rate": dict(symbolic_entropy_rate=0.1),  # a nearly deterministic sequence
     }
     for cid, change in cases.items():

@@ -32,7 +32,9 @@ I/O coding for its MTRNN chapters. What is run, per trained network:
    conditional slow MLE is ``mle_slow_tau50`` / ``mle_slow_tau20``.
 6. **Lesion**: the slow units' potentials held at the values they have after ``LESION_AT``
    steps of imagery (activations constant, as the paper's "forced to a constant value");
-   ``lesion_periodic`` is the fraction of lesioned imagery runs that are periodic or stalled.
+   ``lesion_periodic`` is the fraction of lesioned imagery runs whose transitions are periodic
+   (a stalled run, which stops carrying, does not count; ``lesion_stalled_fraction`` counts
+   those).
 7. **Symbolic dynamics**: ``symbolic_entropy_rate`` is the entropy rate (bits per transition,
    ``h = H(next | now)`` of the pooled transition counts) of the generated transitions of the
    50 % networks, against the tutor's chain (1 bit).
@@ -132,6 +134,8 @@ METRICS: tuple[str, ...] = (
     "mle_fast_tau20",
     "stalled_fraction",
     "lesion_stalled_fraction",
+    "chaos_entropy_correlation",
+    "n_networks_correlated",
     "transitions_per_run",
     "train_loss",
     "steps_per_sequence",
@@ -152,7 +156,9 @@ CLAIMS: tuple[str, ...] = (
     "tau_lowers_mle",
     "tau_mle_negative",
     "lesion_periodic",
+    "lesion_stops_switching",
     "entropy_rate",
+    "chaos_goes_with_switching",
 )
 
 
@@ -429,6 +435,27 @@ def trained_model(result: Result) -> MTRNN:
     return MTRNN.from_checkpoint(arrays, json.loads(str(result.arrays["model_meta"])))
 
 
+def spearman(x, y) -> float:
+    """Spearman's rank correlation (average ranks for ties); NaN for fewer than 3 pairs or a
+    constant input."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.size < 3 or x.size != y.size:
+        return float("nan")
+
+    def rank(v):
+        order = np.argsort(v, kind="stable")
+        r = np.empty(v.size)
+        r[order] = np.arange(v.size, dtype=float)
+        for u in np.unique(v):  # ties get their mean rank
+            r[v == u] = r[v == u].mean()
+        return r
+
+    rx, ry = rank(x), rank(y)
+    if np.ptp(rx) == 0 or np.ptp(ry) == 0:
+        return float("nan")
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
 def _network_mean(runs: list, key: str) -> tuple[float, float, np.ndarray]:
     """Mean over networks of each network's mean exponent, the share of networks with a positive
     one, and the per-network means."""
@@ -484,7 +511,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
             [r["p_right_centre"] for r in runs])  # fmt: skip
     lp = np.concatenate([r["lesion_periodic"] for r in main])
     ls = np.concatenate([r["lesion_stalled"] for r in main])
-    m["lesion_periodic"] = float(np.mean(lp | ls))
+    m["lesion_periodic"] = float(np.mean(lp & ~ls))
     m["lesion_stalled_fraction"] = float(np.mean(ls))
     C = sum(r["counts"] for r in main)
     m["symbolic_entropy_rate"] = count_entropy_rate(C)
@@ -503,6 +530,19 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
     res.arrays["model_meta"] = np.array(first["model_meta"])
     res.arrays["counts_lesion"] = np.stack([r["lesion_counts"] for r in main])
     res.arrays["entropy_rate_networks"] = np.array([r["entropy_rate"] for r in main])
+    # chaos and irregular choices across every network trained on the 50 % chain
+    mle = list(res.arrays["subnet_conditional_slow_networks"])
+    ent = list(res.arrays["entropy_rate_networks"])
+    for tau in TAU_SWEEP:
+        runs = by[("50", tau, "tau")]
+        res.arrays[f"entropy_rate_tau{int(tau)}_networks"] = np.array(
+            [r["entropy_rate"] for r in runs])  # fmt: skip
+        mle += list(res.arrays[f"mle_slow_tau{int(tau)}_networks"])
+        ent += list(res.arrays[f"entropy_rate_tau{int(tau)}_networks"])
+    mle, ent = np.array(mle), np.array(ent)
+    ok = np.isfinite(mle) & np.isfinite(ent)
+    m["chaos_entropy_correlation"] = spearman(mle[ok], ent[ok])
+    m["n_networks_correlated"] = int(ok.sum())
     _add_claims(res)
     m["seconds"] = time.perf_counter() - t_start
     return res
@@ -581,12 +621,19 @@ def _add_claims(res: Result) -> None:
         f"{t50:+.6f}, {t20:+.6f}", bool(t50 < 0 and t20 < 0), id="tau_mle_negative",
         source=SOURCE, criterion="mle_slow_tau50 < 0 and mle_slow_tau20 < 0",
     )  # fmt: skip
-    lp = m["lesion_periodic"]
+    lp, ls = m["lesion_periodic"], m["lesion_stalled_fraction"]
     res.add_claim(
         "Slow units held constant: only periodic transition sequences remain",
-        "simple periodic sequences", f"{lp:.2f} periodic or stalled "
-        f"({m['lesion_stalled_fraction']:.2f} stalled)", lp >= LESION_MIN, id="lesion_periodic",
-        source=SOURCE, criterion=f"lesion_periodic ≥ {LESION_MIN}",
+        "simple periodic sequences", f"{lp:.2f} periodic ({ls:.2f} stalled: no transitions)",
+        lp >= LESION_MIN, id="lesion_periodic", source=SOURCE,
+        criterion=f"lesion_periodic ≥ {LESION_MIN} (runs with ≥ {MIN_VISITS} visits whose "
+        f"period explains ≥ {PERIODIC_FRACTION:.0%})",
+    )  # fmt: skip
+    res.add_claim(
+        "Slow units held constant: the aperiodic switching stops (periodic, or no transitions)",
+        "—", f"{lp + ls:.2f} periodic or stalled", lp + ls >= LESION_MIN,
+        id="lesion_stops_switching", source=OURS,
+        criterion=f"lesion_periodic + lesion_stalled_fraction ≥ {LESION_MIN}",
     )  # fmt: skip
     h, h0 = m["symbolic_entropy_rate"], m["tutored_entropy_rate"]
     res.add_claim(
@@ -595,4 +642,13 @@ def _add_claims(res: Result) -> None:
         f"{h:.3f} vs {h0:.3f} bits per transition",
         bool(np.isfinite(h) and abs(h - h0) <= ENTROPY_TOL), id="entropy_rate", source=OURS,
         criterion=f"|symbolic_entropy_rate − tutored| ≤ {ENTROPY_TOL} bits",
+    )  # fmt: skip
+    r = m["chaos_entropy_correlation"]
+    res.add_claim(
+        "Across networks, a more chaotic slow level goes with more irregular choices",
+        "— (the paper's reading of its MLE and lesion results)",
+        f"Spearman ρ = {r:.2f} over {m['n_networks_correlated']} networks",
+        bool(np.isfinite(r) and r > 0.5), id="chaos_goes_with_switching", source=OURS,
+        criterion="Spearman correlation of conditional slow MLE and entropy rate > 0.5 over the "
+        "50 % networks of τ_s = 100, 50 and 20",
     )  # fmt: skip
