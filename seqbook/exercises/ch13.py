@@ -144,9 +144,9 @@ _MC = {
     },
     "13.6": {
         "a": "the memory does store the hub; the crossing of the eight is such a state too",
-        "b": "it stores each shown path as one open sequence: recall follows the path it is in "
-        "and stops at its end; nothing in it holds the probabilities of the branches, so beyond "
-        "the shown paths it has nothing to continue with",
+        "b": "at the hub it sends the successor whose stored context matches the present delay "
+        "line: the same context gives the same branch every time, and no probability of a "
+        "branch is stored anywhere, so it can replay a fixed lobe pattern but never draw one",
         "c": "noise is not the reason: the error is measured on clean runs",
         "d": "its neurons are enough: N = 2 K × the stored states",
     },
