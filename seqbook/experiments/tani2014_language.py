@@ -35,7 +35,9 @@ PBs agree within 0.001; but 0 / 14 bound and 1 / 4 unbound sentences are carried
 its own learned PBs the behavioural module carries out only 4 / 18 (its closed loop drifts off
 the demonstrations); recognised PBs lie 0.1-0.5 per unit from the learned ones; probes 0.83
 (verb) and 0.61 (object), synonym ratio 0.73. The claims on success, the grid and the synonyms do
-not hold at this budget.
+not hold at this budget. Measured once with ``MOTOR_MIX = 0.5`` (the motor dims half fed back
+from the module's own prediction in training; off by default): 1 / 14 bound, 1 / 4 unbound, 7 / 18
+from the learned PBs, probes 0.83 and 0.39, synonym ratio 0.84 — no better in what it claims.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
@@ -103,7 +105,8 @@ MOTOR_WEIGHT = 3.0
 #: input noise of the behavioural module in training (our choice; scaled units)
 INPUT_NOISE = 0.02
 #: share of its own prediction the behavioural module reads on the motor dims (wheel speeds, arm
-#: angle) in training: in the world these are echoes of its own commands (our choice)
+#: angle) in training: in the world these are echoes of its own commands (our choice: off; see
+#: the module docstring for the one measurement with 0.5)
 MOTOR_MIX = 0.0
 
 
