@@ -54,6 +54,9 @@ def test_transition_error_of_known_paths():
     assert M.transition_error(t, alternating) == pytest.approx(0.375)
     still = np.full((1, 50, 2), 0.5)
     assert M.transition_error(t, still) == 1.0
+    # a run that leaves the drawing has no visits from there on, even if it swings back across
+    gone = np.concatenate([left, right, np.full((3, 2), -4.0), left, right, left])[None]
+    assert [v.tolist() for v in M.branch_visits(t, gone)] == [[0, 1]]
     with pytest.raises(ValueError, match="not a stochastic task"):
         M.transition_error(B.figure_eight(), still)
 

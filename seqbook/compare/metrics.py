@@ -120,12 +120,16 @@ def ambiguity_success(task: BenchmarkTask, generated, index, t0: int = 0,
     return ok, checked
 
 
-def branch_visits(task: BenchmarkTask, generated) -> list[np.ndarray]:
+def branch_visits(
+    task: BenchmarkTask, generated, radius: float = 0.15, off: float = 0.25
+) -> list[np.ndarray]:
     """Stochastic tasks: the branches each generated path visited, in order.
 
-    A state is in branch ``k`` when it is nearer to ``task.branch_states[k]`` than half the
-    distance between the two closest branch states (judged components, range units); a visit
-    is a run of consecutive states in one branch.
+    A state is in branch ``k`` when it lies within ``radius`` (judged components, range units)
+    of ``task.branch_states[k]``; a visit is a run of consecutive states in one branch. The
+    radius is about one step of the task's paths, so that a run that swings across the drawing
+    does not count its chance passes as visits; and a path that leaves the drawing (a state
+    farther than ``off`` from every state of the task) has no visits from there on.
 
     Returns
     -------
@@ -137,9 +141,11 @@ def branch_visits(task: BenchmarkTask, generated) -> list[np.ndarray]:
     g = check_finite_array("generated", generated, ndim=3, shape=(None, None, task.dim))
     bs, sp, J = task.branch_states, span(task), task.judge
     d = np.linalg.norm(((g[:, :, None] - bs[None, None]) / sp)[..., J], axis=-1)
-    pair = np.linalg.norm(((bs[:, None] - bs[None]) / sp)[..., J], axis=-1)
-    radius = 0.5 * pair[np.triu_indices(len(bs), 1)].min()
     near = np.where(d.min(-1) < radius, d.argmin(-1), -1)  # (B, T)
+    states = task.sequences.reshape(-1, task.dim)
+    d_all = np.linalg.norm(((g[:, :, None] - states[None, None]) / sp)[..., J], axis=-1)
+    gone = np.cumsum(d_all.min(-1) > off, axis=1) > 0  # from the first state off the drawing
+    near[gone] = -1
     out = []
     for row in near:
         # a visit starts where a path enters a branch (from outside, or from another branch)
