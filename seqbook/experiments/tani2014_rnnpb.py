@@ -9,7 +9,10 @@ An ``RNNPB(11, 50, 70, 2)`` learns two ball plays of the humanoid tutor from its
   the centre, lift it, let it fall).
 
 As in the paper, each play is one demonstration of six cycles with its own PB vector ``σ(ρ)``,
-learned with the weights by BPTT. Then, all judged in the simulated world:
+learned with the weights by BPTT. (Two demonstrations sharing one PB start from the same state
+but strike the ball at different steps, as the tutor's timing varies; no deterministic network
+predicts both, and with two the training error stalled near 0.007, most of it at the onsets of
+strokes.) Then, all judged in the simulated world:
 
 1. **generation** — the network acts from each learned PB in closed loop through the world (it
    senses the world, its predicted joints are the arm targets) and the world's events over the
