@@ -333,7 +333,7 @@ def count_entropy_rate(C) -> float:
     rows = C.sum(axis=1, keepdims=True)
     with np.errstate(divide="ignore", invalid="ignore"):
         P = np.where(C > 0, C / np.where(rows > 0, rows, 1.0), 1.0)
-    return float(-(C * np.log2(P)).sum() / total)
+    return float(-(C * np.log2(P)).sum() / total) + 0.0  # + 0.0: no "-0.0" for a cycle
 
 
 # ---------------------------------------------------------------------------------------------
