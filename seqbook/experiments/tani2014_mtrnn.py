@@ -51,7 +51,10 @@ SOM_EPOCHS, SOM_WIDTH = 300, (4.0, 0.15)
 N_SLOW, N_FAST, N_INTENTION = 20, 30, 2
 #: time constants (paper): I/O 2, fast 5, slow 70
 TAU_IO, TAU_FAST, TAU_SLOW = 2.0, 5.0, 70.0
-#: Adam step size and gradient-norm clip: our choice (the paper uses plain gradient descent)
+#: Adam step size and gradient-norm clip: our choice (the paper uses plain gradient descent).
+#: Measured at `paper` scale (seed 0, 5000 epochs): the loss falls to 0.08 by epoch 4200 and
+#: then climbs again (0.71 at 5000; decoded RMSE 0.029, 13 / 25 tasks in the world); a smaller
+#: or decaying rate for long runs is the next thing to try
 LR, CLIP = 0.02, 1.0
 #: share of the network's own prediction in its input during training (our choice, after the
 #: MTRNN literature's 0.9 : 0.1 mix of own prediction and target). We measured the alternatives
