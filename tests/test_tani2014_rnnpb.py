@@ -117,6 +117,9 @@ def test_the_switch_verdict_needs_the_pb_and_the_grasp():
     neutral = np.full((21, 2), 0.5)
     v = E.switch_verdict(_fake_episode(neutral, 18), learned, 5)
     assert not v["switched"] and v["delay"] is None
+    # the PB already nearer play 2's at the nudge (it drifted there before): not switched by it
+    v = E.switch_verdict(_fake_episode(path, grasp_at=18), learned, perturb_at=15)
+    assert v["delay"] == 0 and not v["in_play_1"] and not v["switched"]
 
 
 @pytest.fixture(scope="module")

@@ -51,6 +51,17 @@ paper's training error). ``book`` trains 20 000 epochs (what fits beside the clo
 the chapter's 15 minutes: about 4 minutes of the experiment on a quiet 2-core machine),
 ``paper`` the published 50 000.
 
+Measured (seed 0, ``book``; 5.8 min of CPU, 53 min of wall time on a 2-core machine shared at a
+load average near 20): teacher-forced RMSE 0.0045 (paper < 0.0003), PB separation 4.5,
+recognition 6/6 from vision, play 2 regenerated in the world (grasps, lifts and drops), play 1
+not (the pushing hand stops short of the ball and never strikes: in closed loop the network
+does not produce the stroke's first step, which nothing it senses announces), and so neither the
+switch out of rolling nor the rolling control holds: fed the errors of a robot that does not
+roll, the online regression moves the PB out of play 1's within 40 steps without any nudge
+(it saturates near (1, 1)), and the robot grasps at step 41, before the nudge at 60.
+``window_sweep`` = [None, None, 9] (a window of 60 steps: PB nearer play 2's 9 steps after the
+nudge, with a grasp, from a robot that was not rolling).
+
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
 gradient descent; the world, the hands and the tutor are simulated.
@@ -324,9 +335,10 @@ def switching_run(net, n_steps: int, *, window=30, passes=50, lr=0.1, perturb_at
 
 
 def switch_verdict(ep, pb_learned: np.ndarray, perturb_at) -> dict:
-    """Switched: PB nearer play 2's learned PB than play 1's at the end and a grasp in the world
-    after ``perturb_at`` (0 if None). ``delay``: steps from ``perturb_at`` until the PB first
-    became nearer play 2's (None if never)."""
+    """Switched out of play 1: the PB nearer play 1's learned PB than play 2's at ``perturb_at``
+    (0 if None; a PB already nearer play 2's before the nudge has not been switched by it),
+    nearer play 2's at the end, and a grasp in the world after ``perturb_at``. ``delay``: steps
+    from ``perturb_at`` until the PB first became nearer play 2's (None if never)."""
     pb = ep.agent["pb"][0]  # (T, 2)
     d = np.linalg.norm(pb[:, None, :] - pb_learned[None], axis=-1)
     nearer_2 = d[:, 1] < d[:, 0]
@@ -334,8 +346,9 @@ def switch_verdict(ep, pb_learned: np.ndarray, perturb_at) -> dict:
     grasp = bool(np.asarray(ep.events["grasp"])[0, t0:].any())
     after = np.flatnonzero(nearer_2[t0:])
     delay = int(after[0]) if after.size else None
-    return {"switched": bool(nearer_2[-1] and grasp), "delay": delay, "grasp": grasp,
-            "nearer_2": nearer_2}  # fmt: skip
+    in_play_1 = bool(not nearer_2[t0])
+    return {"switched": bool(in_play_1 and nearer_2[-1] and grasp), "delay": delay,
+            "grasp": grasp, "nearer_2": nearer_2, "in_play_1": in_play_1}  # fmt: skip
 
 
 def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
@@ -532,7 +545,8 @@ def _add_claims(res: Result) -> None:
         m["switch_happened"],
         id="perturbation_switches",
         source="Tani 2014, §III-A, Fig. 4",
-        criterion="PB nearer play 2's learned PB at the end and a grasp event after the nudge",
+        criterion="PB nearer play 1's learned PB at the nudge, nearer play 2's at the end, "
+        "and a grasp event after the nudge",
     )
     res.add_claim(
         "Without the nudge the robot keeps rolling",
