@@ -62,6 +62,13 @@ roll, the online regression moves the PB out of play 1's within 40 steps without
 ``window_sweep`` = [None, None, 9] (a window of 60 steps: PB nearer play 2's 9 steps after the
 nudge, with a grasp, from a robot that was not rolling).
 
+Measured (seed 0, ``paper``: ``python -m seqbook reproduce tani2014_rnnpb --scale paper``; 10.9 min
+of CPU, 70 min of wall time at a load average of 8-25): RMSE 0.0025, PB separation 1.5,
+recognition 5/10, neither play regenerated in the world, no switch (the PB was already nearer
+play 2's at the nudge: the run's verdict, made before the in-play-1 condition was added, read
+"switched, delay 0"), no rolling control; ``window_sweep`` = [None, None, 18]. More epochs lowered
+the training error but did not give a network that rolls the ball in closed loop.
+
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
 gradient descent; the world, the hands and the tutor are simulated.
