@@ -124,3 +124,27 @@ def spawn_seeds(seed: int, n: int) -> list[int]:
         raise ValueError(f"n must be >= 0, got {n}")
     children = np.random.SeedSequence(int(seed)).spawn(int(n))
     return [int(c.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for c in children]
+
+
+def one_blas_thread():
+    """A context manager that runs its body with one BLAS (and OpenMP) thread.
+
+    Experiments train with it, for two reasons. The products of these small networks run faster
+    without threads, and, more importantly, a multi-threaded BLAS sums a matrix product in an
+    order that depends on the number of threads: in float32, and in any chaotic training run, that
+    last-bit difference grows until two machines with the same seed reach different networks.
+    Under one thread the summation order is fixed, so a seed gives the same result whatever the
+    machine's core count or ``OMP_NUM_THREADS`` (the same BLAS library assumed).
+
+    >>> import numpy as np
+    >>> with one_blas_thread():
+    ...     float(np.ones((2, 2)) @ np.ones(2) @ np.ones(2))
+    4.0
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError as exc:  # pragma: no cover - threadpoolctl is in environment.txt
+        raise ImportError(
+            "seqbook.config.one_blas_thread needs threadpoolctl (pip install -r environment.txt)"
+        ) from exc
+    return threadpool_limits(limits=1)

@@ -78,3 +78,15 @@ def test_spawn_seeds_are_deterministic_distinct_and_prefix_stable():
 def test_spawn_seeds_rejects_bad_input(seed, n, exc):
     with pytest.raises(exc):
         config.spawn_seeds(seed, n)
+
+
+def test_one_blas_thread_limits_and_restores_the_blas_pool():
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    before = [p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
+    with config.one_blas_thread():
+        inside = [
+            p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"
+        ]
+        assert inside and all(n == 1 for n in inside)
+    after = [p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
+    assert after == before

@@ -47,7 +47,6 @@ Random streams: the weights from ``seed``; the tutor's variation of session ``k`
 
 from __future__ import annotations
 
-import contextlib
 import time
 
 import numpy as np
@@ -172,14 +171,6 @@ def make_model(seed: int = 0, *, sigma2: float = SIGMA2, n_experts: int = N_EXPE
     )
 
 
-def _one_thread():
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover
-        return contextlib.nullcontext()
-    return threadpool_limits(1)
-
-
 def train_levels(
     model: ExpertHierarchy,
     sense: np.ndarray,
@@ -209,7 +200,7 @@ def train_levels(
         ``"low"`` and ``"high"`` loss histories.
     """
     batch = next_step_batch(sense)
-    with _one_thread():
+    with config.one_blas_thread():
         h_low = fit(
             model.lower,
             batch,
@@ -262,7 +253,7 @@ def act(model, task_idx, object_xy, *, T: int = T_STEPS, hooks=(), record_states
     B = max(xy.shape[0], idx.size)
     xy = np.broadcast_to(xy, (B, 2))
     agent = humanoid_agent(model, index=idx, record_states=record_states)
-    with _one_thread():
+    with config.one_blas_thread():
         return run_loop(agent, hum.HumanoidWorld(B, object_xy=xy), T, hooks=hooks)
 
 
@@ -290,7 +281,7 @@ def teaching_session(model, seed: int, *, positions=TRAIN_POSITIONS, T: int = T_
         else:
             net = humanoid_agent(model, index=np.full(n, k), name="network")
             agent = blend(net, tutor, 1.0 - BLEND)  # weight = the tutor's share
-        with _one_thread():
+        with config.one_blas_thread():
             ep = run_loop(agent, world, T, record=("world", "agent"))
         pre = "" if model is None else "b."
         parts.append(

@@ -53,8 +53,6 @@ recognition demonstrations from ``seed + 3``.
 
 from __future__ import annotations
 
-import contextlib
-
 import numpy as np
 from scipy.special import expit, logit
 
@@ -318,15 +316,6 @@ def make_network(n_seq: int, *, tau: float = TAU, alpha: float = ALPHA, seed: in
     )
 
 
-def _one_thread():
-    """One BLAS thread while training (the small products run faster without threads)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - threadpoolctl comes with scipy's usual installs
-        return contextlib.nullcontext()
-    return threadpool_limits(1)
-
-
 def train(
     net,
     sense: np.ndarray,
@@ -373,7 +362,7 @@ def train(
         from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
 
         it = tqdm(it, desc=desc, leave=False, mininterval=1.0)
-    with _one_thread():
+    with config.one_blas_thread():
         for epoch in it:
             loss, grads = net.loss_and_grad(batch, mix=mix)
             if not np.isfinite(loss):
@@ -434,7 +423,7 @@ def act(net, c0, object_xy, T: int = T_STEPS, *, record_states: bool = False, ho
     B = c0.shape[0]
     xy = np.broadcast_to(np.asarray(object_xy, dtype=float), (B, 2))
     agent = humanoid_agent(net, c0=c0, record_states=record_states)
-    with _one_thread():
+    with config.one_blas_thread():
         return run_loop(agent, hum.HumanoidWorld(B, object_xy=xy), T, hooks=hooks)
 
 
@@ -521,7 +510,7 @@ def recognise(net, sense: np.ndarray, *, iterations: int = REC_ITERATIONS, lr: f
     """
     mask = np.r_[1.0, 1.0, np.zeros(8)]
     B = np.shape(sense)[0]
-    with _one_thread():
+    with config.one_blas_thread():
         c0, _, path = net.infer_initial_state(
             sense,
             mask=mask,
