@@ -269,6 +269,28 @@ def choice(answer: Any, options: str) -> str:
     return c
 
 
+def count_check(
+    n: int, parts: dict[str, int], explain: str, slips: tuple[tuple[int, str], ...] = ()
+) -> tuple[bool, str]:
+    """Judge a counted total (parameters, stored numbers, ...): ``(correct, feedback)``.
+
+    The right total is ``sum(parts.values())``; ``explain`` is the feedback for it (best written
+    with the parts). ``slips`` are the usual mistakes, each ``(offset, message)``: an answer of
+    ``total + offset`` gets that message (the first matching slip wins). Any other answer is told
+    only whether it is too large or too small.
+
+    >>> count_check(9, {"W": 9, "b": 3}, "12: W 9 and b 3", ((-3, "count the biases"),))
+    (False, 'count the biases')
+    """
+    ref = sum(int(v) for v in parts.values())
+    if n == ref:
+        return True, explain
+    for offset, message in slips:
+        if n == ref + offset:
+            return False, message
+    return False, "that count is " + ("too large" if n > ref else "too small")
+
+
 def multiple_choice(answer: Any, explanations: dict[str, str], right: str) -> tuple[bool, str]:
     """Judge a lettered answer: ``(correct, feedback)``, the feedback explaining the letter chosen.
 

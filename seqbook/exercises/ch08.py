@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from seqbook.exercises import exercise, number
+from seqbook.exercises import count_check, exercise, number
 
 #: exercise 08.2: one PB-regression step on ρ
 RHO_08_2, GRAD_PB_08_2, LR_08_2 = 1.2, 0.3, 0.5
@@ -56,18 +56,17 @@ def _n_params(n_x, n_h, n_c, n_pb, n_seq) -> dict:
 def _n_params_check(answer):
     n = number(answer, "the number of trainable parameters")
     p = _n_params(11, 50, 70, 2, 2)
-    ref = sum(p.values())
-    if n == ref:
-        return True, f"{ref}: W_H {p['W_H']}, b_H 50, W_U {p['W_U']}, b_U 81 and ρ {p['rho']}"
-    if n == ref - p["rho"]:
-        return False, "the PB values are learned too: count ρ, one vector per play"
-    if n == ref - p["b_H"] - p["b_U"]:
-        return False, "you left out the biases of the two layers"
-    if n == ref - 50 * 2:
-        return False, "the hidden layer also reads the PB units"
-    if n == ref - 70 * 50 or n == ref - 50 * 70:
-        return False, "the context units are both read (hidden layer) and written (output layer)"
-    return False, "that count is " + ("too large" if n > ref else "too small")
+    return count_check(
+        n,
+        p,
+        f"{sum(p.values())}: W_H {p['W_H']}, b_H 50, W_U {p['W_U']}, b_U 81 and ρ {p['rho']}",
+        (
+            (-p["rho"], "the PB values are learned too: count ρ, one vector per play"),
+            (-p["b_H"] - p["b_U"], "you left out the biases of the two layers"),
+            (-50 * 2, "the hidden layer also reads the PB units"),
+            (-70 * 50, "the context units are both read (hidden layer) and written (output layer)"),
+        ),
+    )
 
 
 @exercise(

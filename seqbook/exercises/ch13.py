@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from seqbook.exercises import exercise, integer, multiple_choice, number
+from seqbook.exercises import count_check, exercise, integer, multiple_choice, number
 
 _STATE: dict = {}
 
@@ -59,16 +59,16 @@ def _ctrnn_numbers(n_in, n_h, n_out, n_c0, n_seq) -> dict:
 def _memory_check(answer):
     n = integer(answer, "the number of stored numbers")
     p = _ctrnn_numbers(2, 32, 2, 8, 3)
-    ref = sum(p.values())
-    if n == ref:
-        return True, f"{ref}: W 1024, W_in 64, b 32, W_out 64, b_out 2 and c0 3 × 8 = 24"
-    if n == ref - p["c0"]:
-        return False, "the learned initial states are stored numbers too: one row per reach"
-    if n == ref - p["b"] - p["b_out"]:
-        return False, "you left out the biases of the units and of the readout"
-    if n == ref - p["c0"] + 8:
-        return False, "each of the 3 reaches has its own initial state"
-    return False, "that count is " + ("too large" if n > ref else "too small")
+    return count_check(
+        n,
+        p,
+        f"{sum(p.values())}: W 1024, W_in 64, b 32, W_out 64, b_out 2 and c0 3 × 8 = 24",
+        (
+            (-p["c0"], "the learned initial states are stored numbers too: one row per reach"),
+            (-p["b"] - p["b_out"], "you left out the biases of the units and of the readout"),
+            (-p["c0"] + 8, "each of the 3 reaches has its own initial state"),
+        ),
+    )
 
 
 # --------------------------------------------------------------------------- 13.2
