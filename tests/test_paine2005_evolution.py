@@ -36,6 +36,8 @@ def test_every_analysis_is_computed(result):
     for net in P.NETWORKS:
         assert len(m[f"goals_{net}"]) == m["n_runs"]
         assert m[f"mean_goals_{net}"] == pytest.approx(np.mean(m[f"goals_{net}"]))
+        g = np.asarray(m[f"goals_{net}"], dtype=float)
+        assert m[f"goals_sem_{net}"] == pytest.approx(g.std(ddof=1) / np.sqrt(g.size))
         assert a[f"best_goals_{net}"].shape == (m["n_runs"], m["generations"])
         # elitism with a deterministic fitness: the best fitness never falls
         assert np.all(np.diff(a[f"best_fitness_{net}"], axis=1) >= 0)
@@ -61,6 +63,42 @@ def test_cached_rerun_gives_the_same_result(result, cache):
     again = E.run("paine2005_evolution", "quick", seed=0, progress=False, cache_dir=cache)
     assert again.metrics["goals_bottleneck"] == result.metrics["goals_bottleneck"]
     np.testing.assert_array_equal(again.arrays["tn_map"], result.arrays["tn_map"])
+
+
+def test_execution_order_alternates_the_networks_and_keeps_every_task():
+    order = P.execution_order(3)
+    assert order == [0, 3, 1, 4, 2, 5]
+    tasks = P.run_tasks("quick", 0)
+    n = P.settings("quick")["n_runs"]
+    assert len(tasks) == 2 * n and sorted(P.execution_order(n)) == list(range(2 * n))
+    assert [t["network"] for t in (tasks[i] for i in P.execution_order(n))] == [
+        "bottleneck",
+        "standard",
+    ] * n
+    # the order does not touch the seeds: run r of network k keeps spawn_seeds' (k n + r)-th
+    from seqbook import config
+
+    assert [t["seed"] for t in tasks] == config.spawn_seeds(0, 2 * n)
+
+
+def test_finished_runs_reads_a_partial_cache(result, cache, tmp_path):
+    import shutil
+
+    from seqbook.parallel import task_key
+
+    full = P.finished_runs(cache, "quick", 0)
+    n = result.metrics["n_runs"]
+    assert full["finished"] == full["total"] == 2 * n and full["stale"] == 0
+    for net in P.NETWORKS:
+        assert full[f"goals_{net}"] == result.metrics[f"goals_{net}"]
+    part = tmp_path / "part"
+    shutil.copytree(cache, part)
+    last = P.run_tasks("quick", 0)[-1]  # the last standard run
+    (part / f"{task_key(P.evolve_run, last)}.npz").unlink()
+    got = P.finished_runs(part, "quick", 0)
+    assert got["finished"] == 2 * n - 1 and got["goals_standard"][-1] is None
+    assert got["goals_bottleneck"] == result.metrics["goals_bottleneck"]
+    assert P.finished_runs(tmp_path / "empty", "quick", 0)["finished"] == 0
 
 
 def test_mutation_off_makes_no_progress():

@@ -44,9 +44,14 @@ corner (the twin solves a two-wall contact exactly, pymunk's iterative solver st
 Our choices (the papers give none): the GA's operators and sizes (``seqbook.evolve.ga``),
 the gene ranges, motor mapping, episode length and the fitness tie-breaker (the share of a
 route covered before the run ended; ``seqbook.evolve.navigation``); the sizes per scale
-(``settings``). At ``book`` scale a run is
-shorter and smaller than the paper's (see ``settings``); ``paper`` is the paper's 20 runs × 200
-generations × 80 individuals for both networks.
+(``settings``). ``book`` has the paper's 20 runs per network, each shorter and smaller than
+the paper's (40 generations × 40 individuals: a tenth of its evaluations). Until this session
+it had 4 runs per network, whose goal counts spread so widely (bottleneck 5, 2, 1, 5: mean
+3.25 ± 0.95 s.e.; standard 3, 4, 4, 5: 4.00 ± 0.41) that the comparison of the means could not
+be told from chance; one book-size run costs about 26 CPU seconds, so the paper's number of
+runs fits the book's budget. ``paper`` is the paper's 20 runs × 200 generations × 80
+individuals for both networks; :func:`run` alternates the two networks' runs, so a sweep that
+is stopped part-way holds equally many of each (:func:`finished_runs` reads such a cache).
 """
 
 from __future__ import annotations
@@ -100,6 +105,8 @@ METRICS: tuple[str, ...] = (
     "n_steps",
     "mean_goals_bottleneck",
     "mean_goals_standard",
+    "goals_sem_bottleneck",
+    "goals_sem_standard",
     "goals_bottleneck",
     "goals_standard",
     "runs_5plus_bottleneck",
@@ -137,7 +144,7 @@ def settings(scale: str) -> dict:
     """The sizes that change with the scale."""
     config.check_scale(scale)
     return {
-        "n_runs": config.by_scale(2, 4, 20, scale),
+        "n_runs": config.by_scale(2, 20, 20, scale),
         "generations": config.by_scale(4, 40, 200, scale),
         "population": config.by_scale(10, 40, 80, scale),
         "n_states": 8,
@@ -290,14 +297,22 @@ def replay(genomes: dict, runs: dict, n_steps: int) -> tuple[float, float, dict]
     return float(np.mean(same)), float(np.mean(sets)), out
 
 
+def sem(x) -> float:
+    """Standard error of the mean of ``x`` (sample standard deviation / √n; NaN for n < 2)."""
+    x = np.asarray(x, dtype=float)
+    return float(x.std(ddof=1) / np.sqrt(x.size)) if x.size > 1 else float("nan")
+
+
 # ------------------------------------------------------------------------------ claims
 def _add_claims(res: Result) -> None:
     m = res.metrics
     n = m["n_runs"]
     gb, gs = m["mean_goals_bottleneck"], m["mean_goals_standard"]
+    eb, es = m.get("goals_sem_bottleneck", float("nan")), m.get("goals_sem_standard", float("nan"))
     res.add_claim(
         "The bottleneck network reaches more goals than the standard one on average",
-        "5.1 vs 2.3 goals (mean over 20 runs)", f"{gb:.2f} vs {gs:.2f} (mean over {n} runs)",
+        "5.1 vs 2.3 goals (mean over 20 runs)",
+        f"{gb:.2f} ± {eb:.2f} vs {gs:.2f} ± {es:.2f} (mean ± s.e. over {n} runs)",
         gb > gs, id="bottleneck_more_goals", source=f"{SOURCE}, §5.2 (Paine & Tani 2005)",
         criterion=f"mean goals of the best individuals, bottleneck > standard, {n} runs each",
     )  # fmt: skip
@@ -358,6 +373,60 @@ def _add_claims(res: Result) -> None:
     )  # fmt: skip
 
 
+def run_tasks(scale: str = "book", seed: int = 0) -> list[dict]:
+    """The evolutionary runs of a scale as ``seqbook.parallel.sweep`` tasks of :func:`evolve_run`,
+    network-major: ``n_runs`` bottleneck runs, then ``n_runs`` standard runs; run ``r`` of network
+    ``k`` has seed ``config.spawn_seeds(seed, 2 n_runs)[k n_runs + r]``."""
+    cfg = settings(scale)
+    n = cfg["n_runs"]
+    seeds = config.spawn_seeds(seed, 2 * n)
+    return [
+        {"network": net, "seed": seeds[k * n + r], "generations": cfg["generations"],
+         "population": cfg["population"], "n_states": cfg["n_states"],
+         "n_steps": cfg["n_steps"], "shaping": cfg["shaping"]}
+        for k, net in enumerate(NETWORKS) for r in range(n)
+    ]  # fmt: skip
+
+
+def execution_order(n_runs: int) -> list[int]:
+    """The order in which :func:`run` hands the tasks of :func:`run_tasks` to the sweep: the two
+    networks alternate (bottleneck run 0, standard run 0, bottleneck run 1, …), so a sweep that
+    is stopped part-way (the `paper` scale takes hours) has finished equally many runs of each
+    network. The order does not change a task, its seed or its cache file."""
+    k = len(NETWORKS)
+    return [net * n_runs + r for r in range(n_runs) for net in range(k)]
+
+
+def finished_runs(cache_dir, scale: str = "paper", seed: int = 0) -> dict:
+    """What a (possibly unfinished) cached sweep of :func:`run` holds; reads, never computes.
+
+    Returns ``{"finished": int, "total": int, "stale": int, "goals_bottleneck": [...],
+    "goals_standard": [...]}``: the final goals of each network's finished runs by run index
+    (``None`` for a run not yet in ``cache_dir``); ``stale`` counts files written by another
+    version of :func:`evolve_run` (a resumed sweep recomputes those)."""
+    from pathlib import Path
+
+    from seqbook import parallel
+
+    tasks = run_tasks(scale, seed)
+    n = len(tasks) // len(NETWORKS)
+    cache, src = Path(cache_dir), parallel._source_hash(evolve_run)
+    got, stale = {}, 0
+    for i, t in enumerate(tasks):
+        key = parallel.task_key(evolve_run, t)
+        path = cache / f"{key}.npz"
+        if path.exists():
+            value, old = parallel._read_entry(path, key=key, src=src)
+            if old:
+                stale += 1
+            else:
+                got[i] = int(value["goals"])
+    out: dict = {"finished": len(got), "total": len(tasks), "stale": stale}
+    for k, net in enumerate(NETWORKS):
+        out[f"goals_{net}"] = [got.get(k * n + r) for r in range(n)]
+    return out
+
+
 def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_dir=None) -> Result:
     """Run the experiment (see the module docstring); ``jobs``/``scheduler``/``cache_dir`` go to
     ``seqbook.parallel.sweep`` for the evolutionary runs (resumable with ``cache_dir``)."""
@@ -370,23 +439,22 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     m = res.metrics
     m.update(scale=scale, n_runs=n, generations=cfg["generations"],
              population=cfg["population"], n_states=cfg["n_states"], n_steps=cfg["n_steps"])  # fmt: skip
-    seeds = config.spawn_seeds(seed, 2 * n)
-    tasks = [
-        {"network": net, "seed": seeds[k * n + r], "generations": cfg["generations"],
-         "population": cfg["population"], "n_states": cfg["n_states"],
-         "n_steps": cfg["n_steps"], "shaping": cfg["shaping"]}
-        for k, net in enumerate(NETWORKS) for r in range(n)
-    ]  # fmt: skip
+    tasks = run_tasks(scale, seed)
+    order = execution_order(n)
     t0 = time.perf_counter()
-    out = sweep(evolve_run, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
-                progress=progress, desc="paine2005 runs")  # fmt: skip
+    done = sweep(evolve_run, [tasks[i] for i in order], n_jobs=jobs, scheduler=scheduler,
+                 cache_dir=cache_dir, progress=progress, desc="paine2005 runs")  # fmt: skip
     m["evolution_seconds"] = time.perf_counter() - t0
+    out = [None] * len(tasks)
+    for j, i in enumerate(order):
+        out[i] = done[j]
     runs = {net: out[k * n : (k + 1) * n] for k, net in enumerate(NETWORKS)}
     genomes = {net: NetworkGenome(net, n_states=cfg["n_states"]) for net in NETWORKS}
     for net in NETWORKS:
         goals = np.array([r["goals"] for r in runs[net]])
         m[f"goals_{net}"] = goals.tolist()
         m[f"mean_goals_{net}"] = float(goals.mean())
+        m[f"goals_sem_{net}"] = sem(goals)
         m[f"runs_5plus_{net}"] = int((goals >= SUCCESS_GOALS).sum())
         res.arrays[f"best_goals_{net}"] = np.stack([r["best_goals"] for r in runs[net]])
         res.arrays[f"mean_goals_{net}"] = np.stack([r["mean_goals"] for r in runs[net]])
@@ -437,6 +505,6 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     return res
 
 
-__all__ = ["run", "settings", "evolve_run", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
+__all__ = ["run", "settings", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
            "tau_ratio", "replay", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip
