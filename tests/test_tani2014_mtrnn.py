@@ -66,6 +66,60 @@ def test_noise_on_the_slow_units_reaches_the_network():
     assert isinstance(HumanoidWorld(1), HumanoidWorld)
 
 
+def _two_blas_threads_or_skip(threadpoolctl):
+    blas = [p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
+    if not blas or max(blas) < 2:
+        pytest.skip(f"this BLAS does not run two threads here (threads: {blas})")
+
+
+def test_training_and_acting_are_bitwise_the_same_with_one_or_two_blas_threads():
+    """Float32 training amplifies the last bit of a product, and a threaded BLAS sums in an order
+    set by its thread count: the experiment trains and acts under one thread, so a seed gives
+    one network whatever the caller's thread limit."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["0", "4"])
+    coding = E.make_coding(data["sense"], seed=1)
+    B = len(data["task"])
+    runs = []
+    for n in (1, 2):
+        with threadpoolctl.threadpool_limits(limits=n):
+            if n == 2:
+                _two_blas_threads_or_skip(threadpoolctl)
+            net = E.make_network(coding, B, seed=2)
+            hist = E.train(net, coding, data["sense"], 30)
+            ep = E.act(net, coding, data, np.arange(B), T=25, record_states=False)
+            runs.append((hist, {k: v.copy() for k, v in net.params.items()}, ep.sensation))
+    (h1, p1, s1), (h2, p2, s2) = runs
+    assert np.array_equal(h1, h2)
+    assert all(np.array_equal(p1[k], p2[k]) for k in p1), [
+        k for k in p1 if not np.array_equal(p1[k], p2[k])
+    ]
+    assert np.array_equal(s1, s2)
+
+
+def test_chapter_11_networks_train_bitwise_the_same_with_one_or_two_blas_threads():
+    """The same guard for chapter 11's MTRNN (tani2014_chaos.network_run, a sweep task that runs
+    in worker processes too)."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from seqbook.experiments import tani2014_chaos as C
+
+    cfg = C.settings("quick")
+    keys = ("n_sequences", "n_transitions", "speed", "epochs", "lr", "mix", "som_epochs",
+            "imagery_transitions", "mle_samples", "mle_steps", "mle_transient", "fig_steps")  # fmt: skip
+    runs = []
+    for n in (1, 2):
+        with threadpoolctl.threadpool_limits(limits=n):
+            if n == 2:
+                _two_blas_threads_or_skip(threadpoolctl)
+            out = C.network_run(condition="50", tau_slow=C.TAU_SLOW, seed=3, data_seed=4,
+                                analyse="transitions", **{k: cfg[k] for k in keys})  # fmt: skip
+            runs.append(out)
+    a, b = runs
+    assert a["loss"] == b["loss"] and np.array_equal(a["counts"], b["counts"])
+    assert len(a["visits"]) == len(b["visits"])
+    assert all(np.array_equal(x, y) for x, y in zip(a["visits"], b["visits"]))
+
+
 def test_timescales_are_measured_from_activity():
     """A slow and a fast leaky unit driven by noise: the measured ratio is about the τ ratio."""
 

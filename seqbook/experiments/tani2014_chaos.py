@@ -351,56 +351,59 @@ def network_run(*, condition: str, tau_slow: float, seed: int, data_seed: int, a
     """
     if analyse not in ("transitions", "full", "tau"):
         raise ValueError(f"analyse must be 'transitions', 'full' or 'tau', got {analyse!r}")
-    t0 = time.perf_counter()
-    demos, coding = tutoring_data(condition, data_seed, n_sequences, n_transitions, speed,
-                                  som_epochs)  # fmt: skip
-    batch = training_batch(demos, coding)
-    model = make_network(coding, n_sequences, tau_slow=tau_slow, seed=seed)
-    history = fit(model, batch, Adam(lr), epochs, loss_kwargs={"mix": mix})
-    t_train = time.perf_counter() - t0
-    model = as_float64(model)
-    u0 = np.asarray(model.initial_state(index=np.arange(n_sequences)).u)
-    steps = int(round(imagery_transitions * STEPS_PER_TRANSITION / speed))
-    dwell = max(2, int(round(15 / speed)))
-    x0 = coding.encode(demos.sense[:, 0])
-    img = imagery(model, coding, u0, steps, x0=x0)
-    stats = transition_stats(places_from_vision(img["vision"], min_dwell=dwell))
-    out = {
-        "loss": float(history[-1]),
-        "loss_first": float(history[0]),
-        "counts": stats["counts"],
-        "p_right_centre": stats["p_right_centre"],
-        "periodic": stats["periodic"],
-        "stalled": stats["stalled"],
-        "visits": stats["visits"],
-        "entropy_rate": stats["entropy_rate"],
-        "train_seconds": t_train,
-        "steps_per_sequence": float(demos.lengths.mean()),
-    }
-    if analyse in ("full", "tau"):
-        jobs = [(m, p) for m in ("projection", "conditional") for p in ("slow", "fast")]
-        if analyse == "tau":
-            jobs = [("conditional", "slow"), ("conditional", "fast")]
-        for method, part in jobs:
-            est = network_mle(model, part, method=method, steps=mle_steps, n_samples=mle_samples,
-                              transient=mle_transient, rng=config.rng(seed + 1))  # fmt: skip
-            out[f"mle_{method}_{part}"] = est.exponents
-    if analyse == "full":
-        les = imagery(model, coding, u0, steps + LESION_AT, x0=x0, hold_slow_at=LESION_AT)
-        ls = transition_stats(places_from_vision(les["vision"][:, LESION_AT:], min_dwell=dwell))
-        out.update(lesion_periodic=ls["periodic"], lesion_stalled=ls["stalled"],
-                   lesion_counts=ls["counts"], lesion_visits=ls["visits"])  # fmt: skip
-        fig = imagery(model, coding, u0[:1], fig_steps, x0=x0[:1], record_units=True)
-        arrays, meta = model.to_checkpoint()
-        out.update(model_arrays=arrays, model_meta=json.dumps(meta))
-        out.update(fig_vision=fig["vision"][0], fig_proprio=fig["proprio"][0],
-                   fig_fast=fig["fast"][0], fig_slow=fig["slow"][0],
-                   fig_place=place_labels(fig["vision"][0]),
-                   fig_lesion_vision=les["vision"][0],
-                   tutored_vision=demos.sense[0, : int(demos.lengths[0]), :2],
-                   tutored_places=demos.places[0], loss_history=history)  # fmt: skip
-    out["seconds"] = time.perf_counter() - t0
-    return out
+    # one BLAS thread: a fixed summation order, so a seed trains the same network (and the
+    # chaotic imagery and MLE read the same dynamics) on every machine and in every worker
+    with config.one_blas_thread():
+        t0 = time.perf_counter()
+        demos, coding = tutoring_data(condition, data_seed, n_sequences, n_transitions, speed,
+                                      som_epochs)  # fmt: skip
+        batch = training_batch(demos, coding)
+        model = make_network(coding, n_sequences, tau_slow=tau_slow, seed=seed)
+        history = fit(model, batch, Adam(lr), epochs, loss_kwargs={"mix": mix})
+        t_train = time.perf_counter() - t0
+        model = as_float64(model)
+        u0 = np.asarray(model.initial_state(index=np.arange(n_sequences)).u)
+        steps = int(round(imagery_transitions * STEPS_PER_TRANSITION / speed))
+        dwell = max(2, int(round(15 / speed)))
+        x0 = coding.encode(demos.sense[:, 0])
+        img = imagery(model, coding, u0, steps, x0=x0)
+        stats = transition_stats(places_from_vision(img["vision"], min_dwell=dwell))
+        out = {
+            "loss": float(history[-1]),
+            "loss_first": float(history[0]),
+            "counts": stats["counts"],
+            "p_right_centre": stats["p_right_centre"],
+            "periodic": stats["periodic"],
+            "stalled": stats["stalled"],
+            "visits": stats["visits"],
+            "entropy_rate": stats["entropy_rate"],
+            "train_seconds": t_train,
+            "steps_per_sequence": float(demos.lengths.mean()),
+        }
+        if analyse in ("full", "tau"):
+            jobs = [(m, p) for m in ("projection", "conditional") for p in ("slow", "fast")]
+            if analyse == "tau":
+                jobs = [("conditional", "slow"), ("conditional", "fast")]
+            for method, part in jobs:
+                est = network_mle(model, part, method=method, steps=mle_steps, n_samples=mle_samples,
+                                  transient=mle_transient, rng=config.rng(seed + 1))  # fmt: skip
+                out[f"mle_{method}_{part}"] = est.exponents
+        if analyse == "full":
+            les = imagery(model, coding, u0, steps + LESION_AT, x0=x0, hold_slow_at=LESION_AT)
+            ls = transition_stats(places_from_vision(les["vision"][:, LESION_AT:], min_dwell=dwell))
+            out.update(lesion_periodic=ls["periodic"], lesion_stalled=ls["stalled"],
+                       lesion_counts=ls["counts"], lesion_visits=ls["visits"])  # fmt: skip
+            fig = imagery(model, coding, u0[:1], fig_steps, x0=x0[:1], record_units=True)
+            arrays, meta = model.to_checkpoint()
+            out.update(model_arrays=arrays, model_meta=json.dumps(meta))
+            out.update(fig_vision=fig["vision"][0], fig_proprio=fig["proprio"][0],
+                       fig_fast=fig["fast"][0], fig_slow=fig["slow"][0],
+                       fig_place=place_labels(fig["vision"][0]),
+                       fig_lesion_vision=les["vision"][0],
+                       tutored_vision=demos.sense[0, : int(demos.lengths[0]), :2],
+                       tutored_places=demos.places[0], loss_history=history)  # fmt: skip
+        out["seconds"] = time.perf_counter() - t0
+        return out
 
 
 # ---------------------------------------------------------------------------------------------

@@ -165,14 +165,15 @@ def task_data(tasks, *, seed: int, positions=None, repeats: int = 1, T: int | No
 
 def make_coding(sense, *, seed: int) -> SOMCoding:
     """The two Kohonen maps trained on ``sense`` and frozen (6×6 vision, 8×8 proprioception)."""
-    return SOMCoding.fit(
-        sense,
-        rng=config.rng(seed),
-        n_epochs=SOM_EPOCHS,
-        shapes=(VISION_MAP, PROPRIO_MAP),
-        width=SOM_WIDTH,
-        sigma=SIGMA,
-    )
+    with config.one_blas_thread():
+        return SOMCoding.fit(
+            sense,
+            rng=config.rng(seed),
+            n_epochs=SOM_EPOCHS,
+            shapes=(VISION_MAP, PROPRIO_MAP),
+            width=SOM_WIDTH,
+            sigma=SIGMA,
+        )
 
 
 def make_network(coding: SOMCoding, n_seq: int, *, ratio: float = TAU_SLOW / TAU_FAST,
@@ -202,24 +203,31 @@ def _batch(coding: SOMCoding, sense, index):
 
 def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progress=False,
           desc="training") -> np.ndarray:  # fmt: skip
-    """Train ``net`` on the codes of ``sense`` (KL per softmax group; Adam, clipped)."""
+    """Train ``net`` on the codes of ``sense`` (KL per softmax group; Adam, clipped).
+
+    Under one BLAS thread (:func:`seqbook.config.one_blas_thread`): float32 training amplifies
+    the last bit of a product, and a multi-threaded BLAS sums in an order that depends on its
+    thread count, so without it one seed trains different networks on different machines.
+    """
     index = np.arange(len(sense)) if index is None else np.asarray(index)
-    return fit(
-        net,
-        _batch(coding, sense, index),
-        Adam(LR, clip=CLIP),
-        epochs,
-        loss_kwargs={"mix": TRAIN_MIX},
-        trainable=trainable,
-        progress=progress,
-        desc=desc,
-    )
+    with config.one_blas_thread():
+        return fit(
+            net,
+            _batch(coding, sense, index),
+            Adam(LR, clip=CLIP),
+            epochs,
+            loss_kwargs={"mix": TRAIN_MIX},
+            trainable=trainable,
+            progress=progress,
+            desc=desc,
+        )
 
 
 def decoded_rmse(net, coding, sense, index) -> float:
     """RMS error of the decoded one-step predictions against the scaled sensations."""
     X = coding.encode(sense)
-    y = net.forward(X[:, :-1], index=np.asarray(index), mix=TRAIN_MIX)["y"]
+    with config.one_blas_thread():
+        y = net.forward(X[:, :-1], index=np.asarray(index), mix=TRAIN_MIX)["y"]
     return float(np.sqrt(np.mean((coding.decode(y) - sense[:, 1:]) ** 2)))
 
 
@@ -258,7 +266,8 @@ def act(net, coding, data, index, *, T: int | None = None, hooks=(), record_stat
     params = WORLD if world_params is None else world_params
     world = HumanoidWorld(len(index), object_xy=data["object_xy"], params=params)
     agent = coding.agent(net, index=np.asarray(index), record_states=record_states, mix=ACT_MIX)
-    return run_loop(agent, world, T, hooks=hooks)
+    with config.one_blas_thread():  # closed loop in float32: the same summation order as training
+        return run_loop(agent, world, T, hooks=hooks)
 
 
 def _restored(net, params: dict, n_seq: int):
