@@ -283,6 +283,14 @@ def test_hierarchy_closed_loop_map_and_errors():
         us.append(np.concatenate([state.u_low, state.u_high], 1))
     cl = h.closed_loop_map(1)
     np.testing.assert_allclose(cl.step(us[1]), us[2], atol=1e-12)
+    # the analytic Jacobian of both levels against central differences, at a visited state
+    # and at a random one (gates far from uniform)
+    for u in (us[3], np.random.default_rng(2).standard_normal((2, cl.n))):
+        J = cl.jacobian(u)
+        eye = np.eye(cl.n) * 1e-6
+        Jn = np.stack([(cl.step(u + eye[k]) - cl.step(u - eye[k])) / 2e-6 for k in range(cl.n)], -1)
+        np.testing.assert_allclose(J, Jn, atol=1e-7)
+        assert np.abs(J[:, : h.E * h.lower.H, h.E * h.lower.H :]).max() > 1e-4  # top-down block
     with pytest.raises(ValueError, match="task index"):
         h.initial_state(index=[3])
     with pytest.raises(ValueError, match="give the task"):

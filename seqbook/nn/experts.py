@@ -307,6 +307,8 @@ class GatedExperts(ModelBase):
         T, B, n_in = X.shape
         E, H = self.E, self.H
         s2 = self.sigma2 if sigma2 is None else sigma2
+        if beta is not None and targets is not None and gates is None:
+            return self._run_train_feedback(X, u_init, targets, beta, s2, mask)
         W, W_in, b = self._weights()
         WT = np.swapaxes(W, 1, 2) * self.inv_tau  # (E, H, H): a @ W^T / τ
         W_inT = np.swapaxes(W_in, 1, 2) * self.inv_tau  # (E, n_in, H)
@@ -381,6 +383,87 @@ class GatedExperts(ModelBase):
             cache["G"] = G if G is not None else Gs
             cache["Y"] = Y
         return cache
+
+    def _run_train_feedback(self, X, u_init, targets, beta, s2, mask):
+        """:meth:`_run` for closed-loop training (``beta`` and ``targets`` given, no gates).
+
+        The same computation as the general loop, arranged for speed (it is the inner loop of
+        every training epoch): the open-loop part of the input drive, ``(W_in (1 - β) x_t +
+        b) / τ``, is computed for all steps at once before the loop; inside it only the fed-back
+        part ``W_in β y_{t-1} / τ`` is added; the window sum of the errors is kept as a running
+        sum and the gates' softmax is written out.
+        """
+        T, B, n_in = X.shape
+        E, H, n_out, w = self.E, self.H, self.n_out, self.window
+        dt = self.dtype
+        W, W_in, b = self._weights()
+        WT = np.swapaxes(W, 1, 2) * self.inv_tau  # (E, H, H)
+        W_inT = np.swapaxes(W_in, 1, 2) * self.inv_tau  # (E, n_in, H)
+        W_fbT = beta[None, :, None] * W_inT  # the fed-back part of the input weights
+        W_outT = np.swapaxes(self.params["W_out"], 1, 2)  # (E, H, n_out)
+        b_out = self.params["b_out"][:, None, :]
+        X = np.asarray(X, dt)
+        Tg = np.asarray(targets, dt)
+        # the open-loop drive of every step: (W_in ((1 - β) x_t) + b) / τ; at t = 0 nothing is
+        # fed back yet, so the input is x_0 itself
+        Xo = X * (1.0 - beta)
+        Xo[0] = X[0]
+        D = np.matmul(Xo.reshape(1, T * B, n_in), W_inT) + (b * self.inv_tau)[:, None, :]
+        D = D.reshape(E, T, B, H)
+        M = np.ones((T, B)) if mask is None else np.asarray(mask, float)
+        cm = np.cumsum(M, axis=0)
+        if w < T:
+            cm[w:] = cm[w:] - cm[:-w]
+        # s_t = −(window sum / count) / 2σ²: the factor of the running sum, (T, B, 1)
+        fac = (-1.0 / (2.0 * s2 * n_out)) / np.maximum(cm, 1.0)[..., None]
+        Mo = M[..., None]
+        U = np.empty((E, T, B, H), dt)
+        A = np.empty((E, T, B, H), dt)
+        Yx = np.empty((E, T, B, n_out), dt)
+        Gs = np.empty((T, B, E), dt)
+        Y = np.empty((T, B, n_out), dt)
+        e_hist = np.zeros((T, B, E))  # per-step squared errors (sums over the dims), masked
+        run = np.zeros((B, E))  # their sum over the window
+        u = np.broadcast_to(u_init, (E, B, H))
+        a = np.tanh(u)
+        a_init = a
+        decay = self.decay
+        for t in range(T):
+            un = np.matmul(a, WT)
+            un += D[:, t]
+            if t > 0:
+                un += np.matmul(Y[t - 1], W_fbT)
+            un += decay * u
+            U[:, t] = un
+            a = np.tanh(un)
+            A[:, t] = a
+            u = un
+            z = np.matmul(a, W_outT)
+            z += b_out
+            # the logistic σ(z) = (1 + tanh(z / 2)) / 2 (the same function; tanh is much faster
+            # than scipy's expit on these small arrays)
+            z *= 0.5
+            yx = np.tanh(z, out=z)
+            yx += 1.0
+            yx *= 0.5  # (E, B, n_out)
+            Yx[:, t] = yx
+            diff = yx - Tg[t]
+            et = np.einsum("ebo,ebo->be", diff, diff)
+            et *= Mo[t]
+            e_hist[t] = et
+            run += et
+            if t >= w:
+                run -= e_hist[t - w]
+            # Eq. 7-8 with the posterior windowed errors of the step (its own error included)
+            sg = run * fac[t]
+            sg -= sg.max(axis=-1, keepdims=True)
+            np.exp(sg, out=sg)
+            sg /= sg.sum(axis=-1, keepdims=True)
+            Gs[t] = sg
+            Y[t] = np.einsum("be,ebo->bo", sg, yx)  # Eq. 6
+        Xt = Xo
+        Xt[1:] += beta * Y[:-1]
+        return dict(U=U, A=A, Xt=Xt, Yx=Yx, a_init=a_init, u_init=u_init, G=Gs, Y=Y)
 
     def _posterior(self, cache, Tg, mask, sigma2):
         """Errors, windowed errors and gates from the targets (T, B, n_out)."""
@@ -1060,7 +1143,11 @@ class ExpertHierarchy(Checkpointable):
 
     def closed_loop_map(self, task=0) -> ClosedLoop:
         """Both levels in closed loop (every sense imagined) for one task: a map on
-        ``[u_low (E·H), u_high (n_higher)]``. No Jacobian (use the two-trajectory exponent)."""
+        ``[u_low (E·H), u_high (n_higher)]``, with its analytic Jacobian.
+
+        One step: the higher level's previous output (its error code) opens the gates, the
+        experts' gated prediction is the imagined sensation; the higher level reads the code,
+        the imagined vision and the task vector, the experts read the imagined sensation."""
         tv = self.task_vectors([task])[0] if np.ndim(task) == 0 else np.asarray(task, float)
         E, H, Nh = self.E, self.lower.H, self.higher.N
         nl = E * H
@@ -1085,6 +1172,62 @@ class ExpertHierarchy(Checkpointable):
             un = (np.matmul(np.tanh(u), np.swapaxes(W, 1, 2)) + d) * low.inv_tau + low.decay * u
             return np.concatenate([un.transpose(1, 0, 2).reshape(-1, nl), uh_n], axis=1)
 
+        W_out_l = low.params["W_out"]  # (E, n, H)
+        Wo_h = high.params["W_out"][:E]  # (E, Nh)
+        nv = self.vision.size
+        log_eps = np.log(CODE_EPS)
+
+        def jacobian(x):
+            x = np.asarray(x, float)
+            Bn = x.shape[0]
+            ul, uh = x[:, :nl], x[:, nl:]
+            ah = np.tanh(uh)
+            fph = 1.0 - ah**2  # (B, Nh)
+            code = act.sigmoid(ah @ Wo_h.T + high.params["b_out"][:E])  # (B, E)
+            g = gates_from_errors(decode_errors(code), low.sigma2)
+            u = ul.reshape(-1, E, H).transpose(1, 0, 2)  # (E, B, H)
+            a = np.tanh(u)
+            fpl = 1.0 - a**2
+            yx = low._readout(a)  # (E, B, n)
+            # d code / d u_high: σ'(·) W_out_h diag(f'), (B, E, Nh)
+            dcode = (code * (1 - code))[..., None] * Wo_h[None] * fph[:, None, :]
+            # the gates of the decoded code: s = −(exp(c log ε) − ε) / 2σ², g = softmax(s)
+            ds_dc = -(log_eps * np.exp(code * log_eps)) / (2.0 * low.sigma2)  # (B, E)
+            dg_ds = g[:, :, None] * (np.eye(E)[None] - g[:, None, :])  # (B, E, E): d g_i / d s_j
+            dg = np.einsum("bij,bj,bjk->bik", dg_ds, ds_dc, dcode)  # (B, E, Nh)
+            # d y / d u_high = Σ_e yx_e d g_e / d u_high, (B, n, Nh)
+            dy_h = np.einsum("ebo,bek->bok", yx, dg)
+            # d y / d u_low^j = g_j diag(yx_j (1 - yx_j)) W_out^j diag(f'_j), (B, n, E, H)
+            dy_l = (
+                g.T[:, :, None, None]
+                * (yx * (1 - yx))[..., None]
+                * W_out_l[:, None]
+                * fpl[:, :, None, :]
+            ).transpose(1, 2, 0, 3)
+            J = np.zeros((Bn, nl + Nh, nl + Nh))
+            # the experts' rows: W_in^e / τ d y + their own recurrence and leak
+            Wl, Wl_in, _ = low._weights()
+            Jl = np.einsum("ehn,bnjk->behjk", Wl_in * low.inv_tau, dy_l)
+            for e in range(E):
+                Jl[:, e, :, e, :] += Wl[e][None] * low.inv_tau * fpl[e][:, None, :]
+                Jl[:, e, np.arange(H), e, np.arange(H)] += low.decay
+            J[:, :nl, :nl] = Jl.reshape(Bn, nl, nl)
+            J[:, :nl, nl:] = np.einsum("ehn,bnk->behk", Wl_in * low.inv_tau, dy_h).reshape(
+                Bn, nl, Nh
+            )
+            # the higher level's rows: its inputs [code, vision of y, task]
+            Wc, Wv = Wh_in[:, :E], Wh_in[:, E : E + nv]
+            J[:, nl:, nl:] = (
+                high.decay * np.eye(Nh)[None]
+                + Wh[None] * fph[:, None, :]
+                + np.einsum("he,bek->bhk", Wc, dcode)
+                + np.einsum("hv,bvk->bhk", Wv, dy_h[:, self.vision])
+            )
+            J[:, nl:, :nl] = np.einsum("hv,bvjk->bhjk", Wv, dy_l[:, self.vision]).reshape(
+                Bn, Nh, nl
+            )
+            return J
+
         groups = {"lower": np.arange(nl), "higher": np.arange(nl, nl + Nh)}
 
         def sample_state(n, rng):
@@ -1094,6 +1237,7 @@ class ExpertHierarchy(Checkpointable):
             step=step,
             n=nl + Nh,
             groups=groups,
+            jacobian=jacobian,
             sample_state=sample_state,
             names="potentials [u_lower; u_higher]",
         )
