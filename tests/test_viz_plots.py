@@ -76,3 +76,14 @@ def test_trajectory_arrows_show_the_direction_of_travel():
     rnn.trajectory_2d(none, circle, arrows=0)
     assert not none.texts
     plt.close("all")
+
+
+def test_mark_empty_writes_its_note_on_the_axes():
+    fig, ax = plt.subplots()
+    ax.set(xlabel="x (m)")
+    plots.mark_empty(ax, "no transition generated")
+    texts = [t.get_text() for t in ax.texts]
+    assert texts == ["no transition generated"] and ax.get_xlabel() == "x (m)"
+    with pytest.raises(ValueError, match="non-empty message"):
+        plots.mark_empty(ax, "  ")
+    plt.close(fig)

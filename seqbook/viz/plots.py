@@ -131,3 +131,27 @@ def sequences(
     if len(dims) <= 4:
         ax.legend(ncol=2)
     return ax
+
+
+def mark_empty(ax, message: str):
+    """Write ``message`` across ``ax``, for a panel whose run produced nothing to draw.
+
+    A figure must never be left silently blank: when an experiment at a small scale generates,
+    say, no transition at all, the panel says so (and why) in a boxed note at its centre, and the
+    axes keep their labels. Returns the ``ax``.
+    """
+    if not isinstance(message, str) or not message.strip():
+        raise ValueError(f"mark_empty needs a non-empty message, got {message!r}")
+    ax.text(
+        0.5,
+        0.5,
+        message,
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        wrap=True,
+        fontsize=9,
+        color="0.25",
+        bbox={"boxstyle": "round", "facecolor": "0.95", "edgecolor": "0.6"},
+    )
+    return ax
