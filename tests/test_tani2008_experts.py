@@ -162,3 +162,25 @@ def test_registered_and_the_exercise_checks_judge():
     assert check("06.2", 0.001 / (2 * np.log(9)), quiet=True).ok
     assert not check("06.2", 1e-3, quiet=True).ok
     assert check("06.5", None, quiet=True).status == "not attempted"
+
+
+def test_grasp_window_miss_reads_the_world(tutor_runs):
+    ep = tutor_runs["touch_both"]
+    q = np.concatenate([ep.world["head"], ep.world["q"]], -1)
+    obj = np.asarray(ep.world["obj_pos"])
+    np.testing.assert_array_equal(E.grasp_window_miss(q, obj), 0.0)  # the tutor grasps
+    gap, rel = E.hand_face_gaps(q, obj)
+    assert gap.shape == q.shape[:2] + (2,) and gap.min() < 0  # pressed into the faces
+    far = obj.copy()
+    far[..., 0] += 0.1  # the box 10 cm further away: never within the faces along x
+    assert (E.grasp_window_miss(q, far) > 0.05).all()
+
+
+def test_one_step_hand_errors_compare_with_staying_put(tutor_runs):
+    s = tutor_runs["lift_3x"].sensation
+    out = E.one_step_hand_errors(E.make_model(0), s)
+    hands = hum.fk_hands(hum.unscale_joints(s)[..., 2:])
+    copy = np.linalg.norm(hands[:, :-1] - hands[:, 1:], axis=-1).max(-1).mean()
+    assert np.isclose(out["copy"], copy) and copy > 0.001
+    assert out["best_expert"] <= out["gated"] + 1e-12
+    assert out["gated"] > out["copy"]  # an untrained network predicts worse than staying put

@@ -35,6 +35,13 @@ home. Metrics (names of the book's issue #15; per-task values are lists in task 
   still at the centre (paper: the movement freezes);
 * ``sigma_sweep``: gate entropy and mean success for three values of σ² (our addition).
 
+**Diagnosis** (for the chapter; not part of the claims): :func:`grasp_window_miss` measures
+from the world's record how far the worse hand stayed from the world's grasp window, and
+:func:`one_step_hand_errors` compares the lower level's one-step prediction of the hands with
+"the arms stay put". Where the robot's own runs fail, the hands stop millimetres short of the
+grasp window: the experts' one-step prediction of the hands is worse than staying put (the
+chapter's §12 shows the numbers of its run).
+
 Our choices (the paper is silent; all are module constants): the experts' size
 (:data:`N_HIDDEN`), σ² and the error window (:data:`SIGMA2`, :data:`WINDOW`), the higher
 level's size and its log code of the errors, Adam instead of the paper's momentum rule, the
@@ -106,7 +113,7 @@ HAND_LOW, HAND_HIGH = 0.02, 0.04
 SCALES = {
     "quick": {"low": (6, 2, 2), "high": (10, 4, 4), "sweep": (4, 4), "test_trials": 1, "T": 60},
     "book": {
-        "low": (1200, 400, 400),
+        "low": (2000, 600, 600),
         "high": (800, 400, 400),
         "sweep": (200, 300),
         "test_trials": 2,
@@ -422,6 +429,76 @@ def joint_speed(q: np.ndarray) -> np.ndarray:
     """Arm speed per step: the norm of the change of the 8 arm joints [rad / step], (..., T)."""
     q = np.asarray(q)
     return np.linalg.norm(np.diff(q[..., 2:], axis=-2), axis=-1)
+
+
+def hand_face_gaps(q, obj_pos):
+    """Signed gap [m] of each hand's surface to its side face of the box (left hand: the +y
+    face; negative: pressed in), and the hands' positions relative to the box centre.
+
+    Returns
+    -------
+    gap : ndarray (B, T + 1, 2)
+    rel : ndarray (B, T + 1, 2, 3)
+    """
+    w = hum.HumanoidWorld(1)
+    hands = hum.fk_hands(np.asarray(q)[..., 2:])  # (B, T + 1, 2, 3)
+    rel = hands - np.asarray(obj_pos)[:, :, None, :]
+    return hum._SIDE * rel[..., 1] - (w.half_extent[1] + w.p.hand_radius), rel
+
+
+def grasp_window_miss(q, obj_pos) -> np.ndarray:
+    """How far the hands stay from a graspable pose, from the world's record, (B,) [m].
+
+    At every step, each hand's distance outside the world's grasp window (the signed gap to
+    its side face of the box in ``[-hand_radius / 2, grasp_tol]``, and within the face along
+    x and z, as :class:`~seqbook.robots.humanoid.HumanoidWorld` checks it); the worse hand
+    counts; the result is the smallest such distance over the run (0: the hands were, at some
+    step, where the world grasps).
+
+    Parameters
+    ----------
+    q : ndarray (B, T + 1, 10)
+        Head and arm joints of the run (``ep.world["head"]``, ``ep.world["q"]``).
+    obj_pos : ndarray (B, T + 1, 3)
+    """
+    w = hum.HumanoidWorld(1)
+    he, r, tol = w.half_extent, w.p.hand_radius, w.p.grasp_tol
+    gap, rel = hand_face_gaps(q, obj_pos)
+    out = np.maximum(np.maximum(gap - tol, -0.5 * r - gap), 0.0)
+    out = np.maximum(out, np.maximum(np.abs(rel[..., 0]) - he[0] - tol, 0.0))
+    out = np.maximum(out, np.maximum(np.abs(rel[..., 2]) - he[2] - tol, 0.0))
+    return out.max(axis=-1).min(axis=-1)
+
+
+def one_step_hand_errors(model, sense) -> dict:
+    """One-step prediction errors of the lower level on teaching data, as hand positions [m].
+
+    The experts read the data (posterior gates, as in training); each prediction of the arm
+    joints is turned into the hands' positions (forward kinematics) and compared with where
+    the hands were at the next step. For scale: ``"copy"`` predicts that the arms stay where
+    they are.
+
+    Returns
+    -------
+    dict
+        Means over all steps of the worse hand's error: ``"gated"`` (the gated prediction),
+        ``"best_expert"`` (the best expert of each step), ``"copy"``.
+    """
+    s = np.asarray(sense, float)
+    out = model.lower.forward(s[:, :-1], targets=s[:, 1:])
+
+    def hands(x):
+        return hum.fk_hands(hum.unscale_joints(x)[..., 2:])
+
+    target = hands(s[:, 1:])  # (B, T, 2, 3)
+    gated = np.linalg.norm(hands(out["y"]) - target, axis=-1).max(-1)
+    each = np.linalg.norm(hands(out["y_experts"]) - target[:, :, None], axis=-1).max(-1)
+    copy = np.linalg.norm(hands(s[:, :-1]) - target, axis=-1).max(-1)
+    return {
+        "gated": float(gated.mean()),
+        "best_expert": float(each.min(-1).mean()),
+        "copy": float(copy.mean()),
+    }
 
 
 # ---------------------------------------------------------------------------------------------
