@@ -221,13 +221,6 @@ class GatedNet(ModelBase):
         k = self.alpha * self._k_mem
         return np.full(self.n_m, np.inf if k == 0 else 1.0 / k)
 
-    @classmethod
-    def from_checkpoint(cls, arrays: dict[str, np.ndarray], meta: dict):
-        """Rebuild from :meth:`to_checkpoint`; cut connections stay at 0."""
-        model = super().from_checkpoint(arrays, meta)
-        model._apply_cut(model.params)
-        return model
-
     def _code_rows(self, index, B: int) -> np.ndarray:
         idx = self._check_index(index, B)
         if idx.size and idx.max() >= self.n_seq:
@@ -629,18 +622,14 @@ class GatedNet(ModelBase):
             else:
                 B = self.n_seq
         B = check_int("B", B)
-        code = self._code(index, B, c0)
-        arrays = {
-            "x": None,
-            "m": self._m0(context, B),
-            "code": code,
-            "xi": None,
-            "g": None,
-            "xi_tilde": None,
-            "v": None,
-            "y": None,
-        }
-        return State(self, arrays)
+        return self._new_state(self._m0(context, B), self._code(index, B, c0))
+
+    def _new_state(self, m, code, t: int = 0, **after_step) -> State:
+        """A :class:`State` of memory ``m`` and ``code``; the step's other arrays (``x``, ``xi``,
+        ``g``, ``xi_tilde``, ``v``, ``y``) are ``None`` until the first step gives them."""
+        arrays = dict.fromkeys(("x", "xi", "g", "xi_tilde", "v", "y"))
+        arrays.update(after_step, m=m, code=code)
+        return State(self, arrays, t=t)
 
     def step(self, x, state: State, *, mix=None) -> tuple[np.ndarray, State]:
         """One step from the position ``x`` (B, n_x): ``(y = x + dt ẋ̂, new state)``.
@@ -660,17 +649,8 @@ class GatedNet(ModelBase):
             xin = np.array(x, dtype=self.dtype)
         pa = state.code @ self.params["W_a"].T
         xi, m, _, g, _, _, xt, v, y = self._layers(xin, state.m, pa)
-        arrays = {
-            "x": xin,
-            "m": m,
-            "code": state.code,
-            "xi": xi,
-            "g": g,
-            "xi_tilde": xt,
-            "v": v,
-            "y": y,
-        }
-        return y.copy(), State(self, arrays, t=state.t + 1)
+        new = self._new_state(m, state.code, state.t + 1, x=xin, xi=xi, g=g, xi_tilde=xt, v=v, y=y)
+        return y.copy(), new
 
     def _sizes(self) -> dict[str, int]:
         return {
@@ -781,8 +761,13 @@ class GatedNet(ModelBase):
                     f"GatedNet cuts whole connections between groups only (a factored layer "
                     f"has no unit-to-unit weights); {src!r} -> {dst!r} was cut in part"
                 )
+        # as the other engines: the checkpoint with the new connectivity, its cut weights at 0
         arrays, meta = self.to_checkpoint()
         meta["config"]["cut"] = cut
+        for src, dst in cut:
+            name = CONNECTIONS[(src, dst)]
+            if name in arrays:  # ("xi", "memory") is the rate α, held in the config
+                arrays[name] = np.zeros_like(arrays[name])
         return type(self).from_checkpoint(arrays, meta)
 
     def lesioned(self, cut=()):
