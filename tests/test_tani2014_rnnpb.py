@@ -282,3 +282,44 @@ def test_the_tutors_own_commands_roll_only_with_palms_when_the_ball_is_moved():
     assert sphere[0] == tutor_sphere and sphere[1:].max() <= tutor_sphere // 2
     with pytest.raises(ValueError, match="shifts"):
         E.replay_rolls([[0.0, 0.0, 0.0]], palm=0.0)
+
+
+# ------------------------------------------------------------------ the diagnosis of generation
+@pytest.fixture(scope="module")
+def demo_data():
+    return E.play_data(1, 0)
+
+
+def test_a_closed_loop_stage_trains_with_the_arms_fed_back_and_a_clipped_gradient(demo_data):
+    data = demo_data
+    net, hist = E.train(data, [(2, 0.01), (2, 1e-4, 1.0, 0.5)], seed=0)
+    assert hist.shape == (4,)
+    with pytest.raises(ValueError, match="stage"):
+        E.train(data, [(2, 0.01, 0.5, 1.0, 0.0)], seed=0)
+
+
+def test_the_closed_loop_arm_error_is_the_open_loop_one_when_the_arms_do_not_feed_back(demo_data):
+    data = demo_data
+    net = nn.RNNPB(11, 6, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    loop_ = E.closed_loop_arm_rmse(net, data)
+    assert len(loop_) == 2 and all(v > 0 for v in loop_)
+    # cut the arm inputs: the own arm prediction fed back then changes nothing
+    net.params["W_H"][:, 3:11] = 0.0
+    per_play = []
+    for k in (0, 1):
+        sub = {e: data[e][k : k + 1] for e in ("x", "mask", "play")}
+        per_play.append(E.open_loop_rmse(net, sub))
+    np.testing.assert_allclose(E.closed_loop_arm_rmse(net, data), per_play, rtol=1e-12)
+
+
+def test_primed_rolls_hands_over_from_the_tutor_and_its_control_holds_still(demo_data):
+    net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    T = int(demo_data["lengths"][0])
+    r = E.primed_rolls(net, [0, T], T)
+    # primed for the whole demonstration: network and control both replay the tutor's rolls
+    assert r["net"][1] == r["hold"][1] == r["tutor"] >= 10
+    # never primed: the holding control stands still and rolls nothing
+    assert r["hold"][0] == 0
+    assert r["hands"].shape == (2, T, 2) and r["ball"].shape == (2, T)
+    with pytest.raises(ValueError, match="n_primed"):
+        E.primed_rolls(net, [-1], 10)

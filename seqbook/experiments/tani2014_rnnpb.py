@@ -40,34 +40,47 @@ pushed straight along y, and the same commands roll the ball with it moved by 1 
 direction. Play 2 is unaffected (the grasp was already tolerant).
 
 Training (our choices where the paper is silent). Adam in stages of falling step size. In the
-first half the network reads the demonstration at every step (teacher forcing); in the second
-half its 8 arm inputs are ``ARM_BETA`` = 0.5 of its own prediction and half the demonstration
-(:func:`arm_mix`), because in the world the sensed joints *are* the targets it predicted one step
-earlier (the position controller follows them): trained only with teacher forcing, the network
-never meets its own arm errors, and in closed loop it settles with the pushing hand a centimetre
-short of the ball instead of striking it. The ball inputs always come from the demonstration, as
-they come from the world. ``train_rmse`` is the teacher-forced RMSE of the final network (the
-paper's training error). ``book`` trains 20 000 epochs (what fits beside the closed-loop runs in
-the chapter's 15 minutes: about 4 minutes of the experiment on a quiet 2-core machine),
-``paper`` the published 50 000.
+first half the network reads the demonstration at every step (teacher forcing); then its 8 arm
+inputs are ``ARM_BETA`` = 0.5 of its own prediction and half the demonstration
+(:func:`arm_mix`), and in a last stage (``book``: 6 000 epochs at step size 1e-4) they are its
+own prediction entirely (``beta = 1``, the exact BPTT gradient through the fed-back arms, its
+norm clipped at ``CLIP`` = 1). The reason: in the world the sensed joints *are* the targets it
+predicted one step earlier (the position controller follows them with gain 1), so the arms of
+a robot in closed loop run on the network's own predictions, and only the last stage trains
+that condition. The ball inputs always come from the demonstration, as they come from the
+world. (Without the clip the first epochs at ``beta = 1`` raised the loss; with it the
+closed-loop arm error of the book network fell from 0.016 to 0.0074 in 4 000 epochs, measured
+on the earlier 20 000-epoch network.) ``train_rmse`` is the teacher-forced RMSE of the final
+network (the paper's training error); ``closed_loop_arm_rmse`` (per play) the same error with
+the arms fed back. ``book`` trains 26 000 epochs, ``paper`` the published 50 000 (its last
+stage, 10 000 epochs, with the arms fed back).
 
-Measured (seed 0, ``book``; 5.8 min of CPU, 53 min of wall time on a 2-core machine shared at a
-load average near 20): teacher-forced RMSE 0.0045 (paper < 0.0003), PB separation 4.5,
-recognition 6/6 from vision, play 2 regenerated in the world (grasps, lifts and drops), play 1
-not (the pushing hand stops short of the ball and never strikes: in closed loop the network
-does not produce the stroke's first step, which nothing it senses announces), and so neither the
-switch out of rolling nor the rolling control holds: fed the errors of a robot that does not
-roll, the online regression moves the PB out of play 1's within 40 steps without any nudge
-(it saturates near (1, 1)), and the robot grasps at step 41, before the nudge at 60.
-``window_sweep`` = [None, None, 9] (a window of 60 steps: PB nearer play 2's 9 steps after the
-nudge, with a grasp, from a robot that was not rolling).
+Why play 1 is not regenerated (measured; :func:`primed_rolls`). The tutor plays play 1 for the
+first 0, 40, 60 or 100 steps (0, 1, 3 or 6 of its rolls), then the network, which has been
+reading the world all along from play 1's PB, takes over; the control hands over to a robot
+that only holds the tutor's last command. The network's runs cross the centre line exactly as
+often as the holding robot's (``primed_extra_rolls`` = 0 at every hand-over): it never rolls the
+ball itself, not even the stroke right after the tutor's last roll, with the ball resting
+against the pushing hand as in the demonstration. Its strokes are too slow, not mistimed: the
+demonstration's stroke moves the hand 5 cm in three steps (0.3 s) and sends the ball rolling to
+the other hand; the network's moves it the same way over eight to ten steps and pushes the ball
+1-4 cm, where it stops (rolling friction), short of the centre line. The same happens when the
+network is given the demonstration's ball instead of the world's, so it is not a sensing
+problem but the closed-loop accuracy of the arms: the error with the arms fed back is two to
+five times the teacher-forced one and sits at the strokes (up to 0.1 in a scaled joint at the
+first stroke, which the network does not make at all). A network trained to the teacher-forced
+error only (the paper's measure) meets each stroke's first step from the demonstration; in
+closed loop it must make it, and a smoothed stroke does not roll the ball.
 
-Measured (seed 0, ``paper``: ``python -m seqbook reproduce tani2014_rnnpb --scale paper``; 10.9 min
-of CPU, 70 min of wall time at a load average of 8-25): RMSE 0.0025, PB separation 1.5,
-recognition 5/10, neither play regenerated in the world, no switch (the PB was already nearer
-play 2's at the nudge: the run's verdict, made before the in-play-1 condition was added, read
-"switched, delay 0"), no rolling control; ``window_sweep`` = [None, None, 18]. More epochs lowered
-the training error but did not give a network that rolls the ball in closed loop.
+Measured (seed 0, ``book``): BOOK_MEASURED
+
+Measured before the closed-loop stage was added (seed 0, ``paper``, then 50 000 epochs with
+the arms at most half fed back: ``python -m seqbook reproduce tani2014_rnnpb --scale paper``;
+10.9 min of CPU, 70 min of wall time at a load average of 8-25): RMSE 0.0025, PB separation
+1.5, recognition 5/10, neither play regenerated in the world, no switch (the PB was already
+nearer play 2's at the nudge), no rolling control; ``window_sweep`` = [None, None, 18]. More
+epochs lowered the teacher-forced error but did not give a network that rolls the ball in
+closed loop. The paper scale has not been re-run with the closed-loop stage.
 
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
@@ -97,6 +110,8 @@ METRICS = (
     "switch_delay_steps",
     "no_switch_without_perturbation",
     "window_sweep",
+    "closed_loop_arm_rmse",
+    "primed_extra_rolls",
 )
 CLAIMS = (
     "train_rmse_small",
@@ -120,6 +135,10 @@ PALM = 0.02
 WORLD = hum.WorldParams(palm=PALM)
 #: share of the own prediction in the arm inputs in the second half of training (our choice)
 ARM_BETA = 0.5
+#: bound on the gradient norm in the last, closed-loop stage (arms fed back fully; our choice)
+CLIP = 1.0
+#: hand-over steps of the diagnosis :func:`primed_rolls` (after 0, 1, 3 and 6 of the tutor's rolls)
+PRIMED = (0, 40, 60, 100)
 PERTURB_AT = 60  # step of the nudge in the switching run
 NUDGE = 0.03  # m toward the centre line (never past it)
 RMSE_PAPER = 0.0003
@@ -208,26 +227,31 @@ def arm_mix(beta: float) -> np.ndarray:
 def train(data: dict, schedule, seed: int = 0, progress=False):
     """Train ``RNNPB(11, 50, 70, 2)`` with one PB per play; Adam over ``schedule``.
 
-    ``schedule`` is a list of ``(epochs, lr)`` or ``(epochs, lr, beta)``: ``beta`` (default 0)
-    is the share of the network's own prediction in its 8 arm inputs in that stage
-    (:func:`arm_mix`; the ball inputs are always the demonstration's). ``progress`` a bool or
-    a tqdm bar advanced by the epochs. Returns ``(net, history)`` with the training loss (MSE)
-    per epoch.
+    ``schedule`` is a list of ``(epochs, lr)``, ``(epochs, lr, beta)`` or ``(epochs, lr, beta,
+    clip)``: ``beta`` (default 0) is the share of the network's own prediction in its 8 arm
+    inputs in that stage (:func:`arm_mix`; the ball inputs are always the demonstration's),
+    ``clip`` (default none) a bound on the gradient's norm in that stage (``Adam(clip=)``).
+    ``progress`` a bool or a tqdm bar advanced by the epochs. Returns ``(net, history)`` with
+    the training loss (MSE) per epoch.
     """
     stages = []
     for st in schedule:
-        if len(st) not in (2, 3):
+        if len(st) not in (2, 3, 4):
             raise ValueError(
-                f"a stage of the schedule is (epochs, lr) or (epochs, lr, beta), got {st!r}"
+                f"a stage of the schedule is (epochs, lr), (epochs, lr, beta) or (epochs, lr, "
+                f"beta, clip), got {st!r}"
             )
-        stages.append((int(st[0]), float(st[1]), float(st[2]) if len(st) == 3 else 0.0))
+        beta = float(st[2]) if len(st) >= 3 else 0.0
+        clip = float(st[3]) if len(st) == 4 else None
+        stages.append((int(st[0]), float(st[1]), beta, clip))
     net = nn.RNNPB(N_X, N_HIDDEN, N_CONTEXT, N_PB, n_seq=len(PLAYS), rng=config.rng(seed))
     batch = batch_of(data)
     bar = progress if hasattr(progress, "update") else None
     opt = nn.Adam(stages[0][1])
     hist = []
-    for epochs, lr, beta in stages:
+    for epochs, lr, beta, clip in stages:
         opt.lr = lr
+        opt.clip = clip
         cb = None
         if bar is not None:
 
@@ -245,6 +269,68 @@ def open_loop_rmse(net, data: dict) -> float:
     (the training error the paper reports)."""
     loss, _ = net.loss_and_grad(batch_of(data))
     return float(np.sqrt(loss))
+
+
+def closed_loop_arm_rmse(net, data: dict) -> list:
+    """RMSE per play of the next-step prediction with the 8 arm inputs the network's own
+    prediction and the ball from the demonstration (``mix = arm_mix(1)``).
+
+    In the world the sensed joints *are* the targets predicted one step earlier (the position
+    controller follows them with gain 1), so this is the error of the arms in closed loop
+    while the ball moves as demonstrated. One float per play."""
+    out = []
+    for k in range(len(PLAYS)):
+        rows = np.flatnonzero(data["play"] == k)
+        sub = {"x": data["x"][rows], "mask": data["mask"][rows], "play": data["play"][rows]}
+        loss, _ = net.loss_and_grad(batch_of(sub), mix=arm_mix(1.0))
+        out.append(float(np.sqrt(loss)))
+    return out
+
+
+def primed_rolls(net, n_primed, n_steps: int, *, seed: int = 0, world: hum.WorldParams = WORLD):
+    """The diagnosis of generation: the tutor plays play 1 for the first ``n_primed[i]`` steps,
+    then the network takes over (closed loop from play 1's learned PB, which has been reading
+    the world all along).
+
+    Its control: the same hand-over to a robot that only holds the tutor's last command. Both
+    run in the world of play 1's demonstration (seed ``seed``, the ball where the tutor had
+    it). Returns a dict with ``net`` and ``hold`` (crossings of the centre line over
+    ``n_steps``, one per hand-over), ``tutor`` (the tutor's own crossings over the whole
+    demonstration), ``hands`` / ``ball`` (the network's runs: hand and ball ``y`` [m], shape
+    (S, n_steps, 2) and (S, n_steps)) and ``tutor_hands`` / ``tutor_ball`` (the same of the
+    demonstration, (T, 2) and (T,)). If the network rolls the ball itself, ``net`` exceeds
+    ``hold``.
+    """
+    n_primed = np.atleast_1d(np.asarray(n_primed))
+    if n_primed.ndim != 1 or n_primed.dtype.kind not in "iu" or (n_primed < 0).any():
+        raise ValueError(f"n_primed must be step counts >= 0, got {n_primed!r}")
+    n_steps = int(n_steps)
+    d = tutor.demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
+    S = n_primed.size
+    B = 2 * S  # the network's runs, then the holding control's
+    w = hum.HumanoidWorld(B, obj="ball", object_xy=d.object_xy, params=world)
+    env = L.HumanoidEnv(w, sense="ball")
+    st = net.initial_state(0, B, pb=np.repeat(net.pb[:1], B, axis=0))
+    N = np.r_[n_primed, n_primed]
+    is_net = np.arange(B) < S
+    T_demo = d.targets.shape[1]
+    cross = np.zeros((B, n_steps), bool)
+    hands, ball = np.zeros((S, n_steps, 2)), np.zeros((S, n_steps))
+    last = np.broadcast_to(d.targets[0, 0], (B, 8)).copy()
+    for t in range(n_steps):
+        y, st = net.step(env.sense(), st)
+        cmd = np.where(is_net[:, None], L.arm_targets(y[:, 3:]), last)
+        if t < T_demo:
+            cmd = np.where((t < N)[:, None], d.targets[0, t][None], cmd)
+        last = cmd
+        ev = env.step(cmd)
+        cross[:, t] = ev["cross"]
+        hands[:, t] = w.hands[:S, :, 1]
+        ball[:, t] = w.obj_pos[:S, 1]
+    total = cross.sum(axis=1)
+    return {"net": total[:S], "hold": total[S:], "tutor": int(d.events["cross"].sum()),
+            "hands": hands, "ball": ball, "n_primed": n_primed,
+            "tutor_hands": d.hands[0, :, :, 1], "tutor_ball": d.obj_pos[0, :, 1]}  # fmt: skip
 
 
 def pb_separation(pb_learned: np.ndarray, pb_recognised: np.ndarray, play: np.ndarray) -> float:
@@ -376,14 +462,16 @@ def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
 # ---------------------------------------------------------------------------------------------
 def _settings(scale: str) -> dict:
     s = config.by_scale(
-        dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003, ARM_BETA)], rec_iter=20,
+        dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003, ARM_BETA), (10, 1e-4, 1.0, CLIP)],
+             rec_iter=20,
              T_switch=40, perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
         dict(n_demo=1, n_new=3, schedule=[(2000, 0.01), (4000, 0.003), (4000, 0.001),
-                                          (6000, 0.001, ARM_BETA), (4000, 0.0003, ARM_BETA)],
+                                          (6000, 0.001, ARM_BETA), (4000, 0.0003, ARM_BETA),
+                                          (6000, 1e-4, 1.0, CLIP)],
              rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         dict(n_demo=1, n_new=5, schedule=[(5000, 0.01), (10000, 0.003), (10000, 0.001),
-                                          (15000, 0.001, ARM_BETA), (10000, 0.0003, ARM_BETA)],
+                                          (15000, 0.001, ARM_BETA), (10000, 1e-4, 1.0, CLIP)],
              rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         scale,
@@ -423,6 +511,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         bar.set_postfix_str("training")
     net, hist = train(data, s["schedule"], seed, progress=bar if bar is not None else False)
     res.metrics["train_rmse"] = open_loop_rmse(net, data)
+    res.metrics["closed_loop_arm_rmse"] = closed_loop_arm_rmse(net, data)
 
     # generation from each learned PB, judged in the world over its play's demonstrated length
     T = data["x"].shape[1]
@@ -434,6 +523,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
                           {e: v[data["play"] == i] for e, v in data["events"].items()})[0])
              for i in range(len(PLAYS))]  # fmt: skip
     res.metrics["generation_play_match"] = match
+    # the diagnosis: does the network roll the ball once the tutor has rolled it for a while?
+    primed = primed_rolls(net, list(PRIMED), int(data["lengths"][0]) + 40, seed=seed)
+    res.metrics["primed_extra_rolls"] = (primed["net"] - primed["hold"]).tolist()
     done("generation")
 
     # recognition of new demonstrations from vision only
@@ -467,7 +559,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     res.arrays.update(
         history=hist,
         train_beta=np.concatenate(
-            [np.full(st[0], st[2] if len(st) == 3 else 0.0) for st in s["schedule"]]
+            [np.full(st[0], st[2] if len(st) >= 3 else 0.0) for st in s["schedule"]]
         ),
         pb_learned=net.pb,
         demo_x=data["x"],
@@ -499,6 +591,13 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         replay_rolls_palm=replay[PALM][0].reshape(2, -1),
         replay_rolls_tutor=np.array([replay[0.0][1], replay[PALM][1]]),
         gen_length=gen_len,
+        primed_steps=primed["n_primed"],
+        primed_rolls_net=primed["net"],
+        primed_rolls_hold=primed["hold"],
+        primed_hands_y=primed["hands"],
+        primed_ball_y=primed["ball"],
+        primed_tutor_hands_y=primed["tutor_hands"],
+        primed_tutor_ball_y=primed["tutor_ball"],
         perturb_at=np.array(s["perturb_at"]),
     )
     res.model = net  # the trained network, for the chapter's own explorations
