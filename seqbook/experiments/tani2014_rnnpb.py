@@ -72,7 +72,13 @@ first stroke, which the network does not make at all). A network trained to the 
 error only (the paper's measure) meets each stroke's first step from the demonstration; in
 closed loop it must make it, and a smoothed stroke does not roll the ball.
 
-Measured (seed 0, ``book``): BOOK_MEASURED
+Measured (seed 0, ``book``) before the closed-loop stage was added (20 000 epochs; 5.8 min of
+CPU): teacher-forced RMSE 0.0045 (paper < 0.0003), PB separation 4.5, recognition 6/6 from
+vision, play 2 regenerated in the world, play 1 not, and so neither the switch out of rolling
+nor the rolling control holds (fed the errors of a robot that does not roll, the online
+regression moved the PB out of play 1's within 40 steps without any nudge, and the robot
+grasped at step 41, before the nudge at 60); ``window_sweep`` = [None, None, 9]. The book scale
+with the closed-loop stage is being re-measured.
 
 Measured before the closed-loop stage was added (seed 0, ``paper``, then 50 000 epochs with
 the arms at most half fed back: ``python -m seqbook reproduce tani2014_rnnpb --scale paper``;
