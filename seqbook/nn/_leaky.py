@@ -53,42 +53,62 @@ class LeakyNet(ModelBase):
         for sl, kind in self.segments:
             if blocks and blocks[-1][1] == kind and blocks[-1][0].stop == sl.start:
                 prev, _, sizes = blocks.pop()
-                blocks.append((slice(prev.start, sl.stop), kind, sizes + [sl.stop - sl.start]))
+                blocks.append((slice(prev.start, sl.stop), kind, sizes + (sl.stop - sl.start,)))
             else:
-                blocks.append((sl, kind, [sl.stop - sl.start]))
+                blocks.append((sl, kind, (sl.stop - sl.start,)))
         self._blocks = blocks
         one = len(blocks) == 1 and blocks[0][1] != "softmax"
         self._f_all = {"tanh": np.tanh, "sigmoid": act.sigmoid}.get(blocks[0][1]) if one else None
+        grads = {"tanh": act.tanh_grad_from_a, "sigmoid": act.sigmoid_grad_from_a}
+        self._fp_all = grads.get(blocks[0][1]) if one else None
 
     # ------------------------------------------------------------------ pieces
-    def _act(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Unit activations ``a = f(u)`` per block of units."""
+    def _act(self, u: np.ndarray, out: np.ndarray | None = None, work=None) -> np.ndarray:
+        """Unit activations ``a = f(u)`` per block of units.
+
+        ``work``: from :meth:`_softmax_work`, contiguous scratch for the softmax blocks (the time
+        loops pass it; the result is the same to the bit).
+        """
         if out is None:
             out = np.empty_like(u)
         if self._f_all is not None:  # one elementwise function for all units
             return self._f_all(u, out)
-        for sl, kind, sizes in self._blocks:
+        for i, (sl, kind, sizes) in enumerate(self._blocks):
             if kind == "softmax":
-                act.softmax_groups(u[..., sl], sizes, out[..., sl])
+                act.softmax_groups(u[..., sl], sizes, out[..., sl], work=work and work[i])
             else:
                 act.apply(kind, u[..., sl], out[..., sl])
         return out
 
+    def _softmax_work(self, B: int) -> list | None:
+        """Per block: a contiguous (B, block width) scratch for a softmax block, else None."""
+        if self.elementwise:
+            return None
+        return [
+            np.empty((B, sl.stop - sl.start), self.dtype) if kind == "softmax" else None
+            for sl, kind, _ in self._blocks
+        ]
+
     def _fprime(self, a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Elementwise derivative from activations (entries of softmax units unused)."""
         fp = np.empty_like(a) if out is None else out
+        if self._fp_all is not None:  # one elementwise function for all units
+            return self._fp_all(a, fp)
         for sl, kind, _ in self._blocks:
             if kind != "softmax":
                 act.grad_from_a(kind, a[..., sl], fp[..., sl])
         return fp
 
-    def _act_backward(self, da, a, fp, out):
-        """``out = dE/du`` from ``da = dE/da``; ``fp`` from :meth:`_fprime` (may be ``out``)."""
+    def _act_backward(self, da, a, fp, out, work=None):
+        """``out = dE/du`` from ``da = dE/da``; ``fp`` from :meth:`_fprime` (may be ``out``);
+        ``work`` as for :meth:`_act`."""
         if self.elementwise:
             return np.multiply(da, fp, out=out)
-        for sl, kind, sizes in self._blocks:
+        for i, (sl, kind, sizes) in enumerate(self._blocks):
             if kind == "softmax":
-                act.softmax_groups_backward(a[..., sl], da[..., sl], sizes, out[..., sl])
+                act.softmax_groups_backward(
+                    a[..., sl], da[..., sl], sizes, out[..., sl], work=work and work[i]
+                )
             else:
                 np.multiply(da[..., sl], fp[..., sl], out=out[..., sl])
         return out
@@ -197,6 +217,7 @@ class LeakyNet(ModelBase):
         if fb:
             one_m_beta = 1.0 - beta
         tmp = np.empty((B, N), dt)
+        work = self._softmax_work(B)
         u_prev = u_init
         for t in range(T):
             Ut = U[t]
@@ -209,7 +230,7 @@ class LeakyNet(ModelBase):
             np.matmul(H[t], WhT, out=Ut)  # the bracket /τ: [W, W_in, b]/τ · [a_{t-1}; x~_t; 1]
             np.multiply(u_prev, decay, out=tmp)  # the leak: (1 - 1/τ) u_{t-1}
             Ut += tmp
-            self._act(Ut, A[t])  # a_t = f(u_t)
+            self._act(Ut, A[t], work)  # a_t = f(u_t)
             H[t + 1, :, :N] = A[t]  # ... which is part of the next step's input h_{t+1}
             if dense:
                 # readout z_t = W_out a_t + b_out, y_t = g(z_t) (for all t after the loop unless
@@ -245,6 +266,7 @@ class LeakyNet(ModelBase):
         delta = np.zeros((B, N), self.dtype)
         da = np.empty((B, N), self.dtype)
         tmp = np.empty((B, N), self.dtype)
+        work = self._softmax_work(B)
         dy_fb = None
         for t in range(T - 1, -1, -1):
             # Tani 2014, Eq. 7: error from step t+1 through W (with the 1/τ_k of the receiver)
@@ -257,7 +279,7 @@ class LeakyNet(ModelBase):
             elif dy_fb is not None:
                 da[:, :no] += dy_fb
             dUt = dU[t]
-            self._act_backward(da, A[t], dUt, dUt)  # dU[t] held f'(u_t)
+            self._act_backward(da, A[t], dUt, dUt, work)  # dU[t] held f'(u_t)
             if not dense:
                 dUt[:, :no] += dZ[t]
             # Tani 2014, Eq. 7: (1 - 1/τ_i) of the unit's own error at t+1
@@ -347,11 +369,16 @@ class LeakyNet(ModelBase):
         return loss, grads, du_init
 
     def _check_targets(self, batch: Batch):
+        counted = None
         for sl, (name, _size, kind) in zip(self._out_sls, self.out_groups):
             if kind == "softmax":
                 tg = batch.targets[..., sl]
-                counted = batch.mask > 0
-                if np.any(tg < 0) or np.any(np.abs(tg.sum(-1)[counted] - 1.0) > 1e-4):
+                if counted is None:
+                    counted = batch.mask > 0
+                # reductions, not elementwise comparisons: no (B, T, n) temporaries per call
+                # (the same decisions as elementwise tests, NaN included; Batch refuses NaN)
+                off = np.abs(tg.sum(-1)[counted] - 1.0)
+                if tg.min(initial=0.0) < 0 or off.max(initial=0.0) > 1e-4:
                     raise ValueError(
                         f"targets of softmax group {name!r} must be distributions (>= 0, summing "
                         f"to 1 at counted steps)"

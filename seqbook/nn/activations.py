@@ -137,7 +137,11 @@ def group_expand(g: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
 
 
 def softmax_groups(
-    z: np.ndarray, sizes: Sequence[int], out: np.ndarray | None = None
+    z: np.ndarray,
+    sizes: Sequence[int],
+    out: np.ndarray | None = None,
+    *,
+    work: np.ndarray | None = None,
 ) -> np.ndarray:
     """Softmax over consecutive groups of the last axis.
 
@@ -150,6 +154,11 @@ def softmax_groups(
         proprioception maps).
     out : ndarray, optional
         Buffer of the same shape.
+    work : ndarray, optional
+        A C-contiguous scratch array of the same shape (not ``z`` or ``out``). When ``out`` is a
+        strided view (a column block of a larger array, as in the engines' time loop), the
+        intermediate steps then run over one contiguous block instead of row by row; the result
+        is the same to the bit (the same operations on the same numbers).
 
     Returns
     -------
@@ -158,10 +167,11 @@ def softmax_groups(
     """
     if out is None:
         out = np.empty_like(z)
+    e = out if work is None else work
     # shift each group by its own maximum (no overflow; the largest entry of a group is exp(0))
-    np.subtract(z, group_expand(group_reduce(np.maximum, z, sizes), sizes), out=out)
-    np.exp(out, out=out)
-    out /= group_expand(group_reduce(np.add, out, sizes), sizes)
+    np.subtract(z, group_expand(group_reduce(np.maximum, z, sizes), sizes), out=e)
+    np.exp(e, out=e)
+    np.divide(e, group_expand(group_reduce(np.add, e, sizes), sizes), out=out)
     return out
 
 
@@ -184,7 +194,12 @@ def log_softmax_groups(z: np.ndarray, sizes: Sequence[int]) -> np.ndarray:
 
 
 def softmax_groups_backward(
-    y: np.ndarray, dy: np.ndarray, sizes: Sequence[int], out: np.ndarray | None = None
+    y: np.ndarray,
+    dy: np.ndarray,
+    sizes: Sequence[int],
+    out: np.ndarray | None = None,
+    *,
+    work: np.ndarray | None = None,
 ) -> np.ndarray:
     """Vector-Jacobian product of the grouped softmax: ``dz = y * (dy - sum_group(dy * y))``.
 
@@ -198,6 +213,9 @@ def softmax_groups_backward(
         Group sizes.
     out : ndarray, optional
         Buffer of the same shape (must not be ``y`` or ``dy``).
+    work : ndarray, optional
+        A C-contiguous scratch array of the same shape (not ``y``, ``dy`` or ``out``): the
+        intermediate steps run on it (see :func:`softmax_groups`; the same result to the bit).
 
     Returns
     -------
@@ -206,9 +224,10 @@ def softmax_groups_backward(
     """
     if out is None:
         out = np.empty_like(dy)
-    np.multiply(dy, y, out=out)
-    np.subtract(dy, group_expand(group_reduce(np.add, out, sizes), sizes), out=out)
-    out *= y
+    p = out if work is None else work
+    np.multiply(dy, y, out=p)
+    np.subtract(dy, group_expand(group_reduce(np.add, p, sizes), sizes), out=p)
+    np.multiply(p, y, out=out)
     return out
 
 
