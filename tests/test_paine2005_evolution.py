@@ -199,8 +199,9 @@ def _check_07_4(result, target):
 
 
 def _champion_result():
-    """A Result around the champion of the book-scale run of this session (seed 0, run 0; its
-    genome stored in tests/data), with small clamp and task-neuron maps computed here."""
+    """A Result around a champion that reaches 5 goals (run 0 of the earlier 4-run book scale,
+    seed 0; its genome stored in tests/data), with small clamp and task-neuron maps computed
+    here."""
     from pathlib import Path
 
     g = np.load(Path(__file__).parent / "data" / "paine2005_book_champion.npz")["genome"]
