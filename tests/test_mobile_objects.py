@@ -124,3 +124,30 @@ def test_drawings_put_the_scene_on_the_axes():
     poses = np.tile(maze.home, (5, 2, 1))
     html = animate_maze(maze, poses, RobotSpec(), np.zeros((4, 2, 8)), max_frames=2)
     assert "<script" in html and html.count("data:image/png") == 2
+
+
+def _centre_camera(scene, err_deg):
+    w = ObjectsWorld(scene, pose=np.array([0.0, 0.0, np.pi / 2 + np.deg2rad(err_deg)]))
+    return w.camera().reshape(7, 3)[:, COLOURS.index("blue")]
+
+
+def test_the_box_camera_cannot_tell_small_heading_errors_and_the_triangle_one_can():
+    """Box sectors: ±3° look alike (the arm points within ±3.8°); triangle fields tell the side."""
+    box = SCENE
+    assert np.array_equal(_centre_camera(box, -3.0), _centre_camera(box, 3.0))
+    assert np.array_equal(_centre_camera(box, -4.5), _centre_camera(box, -1.0))
+    tri = ObjectsScene(camera_tuning="triangle", rays_per_sector=15)
+    left, right = _centre_camera(tri, 3.0), _centre_camera(tri, -3.0)
+    # heading turned left (+3°): the object drifts into the right-hand neighbour sector (4)
+    assert left[4] > left[2] + 0.03 and right[2] > right[4] + 0.03
+    assert _centre_camera(tri, 0.0)[3] > _centre_camera(tri, 3.0)[3] > _centre_camera(tri, 6.0)[3]
+    w = tri.sector_weights()
+    assert w.shape == (7, 105) and np.allclose(w.sum(axis=1), 1.0)
+    assert np.allclose(box.sector_weights().sum(axis=1), 1.0)
+    obs = ObjectsWorld(tri).observe()
+    lo, hi = observation_bounds(tri)
+    assert obs.shape == (26,) and np.all(obs[:21] >= lo[:21]) and np.all(obs[:21] <= hi[:21])
+    with pytest.raises(ValueError, match="camera_tuning"):
+        ObjectsScene(camera_tuning="gauss")
+    with pytest.raises(ValueError, match="rays_per_sector"):
+        ObjectsScene(rays_per_sector=0)

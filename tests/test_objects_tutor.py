@@ -188,6 +188,28 @@ def test_the_adapter_replays_a_demonstration():
         assert not T.succeeded(ep["events"], behaviour, target)
 
 
+def test_the_arm_servo_gain_and_its_soft_dead_band():
+    sc = mo.ObjectsScene()
+    lo, hi = mo.observation_bounds(sc)
+    s = np.zeros((3, 26))
+    s[:, 25] = 0.2
+    phi_hat = 0.2 + np.array([0.005, 0.05, -0.3])  # a wobble, a small step, a swing
+    y = np.full((3, 26), 0.5)
+    y[:, 25] = (phi_hat - lo[25]) / (hi[25] - lo[25])
+    err = phi_hat - 0.2
+    one_step = T.command_from_prediction(y, s, sc)[:, 2]
+    np.testing.assert_allclose(one_step, err / sc.robot.dt)
+    np.testing.assert_allclose(T.command_from_prediction(y, s, sc, arm_gain=8.0)[:, 2], 8.0 * err)
+    band = T.command_from_prediction(y, s, sc, arm_deadband=0.05)[:, 2]
+    np.testing.assert_allclose(band, err / sc.robot.dt * err**2 / (err**2 + 0.05**2))
+    assert abs(band[0]) < 0.01 * abs(one_step[0])  # the wobble hardly moves the arm
+    assert abs(band[2]) > 0.95 * abs(one_step[2])  # the swing keeps its speed
+    with pytest.raises(ValueError, match="arm_deadband"):
+        T.command_from_prediction(y, s, sc, arm_deadband=-1.0)
+    with pytest.raises(ValueError, match="arm_gain"):
+        T.command_from_prediction(y, s, sc, arm_gain=np.nan)
+
+
 def test_scaling_round_trip_and_bounds():
     g = np.random.default_rng(0)
     x = g.uniform(0, 1, (4, 26))

@@ -95,6 +95,18 @@ def test_a_behaviour_module_that_predicts_nothing_carries_out_no_sentence():
         E.act(beh, beh.pb[:3], lang.SENTENCES, 5, np.random.default_rng(0))
 
 
+def test_the_arm_dead_band_is_the_modules_own_arm_error():
+    demos = E.demonstrations(1, 0, n_steps=12)
+    _, beh = E.modules(14)
+    rmse = E.arm_prediction_rmse(beh, demos)
+    b = E.behaviour_batch(demos)
+    y = beh.forward(b.inputs, index=b.index)["y"]
+    span = 1.5 * np.pi  # the arm's range [-pi/2, pi]
+    want = np.sqrt(np.mean(((y[..., 25] - b.targets[..., 25]) * span) ** 2))
+    assert rmse == pytest.approx(want) and rmse > 0.05  # untrained: far off
+    assert E.SCENE.camera_tuning == "triangle"
+
+
 def _grid_pb(noise=0.0, seed=0):
     verb, obj = E.labels()
     g = np.random.default_rng(seed)

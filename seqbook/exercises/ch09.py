@@ -11,6 +11,7 @@ RHO_L_09_2, GRAD_PB_09_2, PB_B_09_2, LR_09_2, K_B_09_2 = 0.4, 0.2, 0.8, 0.1, 0.3
 #: exercise 09.4: the adapter (dt, arm range and top rate of the default scene)
 DT_09_4, ARM_LO_09_4, ARM_HI_09_4, ARM_MAX_09_4 = 0.05, -np.pi / 2, np.pi, 6.0
 Y_ARM_09_4, PHI_09_4 = 0.30, 0.20  # predicted (scaled) and current (rad) arm angle
+DEADBAND_09_4 = 0.05  # the servo's soft dead band d [rad]
 
 
 def pb_grid_09_3() -> np.ndarray:
@@ -127,13 +128,15 @@ def _ratio(answer):
     section="Understanding a sentence: recognition, then action",
     hints=(
         "undo the scaling: φ̂ = lo + y (hi − lo) with the arm's range [−π/2, π]; the rate reaches "
-        "φ̂ in one step of dt = 0.05 s, and is clipped to ±6 rad/s",
+        "φ̂ in one step of dt = 0.05 s, scaled by the dead band's e² / (e² + d²) with "
+        "e = φ̂ − φ, and is clipped to ±6 rad/s",
     ),
 )
 def _arm_rate(answer):
     w = number(answer, "the arm rate [rad/s]")
     phi_hat = ARM_LO_09_4 + Y_ARM_09_4 * (ARM_HI_09_4 - ARM_LO_09_4)
-    raw = (phi_hat - PHI_09_4) / DT_09_4
+    e = phi_hat - PHI_09_4
+    raw = e / DT_09_4 * e**2 / (e**2 + DEADBAND_09_4**2)
     ref = float(np.clip(raw, -ARM_MAX_09_4, ARM_MAX_09_4))
     if abs(w - ref) < 1e-6:
         return True, f"{ref:.4f} rad/s: the prediction asks for {raw:.2f} rad/s, the motor's limit"

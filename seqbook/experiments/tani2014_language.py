@@ -29,22 +29,39 @@ sentences with the same verb and different objects (``synonym_distance_ratio``).
 scale the whole experiment is repeated for the 3 held-out sets, and once with 8 sentences removed
 (``REMOVED_8``).
 
-Measured (seed 0, ``book``, 6000 epochs; 29 min on a heavily loaded 2-core machine, about 10 min of
-CPU): RMSE 0.0029 (linguistic) and 0.024 (behavioural), both at or below the paper's; the bound
-PBs agree within 0.001; but 0 / 14 bound and 1 / 4 unbound sentences are carried out, and from
-its own learned PBs the behavioural module carries out only 4 / 18 (its closed loop drifts off
-the demonstrations); recognised PBs lie 0.1-0.5 per unit from the learned ones; probes 0.83
-(verb) and 0.61 (object), synonym ratio 0.73. The claims on success, the grid and the synonyms do
-not hold at this budget. Measured once with ``MOTOR_MIX = 0.5`` (the motor dims half fed back
-from the module's own prediction in training; off by default): 1 / 14 bound, 1 / 4 unbound, 7 / 18
-from the learned PBs, probes 0.83 and 0.39, synonym ratio 0.84 — no better in what it claims.
+Measured (seed 0, ``book``, 6000 epochs, after the camera and the arm servo of "Our choices";
+337 s of CPU — 317 s user, 19 s system — 27 min wall on a 2-core machine at load ≈ 10): RMSE
+0.0030 (linguistic) and 0.0185 (behavioural), both at or below the paper's; the bound PBs agree
+within 0.0007; from its own learned PBs the behavioural module carries out 9 / 18 sentences (4 / 18
+before these two changes); recognised by the linguistic module, 5 / 14 bound and 1 / 4 unbound
+sentences are carried out (before: 0 / 14, 1 / 4); probes 1.0 (verb) and 0.28 (object), synonym
+ratio 0.80. The claims on success, the grid and the synonyms do not hold at this budget. What
+still fails: in closed loop (from the learned PBs) it points in 5 / 6 sentences, pushes in 4 / 6
+and hits in none — it stops too far away or raises the arm part-way and never swings, turns to a
+side object for the centre one, and two pushes stop at the first contact; and recognition by PB regression from 0.5 stops 0.09 per unit
+(mean over the bound sentences) from the learned PBs, and decodes 17 / 18 sentences — the word
+loss is flat in most PB directions, while the behavioural module reads all of them. Other
+regression schedules measured on the same trained modules do not come closer: Adam at lr 0.01
+(0.15 per unit; 0 / 14 bound, 2 / 4 unbound), plain gradient descent at lr 1 or 10 (0.27, 0.20;
+0 / 14, 0 / 4), Adam from the mean learned ρ (0.087; 2 / 14, 2 / 4). Earlier measurement with
+``MOTOR_MIX = 0.5`` (the motor dims half fed back from the module's own prediction in training;
+off by default; box camera, no dead band): 1 / 14 bound, 1 / 4 unbound, 7 / 18 from the learned
+PBs — no better in what it claims.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
 
-Our choices (the paper leaves them open): Adam instead of gradient descent; the binding strength
-``K_B``; word targets 0/1; 150 steps (7.5 s) per demonstration; the gentler tutor of
+Our choices (the paper leaves them open): the camera of ``SCENE`` — the paper's 7 sectors × 3
+colours, each sector a triangular receptive field overlapping its neighbours (15 rays a sector)
+instead of a box: with box sectors an object anywhere within ±5° of the heading gives the same
+21 features (and +3° the same as −3°) while the arm's ray meets an object at 0.6 m only within
+±3.8°, so the perception could not tell the module whether it points at the object (measured:
+tests/test_mobile_objects.py); the arm's servo in the adapter with a soft dead band
+(``ARM_DEADBAND``: the module's own arm-angle RMSE on the demonstrations, measured after each
+training) — with the one-step gain 1 / dt alone the wobble of the predicted angle (a few
+hundredths of a radian) moved the arm faster than the 0.3 rad/s of a *held* point; Adam instead
+of gradient descent; the binding strength ``K_B``; word targets 0/1; 150 steps (7.5 s) per demonstration; the gentler tutor of
 ``TUTOR`` (turn gain 2 /s, at most 1 rad/s) so that a demonstration's turn spans several steps; the
 torque dims weighted ``TORQUE_WEIGHT`` in the behavioural loss (they are spiky at contacts) and the
 motor dims ``MOTOR_WEIGHT`` (they move the robot); input noise ``INPUT_NOISE`` on the behavioural
@@ -60,7 +77,7 @@ import numpy as np
 from seqbook import analysis, config, nn
 from seqbook import loop as L
 from seqbook.experiments import Result
-from seqbook.robots.mobile_objects import ObjectsScene, ObjectsWorld
+from seqbook.robots.mobile_objects import ObjectsScene, ObjectsWorld, observation_bounds
 from seqbook.tasks import language as lang
 from seqbook.tasks import objects as O
 
@@ -117,6 +134,21 @@ def motor_mix(beta: float = MOTOR_MIX) -> np.ndarray:
     return m
 
 
+#: the scene the robot acts in (our choice: overlapping "triangle" receptive fields of the
+#: camera's 7 sectors, 15 rays each, so the 21 visual features tell the heading error to an
+#: object and its sign; see ``ObjectsScene.camera_tuning``)
+SCENE = ObjectsScene(camera_tuning="triangle", rays_per_sector=15)
+#: start variation of the training demonstrations, passed to ``tasks.objects.varied_start``
+#: (the default 3° of heading, 1 cm of position and of each object)
+DEMO_START = dict(heading_sigma=np.deg2rad(3.0))
+
+#: the arm's servo in the adapter (``tasks.objects.command_from_prediction``): gain 1 / dt (reach
+#: the predicted angle in one step) and a soft dead band of the size of the behavioural module's
+#: own arm-angle prediction error — its RMSE on the demonstrations, measured after training
+#: (``arm_prediction_rmse``; our choice: wobbles of the prediction smaller than its error do not
+#: move the arm, so an arm held at an object stays still, while a swing is followed at full speed)
+ARM_DEADBAND = "measured"
+
 N_STEPS = 150
 PROBE_MIN = 0.9
 SYNONYM_RATIO_MAX = 0.5
@@ -157,8 +189,9 @@ def behaviour_batch(demos: O.Demonstrations, torque_weight: float = TORQUE_WEIGH
 def demonstrations(n_demo: int, seed: int, n_steps: int = N_STEPS) -> O.Demonstrations:
     """``n_demo`` tutor demonstrations of each of the 18 sentences (row task k = sentence k)."""
     return O.demonstrations(
-        sentence_tasks(), n_demo, config.rng(seed), n_steps=n_steps, params=TUTOR
-    )
+        sentence_tasks(), n_demo, config.rng(seed), n_steps=n_steps, params=TUTOR, scene=SCENE,
+        **DEMO_START,
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -281,7 +314,7 @@ class SceneBatch(L.Env):
 
 def fresh_scenes(n: int, rng: np.random.Generator, scene: ObjectsScene | None = None):
     """``n`` fresh scenes from new random starts (``tasks.objects.varied_start``)."""
-    sc = scene or ObjectsScene()
+    sc = scene or SCENE
     out = []
     for _ in range(n):
         pose, objects = O.varied_start(rng, sc)
@@ -289,20 +322,41 @@ def fresh_scenes(n: int, rng: np.random.Generator, scene: ObjectsScene | None = 
     return out
 
 
-def behaviour_agent(beh: nn.RNNPB, pb: np.ndarray, scene: ObjectsScene | None = None):
-    """The behavioural module as an agent: scaled sensation in, predicted perception → command."""
-    sc = scene or ObjectsScene()
+def arm_prediction_rmse(beh: nn.RNNPB, demos: O.Demonstrations) -> float:
+    """RMSE [rad] of the behavioural module's next-step arm angle on the demonstrations (each
+    step read from the recorded perception, as in training)."""
+    b = behaviour_batch(demos)
+    y = beh.forward(b.inputs, index=b.index)["y"]
+    lo, hi = observation_bounds(SCENE)
+    err = (y[..., 25] - b.targets[..., 25]) * (hi[25] - lo[25])
+    return float(np.sqrt(np.mean(err**2)))
+
+
+def behaviour_agent(
+    beh: nn.RNNPB, pb: np.ndarray, scene: ObjectsScene | None = None, arm_deadband: float = 0.0
+):
+    """The behavioural module as an agent: scaled sensation in, predicted perception → command
+    (the arm's servo with the soft dead band ``arm_deadband`` [rad])."""
+    sc = scene or SCENE
     return L.ModelAgent(
         beh,
         to_input=lambda s: O.to_unit(s, sc),
-        to_command=lambda y, s: O.command_from_prediction(y, s, sc),
+        to_command=lambda y, s: O.command_from_prediction(y, s, sc, arm_deadband=arm_deadband),
         pb=np.atleast_2d(pb),
         name="behaviour module",
     )
 
 
-def act(beh: nn.RNNPB, pb: np.ndarray, sentences, n_steps: int, rng: np.random.Generator):
-    """Each PB row drives the behavioural module in its own fresh scene for ``n_steps``.
+def act(
+    beh: nn.RNNPB,
+    pb: np.ndarray,
+    sentences,
+    n_steps: int,
+    rng: np.random.Generator,
+    arm_deadband: float = 0.0,
+):
+    """Each PB row drives the behavioural module in its own fresh scene for ``n_steps``
+    (``arm_deadband``: see ``behaviour_agent``; the experiment passes ``arm_prediction_rmse``).
 
     Returns ``(episode, success (n,) bool)``; success as judged by the world's events.
     """
@@ -311,7 +365,7 @@ def act(beh: nn.RNNPB, pb: np.ndarray, sentences, n_steps: int, rng: np.random.G
     if pb.shape[0] != len(tasks):
         raise ValueError(f"pb must have one row per sentence ({len(tasks)}), got {pb.shape[0]}")
     env = SceneBatch(fresh_scenes(len(tasks), rng))
-    ep = L.run(behaviour_agent(beh, pb), env, n_steps)
+    ep = L.run(behaviour_agent(beh, pb, arm_deadband=arm_deadband), env, n_steps)
     ok = np.array([O.succeeded(ev, b, t) for ev, (b, t) in zip(ep.final, tasks, strict=True)])
     return ep, ok
 
@@ -364,12 +418,15 @@ def pb_grid(pb: np.ndarray, seed: int, sentences=lang.SENTENCES) -> dict:
 # one condition, and the whole experiment
 # ---------------------------------------------------------------------------------------------
 def condition(demos, unbound, s: dict, seed: int, bar=None) -> dict:
-    """Train with ``unbound`` held out, recognise all 18 sentences, act them out in the world."""
-    ling, beh, hist, bound = train(
-        demos, unbound, s["schedule"], seed=seed, progress=bar if bar is not None else False
-    )
-    pb = recognise(ling, lang.SENTENCES, s["rec_iter"])
-    ep, ok = act(beh, pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000))
+    """Train with ``unbound`` held out, recognise all 18 sentences, act them out in the world
+    (training and recognition under one BLAS thread: ``config.one_blas_thread``)."""
+    with config.one_blas_thread():
+        ling, beh, hist, bound = train(
+            demos, unbound, s["schedule"], seed=seed, progress=bar if bar is not None else False
+        )
+        pb = recognise(ling, lang.SENTENCES, s["rec_iter"])
+    band = arm_prediction_rmse(beh, demos) if ARM_DEADBAND == "measured" else float(ARM_DEADBAND)
+    ep, ok = act(beh, pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000), band)
     is_unbound = np.array([x in unbound for x in lang.SENTENCES])
     return {
         "ling": ling,
@@ -380,6 +437,7 @@ def condition(demos, unbound, s: dict, seed: int, bar=None) -> dict:
         "episode": ep,
         "success": ok,
         "unbound": is_unbound,
+        "arm_deadband": band,
     }
 
 
@@ -439,8 +497,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
 
     # generation from the behaviour module's own learned PBs (the module alone, no language)
     _, ok_learned = act(
-        main["beh"], main["beh"].pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000)
-    )
+        main["beh"], main["beh"].pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000),
+        main["arm_deadband"],
+    )  # fmt: skip
     ep = main["episode"]
     res.arrays.update(
         history=hist,
@@ -448,6 +507,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         unbound=unb,
         success=ok,
         success_from_learned_pb=ok_learned,
+        arm_deadband=np.array(main["arm_deadband"]),
         pb_recognised=main["pb"],
         pb_language=main["ling"].pb,
         pb_behaviour=main["beh"].pb,

@@ -14,7 +14,9 @@ arm's angular velocity (relative to the body) with a torque limit.
 
 Each step returns 26 numbers (Tani 2014, Sec. III-B): 21 visual features (7 angular sectors
 of a 1-D colour camera × 3 colours: the fraction of the sector's rays that first meet an
-object of that colour), the average wheel torque, the arm torque, the two wheel speeds and the
+object of that colour; with ``ObjectsScene(camera_tuning="triangle")`` each sector weighs the
+rays of an overlapping triangular receptive field instead, so that the features tell where in a
+sector an object is), the average wheel torque, the arm torque, the two wheel speeds and the
 arm angle (see :data:`OBSERVATION_NAMES`, :func:`observation_bounds`).
 
 The simulation also judges what a behaviour did (:meth:`ObjectsWorld.events`): which object
@@ -47,6 +49,7 @@ import pymunk
 from seqbook.robots.mobile import CAT_OBJECT, CAT_ROBOT, CAT_WALL, RobotSpec, check_wheels
 
 __all__ = [
+    "CAMERA_TUNINGS",
     "COLOURS",
     "PLACES",
     "BEHAVIOURS",
@@ -65,6 +68,7 @@ OBSERVATION_NAMES = tuple(
     [f"camera[{k}].{c}" for k in range(N_SECTORS) for c in COLOURS]
     + ["wheel_torque", "arm_torque", "wheel_left", "wheel_right", "arm_angle"]
 )
+CAMERA_TUNINGS = ("box", "triangle")
 CAT_ARM = 0b1000
 _T_WALL, _T_ROBOT, _T_OBJECT, _T_ARM = 1, 2, 3, 4
 
@@ -91,6 +95,16 @@ class ObjectsScene:
         For the wheel torque readout.
     fov, camera_range, rays_per_sector : camera field of view (centred on the heading),
         range and rays per sector.
+    camera_tuning : {"box", "triangle"}
+        How a sector's feature weighs its rays. ``"box"`` (default): the fraction of the
+        sector's own rays that meet an object of the colour — an object anywhere inside the
+        17° centre sector gives the same value, so heading errors of ±5° (wider than the ±3.8°
+        within which the arm's ray meets an object at 0.6 m) look alike and their sign is lost.
+        ``"triangle"``: overlapping receptive fields, each ray weighted ``1 − |a − c_k| / Δ``
+        (``c_k`` the sector's centre, ``Δ`` the sector width; every ray of the field of view
+        counts for the two nearest sectors) and the feature the weighted fraction of hits — a
+        population code whose neighbouring sectors tell where in the sector the object is,
+        and on which side.
     point_hold, point_rate, push_distance, hit_rate : event thresholds (s, rad/s, m, rad/s).
     """
 
@@ -110,12 +124,21 @@ class ObjectsScene:
     fov: float = np.deg2rad(120.0)
     camera_range: float = 1.5
     rays_per_sector: int = 5
+    camera_tuning: str = "box"
     point_hold: float = 1.0
     point_rate: float = 0.3
     push_distance: float = 0.05
     hit_rate: float = 2.0
 
     def __post_init__(self):
+        if self.camera_tuning not in CAMERA_TUNINGS:
+            raise ValueError(
+                f"camera_tuning must be one of {CAMERA_TUNINGS}, got {self.camera_tuning!r}"
+            )
+        if not isinstance(self.rays_per_sector, (int, np.integer)) or self.rays_per_sector < 1:
+            raise ValueError(
+                f"rays_per_sector must be a positive integer, got {self.rays_per_sector!r}"
+            )
         if sorted(self.colours) != sorted(COLOURS):
             raise ValueError(f"colours must be a permutation of {COLOURS}, got {self.colours}")
         for name in (
@@ -141,6 +164,27 @@ class ObjectsScene:
         """Initial object centres, shape (3, 2), in the order left, centre, right."""
         a = self.home[2] + np.array([self.spread, 0.0, -self.spread])
         return self.distance * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+    def ray_angles(self) -> np.ndarray:
+        """The camera's ray directions relative to the heading (rad), leftmost first."""
+        n = N_SECTORS * self.rays_per_sector
+        return self.fov / 2 - (np.arange(n) + 0.5) * self.fov / n
+
+    def sector_weights(self) -> np.ndarray:
+        """Weight of each ray in each sector's feature, shape (7, n_rays); rows sum to 1.
+
+        ``"box"``: 1 / rays_per_sector on the sector's own rays; ``"triangle"``: ``1 − |a −
+        c_k| / Δ`` (clipped at 0) over all rays, normalised (see ``camera_tuning``).
+        """
+        a = self.ray_angles()
+        width = self.fov / N_SECTORS
+        centres = self.fov / 2 - (np.arange(N_SECTORS) + 0.5) * width
+        if self.camera_tuning == "box":
+            w = np.arange(a.size)[None] // self.rays_per_sector == np.arange(N_SECTORS)[:, None]
+            w = w.astype(float)
+        else:
+            w = np.clip(1.0 - np.abs(a[None] - centres[:, None]) / width, 0.0, None)
+        return w / w.sum(axis=1, keepdims=True)
 
     def object_index(self, target: str) -> int:
         """Index (0 left, 1 centre, 2 right) of an object named by place or colour."""
@@ -297,6 +341,8 @@ class ObjectsWorld:
         sp.on_collision(_T_ROBOT, _T_OBJECT, pre_solve=self._robot_object)
         sp.on_collision(_T_ARM, _T_OBJECT, pre_solve=self._arm_object)
         self._camera_filter = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBJECT)
+        self._rays = sc.ray_angles()
+        self._sector_weights = sc.sector_weights()
         self._object_filter = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBJECT)
         self._arm_torque = 0.0
         self._wheel_torque = 0.0
@@ -352,17 +398,21 @@ class ObjectsWorld:
     def camera(self) -> np.ndarray:
         """The 21 visual features: (7 sectors × 3 colours), sector 0 leftmost; shape (21,)."""
         sc = self.scene
-        n = sc.rays_per_sector
-        rays = sc.fov / 2 - (np.arange(N_SECTORS * n) + 0.5) * sc.fov / (N_SECTORS * n)
+        rays = self._rays
         x, y, th = self.pose
-        out = np.zeros((N_SECTORS, 3))
+        hits = np.zeros((rays.size, 3))
         for j, a in enumerate(rays):  # pymunk answers one ray at a time
             end = (x + sc.camera_range * np.cos(th + a), y + sc.camera_range * np.sin(th + a))
             hit = self.space.segment_query_first((x, y), end, 0.0, self._camera_filter)
             if hit is not None and hasattr(hit.shape, "object_index"):
-                colour = COLOURS.index(sc.colours[hit.shape.object_index])
-                out[j // n, colour] += 1.0 / n
-        return out.reshape(-1)
+                hits[j, COLOURS.index(sc.colours[hit.shape.object_index])] = 1.0
+        if sc.camera_tuning == "box":  # the sum in the order the library always used
+            n = sc.rays_per_sector
+            out = np.zeros((N_SECTORS, 3))
+            for j in np.flatnonzero(hits.any(axis=1)):
+                out[j // n] += hits[j] / n
+            return out.reshape(-1)
+        return (self._sector_weights @ hits).reshape(-1)
 
     def observe(self) -> np.ndarray:
         """The 26 observations (see :data:`OBSERVATION_NAMES`)."""

@@ -356,13 +356,25 @@ def from_unit(x, scene: ObjectsScene | None = None) -> np.ndarray:
     return lo + x * (hi - lo)
 
 
-def command_from_prediction(y, sensation, scene: ObjectsScene | None = None) -> np.ndarray:
+def command_from_prediction(
+    y,
+    sensation,
+    scene: ObjectsScene | None = None,
+    *,
+    arm_gain: float | None = None,
+    arm_deadband: float = 0.0,
+) -> np.ndarray:
     """The agent adapter: a predicted perception (B, 26) in [0, 1] → commands (B, 3).
 
     The predicted wheel speeds (``wheel_left``, ``wheel_right``) are the wheel commands (the
     world senses the commanded wheel speeds a step later), clipped to the robot's top speed; the
-    predicted arm angle becomes the arm rate that reaches it in one step,
-    ``(φ̂_{t+1} − φ_t) / dt``, clipped to the arm's top rate (our choice of gain: 1 / dt).
+    predicted arm angle is the set point of a position servo on the arm,
+    ``arm_gain · (φ̂_{t+1} − φ_t)``, clipped to the arm's top rate. The default gain 1 / dt
+    reaches the prediction in one step; a lower gain (e.g. the tutor's 8 /s) follows it over a
+    few steps and does not turn every small wobble of the prediction into arm speed. A soft
+    dead band ``d`` scales the servo by ``e² / (e² + d²)`` (``e = φ̂_{t+1} − φ_t``): errors
+    well above ``d`` (a swing) are followed at the full gain, wobbles well below it hardly move
+    the arm, so an arm held at an object stays still.
 
     Parameters
     ----------
@@ -371,6 +383,10 @@ def command_from_prediction(y, sensation, scene: ObjectsScene | None = None) -> 
     sensation : ndarray, shape (B, 26)
         What the robot senses now, in world units (its arm angle ``φ_t`` is the last entry).
     scene : ObjectsScene, optional
+    arm_gain : float, optional
+        Servo gain [1/s] (default ``1 / dt``).
+    arm_deadband : float
+        Soft dead band ``d`` [rad] of the servo (default 0: none).
 
     Returns
     -------
@@ -378,12 +394,19 @@ def command_from_prediction(y, sensation, scene: ObjectsScene | None = None) -> 
         ``(v_left, v_right, arm_rate)`` [m/s, m/s, rad/s].
     """
     sc = scene or ObjectsScene()
+    if arm_gain is not None:
+        check_nonnegative("arm_gain", arm_gain)
+    d = check_nonnegative("arm_deadband", arm_deadband)
     y = check_finite_array("y", y, ndim=2, shape=(None, N_OBS))
     s = check_finite_array("sensation", sensation, ndim=2, shape=(y.shape[0], N_OBS))
     pred = from_unit(y, sc)
     vmax = sc.robot.max_speed
     wheels = np.clip(pred[:, 23:25], -vmax, vmax)
-    rate = np.clip((pred[:, 25] - s[:, 25]) / sc.robot.dt, -sc.arm_max_rate, sc.arm_max_rate)
+    err = pred[:, 25] - s[:, 25]
+    rate = err / sc.robot.dt if arm_gain is None else arm_gain * err
+    if d > 0:
+        rate = rate * err**2 / (err**2 + d**2)
+    rate = np.clip(rate, -sc.arm_max_rate, sc.arm_max_rate)
     return np.concatenate([wheels, rate[:, None]], axis=1)
 
 
