@@ -113,7 +113,36 @@ LR, MOMENTUM = 4.0, 0.9
 #: Its measured cost: each context also learns its sequence's object position (with the
 #: centre's contexts the success at the left / right positions is 1/3 each, with each position's
 #: own contexts 1, 1 and 2/3 at the left, centre and right; 3 trials per goal), which is why the
-#: position tests of the chapter fail
+#: position tests of the chapter fail. What we measured about that position code (one network
+#: each, seed 0, 4000 epochs unless said; silhouettes of the 27 contexts by goal / by position;
+#: success of the centre's contexts at the 3 trained positions, 3 trials per goal):
+#:
+#: ========================================== ======== ============= =======
+#: variant                                    MSE      silhouette    success
+#: ========================================== ======== ============= =======
+#: ours (η 4, η_c0 200)                       0.00094  0.24 / -0.01  0.56
+#: η_c0 100                                   0.00099  0.28 / 0.09   0.26
+#: η_c0 50                                    0.00181  0.21 / -0.05  0.22
+#: η_c0 = η = 4 (the paper's rule), 1500 ep.  0.0087   -0.10 / -0.04 0
+#: η_c0 = η = 16, 1500 epochs                 0.0075   -0.07 / -0.11 0
+#: η = η_c0 = 40                              0.14 (saturated, nothing learned)
+#: η 16, η_c0 200 / 80                        0.0076 / 0.0074 (plateau), silh. by
+#:                                            position 0.38 / 0.20, success 0
+#: c0 fixed at 0.5 for the first 1000 epochs  0.00102  0.17 / 0.18   0.52
+#: head angles fed from the demonstration     0.00080  -0.11 / 0.35  0.11
+#: (``mix`` 0 on vision; 0.5: 0.00093, -0.10 / 0.53, 0.19)
+#: ========================================== ======== ============= =======
+#:
+#: So the code is *not* there because the network cannot see where the box is: fed the
+#: observed head angles at every step it is stronger, not weaker. Within a goal's cluster the
+#: contexts lie ordered by position in every variant that learned (lift, ours: second unit
+#: 0.98 / 0.85 / 0.36 at left / centre / right). Our reading: a context is a free parameter of
+#: its own sequence, and any difference between the sequences that the shared weights have
+#: not yet absorbed flows into it; with a large η_c0 it flows in before the weights take it
+#: over. The paper's equal η would leave the position to the weights, but with it the training
+#: stays on the plateau where the three branches are averaged (MSE ≈ 0.008) for thousands of
+#: epochs, and its 50 000 epochs (≈ 11 ms of CPU each: ≈ 9 min per network) for five networks
+#: do not fit the book's 15 CPU-minutes
 LR_C0 = 200.0
 #: epochs (as a share of all) during which only the weights learn and the initial contexts stay
 #: at 0.5 (0: both learn from the start, as in the paper)
@@ -123,7 +152,8 @@ WARMUP = 0.0
 #: x_0``, so the object's position is seen at the first step). Fed the demonstration's head
 #: angles instead, the network learns to wait until the object moves before it commits to a
 #: branch; in the world the object moves only after the hands do, so that network has no goal
-#: of its own (we measured it: the behaviour then follows the object's position, not ``c0``)
+#: of its own (we measured it: the behaviour then follows the object's position, not ``c0``;
+#: and its contexts still carry the position, see :data:`LR_C0`)
 TRAIN_MIX = np.ones(10)
 #: recognition (Fig. 7): iterations and η of the search (momentum 0.9, Eq. 5). η is the step on
 #: each observed sequence's own mean vision error: the searches of several sequences run in one
