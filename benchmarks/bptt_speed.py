@@ -26,9 +26,20 @@ one Python loop over time as ours (per step: the recurrent product of the forwar
 one of the backward pass; once per epoch: the input drive, the readout and the weight gradients
 as ``(T*B)``-long products). Target: ours reaches >= 60 % of it (floor time / our time).
 
+The clock (``--clock``, default ``cpu``): CPU seconds of this process (``time.process_time``,
+summed over all its threads), best of ``--repeats`` interleaved calls. Every contender runs on one
+BLAS / intra-op thread, so on a quiet machine its CPU seconds are its wall seconds; on a shared
+machine the wall clock also counts the time the process waits for a core (several times the
+work at a load of 8 on 2 cores, and unevenly between contenders), the CPU clock does not. The
+CPU clock also charges JAX for its runtime's worker threads: its compiled program runs on
+threads of the XLA CPU client (measured: 3 threads took CPU time during the timed calls, the
+calling thread almost none), which a wall clock on an idle multi-core machine would not count.
+``--clock wall`` gives the wall-clock table.
+
 Neither torch nor jax is ever a dependency of seqbook; this script skips a peer that is missing.
 
-Run: ``python benchmarks/bptt_speed.py [--repeats 3] [--cases a,b,c] [--threads N] [--no-jax]``
+Run: ``python benchmarks/bptt_speed.py [--repeats 3] [--cases a,b,c] [--threads N] [--no-jax]
+[--clock cpu|wall]``
 """
 
 from __future__ import annotations
@@ -90,20 +101,27 @@ def numpy_blas_threads() -> tuple[int | None, str]:
     return None, "unknown (no threadpoolctl, no OpenBLAS symbol found)"
 
 
+#: The clock of the timed calls: "cpu" (``time.process_time``: CPU seconds of this process, all
+#: its threads) or "wall" (``time.perf_counter``). Set by ``--clock``; see the module docstring.
+CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
+clock = CLOCKS["cpu"]
+
+
 def best_times(fns: dict, repeats: int) -> dict:
     """Seconds of the fastest of ``repeats`` calls of each function (after one warm-up call each).
 
     The calls are interleaved (ours, torch, ours, torch, ...): on a shared machine a slow spell
-    then hits both contenders alike instead of whichever happened to be timed during it.
+    then hits both contenders alike instead of whichever happened to be timed during it. The
+    seconds are those of :data:`clock` (CPU seconds unless ``--clock wall``).
     """
     for fn in fns.values():
         fn()
     best = dict.fromkeys(fns, np.inf)
     for _ in range(repeats):
         for key, fn in fns.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             fn()
-            best[key] = min(best[key], time.perf_counter() - t0)
+            best[key] = min(best[key], clock() - t0)
     return best
 
 
@@ -462,7 +480,11 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--cases", default="a,b,c")
     ap.add_argument("--threads", type=int, default=None, help="torch threads (default: numpy's)")
     ap.add_argument("--no-jax", action="store_true", help="skip the JAX peer")
+    ap.add_argument("--clock", choices=sorted(CLOCKS), default="cpu", help="cpu (default) or wall")
     args = ap.parse_args(argv)
+    global clock
+    clock = CLOCKS[args.clock]
+    print(f"clock: {args.clock} seconds ({clock.__name__}), best of {args.repeats}")
     use_jax = jax is not None and not args.no_jax
     n_np, how = numpy_blas_threads()
     print(f"numpy {np.__version__}: {n_np} BLAS threads ({how}); {os.cpu_count()} CPUs")
@@ -531,6 +553,8 @@ def main(argv=None) -> list[dict]:
                 )
                 + (f", jax {row['jax']:.4f} s (x{row['vs_jax']:.2f})" if "jax" in row else "")
             )
+    for row in rows:
+        row["clock"] = args.clock
     print()
     print(markdown(rows))
     return rows
@@ -544,9 +568,10 @@ def _met(ratio, target) -> str:
 
 def markdown(rows: list[dict]) -> str:
     """The README table of ``rows`` (as returned by :func:`main`)."""
+    unit = "CPU s" if rows and rows[0].get("clock", "cpu") == "cpu" else "s"
     lines = [
-        "| case | dtype | ours [s/epoch] | BLAS floor [s] | floor / ours (≥ 60 %) | "
-        "torch eager [s] | torch / ours (≥ 3) | JAX jit [s] | JAX / ours (≥ 1) |",
+        f"| case | dtype | ours [{unit}/epoch] | BLAS floor [{unit}] | floor / ours (≥ 60 %) | "
+        f"torch eager [{unit}] | torch / ours (≥ 3) | JAX jit [{unit}] | JAX / ours (≥ 1) |",
         "|---|---|---:|---:|---|---:|---|---:|---|",
     ]
     for r in rows:
