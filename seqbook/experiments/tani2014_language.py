@@ -43,7 +43,10 @@ side object for the centre one, and two pushes stop at the first contact; and re
 loss is flat in most PB directions, while the behavioural module reads all of them. Other
 regression schedules measured on the same trained modules do not come closer: Adam at lr 0.01
 (0.15 per unit; 0 / 14 bound, 2 / 4 unbound), plain gradient descent at lr 1 or 10 (0.27, 0.20;
-0 / 14, 0 / 4), Adam from the mean learned ρ (0.087; 2 / 14, 2 / 4). Earlier measurement with
+0 / 14, 0 / 4), Adam from the mean learned ρ (0.087; 2 / 14, 2 / 4). Measured once with ``DEMO_START = dict(heading_sigma=np.deg2rad(8.0))`` (wider start headings,
+so that the tutor's turn to each object starts from either side; 346 s of CPU): 11 / 18 from the
+learned PBs, but 1 / 14 bound and 0 / 4 unbound after recognition, probes 1.0 and 0.5, synonym
+ratio 0.75 — one seed each way, so the default stays the tutor's 3°. Earlier measurement with
 ``MOTOR_MIX = 0.5`` (the motor dims half fed back from the module's own prediction in training;
 off by default; box camera, no dead band): 1 / 14 bound, 1 / 4 unbound, 7 / 18 from the learned
 PBs — no better in what it claims.
