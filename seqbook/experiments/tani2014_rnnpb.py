@@ -49,8 +49,8 @@ predicted one step earlier (the position controller follows them with gain 1), s
 a robot in closed loop run on the network's own predictions, and only the last stage trains
 that condition. The ball inputs always come from the demonstration, as they come from the
 world. (Without the clip the first epochs at ``beta = 1`` raised the loss; with it the
-closed-loop arm error of the book network fell from 0.016 to 0.0074 in 4 000 epochs, measured
-on the earlier 20 000-epoch network.) ``train_rmse`` is the teacher-forced RMSE of the final
+closed-loop arm error (both plays) fell from 0.016 to 0.0074 in 4 000 epochs, measured on
+the earlier 20 000-epoch network.) ``train_rmse`` is the teacher-forced RMSE of the final
 network (the paper's training error); ``closed_loop_arm_rmse`` (per play) the same error with
 the arms fed back. ``book`` trains 26 000 epochs, ``paper`` the published 50 000 (its last
 stage, 10 000 epochs, with the arms fed back).
@@ -61,24 +61,29 @@ reading the world all along from play 1's PB, takes over; the control hands over
 that only holds the tutor's last command. The network's runs cross the centre line exactly as
 often as the holding robot's (``primed_extra_rolls`` = 0 at every hand-over): it never rolls the
 ball itself, not even the stroke right after the tutor's last roll, with the ball resting
-against the pushing hand as in the demonstration. Its strokes are too slow, not mistimed: the
-demonstration's stroke moves the hand 5 cm in three steps (0.3 s) and sends the ball rolling to
-the other hand; the network's moves it the same way over eight to ten steps and pushes the ball
-1-4 cm, where it stops (rolling friction), short of the centre line. The same happens when the
-network is given the demonstration's ball instead of the world's, so it is not a sensing
-problem but the closed-loop accuracy of the arms: the error with the arms fed back is two to
-five times the teacher-forced one and sits at the strokes (up to 0.1 in a scaled joint at the
-first stroke, which the network does not make at all). A network trained to the teacher-forced
-error only (the paper's measure) meets each stroke's first step from the demonstration; in
-closed loop it must make it, and a smoothed stroke does not roll the ball.
+against the pushing hand as in the demonstration. Its strokes are too slow, not missing or
+late: the demonstration's stroke moves the hand 5 cm in two to three steps and sends the ball
+rolling to the other hand; the network's moves it as far over about ten steps, and the ball,
+pushed at the hand's low speed, stops (rolling friction) about 2 cm short of the centre line.
+The earlier 20 000-epoch network, given the demonstration's ball instead of the world's, stroked
+just as slowly, so it is not a sensing problem but the closed-loop accuracy of the arms: with
+the arms fed back the error is larger than the teacher-forced one and sits at the strokes (in
+the earlier networks up to 0.1 in a scaled joint at the first stroke). Teacher forcing hands
+the network every step of a stroke; in closed loop it must make them, and a smoothed stroke
+does not roll the ball.
 
-Measured (seed 0, ``book``) before the closed-loop stage was added (20 000 epochs; 5.8 min of
-CPU): teacher-forced RMSE 0.0045 (paper < 0.0003), PB separation 4.5, recognition 6/6 from
-vision, play 2 regenerated in the world, play 1 not, and so neither the switch out of rolling
-nor the rolling control holds (fed the errors of a robot that does not roll, the online
-regression moved the PB out of play 1's within 40 steps without any nudge, and the robot
-grasped at step 41, before the nudge at 60); ``window_sweep`` = [None, None, 9]. The book scale
-with the closed-loop stage is being re-measured.
+Measured (seed 0, ``book``; 7.9 min of CPU, 41 min of wall time on a 2-core machine shared at a
+load average of 7-10): teacher-forced RMSE 0.0048 (paper < 0.0003), closed-loop arm RMSE 0.0085
+(play 1) and 0.0061 (play 2), PB separation 5.0, recognition 6/6 from vision, play 2
+regenerated in the world (6 grasps, 5 lands), play 1 not (no crossing; ``primed_extra_rolls`` =
+[0, 0, 0, 0]: after 0, 1, 3 or 6 of the tutor's rolls the network adds none, its stroke covering
+5 cm in about ten steps and leaving the ball about 2 cm short of the centre line), and so
+neither the switch out of rolling nor the rolling control holds: fed the errors of a robot that
+does not roll, the online regression moves the PB nearer play 2's by step 40 without any nudge
+(it saturates at (1, 1)), and the robot grasps at step 42, before the nudge at 60;
+``window_sweep`` = [None, None, None]. Before the closed-loop stage (20 000 epochs, 5.8 min of
+CPU) the numbers were RMSE 0.0045, closed-loop arm RMSE 0.021 on play 1, separation 4.5, the
+same verdicts, and ``window_sweep`` = [None, None, 9].
 
 Measured before the closed-loop stage was added (seed 0, ``paper``, then 50 000 epochs with
 the arms at most half fed back: ``python -m seqbook reproduce tani2014_rnnpb --scale paper``;
