@@ -45,15 +45,33 @@ def test_demos_format_origin_sampling_and_pen_lifts():
     np.testing.assert_allclose(v[1:-1], (p[2:] - p[:-2]) / (2 * d.dt), atol=1e-12)
 
 
-def test_minimum_jerk_timing_rests_at_corners():
-    """The 1 has a corner at the top: the pen slows to (almost) rest there, then speeds up."""
-    x, xd = dg.write_path(dg.digit_path(1))
+def _corner_of_the_1(overlap):
+    x, xd = dg.write_path(dg.digit_path(1), overlap=overlap)
     speed = np.linalg.norm(xd, axis=1)
-    corner = np.argmin(
-        np.linalg.norm(x[:, :2] - (dg.digit_strokes(1)[0][2] - dg.digit_strokes(1)[0][0]), axis=1)
+    dist = np.linalg.norm(
+        x[:, :2] - (dg.digit_strokes(1)[0][2] - dg.digit_strokes(1)[0][0]), axis=1
     )
-    assert speed[corner] < 0.1 * speed.max()
+    return speed, int(np.argmin(dist)), float(dist.min())
+
+
+def test_minimum_jerk_timing_rests_at_corners_without_overlap():
+    """The 1 has a corner at the top: rest-to-rest movements stop there, then speed up."""
+    speed, corner, dist = _corner_of_the_1(0.0)
+    assert speed[corner] < 0.01 * speed.max() and dist < 1e-6
     assert speed[0] < 0.05 * speed.max() and speed[-1] < 0.05 * speed.max()
+
+
+def test_overlapping_movements_slow_down_at_corners_without_stopping():
+    """With the default overlap the pen slows at the 1's corner, keeps moving, passes near it."""
+    assert dg.OVERLAP > 0
+    speed, corner, dist = _corner_of_the_1(dg.OVERLAP)
+    assert 0.03 * speed.max() < speed[corner] < 0.3 * speed.max()
+    assert dist < 0.003  # the corner is rounded by at most a few mm
+    assert speed[0] < 0.05 * speed.max() and speed[-1] < 0.05 * speed.max()  # rest at both ends
+    # overlapping movements take less time than the same movements one after the other
+    assert len(speed) < len(_corner_of_the_1(0.0)[0])
+    with pytest.raises(ValueError, match="overlap"):
+        dg.write_path(dg.digit_path(1), overlap=0.6)
 
 
 def test_variation_changes_shapes_but_keeps_them_recognisable():

@@ -25,11 +25,19 @@ order (autoencoders → gated autoencoder → upper net → global fine-tuning):
    100 Hz and started at the origin (our choice); generated with the paper's noise:
    ``lasa_shape_error`` [cm].
 
+The demonstrations overlap consecutive minimum-jerk movements
+(:data:`seqbook.tasks.digits.OVERLAP`, our choice): with rest-to-rest movements the pen stopped
+at every corner and at both ends of a pen lift, and the 4, whose pen lift ends at rest on its own start point, was written from its
+first stroke again after the lift (the same position and no velocity input: only the trace
+tells the two visits apart) — in closed loop and without noise too, so neither the noise nor
+the classifier (it recognises new demonstrations) was the cause.
+
 Our choices where the paper is silent or the book's time budget rules (each named in
 ``SETTINGS``): Adam instead of SGD with momentum (lr 0.003 instead of 0.001, constant as in the
-paper, far fewer epochs; a longer book run — 90 fine-tuning epochs with the rate decayed to
-0.0003 — wrote worse, 75 % recognised, and its memory ablation was *not* worse: the closed-loop
-results of one seed depend on the training budget), fewer factors (m, a) at ``book`` scale (300 instead of 1000), fewer demonstrations per
+paper, far fewer epochs; with the earlier rest-to-rest demonstrations a longer book run — 90
+fine-tuning epochs with the rate decayed to 0.0003 — wrote worse, 75 % recognised, and its
+memory ablation was *not* worse: the closed-loop results of one seed depend on the training
+budget), fewer factors (m, a) at ``book`` scale (300 instead of 1000), fewer demonstrations per
 digit at ``book`` scale (the paper's 76 at ``paper`` scale), whole trajectories per
 mini-batch, biases on the gated layers, fixed position / velocity units.
 """
@@ -183,7 +191,9 @@ def train_network(kind: str, scale: str, seed: int) -> dict:
         raise ValueError(
             f"kind must be 'repertoire', 'ablation', 'rotation' or 'lasa', got {kind!r}"
         )
-    hist = train(net, x, lengths, index, epochs=epochs, lr=s["lr"], lr_end=s["lr_end"], rng=rng)
+    with config.one_blas_thread():  # a fixed summation order: one seed, one result everywhere
+        hist = train(net, x, lengths, index, epochs=epochs, lr=s["lr"], lr_end=s["lr_end"],
+                     rng=rng)  # fmt: skip
     arrays, meta = net.to_checkpoint()
     return {"arrays": arrays, "meta": meta, "history": hist,
             "seconds": time.perf_counter() - t0}  # fmt: skip
@@ -280,6 +290,15 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     outs = sweep(train_network, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
                  progress=progress, desc="droniou2014: training")  # fmt: skip
     nets = {k: _load(o) for k, o in zip(kinds, outs, strict=True)}
+    with config.one_blas_thread():  # closed loop in float32: the summation order of training
+        res = _measure(nets, outs, kinds, s, seed)
+    res.models = nets  # the trained networks, for the chapter's own explorations
+    _add_claims(res)
+    return res
+
+
+def _measure(nets: dict, outs: list, kinds: tuple, s: dict, seed: int) -> Result:
+    """Generate with the four trained networks and score them (the metrics and arrays)."""
     res = Result()
     rng = np.random.default_rng(seed + 7)
 
@@ -346,8 +365,6 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     for k, o in zip(kinds, outs, strict=True):
         for stage, h in o["history"].items():
             res.arrays[f"history_{k}_{stage}"] = np.asarray(h)
-    res.models = nets  # the trained networks, for the chapter's own explorations
-    _add_claims(res)
     return res
 
 

@@ -10,10 +10,14 @@ the single-stroke Hershey font ``futural`` (PyPI ``Hershey-Fonts``, MIT):
 2. per demonstration, a random *variation* deforms the shape: overall scale, horizontal shear,
    a small rotation and a smooth noise field (a few random Gaussian bumps, smooth in space);
 3. the path is cut into *movements* at its sharp corners (turning angle above
-   ``corner_deg``), at stroke ends and around a pen lift; each movement runs a rest-to-rest
-   minimum-jerk profile along its arc length (Flash & Hogan 1985, :mod:`seqbook.tasks.minjerk`),
-   with a duration that grows with its length (``duration ∝ length^speed_exponent``, our choice:
-   the two-thirds-power-like slowing of short, curved strokes);
+   ``corner_deg``), at stroke ends and around a pen lift; each movement runs a minimum-jerk
+   profile along its arc length (Flash & Hogan 1985, :mod:`seqbook.tasks.minjerk`), with a
+   duration that grows with its length (``duration ∝ length^speed_exponent``, our choice:
+   the two-thirds-power-like slowing of short, curved strokes); consecutive movements overlap
+   by ``overlap`` (:data:`OVERLAP`, our choice) and add up, as superposed submovements (Flash &
+   Henis 1991), so that the pen slows down at a corner without stopping there — a hand does not
+   come to rest at every corner, and a network that must restart from rest in closed loop can
+   stall there (chapter 12);
 4. a pen lift (digits 4 and 7 in this font) is a 3-D movement: the pen rises to ``lift`` [m]
    while it travels to the next stroke's start and comes down there (z = 0 while writing);
 5. the whole is sampled at 100 Hz and translated so that it starts at the origin.
@@ -51,6 +55,7 @@ __all__ = [
     "DT",
     "DigitDemos",
     "N_PAPER",
+    "OVERLAP",
     "Variation",
     "digit_demos",
     "digit_path",
@@ -67,6 +72,9 @@ DT = 0.01
 BOX = (0.12, 0.08)
 #: demonstrations per digit in the paper
 N_PAPER = 76
+#: overlap of consecutive minimum-jerk movements (our choice, see :func:`write_path`): at a
+#: right-angle corner the speed falls to about a third of its peak instead of to 0
+OVERLAP = 0.3
 _FONT = "futural"
 _CELL = (21.0, 14.0)  # the font's digit cell: y from -12 to 9, x from 3 to 17
 
@@ -260,8 +268,14 @@ def write_path(
     speed_exponent: float = 0.6,
     dt: float = DT,
     time_factor: float = 1.0,
+    overlap: float = OVERLAP,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Time a path with one minimum-jerk movement per piece and sample it every ``dt``.
+
+    Consecutive movements overlap in time and their displacements add (superposed
+    submovements, Flash & Henis 1991): the next movement starts before the last one has
+    ended, so the pen slows down at a corner or a pen lift but does not stop there, and the
+    corner is slightly rounded. ``overlap=0`` gives rest-to-rest movements.
 
     Parameters
     ----------
@@ -276,6 +290,9 @@ def write_path(
         Sampling period [s].
     time_factor : float
         Multiplies every duration (per-demonstration tempo).
+    overlap : float in [0, 0.5]
+        Fraction of the shorter of two consecutive movements during which both run
+        (:data:`OVERLAP`, our choice).
 
     Returns
     -------
@@ -285,6 +302,7 @@ def write_path(
     """
     speed = check_scalar("speed", speed, minimum=0.0, min_inclusive=False)
     dt = check_scalar("dt", dt, minimum=0.0, min_inclusive=False)
+    overlap = check_scalar("overlap", overlap, minimum=0.0, maximum=0.5)
     pieces, durations = [], []
     for pts, _ in moves:
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
@@ -293,19 +311,21 @@ def write_path(
             continue
         pieces.append((pts, s))
         durations.append(time_factor * (0.05 / speed) * (L / 0.05) ** speed_exponent)
-    starts = np.concatenate([[0.0], np.cumsum(durations)])
-    T_total = starts[-1]
+    if not pieces:
+        raise ValueError("moves must hold at least one movement of non-zero length")
+    # movement j starts when movement j-1 has `overlap` of the shorter of the two left to run
+    starts = np.zeros(len(durations))
+    for j in range(1, len(durations)):
+        shorter = min(durations[j - 1], durations[j])
+        starts[j] = starts[j - 1] + durations[j - 1] - overlap * shorter
+    T_total = float(np.max(starts + np.array(durations)))
     t = np.arange(int(np.floor(T_total / dt)) + 1) * dt
-    x = np.empty((t.size, 3))
-    seg = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(pieces) - 1)
+    x = np.tile(pieces[0][0][0], (t.size, 1)).astype(float)
     for j, ((pts, s), dur) in enumerate(zip(pieces, durations, strict=True)):
-        sel = seg == j
-        if not sel.any():
-            continue
-        tau = np.clip((t[sel] - starts[j]) / dur, 0.0, 1.0)
+        tau = np.clip((t - starts[j]) / dur, 0.0, 1.0)
         arc = minjerk_profile(tau)[0] * s[-1]  # arc length travelled (Flash & Hogan 1985)
-        for d in range(3):
-            x[sel, d] = np.interp(arc, s, pts[:, d])
+        for d in range(3):  # superposed: each movement adds its own displacement
+            x[:, d] += np.interp(arc, s, pts[:, d]) - pts[0, d]
     xd = np.gradient(x, dt, axis=0) if t.size > 1 else np.zeros_like(x)
     x -= x[0]
     return x, xd
@@ -338,6 +358,7 @@ def digit_demos(
     speed: float = 0.12,
     lift: float = 0.01,
     dt: float = DT,
+    overlap: float = OVERLAP,
 ) -> DigitDemos:
     """``n_per_digit`` writing demonstrations of each digit, padded into one batch.
 
@@ -355,7 +376,7 @@ def digit_demos(
         parametrised actions, Fig. 6), one value or one per row.
     rng : numpy.random.Generator
         Source of the variation (default: seed 0).
-    speed, lift, dt
+    speed, lift, dt, overlap
         See :func:`write_path` and :func:`digit_path` (our choices).
 
     Returns
@@ -384,7 +405,7 @@ def digit_demos(
         for _ in range(n_per_digit):
             moves = digit_path(d, variation=variation, rng=rng, lift=lift)
             factor = float(np.exp(variation.duration * rng.standard_normal()))
-            x, xd = write_path(moves, speed=speed, dt=dt, time_factor=factor)
+            x, xd = write_path(moves, speed=speed, dt=dt, time_factor=factor, overlap=overlap)
             c, s = np.cos(theta[row]), np.sin(theta[row])
             R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             paths.append(x @ R.T)
