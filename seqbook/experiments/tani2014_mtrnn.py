@@ -52,9 +52,15 @@ N_SLOW, N_FAST, N_INTENTION = 20, 30, 2
 #: time constants (paper): I/O 2, fast 5, slow 70
 TAU_IO, TAU_FAST, TAU_SLOW = 2.0, 5.0, 70.0
 #: Adam step size and gradient-norm clip: our choice (the paper uses plain gradient descent).
-#: Measured at `paper` scale (seed 0, 5000 epochs): the loss falls to 0.08 by epoch 4200 and
-#: then climbs again (0.71 at 5000; decoded RMSE 0.029, 13 / 25 tasks in the world); a smaller
-#: or decaying rate for long runs is the next thing to try
+#: Measured (seed 0, the book run, one BLAS thread): at this constant rate the basic loss
+#: spikes twice (to 3.5 from 0.71 at epoch 620, to 1.35 from 0.42 at 1071) and recovers, ending
+#: at 0.215 after 1500 epochs (12 / 25 tasks); a longer run spiked to 4.1 from 0.25 at epoch
+#: 2414, and at `paper` scale the loss climbed from 0.08 at epoch 4200 to 0.71 at 5000. Adam's
+#: step is about the rate per weight whatever the gradient's size, so the norm clip cannot stop
+#: a spike. A rate decaying exponentially to 0.001 over the run removes the spikes but trains
+#: less: over 3000 epochs the loss fell smoothly to 0.19 with 9 / 25 tasks; the whole book run
+#: with it (1500 epochs) gave 3 / 25 tasks and a slow / fast timescale ratio of 1.65. So it is
+#: not used: the spikes are not what fails the tasks (the chapter's §9 says what does)
 LR, CLIP = 0.02, 1.0
 #: share of the network's own prediction in its input during training (our choice, after the
 #: MTRNN literature's 0.9 : 0.1 mix of own prediction and target). We measured the alternatives
@@ -451,6 +457,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         gen_fast=ep.agent["units"][..., g["fast"]],
         gen_slow=ep.agent["units"][..., g["slow"]],
         gen_success=jb["success"],
+        gen_symbols=np.array([" ".join(sy) for sy in jb["symbols"]]),
         novel_teach_sense=main["novel"]["sense"],
         novel_teach_labels=main["novel"]["labels"].astype(str),
         novel_task=main["novel"]["task"],
