@@ -38,9 +38,10 @@ home. Metrics (names of the book's issue #15; per-task values are lists in task 
 **Diagnosis** (for the chapter; not part of the claims): :func:`grasp_window_miss` measures
 from the world's record how far the worse hand stayed from the world's grasp window, and
 :func:`one_step_hand_errors` compares the lower level's one-step prediction of the hands with
-"the arms stay put". Where the robot's own runs fail, the hands stop millimetres short of the
-grasp window: the experts' one-step prediction of the hands is worse than staying put (the
-chapter's §12 shows the numbers of its run).
+"the arms stay put". Where the robot's own runs fail, its strokes are shallower than the taught
+ones (task 1: the hands stop millimetres short of the grasp window; task 2: the lifts stay below
+the cycle's 4 cm), and the experts' one-step prediction of the hands is no better than staying
+put (the chapter's §12 shows the numbers of its run).
 
 Our choices (the paper is silent; all are module constants): the experts' size
 (:data:`N_HIDDEN`), σ² and the error window (:data:`SIGMA2`, :data:`WINDOW`), the higher
