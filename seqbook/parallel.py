@@ -65,6 +65,7 @@ __all__ = [
     "SweepError",
     "SweepInterrupted",
     "TaskFailure",
+    "cached",
     "sweep",
     "task_key",
 ]
@@ -349,6 +350,51 @@ def _read_entry(path: Path, *, key: str, src: str | None):
         raise ValueError(f"{path}: the result structure is unreadable ({exc})") from None
     stale = src is not None and meta.get("fn_source_sha256") not in (None, src)
     return result, stale
+
+
+def cached(fn: Callable, tasks: Sequence[dict], cache_dir: str | os.PathLike) -> list:
+    """What a (possibly unfinished) cached :func:`sweep` of ``fn`` over ``tasks`` holds so far.
+
+    Reads, never computes and never changes the folder: use it to watch a long sweep or to
+    analyse the tasks that have finished while the others run. Returns one entry per task, in
+    task order: the task's result, or ``None`` when ``cache_dir`` has no usable result for it
+    (not run yet, written by another version of ``fn``'s source, or unreadable — an unreadable
+    file is named in a :class:`CorruptCacheWarning`; :func:`sweep` would set it aside and
+    recompute it).
+
+    >>> import numpy as np, tempfile
+    >>> from seqbook.parallel import cached, sweep
+    >>> tasks = [{"start": 0, "stop": 1, "num": 2}, {"start": 0, "stop": 4, "num": 2}]
+    >>> d = tempfile.mkdtemp()
+    >>> _ = sweep(np.linspace, tasks[:1], cache_dir=d)
+    >>> cached(np.linspace, tasks, d)
+    [array([0., 1.]), None]
+    """
+    fn_name = _fn_name(fn)
+    tasks = _check_tasks(tasks)
+    cache = Path(cache_dir)
+    if not cache.is_dir():
+        raise ValueError(f"cache_dir {cache} is not an existing folder")
+    src = _source_hash(fn)
+    out: list = []
+    for i, task in enumerate(tasks):
+        key = task_key(fn, task)
+        path = cache / f"{key}.npz"
+        value = None
+        if path.exists():
+            try:
+                got, stale = _read_entry(path, key=key, src=src)
+            except ValueError as exc:
+                warnings.warn(
+                    f"the cached result of task {i} ({fn_name}({_format_kwargs(task)})) is not "
+                    f"usable: {exc}",
+                    CorruptCacheWarning,
+                    stacklevel=2,
+                )
+            else:
+                value = None if stale else got
+        out.append(value)
+    return out
 
 
 # --------------------------------------------------------------------------------------------

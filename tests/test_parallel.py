@@ -19,6 +19,7 @@ from seqbook.parallel import (
     CorruptCacheWarning,
     SweepError,
     SweepInterrupted,
+    cached,
     sweep,
     task_key,
 )
@@ -343,3 +344,28 @@ def test_an_entry_written_by_another_version_of_fn_is_recomputed(reference, tmp_
         _same(sweep(simulate, tasks, cache_dir=cache), reference[:2])
     assert len(_calls(logs)) == 3  # only the stale entry was recomputed
     assert sbio.load(path)[1]["fn_source_sha256"] != "0" * 16
+
+
+# ---------------------------------------------------------------------------------------------
+# reading an unfinished sweep
+
+
+def test_cached_reads_finished_tasks_only_and_changes_nothing(reference, tmp_path):
+    cache, logs = tmp_path / "cache", tmp_path / "logs"
+    logs.mkdir()
+    tasks = [dict(t, log_dir=str(logs)) for t in TASKS[:4]]
+    sweep(simulate, tasks[:2], cache_dir=cache)  # an interrupted sweep: two of four done
+    before = sorted(p.name for p in cache.iterdir())
+    got = cached(simulate, tasks, cache)
+    _same(got[:2], reference[:2])
+    assert got[2:] == [None, None]
+    assert len(_calls(logs)) == 2  # nothing computed
+    # a damaged entry is reported and read as missing, but left in place (sweep sets it aside)
+    path = cache / f"{task_key(simulate, tasks[1])}.npz"
+    path.write_bytes(path.read_bytes()[:-40])
+    with pytest.warns(CorruptCacheWarning, match=r"task 1 .*not usable"):
+        got = cached(simulate, tasks, cache)
+    assert got[1] is None and got[0] is not None
+    assert sorted(p.name for p in cache.iterdir()) == before
+    with pytest.raises(ValueError, match="not an existing folder"):
+        cached(simulate, tasks, tmp_path / "nowhere")

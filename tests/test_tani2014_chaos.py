@@ -73,6 +73,33 @@ def test_resumable_from_the_cache(result, cache):
         np.testing.assert_equal(again.metrics[k], result.metrics[k], err_msg=k)
 
 
+def test_finished_networks_reads_a_partial_cache(result, cache, tmp_path):
+    import shutil
+
+    from seqbook.parallel import task_key
+
+    rows = C.finished_networks(cache, "quick", 0)
+    n = result.metrics["n_networks"]
+    assert len(rows) == 5 * n  # three chains + two shortened tau_s, n networks each
+    main = [r for r in rows if r["analyse"] == "full"]
+    np.testing.assert_allclose(
+        [r["p_right_centre"] for r in main], result.metrics["repro_prob_50_networks"]
+    )
+    np.testing.assert_allclose(
+        [r["mle_conditional_slow"] for r in main], result.arrays["subnet_conditional_slow_networks"]
+    )
+    assert all(r["seconds"] >= r["train_seconds"] > 0 for r in rows)
+    assert "mle_projection_slow" not in [k for r in rows if r["analyse"] == "tau" for k in r]
+    part = tmp_path / "part"
+    shutil.copytree(cache, part)
+    first = C._tasks(C.settings("quick"), 0)[0]
+    (part / f"{task_key(C.network_run, first)}.npz").unlink()
+    got = C.finished_networks(part, "quick", 0)
+    assert [r["index"] for r in got] == [r["index"] for r in rows][1:]
+    with pytest.raises(ValueError, match="not an existing folder"):
+        C.finished_networks(tmp_path / "nowhere", "quick", 0)
+
+
 def test_transition_statistics_on_known_sequences():
     chain = TUTORED["p25"]
     s = chain.sample(3000, 4, rng=rng(0))

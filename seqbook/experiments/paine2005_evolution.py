@@ -402,25 +402,23 @@ def finished_runs(cache_dir, scale: str = "paper", seed: int = 0) -> dict:
 
     Returns ``{"finished": int, "total": int, "stale": int, "goals_bottleneck": [...],
     "goals_standard": [...]}``: the final goals of each network's finished runs by run index
-    (``None`` for a run not yet in ``cache_dir``); ``stale`` counts files written by another
-    version of :func:`evolve_run` (a resumed sweep recomputes those)."""
+    (``None`` for a run not yet in ``cache_dir``); ``stale`` counts files that are there but not
+    usable: written by another version of :func:`evolve_run`, or damaged (a resumed sweep
+    recomputes those). Built on :func:`seqbook.parallel.cached`."""
     from pathlib import Path
 
     from seqbook import parallel
 
     tasks = run_tasks(scale, seed)
     n = len(tasks) // len(NETWORKS)
-    cache, src = Path(cache_dir), parallel._source_hash(evolve_run)
-    got, stale = {}, 0
-    for i, t in enumerate(tasks):
-        key = parallel.task_key(evolve_run, t)
-        path = cache / f"{key}.npz"
-        if path.exists():
-            value, old = parallel._read_entry(path, key=key, src=src)
-            if old:
-                stale += 1
-            else:
-                got[i] = int(value["goals"])
+    if Path(cache_dir).is_dir():
+        values = parallel.cached(evolve_run, tasks, cache_dir)
+    else:  # a sweep not begun yet
+        values = [None] * len(tasks)
+    got = {i: int(v["goals"]) for i, v in enumerate(values) if v is not None}
+    present = {p.name for p in Path(cache_dir).glob("*.npz")}
+    written = sum(f"{parallel.task_key(evolve_run, t)}.npz" in present for t in tasks)
+    stale = written - len(got)
     out: dict = {"finished": len(got), "total": len(tasks), "stale": stale}
     for k, net in enumerate(NETWORKS):
         out[f"goals_{net}"] = [got.get(k * n + r) for r in range(n)]

@@ -427,6 +427,39 @@ def _tasks(cfg: dict, seed: int) -> list[dict]:
     return tasks
 
 
+def finished_networks(cache_dir, scale: str = "paper", seed: int = 0) -> list[dict]:
+    """The networks a (possibly unfinished) cached sweep of :func:`run` has finished so far.
+
+    Reads, never computes (:func:`seqbook.parallel.cached`): watch a long ``paper`` sweep, or look
+    at its first networks, while the rest train. One dict per finished network, in task order:
+    ``index`` (of the task), ``condition``, ``tau_slow``, ``analyse``, ``seed``, the measured wall
+    ``seconds`` and ``train_seconds`` of the task, the final training ``loss``, the reproduced
+    ``p_right_centre``, the fractions of ``periodic`` and ``stalled`` imagery sequences, and, where the
+    task computed them, the mean of each subnetwork MLE (``mle_{reading}_{part}``) and the fraction
+    of periodic lesioned sequences (``lesion_periodic``). A folder that does not exist is refused.
+    """
+    from seqbook import parallel
+
+    tasks = _tasks(settings(scale), seed)
+    out = []
+    for i, (task, v) in enumerate(zip(tasks, parallel.cached(network_run, tasks, cache_dir))):
+        if v is None:
+            continue
+        row = {"index": i, **{k: task[k] for k in ("condition", "tau_slow", "analyse", "seed")}}
+        row.update(seconds=float(v["seconds"]), train_seconds=float(v["train_seconds"]),
+                   loss=float(v["loss"]), p_right_centre=float(v["p_right_centre"]),
+                   periodic=float(np.mean(v["periodic"])),
+                   stalled=float(np.mean(v["stalled"])))  # fmt: skip
+        for key in sorted(v):
+            if key.startswith("mle_"):
+                row[key] = float(np.mean(v[key]))
+        if "lesion_periodic" in v:
+            lp, ls = np.asarray(v["lesion_periodic"]), np.asarray(v["lesion_stalled"])
+            row["lesion_periodic"] = float(np.mean(lp & ~ls))
+        out.append(row)
+    return out
+
+
 def trained_model(result: Result) -> MTRNN:
     """The first trained network of the 50 % chain (τ_s = 100) of a result, in float64."""
     if not isinstance(result, Result) or "model_meta" not in result.arrays:
