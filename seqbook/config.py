@@ -9,6 +9,11 @@ The scale decides how long a chapter's cells run:
     claims hold;
 ``paper``
     the published protocol (hours; run it from the command line).
+
+An experiment that sweeps many independent runs (see :mod:`seqbook.parallel`) also reads
+``SEQBOOK_JOBS``, ``SEQBOOK_SCHEDULER`` and ``SEQBOOK_CACHE`` when it is run through
+:func:`seqbook.experiments.run` without those options (:func:`sweep_settings`): a chapter opened at
+``paper`` scale can then reuse a sweep run from the command line, or run its own on a cluster.
 """
 
 from __future__ import annotations
@@ -57,6 +62,46 @@ def scale() -> str:
             f"{ENV_VAR}={value!r} is not a scale: expected one of "
             f"{', '.join(repr(s) for s in SCALES)}"
         ) from None
+
+
+JOBS_VAR, SCHEDULER_VAR, CACHE_VAR = "SEQBOOK_JOBS", "SEQBOOK_SCHEDULER", "SEQBOOK_CACHE"
+
+
+def sweep_settings() -> dict:
+    """Sweep options from the environment, for experiments run from a notebook.
+
+    ``SEQBOOK_JOBS``
+        worker processes (an integer ``>= 1``, or ``-1`` for one per core) → ``jobs``;
+    ``SEQBOOK_SCHEDULER``
+        a Dask scheduler address (``tcp://host:8786``) or ``local`` → ``scheduler``;
+    ``SEQBOOK_CACHE``
+        a folder; each experiment keeps its finished tasks in ``<folder>/<experiment name>``, the
+        folder that ``python -m seqbook reproduce NAME --cache <folder>/NAME`` uses → ``cache_root``.
+
+    Returns only the variables that are set (and not empty). A malformed value raises
+    ``ValueError`` naming the variable and what was expected; nothing is guessed.
+    """
+    out: dict = {}
+    jobs = os.environ.get(JOBS_VAR, "").strip()
+    if jobs:
+        try:
+            n = int(jobs)
+        except ValueError:
+            n = 0
+        if n < 1 and n != -1:
+            raise ValueError(
+                f"{JOBS_VAR}={jobs!r}: expected a number of workers >= 1, or -1 for one per core"
+            )
+        out["jobs"] = n
+    scheduler = os.environ.get(SCHEDULER_VAR, "").strip()
+    if scheduler:
+        out["scheduler"] = scheduler
+    cache = os.environ.get(CACHE_VAR, "").strip()
+    if cache:
+        if os.path.exists(cache) and not os.path.isdir(cache):
+            raise ValueError(f"{CACHE_VAR}={cache!r}: exists and is not a folder")
+        out["cache_root"] = cache
+    return out
 
 
 def by_scale(quick: T, book: T, paper: T, scale_name: str | None = None) -> T:

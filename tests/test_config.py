@@ -90,3 +90,68 @@ def test_one_blas_thread_limits_and_restores_the_blas_pool():
         assert inside and all(n == 1 for n in inside)
     after = [p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
     assert after == before
+
+
+# ---------------------------------------------------------------------------------------------
+# sweep options from the environment (SEQBOOK_JOBS / SEQBOOK_SCHEDULER / SEQBOOK_CACHE)
+
+
+def test_sweep_settings_reads_only_what_is_set(monkeypatch, tmp_path):
+    for var in (config.JOBS_VAR, config.SCHEDULER_VAR, config.CACHE_VAR):
+        monkeypatch.delenv(var, raising=False)
+    assert config.sweep_settings() == {}
+    monkeypatch.setenv(config.JOBS_VAR, " 4 ")
+    monkeypatch.setenv(config.SCHEDULER_VAR, "tcp://10.0.0.1:8786")
+    monkeypatch.setenv(config.CACHE_VAR, str(tmp_path / "runs"))
+    assert config.sweep_settings() == {
+        "jobs": 4,
+        "scheduler": "tcp://10.0.0.1:8786",
+        "cache_root": str(tmp_path / "runs"),
+    }
+    monkeypatch.setenv(config.JOBS_VAR, "-1")
+    assert config.sweep_settings()["jobs"] == -1
+
+
+@pytest.mark.parametrize("jobs", ["0", "-2", "two", "1.5"])
+def test_sweep_settings_refuses_bad_jobs(monkeypatch, jobs):
+    monkeypatch.setenv(config.JOBS_VAR, jobs)
+    with pytest.raises(ValueError, match="SEQBOOK_JOBS=.*expected a number of workers"):
+        config.sweep_settings()
+
+
+def test_sweep_settings_refuses_a_cache_that_is_a_file(monkeypatch, tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    monkeypatch.setenv(config.CACHE_VAR, str(f))
+    with pytest.raises(ValueError, match="SEQBOOK_CACHE=.*not a folder"):
+        config.sweep_settings()
+
+
+def test_experiments_run_takes_sweep_options_from_the_environment(monkeypatch, tmp_path):
+    from seqbook import experiments as E
+
+    seen = {}
+
+    def fake_run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_dir=None):
+        seen.update(scale=scale, jobs=jobs, scheduler=scheduler, cache_dir=cache_dir)
+        return E.Result()
+
+    module = E.get("araujo2002")
+    assert E.sweeps("araujo2002") and not E.sweeps("logistic_lyapunov")
+    monkeypatch.setattr(module, "run", fake_run)
+    monkeypatch.setenv(config.JOBS_VAR, "3")
+    monkeypatch.setenv(config.CACHE_VAR, str(tmp_path))
+    monkeypatch.delenv(config.SCHEDULER_VAR, raising=False)
+    E.run("araujo2002", "quick")
+    assert seen == dict(scale="quick", jobs=3, scheduler=None,
+                        cache_dir=str(tmp_path / "araujo2002"))  # fmt: skip
+    E.run("araujo2002", "quick", jobs=1, cache_dir=None)  # given options win
+    assert seen["jobs"] == 1 and seen["cache_dir"] is None
+    # an experiment that does not sweep is not handed the options
+    calls = []
+    lyap = E.get("logistic_lyapunov")
+    monkeypatch.setattr(
+        lyap, "run", lambda scale, seed, progress: calls.append(scale) or E.Result()
+    )
+    E.run("logistic_lyapunov", "quick")
+    assert calls == ["quick"]

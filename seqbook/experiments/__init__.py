@@ -29,7 +29,9 @@ Add a new experiment by adding its module name to ``EXPERIMENTS``.
 from __future__ import annotations
 
 import importlib
+import inspect
 import math
+import os
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -250,15 +252,37 @@ def get(name: str):
     return importlib.import_module(f"seqbook.experiments.{name}")
 
 
+SWEEP_OPTIONS = ("jobs", "scheduler", "cache_dir")
+
+
+def sweeps(name: str) -> bool:
+    """Whether experiment ``name`` sweeps independent runs: its ``run`` takes ``jobs``,
+    ``scheduler`` and ``cache_dir`` (see :mod:`seqbook.parallel`)."""
+    params = inspect.signature(get(name).run).parameters
+    return all(k in params for k in SWEEP_OPTIONS)
+
+
 def run(
     name: str, scale: str | None = None, seed: int = 0, progress: bool = True, **options
 ) -> Result:
     """Run experiment ``name`` at ``scale`` (default: ``seqbook.config.scale()``).
 
     ``options`` go to the experiment's ``run`` (e.g. ``jobs=2, cache_dir=...`` for one that
-    sweeps, see ``seqbook.parallel``).
+    sweeps, see ``seqbook.parallel``). For an experiment that sweeps, a sweep option not given
+    here is taken from the environment (:func:`seqbook.config.sweep_settings`):
+    ``SEQBOOK_JOBS``, ``SEQBOOK_SCHEDULER``, and ``SEQBOOK_CACHE=<folder>``, which caches in
+    ``<folder>/<name>`` (what ``python -m seqbook reproduce <name> --cache <folder>/<name>``
+    fills). Experiments that do not sweep ignore those variables.
     """
     from seqbook import config
 
     scale = config.check_scale(scale) if scale is not None else config.scale()
-    return get(name).run(scale=scale, seed=seed, progress=progress, **options)
+    module = get(name)
+    if sweeps(name):
+        env = config.sweep_settings()
+        for key in ("jobs", "scheduler"):
+            if key in env:
+                options.setdefault(key, env[key])
+        if "cache_root" in env:
+            options.setdefault("cache_dir", os.path.join(env["cache_root"], name))
+    return module.run(scale=scale, seed=seed, progress=progress, **options)
