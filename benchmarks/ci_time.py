@@ -37,21 +37,31 @@ def main(argv=None) -> dict:
         )
         total = time.perf_counter() - t0
     out = proc.stdout + proc.stderr
-    phases = {k: int(v) for k, v in re.findall(r"^(install|lint|tests): (\d+) s", out, re.M)}
-    m = re.search(r"(\d+) passed", out)
-    row = {
-        "commit": head,
-        "seconds": total,
-        "exit": proc.returncode,
-        "install": phases.get("install"),
-        "lint": phases.get("lint"),
-        "tests": phases.get("tests"),
-        "passed": int(m.group(1)) if m else None,
-    }
+    row = {"commit": head, "seconds": total, "exit": proc.returncode, **parse(out)}
     if proc.returncode != 0:
         print(out[-3000:], file=sys.stderr)
     print(markdown(row))
     return row
+
+
+def parse(out: str) -> dict:
+    """The phases' seconds since CI's start (``install: 49 s`` ...) and pytest's final counts.
+
+    The counts come from the last pytest summary line (``== 2109 passed, 1 skipped in 820.1s ==``),
+    so a test's own output that happens to contain "3 passed" is not taken for it."""
+    phases = {k: int(v) for k, v in re.findall(r"^(install|lint|tests): (\d+) s", out, re.M)}
+    summary = [ln for ln in out.splitlines() if re.search(r"\d+ (passed|failed|error)", ln)]
+    counts = {}
+    if summary:
+        for n, what in re.findall(r"(\d+) (passed|failed|skipped|errors?)\b", summary[-1]):
+            counts[what.rstrip("s") if what.startswith("error") else what] = int(n)
+    return {
+        "install": phases.get("install"),
+        "lint": phases.get("lint"),
+        "tests": phases.get("tests"),
+        "passed": counts.get("passed"),
+        "failed": counts.get("failed", 0) + counts.get("error", 0),
+    }
 
 
 def markdown(r: dict) -> str:
@@ -67,13 +77,16 @@ def markdown(r: dict) -> str:
         if ok
         else f"not measured: CI failed in {failed_in} (exit {r['exit']})"
     )
+    passed = "–" if r.get("passed") is None else str(r["passed"])
+    if r.get("failed"):
+        passed += f" ({r['failed']} failed)"
     return "\n".join(
         [
             "| commit | install [min] | lint [min] | tests [min] | tests passed | total [min] | "
             "target ≤ 30 min |",
             "|---|---:|---:|---:|---:|---:|---|",
             f"| {r['commit']} | {phase('install', None)} | {phase('lint', 'install')} | "
-            f"{phase('tests', 'lint')} | {r['passed'] if r['passed'] is not None else '–'} | "
+            f"{phase('tests', 'lint')} | {passed} | "
             f"{r['seconds'] / 60:.1f} | {mark} |",
         ]
     )

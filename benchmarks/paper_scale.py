@@ -2,15 +2,36 @@
 
 Each experiment of ``seqbook.experiments.EXPERIMENTS`` runs as ``python -m seqbook reproduce NAME
 --scale paper --json`` in a subprocess (through ``_tqdm_probe.py``, which logs its progress bars),
-with 1 worker and, when its ``run`` sweeps (takes ``jobs``), again with ``--jobs 2``. A run that
-ends within ``--budget`` seconds is *measured*. A run still going is stopped there and *projected*:
-a progress bar opened at ``t0`` that has done ``n`` of ``total`` steps by the stop needs about
-``t0 + (stop - t0) * total / n``; the projection is the largest of these over the open bars. Bars
-the run had not opened yet are not counted, so a projection tends to be low ("≈ ... +").
+with 1 worker (``--jobs 1`` for one whose ``run`` sweeps) and one BLAS thread. The CPU seconds of
+the run (``resource.getrusage(RUSAGE_CHILDREN)``) are recorded next to its wall seconds: with one
+thread, CPU seconds are about what the run takes on a quiet core. A run that ends within
+``--budget`` wall seconds is *measured*. A run still going is stopped there and *projected*: a
+progress bar opened at ``t0`` that has done ``n`` of ``total`` steps by the stop needs about
+``t0 + (stop - t0) * total / n`` wall seconds; the projection is the largest of these over the open
+bars, and its CPU figure is that times the run's measured CPU share (CPU seconds / wall seconds).
+Bars the run had not opened yet are not counted, so such a projection tends to be low ("≈ ... +").
+
+**2 cores.** An experiment that does not sweep is one process: 2 cores do not make it faster. For
+one that sweeps, the 2-core figure is projected from the 1-worker figure divided by the sweep
+scaling of 2 workers that ``sweep_speed.py`` measured (read from the sweep table of
+``benchmarks/README.md``, or ``--scaling``); the parts of a run outside its sweep do not divide, so
+this figure is low.
+
+**A paper sweep already running** (``--cache NAME=DIR``): the experiment is not run. The finished
+tasks in ``DIR`` (the ``seqbook.parallel.sweep`` cache of that experiment's paper protocol at seed
+0, read through ``seqbook.parallel``: ``.npz`` + JSON, checksums verified, never unpickled) give the
+measured fraction: their per-task seconds, averaged, times the protocol's number of tasks is the
+1-worker figure, divided by the measured sweep scaling on 2 cores. The per-task seconds are the
+``seconds`` a task records itself when it does (``tani2014_chaos.network_run``); otherwise the
+sweep's own progress bar, given with ``--bars NAME=FILE[,FILE...]`` (the stderr of the ``reproduce``
+run): with 1 worker the time between two completions is one task's. Both are wall seconds of a
+machine shared with other work, i.e. upper bounds of the CPU seconds. Without either, the row says
+that no per-task time was recorded.
 
 Target: the published protocol in one night, ≤ 8 h on 2 cores.
 
-Run: ``python benchmarks/paper_scale.py [--budget 600] [--only NAME,...]``
+Run: ``python benchmarks/paper_scale.py [--budget 600] [--only NAME,...] [--cache NAME=DIR]
+[--bars NAME=FILE] [--scaling 1.9]``
 """
 
 from __future__ import annotations
@@ -19,6 +40,8 @@ import argparse
 import inspect
 import json
 import os
+import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -28,12 +51,18 @@ from pathlib import Path
 from seqbook import experiments
 
 HERE = Path(__file__).resolve().parent
+README = HERE / "README.md"
 TARGET_H = 8.0
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 def sweeps(name: str) -> bool:
     params = inspect.signature(experiments.get(name).run).parameters
     return all(k in params for k in ("jobs", "scheduler", "cache_dir"))
+
+
+# --------------------------------------------------------------------------------------------
+# a run, measured or projected from its progress bars
 
 
 def _project(log: Path, elapsed: float) -> tuple[float | None, str]:
@@ -59,6 +88,11 @@ def _project(log: Path, elapsed: float) -> tuple[float | None, str]:
     return best, why
 
 
+def _children_cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def run_one(name: str, jobs: int | None, budget: float) -> dict:
     with tempfile.TemporaryDirectory(prefix="seqbook-paper-") as tmp:
         log = Path(tmp, "bars.jsonl")
@@ -66,76 +100,304 @@ def run_one(name: str, jobs: int | None, budget: float) -> dict:
         cmd += ["--scale", "paper", "--json"]
         if jobs is not None:
             cmd += ["--jobs", str(jobs), "--cache", str(Path(tmp, "cache"))]
-        t0 = time.perf_counter()
+        cpu0, t0 = _children_cpu(), time.perf_counter()
         proc = subprocess.Popen(
             cmd,
             stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
             text=True,
             start_new_session=True,
+            env=dict(os.environ, **ONE_THREAD),
         )
         try:
-            out, _ = proc.communicate(timeout=budget)
+            out, err = proc.communicate(timeout=budget)
             elapsed = time.perf_counter() - t0
         except subprocess.TimeoutExpired:
             elapsed = time.perf_counter() - t0
             os.killpg(proc.pid, 9)  # the run and any worker processes it started
             proc.communicate()
+            cpu = _children_cpu() - cpu0
             est, why = _project(log, elapsed)
-            return {"seconds": est, "how": "projected", "why": why, "budget": budget}
+            share = cpu / elapsed if elapsed > 0 else 1.0
+            return {
+                "seconds": est,
+                "cpu_seconds": None if est is None else est * share,
+                "how": "projected",
+                "why": why,
+                "budget": budget,
+                "run_wall": elapsed,
+                "run_cpu": cpu,
+            }
+        cpu = _children_cpu() - cpu0
         if proc.returncode != 0:
-            return {"seconds": None, "how": f"failed (exit {proc.returncode})", "why": ""}
+            last = [ln for ln in err.splitlines() if ln.strip()][-1:] or [""]
+            return {
+                "seconds": None,
+                "cpu_seconds": None,
+                "how": f"failed (exit {proc.returncode})",
+                "why": last[0][:200],
+            }
         payload = json.loads(out.strip().splitlines()[-1])
-        return {"seconds": payload["seconds"], "how": "measured", "why": ""}
+        return {
+            "seconds": payload["seconds"],
+            "cpu_seconds": cpu,
+            "how": "measured",
+            "why": "",
+            "run_wall": elapsed,
+            "run_cpu": cpu,
+        }
+
+
+# --------------------------------------------------------------------------------------------
+# a running paper sweep: project from its cache
+
+
+def _tani2014_chaos():
+    from seqbook.experiments import tani2014_chaos as m
+
+    return m.network_run, m._tasks(m.settings("paper"), 0), "analyse"
+
+
+def _paine2005_evolution():
+    from seqbook.experiments import paine2005_evolution as m
+
+    return m.evolve_run, m.run_tasks("paper", 0), "network"
+
+
+#: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
+CACHE_SOURCES = {"tani2014_chaos": _tani2014_chaos, "paine2005_evolution": _paine2005_evolution}
+
+
+def read_cache(fn, tasks: list[dict], cache_dir: Path) -> dict:
+    """The finished tasks of ``tasks`` in a ``seqbook.parallel.sweep`` cache; reads, never writes.
+
+    Returns ``{"finished": {index: result}, "stale": n, "unreadable": n, "foreign": n}``:
+    ``stale`` entries were written by another version of ``fn`` (not counted), ``unreadable`` ones
+    fail their checks, ``foreign`` files in the folder belong to no task of ``tasks``."""
+    from seqbook import parallel
+
+    cache_dir = Path(cache_dir)
+    if not cache_dir.is_dir():
+        raise ValueError(f"--cache: {cache_dir} is not a folder")
+    src = parallel._source_hash(fn)
+    finished, stale, unreadable, keys = {}, 0, 0, set()
+    for i, t in enumerate(tasks):
+        key = parallel.task_key(fn, t)
+        keys.add(key)
+        path = cache_dir / f"{key}.npz"
+        if not path.exists():
+            continue
+        try:
+            value, old = parallel._read_entry(path, key=key, src=src)
+        except (ValueError, OSError):
+            unreadable += 1
+            continue
+        if old:
+            stale += 1
+        else:
+            finished[i] = value
+    foreign = sum(1 for p in cache_dir.glob("*.npz") if p.stem not in keys)
+    return {"finished": finished, "stale": stale, "unreadable": unreadable, "foreign": foreign}
+
+
+_BAR = re.compile(r"(\d+)/(\d+) \[(?:(\d+):)?(\d+):(\d+)<")
+
+
+def bar_task_seconds(text: str) -> list[float]:
+    """Per-task seconds from a tqdm bar's text output of a 1-worker sweep.
+
+    Each refresh reads ``n/total [elapsed<...``; when ``n`` grows by one, the elapsed time since the
+    previous refresh is one task's (with 1 worker the tasks run one after the other). A bar that
+    starts again (``n`` not growing, a resumed run) starts a new segment; a refresh where ``n`` grew
+    by more than one is skipped (two tasks in one interval cannot be told apart)."""
+    out, prev = [], None
+    for m in _BAR.finditer(text.replace("\r", "\n")):
+        n = int(m.group(1))
+        el = int(m.group(3) or 0) * 3600 + int(m.group(4)) * 60 + int(m.group(5))
+        if prev is not None and n == prev[0] + 1 and el >= prev[1]:
+            out.append(float(el - prev[1]))
+        prev = (n, el)
+    return out
+
+
+def project_cache(name: str, cache_dir: Path, bars: list[Path], scaling: float) -> dict:
+    fn, tasks, group = CACHE_SOURCES[name]()
+    got = read_cache(fn, tasks, cache_dir)
+    fin = got["finished"]
+    total = len(tasks)
+    secs = [
+        float(v["seconds"])
+        for v in fin.values()
+        if isinstance(v, dict) and isinstance(v.get("seconds"), (int, float))
+    ]
+    if secs:
+        source = f"the `seconds` each finished task recorded ({len(secs)} tasks)"
+    else:
+        secs = []
+        for b in bars:
+            secs += bar_task_seconds(Path(b).read_text(errors="replace"))
+        source = (
+            f"its 1-worker progress bar ({len(secs)} task intervals in "
+            f"{', '.join(Path(b).name for b in bars)})"
+            if secs
+            else None
+        )
+    groups = sorted({str(tasks[i].get(group)) for i in fin})
+    row = {
+        "finished": len(fin),
+        "total": total,
+        "stale": got["stale"],
+        "unreadable": got["unreadable"],
+        "foreign": got["foreign"],
+        "groups": groups,
+        "group_key": group,
+        "how": "cache",
+    }
+    if not secs:
+        row.update(seconds=None, why="no per-task time recorded" if fin else "no task finished")
+        return row
+    mean = sum(secs) / len(secs)
+    row.update(
+        per_task=mean,
+        per_task_min=min(secs),
+        per_task_max=max(secs),
+        n_times=len(secs),
+        source=source,
+        seconds=mean * total,
+        two=mean * total / scaling,
+        scaling=scaling,
+    )
+    return row
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def measured_scaling(readme: Path = README) -> float | None:
+    """The 2-loky-jobs speed-up of the sweep table in ``readme`` (``None`` if absent)."""
+    if not readme.exists():
+        return None
+    m = re.search(r"^\| 2 loky jobs \| [^|]+ \| ([0-9.]+)× \|", readme.read_text(), re.M)
+    return float(m.group(1)) if m else None
+
+
+def _pairs(items: list[str], flag: str) -> dict[str, str]:
+    out = {}
+    for it in items:
+        name, sep, val = it.partition("=")
+        if not sep or not name or not val:
+            raise ValueError(f"{flag} expects NAME=VALUE, got {it!r}")
+        if name not in experiments.EXPERIMENTS:
+            raise ValueError(f"{flag}: {name!r} is not an experiment of seqbook.experiments")
+        out[name] = val
+    return out
 
 
 def main(argv=None) -> list[dict]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, default=600.0, help="seconds per run before projecting")
     ap.add_argument("--only", default=None, help="comma-separated experiment names")
+    ap.add_argument("--cache", action="append", default=[], help="NAME=DIR of a running sweep")
+    ap.add_argument("--bars", action="append", default=[], help="NAME=FILE[,FILE] progress bars")
+    ap.add_argument("--scaling", type=float, default=None, help="2-worker sweep speed-up")
     args = ap.parse_args(argv)
+    try:
+        caches = _pairs(args.cache, "--cache")
+        bars = {k: v.split(",") for k, v in _pairs(args.bars, "--bars").items()}
+        for name in caches:
+            if name not in CACHE_SOURCES:
+                raise ValueError(
+                    f"--cache: no task list known for {name!r}; known: {', '.join(CACHE_SOURCES)}"
+                )
+    except ValueError as exc:
+        ap.error(str(exc))
+    scaling, scaling_src = args.scaling, "given with --scaling"
+    if scaling is None:
+        scaling, scaling_src = measured_scaling(), "measured by sweep_speed.py"
+    if scaling is None:
+        scaling, scaling_src = 2.0, "the ideal (no sweep scaling measured)"
     names = args.only.split(",") if args.only else list(experiments.EXPERIMENTS)
     rows = []
     for name in names:
         row = {"experiment": name, "sweeps": sweeps(name)}
-        row["one"] = run_one(name, 1 if row["sweeps"] else None, args.budget)
-        if row["sweeps"]:
-            row["two"] = run_one(name, 2, args.budget)
+        if name in caches:
+            row["one"] = project_cache(name, Path(caches[name]), bars.get(name, []), scaling)
+        else:
+            row["one"] = run_one(name, 1 if row["sweeps"] else None, args.budget)
         rows.append(row)
         print(name, row, flush=True)
-    print(markdown(rows))
+    print(f"sweep scaling on 2 workers: {scaling:.2f}× ({scaling_src})")
+    print(markdown(rows, scaling))
     return rows
 
 
-def _fmt(r: dict | None) -> str:
-    if r is None:
-        return "– (does not sweep: one process)"
+def _dur(s: float) -> str:
+    return f"{s / 3600:.2f} h" if s >= 3600 else f"{s / 60:.1f} min" if s >= 60 else f"{s:.0f} s"
+
+
+def _fmt_one(r: dict) -> str:
+    if r["how"] == "cache":
+        if r["seconds"] is None:
+            return f"– ({r['why']}: {r['finished']} of {r['total']} tasks in the cache)"
+        grp = f"; {r['group_key']} {', '.join(r['groups'])}" if r["groups"] else ""
+        return (
+            f"≈ {_dur(r['seconds'])} (projected from the cache: {r['finished']} of {r['total']} "
+            f"tasks finished{grp}; {_dur(r['per_task'])} per task, range "
+            f"{_dur(r['per_task_min'])}–{_dur(r['per_task_max'])}, from {r['source']}; wall "
+            f"seconds under load, an upper bound)"
+        )
     s = r["seconds"]
     if s is None:
-        return f"> {r['budget']:.0f} s ({r['why']})" if r["how"] == "projected" else r["how"]
-    h = f"{s / 3600:.2f} h" if s >= 3600 else f"{s / 60:.1f} min" if s >= 60 else f"{s:.0f} s"
+        return (
+            f"> {r['budget']:.0f} s ({r['why']})"
+            if r["how"] == "projected"
+            else (f"{r['how']}: {r['why']}")
+        )
     if r["how"] == "projected":
-        return f"≈ {h}+ (projected: {r['why']}; stopped at {r['budget']:.0f} s)"
-    return f"{h} (measured)"
+        return (
+            f"≈ {_dur(r['cpu_seconds'])}+ CPU (projected: {r['why']}, stopped at "
+            f"{r['budget']:.0f} s; wall ≈ {_dur(s)}+ at a CPU share of "
+            f"{r['run_cpu'] / r['run_wall']:.2f})"
+        )
+    return f"{_dur(r['cpu_seconds'])} CPU, {_dur(s)} wall (measured)"
 
 
-def markdown(rows: list[dict]) -> str:
+def _two(row: dict, scaling: float) -> tuple[float | None, str]:
+    r = row["one"]
+    if r["how"] == "cache":
+        if r["seconds"] is None:
+            return None, "–"
+        return r["two"], f"≈ {_dur(r['two'])} (projected: 1 worker / {scaling:.2f})"
+    one = r.get("cpu_seconds")
+    if one is None:
+        return None, "–"
+    plus = "+" if r["how"] == "projected" else ""
+    if not row["sweeps"]:
+        return one, f"{'≈ ' if plus else ''}{_dur(one)}{plus} (one process: as 1 worker)"
+    return one / scaling, f"≈ {_dur(one / scaling)}{plus} (projected: 1 worker / {scaling:.2f})"
+
+
+def markdown(rows: list[dict], scaling: float = 2.0) -> str:
     lines = [
-        "| experiment | sweeps | 1 worker | 2 workers (2 cores) | target ≤ 8 h on 2 cores |",
+        "| experiment | sweeps | 1 worker | 2 cores | target ≤ 8 h on 2 cores |",
         "|---|---|---|---|---|",
     ]
-    for r in rows:
-        best = r.get("two") or r["one"]
-        s = best["seconds"]
-        if s is None:
-            mark = "unknown"
-        elif best["how"] == "measured" or s > TARGET_H * 3600:
-            mark = "met" if s <= TARGET_H * 3600 else "missed"
+    for row in rows:
+        r = row["one"]
+        two, two_txt = _two(row, scaling)
+        if two is None:
+            mark = "not measured"
+        elif two > TARGET_H * 3600:
+            mark = "missed" + (" (projected)" if r["how"] != "measured" else "")
+        elif r["how"] == "measured":
+            mark = "met"
+        elif r["how"] == "cache":
+            mark = "met (projected from the measured fraction)"
         else:
-            mark = "open: a projection that tends to be low (rerun with a larger --budget)"
+            mark = "open: the projection is a lower bound below 8 h (phases not begun uncounted)"
         lines.append(
-            f"| `{r['experiment']}` | {'yes' if r['sweeps'] else 'no'} | {_fmt(r['one'])} | "
-            f"{_fmt(r.get('two'))} | {mark} |"
+            f"| `{row['experiment']}` | {'yes' if row['sweeps'] else 'no'} | {_fmt_one(r)} | "
+            f"{two_txt} | {mark} |"
         )
     return "\n".join(lines)
 

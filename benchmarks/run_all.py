@@ -8,7 +8,8 @@ the minute before; above 1.2 on this 2-core machine the row is marked *contended
 around the markers is never touched; a benchmark that fails keeps its old table.
 
 Run: ``python benchmarks/run_all.py [--only bptt,mle,...] [--skip ci,paper] [--budget 600]``
-with the names
+(chapters: ``--scales quick,book --chapters 00,05 --keep DIR``; paper: ``--cache NAME=DIR``,
+``--bars NAME=FILE``, ``--paper-only NAME,...``; see the scripts' docstrings) with the names
 
   bptt      bptt_speed.py     ours vs torch eager vs JAX jit vs the BLAS floor
   mle       mle_speed.py      subnetwork MLE at Tani 2014's protocol
@@ -101,6 +102,15 @@ def run(name: str, extra: list[str]) -> tuple[str | None, str]:
         else f"quiet (load average {load:.1f} on {os.cpu_count()} cores)"
     )
     note = f"_Measured {when} at commit `{_commit()}` in {sec:.0f} s; machine {state}._"
+    if name == "chapters":
+        note = (
+            f"_Table written {when} at commit `{_commit()}` from `benchmarks/chapter_times.json`:"
+            f" each execution has its own time and commit (last column) and load (the mean "
+            f"one-minute load average on {os.cpu_count()} cores during that execution, its own "
+            f"process included). One BLAS thread: the CPU minutes are about the time on a quiet "
+            f"machine and the targets are judged from them; wall minutes under load are upper "
+            f"bounds._"
+        )
     return f"{note}\n\n{table}", proc.stdout
 
 
@@ -112,6 +122,23 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--budget", type=float, default=600.0, help="paper: seconds per run")
     ap.add_argument("--scales", default="quick,book", help="chapters: scales to time")
+    ap.add_argument(
+        "--chapters", default=None, help="chapters: chapter numbers to time, in this order"
+    )
+    ap.add_argument("--keep", default=None, help="chapters: keep executed notebooks in DIR/scale")
+    ap.add_argument(
+        "--cache",
+        action="append",
+        default=[],
+        help="paper: NAME=DIR of a running paper sweep's cache to project from (repeatable)",
+    )
+    ap.add_argument(
+        "--bars",
+        action="append",
+        default=[],
+        help="paper: NAME=FILE[,FILE] of that sweep's progress-bar output (repeatable)",
+    )
+    ap.add_argument("--paper-only", default=None, help="paper: experiment names to run")
     ap.add_argument("--dry-run", action="store_true", help="print the tables, leave README alone")
     args = ap.parse_args(argv)
     names = args.only.split(",") if args.only else list(BENCHMARKS)
@@ -128,6 +155,16 @@ def main(argv=None) -> int:
         if name in skip:
             continue
         extra = {"paper": ["--budget", str(args.budget)], "chapters": ["--scales", args.scales]}
+        if args.chapters:
+            extra["chapters"] += ["--only", args.chapters]
+        if args.keep:
+            extra["chapters"] += ["--keep", args.keep]
+        for c in args.cache:
+            extra["paper"] += ["--cache", c]
+        for b in args.bars:
+            extra["paper"] += ["--bars", b]
+        if args.paper_only:
+            extra["paper"] += ["--only", args.paper_only]
         print(f"== {name}", flush=True)
         body, out = run(name, extra.get(name, []))
         if body is None:
