@@ -118,6 +118,31 @@ class _LoadSampler:
         return sum(self.samples) / len(self.samples)
 
 
+def kill_tree(pid: int) -> None:
+    """Kill process ``pid`` and all its descendants: the Jupyter kernel runs in a session of its
+    own (and may have worker processes), so killing nbconvert's process group would leave it."""
+    try:
+        import psutil  # installed with dask.distributed (environment.txt)
+    except ImportError:
+        psutil = None
+    procs = []
+    if psutil is not None:
+        try:
+            root = psutil.Process(pid)
+            procs = root.children(recursive=True)
+        except psutil.NoSuchProcess:
+            pass
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    for p in procs:
+        try:
+            p.kill()
+        except psutil.NoSuchProcess:
+            pass
+
+
 def _children_cpu() -> float:
     ru = resource.getrusage(resource.RUSAGE_CHILDREN)
     return ru.ru_utime + ru.ru_stime
@@ -156,7 +181,7 @@ def run_chapter(nb: Path, scale: str, timeout: float, keep: Path | None = None) 
                 _, err = proc.communicate(timeout=timeout)
                 status = "ok" if proc.returncode == 0 else "failed"
             except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
+                kill_tree(proc.pid)
                 _, err = proc.communicate()
                 status = "timed out"
         rec.update(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import re
+import time
 from pathlib import Path
 
 import pytest
@@ -265,3 +266,38 @@ def test_ci_log_parsing_and_table():
     assert (got["passed"], got["failed"]) == (2100, 3)
     line = ci_time.markdown({"commit": "abc", "seconds": 900.0, "exit": 1, **got}).splitlines()[2]
     assert "2100 (3 failed)" in line and "not measured: CI failed in tests (exit 1)" in line
+
+
+def test_kill_tree_ends_a_grandchild_in_its_own_session(tmp_path):
+    """The Jupyter kernel is a child of nbconvert in a session of its own: a timeout must end it
+    too (killing nbconvert's process group alone would leave it running)."""
+    import subprocess
+    import sys
+
+    import psutil
+
+    pid_file = tmp_path / "grandchild.pid"
+    code = (
+        "import subprocess, sys, time\n"
+        "p = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(600)'],"
+        " start_new_session=True)\n"
+        f"open({str(pid_file)!r}, 'w').write(str(p.pid))\n"
+        "time.sleep(600)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    for _ in range(600):
+        if pid_file.exists() and pid_file.read_text():
+            break
+        time.sleep(0.1)
+    grandchild = psutil.Process(int(pid_file.read_text()))
+    chapter_times.kill_tree(parent.pid)
+    parent.wait(timeout=30)
+    gone, alive = psutil.wait_procs([grandchild], timeout=30)
+    assert not alive, "the grandchild in its own session was left running"
+
+
+def test_run_chapter_reports_a_timeout(tmp_path):
+    nb = _notebook(tmp_path / "02_slow.ipynb", "import time\ntime.sleep(600)")
+    rec = chapter_times.run_chapter(nb, "quick", timeout=3)
+    assert rec["status"] == "timed out" and rec["error"] == "stopped after 3 s"
+    assert 3 <= rec["wall_s"] < 60
