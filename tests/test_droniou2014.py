@@ -36,6 +36,10 @@ def test_the_book_network_has_table_one_sizes_except_the_factors():
     assert (n_xi, n_fma, n_g, n_fg, n_xt) == (100, 1000, 100, 100, 100)
     assert E.SETTINGS["paper"]["n_per_digit"] == 76
     assert E.SETTINGS["book"]["sizes"][0] == 100
+    # the measured fix of the under-fitted one-step map: book fine-tuning decays its rate
+    # (the paper's scale keeps the paper's constant rate)
+    assert E.SETTINGS["book"]["lr_end"] < E.SETTINGS["book"]["lr"]
+    assert E.SETTINGS["paper"]["lr_end"] is None
 
 
 def test_rotation_data_and_code():

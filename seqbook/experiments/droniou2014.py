@@ -27,17 +27,28 @@ order (autoencoders → gated autoencoder → upper net → global fine-tuning):
 
 The demonstrations overlap consecutive minimum-jerk movements
 (:data:`seqbook.tasks.digits.OVERLAP`, our choice): with rest-to-rest movements the pen stopped
-at every corner and at both ends of a pen lift, and the 4, whose pen lift ends at rest on its own start point, was written from its
-first stroke again after the lift (the same position and no velocity input: only the trace
+at every corner and at both ends of a pen lift, and the 4, whose pen lift ends at rest on its own start point, was written
+from its first stroke again after the lift (the same position and no velocity input: only the trace
 tells the two visits apart) — in closed loop and without noise too, so neither the noise nor
 the classifier (it recognises new demonstrations) was the cause.
 
+Why closed-loop writing left the demonstrated path (the 3 read as a 1, seed 0): the one-step
+velocity map was under-fitted, and the closed loop compounds a one-step error. With Adam at a
+constant rate of 0.003 the fine-tuning loss wandered between 0.029 and 0.045 (units of
+``v_scale``²) over its last 20 of 60 epochs: a teacher-forced velocity error of 0.03–0.06 m/s
+for every digit, about 20 % of the mean writing speed (0.22 m/s). Sixty more epochs of the same seed-0 network,
+with the rate decayed from 0.001 to 0.0001, brought the loss to 0.017, the mean shape error of
+the noisy runs from 2.58 to 1.13 cm and their recognition from 0.87 to 1.00. So the ``book``
+fine-tuning now runs 120 epochs with the rate falling geometrically from 0.003 to 0.0001
+(``lr_end``, our choice, the same for the four networks and every seed; the paper gives neither
+an epoch count nor a schedule). With the earlier rest-to-rest demonstrations a decayed run (90
+epochs, to 0.0003) had written worse; those demonstrations stalled at their rest points, which
+:data:`~seqbook.tasks.digits.OVERLAP` removed.
+
 Our choices where the paper is silent or the book's time budget rules (each named in
-``SETTINGS``): Adam instead of SGD with momentum (lr 0.003 instead of 0.001, constant as in the
-paper, far fewer epochs; with the earlier rest-to-rest demonstrations a longer book run — 90
-fine-tuning epochs with the rate decayed to 0.0003 — wrote worse, 75 % recognised, and its
-memory ablation was *not* worse: the closed-loop results of one seed depend on the training
-budget), fewer factors (m, a) at ``book`` scale (300 instead of 1000), fewer demonstrations per
+``SETTINGS``): Adam instead of SGD with momentum (lr 0.003 instead of 0.001, decayed in the
+fine-tuning at ``book`` scale as above, constant at ``paper`` scale as in the paper; far fewer
+epochs), fewer factors (m, a) at ``book`` scale (300 instead of 1000), fewer demonstrations per
 digit at ``book`` scale (the paper's 76 at ``paper`` scale), whole trajectories per
 mini-batch, biases on the gated layers, fixed position / velocity units.
 """
@@ -99,9 +110,9 @@ SETTINGS = {
     "quick": dict(n_per_digit=3, sizes=(24, 48, 16, 24, 24), epochs=(2, 2, 2, 3),
                   rot_epochs=(2, 2, 2, 3), lasa_epochs=(2, 2, 2, 3), lasa_shapes=2,
                   lasa_points=120, n_gen=2, lr=3e-3, lr_end=1e-3, dtype="float32"),
-    "book": dict(n_per_digit=20, sizes=(100, 300, 100, 100, 100), epochs=(5, 5, 5, 60),
+    "book": dict(n_per_digit=20, sizes=(100, 300, 100, 100, 100), epochs=(5, 5, 5, 120),
                  rot_epochs=(20, 20, 20, 200), lasa_epochs=(20, 20, 20, 200), lasa_shapes=6,
-                 lasa_points=200, n_gen=N_GENERATIONS, lr=3e-3, lr_end=None, dtype="float32"),
+                 lasa_points=200, n_gen=N_GENERATIONS, lr=3e-3, lr_end=1e-4, dtype="float32"),
     "paper": dict(n_per_digit=dg.N_PAPER, sizes=(100, 1000, 100, 100, 100),
                   epochs=(20, 20, 20, 300), rot_epochs=(50, 50, 50, 1000),
                   lasa_epochs=(50, 50, 50, 1000), lasa_shapes=6, lasa_points=200,
