@@ -26,6 +26,9 @@ def main(argv=None) -> dict:
     with tempfile.TemporaryDirectory(prefix="seqbook-ci-") as tmp:
         clone = Path(tmp, "repo")
         subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
+        shared = ROOT.parent / "shared"  # the papers and design notes beside the repository,
+        if shared.is_dir():  # as CI has them (tests that read them would otherwise skip)
+            Path(tmp, "shared").symlink_to(shared)
         head = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=clone, capture_output=True, text=True
         ).stdout.strip()
