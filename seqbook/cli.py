@@ -28,7 +28,6 @@ Progress bars (over the sweep's tasks) go to stderr. Exit codes: 0 success, 1 th
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import sys
 import time
@@ -99,16 +98,11 @@ def _fmt(v) -> str:
     return str(v)
 
 
+#: the CLI flag of each of :data:`seqbook.experiments.SWEEP_OPTIONS`
 _SWEEP_FLAGS = {"jobs": "--jobs", "scheduler": "--scheduler", "cache_dir": "--cache"}
 
 
-def _sweeps(module) -> bool:
-    """Whether the experiment's ``run`` takes the sweep keywords of :mod:`seqbook.parallel`."""
-    params = inspect.signature(module.run).parameters
-    return all(name in params for name in _SWEEP_FLAGS)
-
-
-def _sweep_kwargs(module, args) -> dict:
+def _sweep_kwargs(args) -> dict:
     """``jobs``/``scheduler``/``cache_dir`` for ``module.run``; ``ValueError`` on a misuse."""
     given = {
         "jobs": args.jobs,
@@ -118,7 +112,7 @@ def _sweep_kwargs(module, args) -> dict:
     given = {k: v for k, v in given.items() if v is not None}
     if not given:
         return {}
-    if not _sweeps(module):
+    if not experiments.sweeps(args.name):
         flags = ", ".join(_SWEEP_FLAGS[k] for k in given)
         raise ValueError(
             f"{args.name} does not run a sweep (its run() takes no jobs/scheduler/cache_dir), "
@@ -153,7 +147,7 @@ def _cmd_reproduce(args) -> int:
         return 2
     module = experiments.get(args.name)
     try:
-        sweep_kwargs = _sweep_kwargs(module, args)
+        sweep_kwargs = _sweep_kwargs(args)
     except ValueError as exc:
         print(str(exc), file=sys.stderr)
         return 2
@@ -177,7 +171,7 @@ def _cmd_reproduce(args) -> int:
             "; run the same command again to resume"
             if "cache_dir" in sweep_kwargs
             else " (with --cache DIR a rerun resumes)"
-            if _sweeps(module)
+            if experiments.sweeps(args.name)
             else ""
         )
         print(f"{args.name}: interrupted{hint}", file=sys.stderr)

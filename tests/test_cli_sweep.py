@@ -211,3 +211,7 @@ def test_ctrl_c_in_a_cli_sweep_then_the_same_command_resumes(tmp_path):
     payload = json.loads(again.stdout)
     assert set(payload) == {"experiment", "scale", "seed", "seconds", "metrics", "claims"}
     assert _n_calls(logs) - calls_before == 10 - cached  # only the unfinished tasks ran
+
+
+def test_the_cli_has_one_flag_for_each_sweep_option():
+    assert tuple(cli._SWEEP_FLAGS) == experiments.SWEEP_OPTIONS
