@@ -352,6 +352,27 @@ def _read_entry(path: Path, *, key: str, src: str | None):
     return result, stale
 
 
+def _scan_cache(cache: Path, fn: Callable, tasks: list, *, keys=None, src=None) -> list:
+    """What ``cache`` holds for each task: ``(kind, value)`` with ``kind`` one of ``"ok"``
+    (``value`` is the result), ``"missing"``, ``"stale"`` (written by another version of
+    ``fn``'s source) or ``"corrupt"`` (``value`` is the ``ValueError`` saying why). Reads only."""
+    keys = [task_key(fn, t) for t in tasks] if keys is None else keys
+    src = _source_hash(fn) if src is None else src
+    out = []
+    for key in keys:
+        path = cache / f"{key}.npz"
+        if not path.exists():
+            out.append(("missing", None))
+            continue
+        try:
+            value, stale = _read_entry(path, key=key, src=src)
+        except ValueError as exc:
+            out.append(("corrupt", exc))
+            continue
+        out.append(("stale", None) if stale else ("ok", value))
+    return out
+
+
 def cached(fn: Callable, tasks: Sequence[dict], cache_dir: str | os.PathLike) -> list:
     """What a (possibly unfinished) cached :func:`sweep` of ``fn`` over ``tasks`` holds so far.
 
@@ -375,25 +396,16 @@ def cached(fn: Callable, tasks: Sequence[dict], cache_dir: str | os.PathLike) ->
     cache = Path(cache_dir)
     if not cache.is_dir():
         raise ValueError(f"cache_dir {cache} is not an existing folder")
-    src = _source_hash(fn)
     out: list = []
-    for i, task in enumerate(tasks):
-        key = task_key(fn, task)
-        path = cache / f"{key}.npz"
-        value = None
-        if path.exists():
-            try:
-                got, stale = _read_entry(path, key=key, src=src)
-            except ValueError as exc:
-                warnings.warn(
-                    f"the cached result of task {i} ({fn_name}({_format_kwargs(task)})) is not "
-                    f"usable: {exc}",
-                    CorruptCacheWarning,
-                    stacklevel=2,
-                )
-            else:
-                value = None if stale else got
-        out.append(value)
+    for i, (kind, value) in enumerate(_scan_cache(cache, fn, tasks)):
+        if kind == "corrupt":
+            warnings.warn(
+                f"the cached result of task {i} ({fn_name}({_format_kwargs(tasks[i])})) is not "
+                f"usable: {value}",
+                CorruptCacheWarning,
+                stacklevel=2,
+            )
+        out.append(value if kind == "ok" else None)
     return out
 
 
@@ -547,26 +559,21 @@ def sweep(
         cache.mkdir(parents=True, exist_ok=True)
         src = _source_hash(fn)
         keys = [task_key(fn, t) for t in tasks]
-        for i, key in enumerate(keys):
-            path = cache / f"{key}.npz"
-            if not path.exists():
-                continue
-            try:
-                value, stale = _read_entry(path, key=key, src=src)
-            except ValueError as exc:
+        for i, (kind, value) in enumerate(_scan_cache(cache, fn, tasks, keys=keys, src=src)):
+            if kind == "corrupt":
+                path = cache / f"{keys[i]}.npz"
                 aside = path.with_name(path.name + ".corrupt")
                 os.replace(path, aside)
                 warnings.warn(
                     f"refusing the cached result of task {i} ({fn_name}({_format_kwargs(tasks[i])})):"
-                    f" {exc}; moved it to {aside.name} and recomputing the task",
+                    f" {value}; moved it to {aside.name} and recomputing the task",
                     CorruptCacheWarning,
                     stacklevel=2,
                 )
-                continue
-            if stale:
-                continue  # written by another version of fn: recompute (and overwrite)
-            results[i] = value
-            done[i] = True
+            elif kind == "ok":
+                results[i] = value
+                done[i] = True
+            # "missing", or "stale" (written by another version of fn): compute (and overwrite)
 
     failures: list[TaskFailure] = []
 
