@@ -59,6 +59,12 @@ def fixed_library(monkeypatch):
     monkeypatch.setattr("seqbook.book.execute.library_digest", lambda: "a fixed library")
 
 
+#: seconds a cell of the tests' tiny notebooks may take: they run in about a second, so a kernel
+#: that stops answering (seen once in CI, in the widget test) fails the test instead of holding CI
+#: for the build's default hour
+TINY_TIMEOUT = 300
+
+
 @pytest.fixture(scope="session")
 def built(tmp_path_factory):
     """The book of chapters 00 and 03 at the quick scale (built once per session)."""
@@ -175,7 +181,8 @@ def test_an_unchanged_chapter_is_not_run_again(fixed_library, tmp_path):
         ("code", "import os\nprint('scale is', os.environ['SEQBOOK_SCALE'])"),
     )
     _notebook(chapters / "01_b.ipynb", ("md", "# B"), ("code", "print(6 * 7)"))
-    kw = dict(scale="quick", chapters_dir=chapters, cache_dir=tmp_path / "cache", log=None)
+    kw = dict(scale="quick", chapters_dir=chapters, cache_dir=tmp_path / "cache", log=None,
+              timeout=TINY_TIMEOUT)  # fmt: skip
     first = book.build(tmp_path / "out", **kw)
     assert first.ok and first.executed == ["00_a", "01_b"]
     page = (tmp_path / "out" / "00_a.html").read_text()
@@ -209,7 +216,8 @@ def test_a_chapter_that_raises_is_shown_and_not_cached(fixed_library, tmp_path):
         ("code", "raise RuntimeError('deliberately broken')"),
         ("code", "print('after the error')"),
     )
-    kw = dict(scale="quick", chapters_dir=chapters, cache_dir=tmp_path / "cache", log=None)
+    kw = dict(scale="quick", chapters_dir=chapters, cache_dir=tmp_path / "cache", log=None,
+              timeout=TINY_TIMEOUT)  # fmt: skip
     report = book.build(tmp_path / "out", **kw)
     assert not report.ok
     assert report.chapters[0]["errors"][0]["ename"] == "RuntimeError"
@@ -238,6 +246,7 @@ def test_a_widget_shows_what_it_drew_at_its_starting_values(fixed_library, tmp_p
         chapters_dir=chapters,
         cache_dir=tmp_path / "cache",
         log=None,
+        timeout=TINY_TIMEOUT,
     )
     assert report.ok, report.chapters
     page = (tmp_path / "out" / "00_w.html").read_text()
