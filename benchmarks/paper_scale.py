@@ -28,16 +28,25 @@ run): with 1 worker the time between two completions is one task's. Both are wal
 machine shared with other work, i.e. upper bounds of the CPU seconds. Without either, the row says
 that no per-task time was recorded.
 
+When all of a sweep's tasks are in the cache, the 1-worker figure is the *sum* of their recorded
+seconds: measured (the part of the run outside the sweep, e.g. the final analyses, not counted).
+
+**Rows are kept** in ``--results`` (default ``benchmarks/paper_times.json``, merged like
+``chapter_times.json``): each row holds its own time, commit and load, so the table can be filled
+over several sessions (``--only NAME,...`` re-measures those rows and keeps the others) — the
+whole protocol takes hours per experiment and rarely fits in one sitting. The table printed last
+holds every experiment of ``seqbook.experiments.EXPERIMENTS``: a row never measured says so.
+
 Target: the published protocol in one night, ≤ 8 h on 2 cores.
 
 Run: ``python benchmarks/paper_scale.py [--budget 600] [--only NAME,...] [--cache NAME=DIR]
-[--bars NAME=FILE] [--scaling 1.9]``
+[--bars NAME=FILE] [--scaling 1.9] [--results FILE]``
 """
 
 from __future__ import annotations
 
 import argparse
-import inspect
+import datetime as dt
 import json
 import os
 import re
@@ -53,12 +62,12 @@ from seqbook import experiments
 HERE = Path(__file__).resolve().parent
 README = HERE / "README.md"
 TARGET_H = 8.0
+RESULTS = HERE / "paper_times.json"
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 def sweeps(name: str) -> bool:
-    params = inspect.signature(experiments.get(name).run).parameters
-    return all(k in params for k in ("jobs", "scheduler", "cache_dir"))
+    return experiments.sweeps(name)
 
 
 # --------------------------------------------------------------------------------------------
@@ -164,8 +173,18 @@ def _paine2005_evolution():
     return m.evolve_run, m.run_tasks("paper", 0), "network"
 
 
+def _droniou2014():
+    from seqbook.experiments import droniou2014 as m
+
+    return m.train_network, m.network_tasks("paper", 0), "kind"
+
+
 #: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
-CACHE_SOURCES = {"tani2014_chaos": _tani2014_chaos, "paine2005_evolution": _paine2005_evolution}
+CACHE_SOURCES = {
+    "tani2014_chaos": _tani2014_chaos,
+    "paine2005_evolution": _paine2005_evolution,
+    "droniou2014": _droniou2014,
+}
 
 
 def read_cache(fn, tasks: list[dict], cache_dir: Path) -> dict:
@@ -179,24 +198,12 @@ def read_cache(fn, tasks: list[dict], cache_dir: Path) -> dict:
     cache_dir = Path(cache_dir)
     if not cache_dir.is_dir():
         raise ValueError(f"--cache: {cache_dir} is not a folder")
-    src = parallel._source_hash(fn)
-    finished, stale, unreadable, keys = {}, 0, 0, set()
-    for i, t in enumerate(tasks):
-        key = parallel.task_key(fn, t)
-        keys.add(key)
-        path = cache_dir / f"{key}.npz"
-        if not path.exists():
-            continue
-        try:
-            value, old = parallel._read_entry(path, key=key, src=src)
-        except (ValueError, OSError):
-            unreadable += 1
-            continue
-        if old:
-            stale += 1
-        else:
-            finished[i] = value
-    foreign = sum(1 for p in cache_dir.glob("*.npz") if p.stem not in keys)
+    keys = [parallel.task_key(fn, t) for t in tasks]
+    found = parallel._scan_cache(cache_dir, fn, tasks, keys=keys)
+    finished = {i: v for i, (kind, v) in enumerate(found) if kind == "ok"}
+    stale = sum(kind == "stale" for kind, _ in found)
+    unreadable = sum(kind == "corrupt" for kind, _ in found)
+    foreign = sum(1 for p in cache_dir.glob("*.npz") if p.stem not in set(keys))
     return {"finished": finished, "stale": stale, "unreadable": unreadable, "foreign": foreign}
 
 
@@ -257,14 +264,17 @@ def project_cache(name: str, cache_dir: Path, bars: list[Path], scaling: float) 
         row.update(seconds=None, why="no per-task time recorded" if fin else "no task finished")
         return row
     mean = sum(secs) / len(secs)
+    complete = len(fin) == total and len(secs) == total  # every task ran and recorded its time
+    one = sum(secs) if complete else mean * total
     row.update(
         per_task=mean,
         per_task_min=min(secs),
         per_task_max=max(secs),
         n_times=len(secs),
         source=source,
-        seconds=mean * total,
-        two=mean * total / scaling,
+        complete=complete,
+        seconds=one,
+        two=one / scaling,
         scaling=scaling,
     )
     return row
@@ -300,6 +310,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--cache", action="append", default=[], help="NAME=DIR of a running sweep")
     ap.add_argument("--bars", action="append", default=[], help="NAME=FILE[,FILE] progress bars")
     ap.add_argument("--scaling", type=float, default=None, help="2-worker sweep speed-up")
+    ap.add_argument("--results", type=Path, default=RESULTS, help="the stored rows (JSON)")
     args = ap.parse_args(argv)
     try:
         caches = _pairs(args.cache, "--cache")
@@ -317,17 +328,27 @@ def main(argv=None) -> list[dict]:
     if scaling is None:
         scaling, scaling_src = 2.0, "the ideal (no sweep scaling measured)"
     names = args.only.split(",") if args.only else list(experiments.EXPERIMENTS)
+    unknown = [n for n in names if n not in experiments.EXPERIMENTS]
+    if unknown:
+        ap.error(f"--only: not experiments of seqbook.experiments: {', '.join(unknown)}")
+    stored = load_results(args.results)
     rows = []
     for name in names:
+        load = os.getloadavg()[0]
         row = {"experiment": name, "sweeps": sweeps(name)}
         if name in caches:
             row["one"] = project_cache(name, Path(caches[name]), bars.get(name, []), scaling)
         else:
             row["one"] = run_one(name, 1 if row["sweeps"] else None, args.budget)
+        row["cells"] = cells(row, scaling)
+        row["when"] = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+        row["commit"], row["load"] = _commit(), round(max(load, os.getloadavg()[0]), 2)
         rows.append(row)
+        stored[name] = {k: v for k, v in row.items() if k != "experiment"}
+        save_results(args.results, stored)  # after each row: a later failure loses nothing
         print(name, row, flush=True)
     print(f"sweep scaling on 2 workers: {scaling:.2f}× ({scaling_src})")
-    print(markdown(rows, scaling))
+    print(markdown(table_rows(stored), scaling))
     return rows
 
 
@@ -340,6 +361,13 @@ def _fmt_one(r: dict) -> str:
         if r["seconds"] is None:
             return f"– ({r['why']}: {r['finished']} of {r['total']} tasks in the cache)"
         grp = f"; {r['group_key']} {', '.join(r['groups'])}" if r["groups"] else ""
+        if r.get("complete"):
+            return (
+                f"{_dur(r['seconds'])} (measured in the cache: all {r['total']} tasks finished"
+                f"{grp}, the sum of {r['source']}, {_dur(r['per_task_min'])}–"
+                f"{_dur(r['per_task_max'])} each; the analyses after the sweep not counted; wall "
+                f"seconds, an upper bound of the CPU time under load)"
+            )
         return (
             f"≈ {_dur(r['seconds'])} (projected from the cache: {r['finished']} of {r['total']} "
             f"tasks finished{grp}; {_dur(r['per_task'])} per task, range "
@@ -367,7 +395,7 @@ def _two(row: dict, scaling: float) -> tuple[float | None, str]:
     if r["how"] == "cache":
         if r["seconds"] is None:
             return None, "–"
-        return r["two"], f"≈ {_dur(r['two'])} (projected: 1 worker / {scaling:.2f})"
+        return r["two"], f"≈ {_dur(r['two'])} (projected: 1 worker / {r['scaling']:.2f})"
     one = r.get("cpu_seconds")
     if one is None:
         return None, "–"
@@ -377,29 +405,84 @@ def _two(row: dict, scaling: float) -> tuple[float | None, str]:
     return one / scaling, f"≈ {_dur(one / scaling)}{plus} (projected: 1 worker / {scaling:.2f})"
 
 
+def cells(row: dict, scaling: float = 2.0) -> dict:
+    """The table's three judged cells of a measured ``row``: ``one``, ``two`` and ``mark``."""
+    r = row["one"]
+    two, two_txt = _two(row, scaling)
+    if two is None:
+        mark = "not measured"
+    elif two > TARGET_H * 3600:
+        mark = "missed" + (" (projected)" if not _measured(r) else "")
+    elif _measured(r):
+        mark = "met"
+    elif r["how"] == "cache":
+        mark = "met (projected from the measured fraction)"
+    else:
+        mark = "open: the projection is a lower bound below 8 h (phases not begun uncounted)"
+    return {"one": _fmt_one(r), "two": two_txt, "mark": mark}
+
+
+def _measured(r: dict) -> bool:
+    return r["how"] == "measured" or (r["how"] == "cache" and bool(r.get("complete")))
+
+
 def markdown(rows: list[dict], scaling: float = 2.0) -> str:
+    """The paper table; a row carries its ``cells`` (a stored row) or its raw ``one``."""
     lines = [
-        "| experiment | sweeps | 1 worker | 2 cores | target ≤ 8 h on 2 cores |",
-        "|---|---|---|---|---|",
+        "| experiment | sweeps | 1 worker | 2 cores | target ≤ 8 h on 2 cores | measured |",
+        "|---|---|---|---|---|---|",
     ]
     for row in rows:
-        r = row["one"]
-        two, two_txt = _two(row, scaling)
-        if two is None:
-            mark = "not measured"
-        elif two > TARGET_H * 3600:
-            mark = "missed" + (" (projected)" if r["how"] != "measured" else "")
-        elif r["how"] == "measured":
-            mark = "met"
-        elif r["how"] == "cache":
-            mark = "met (projected from the measured fraction)"
-        else:
-            mark = "open: the projection is a lower bound below 8 h (phases not begun uncounted)"
+        c = row.get("cells") or cells(row, scaling)
+        when = (
+            f"{row['when']} `{row['commit']}`, load {row['load']:.1f}" if row.get("when") else "–"
+        )
         lines.append(
-            f"| `{row['experiment']}` | {'yes' if row['sweeps'] else 'no'} | {_fmt_one(r)} | "
-            f"{two_txt} | {mark} |"
+            f"| `{row['experiment']}` | {'yes' if row['sweeps'] else 'no'} | {c['one']} | "
+            f"{c['two']} | {c['mark']} | {when} |"
         )
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------
+# the stored rows
+
+
+def load_results(path: Path) -> dict:
+    """``{experiment: row}`` kept in ``path`` (empty if there is none yet)."""
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise ValueError(f"{path} is not a paper-times file ({{experiment: row}})")
+    return data
+
+
+def save_results(path: Path, data: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
+def table_rows(stored: dict, names: list[str] | None = None) -> list[dict]:
+    """One row per experiment, in registry order: the stored one, or "no run stored"."""
+    rows = []
+    for name in names or list(experiments.EXPERIMENTS):
+        if name in stored:
+            rows.append({"experiment": name, **stored[name]})
+        else:
+            rows.append({
+                "experiment": name, "sweeps": sweeps(name),
+                "cells": {"one": "–", "two": "–", "mark": "not measured (no run stored)"},
+            })  # fmt: skip
+    return rows
+
+
+def _commit() -> str:
+    out = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True
+    )
+    return out.stdout.strip() or "unknown"
 
 
 if __name__ == "__main__":

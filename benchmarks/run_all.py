@@ -111,6 +111,14 @@ def run(name: str, extra: list[str]) -> tuple[str | None, str]:
             f"machine and the targets are judged from them; wall minutes under load are upper "
             f"bounds._"
         )
+    if name == "paper":
+        note = (
+            f"_Table written {when} at commit `{_commit()}` from `benchmarks/paper_times.json`:"
+            f" each row has its own time, commit and load (the one-minute load average on "
+            f"{os.cpu_count()} cores when it was measured; above {CONTENDED_LOAD} other work was "
+            f"running, and wall seconds are upper bounds). Rows not re-measured by this run are "
+            f"kept as they were._"
+        )
     return f"{note}\n\n{table}", proc.stdout
 
 

@@ -203,6 +203,76 @@ def test_project_cache_from_the_finished_tasks(tmp_path, monkeypatch):
         paper_scale.read_cache(toy_task, tasks, tmp_path / "missing")
 
 
+def test_a_complete_cache_is_measured_as_the_sum_of_its_tasks(tmp_path, monkeypatch):
+    from seqbook.parallel import sweep
+
+    tasks = [{"seed": s, "group": "ab"[s % 2]} for s in range(3)]
+    cache = tmp_path / "cache"
+    sweep(toy_task, tasks, cache_dir=cache)  # 10 + 20 + 30 s
+    monkeypatch.setitem(paper_scale.CACHE_SOURCES, "comparison", lambda: (toy_task, tasks, "group"))
+    r = paper_scale.project_cache("comparison", cache, [], scaling=2.0)
+    assert r["complete"] and r["seconds"] == pytest.approx(60.0)
+    row = {"experiment": "comparison", "sweeps": True, "one": r}
+    c = paper_scale.cells(row, 2.0)
+    assert c["mark"] == "met" and "measured in the cache: all 3 tasks finished" in c["one"]
+    # one task missing: projected again (mean × total), never "measured"
+    (cache / f"{__import__('seqbook').parallel.task_key(toy_task, tasks[2])}.npz").unlink()
+    r = paper_scale.project_cache("comparison", cache, [], scaling=2.0)
+    assert not r["complete"] and r["seconds"] == pytest.approx(45.0)
+    assert paper_scale.cells({**row, "one": r}, 2.0)["mark"].startswith("met (projected")
+
+
+def test_droniou2014_is_a_cache_source_with_the_runs_tasks():
+    from seqbook.experiments import droniou2014 as m
+
+    fn, tasks, group = paper_scale.CACHE_SOURCES["droniou2014"]()
+    assert fn is m.train_network and group == "kind"
+    assert [t["kind"] for t in tasks] == list(m.NETWORKS) and {t["scale"] for t in tasks} == {
+        "paper"
+    }
+
+
+def test_paper_rows_are_stored_and_a_partial_run_keeps_the_others(tmp_path, monkeypatch):
+    results = tmp_path / "paper_times.json"
+    calls = []
+
+    def fake_run_one(name, jobs, budget):
+        calls.append((name, jobs))
+        return {"seconds": 120.0, "cpu_seconds": 100.0, "how": "measured", "why": "",
+                "run_wall": 120.0, "run_cpu": 100.0}  # fmt: skip
+
+    monkeypatch.setattr(paper_scale, "run_one", fake_run_one)
+    monkeypatch.setattr(paper_scale, "measured_scaling", lambda: 1.5)
+    paper_scale.main(["--only", "logistic_lyapunov", "--results", str(results)])
+    first = paper_scale.load_results(results)
+    assert (
+        list(first) == ["logistic_lyapunov"]
+        and first["logistic_lyapunov"]["cells"]["mark"] == "met"
+    )
+    assert {"when", "commit", "load"} <= set(first["logistic_lyapunov"])
+    paper_scale.main(["--only", "araujo2002", "--results", str(results)])
+    both = paper_scale.load_results(results)
+    assert set(both) == {"logistic_lyapunov", "araujo2002"}
+    assert both["logistic_lyapunov"] == first["logistic_lyapunov"]  # kept, not re-measured
+    assert calls == [("logistic_lyapunov", None), ("araujo2002", 1)]
+    table = paper_scale.markdown(paper_scale.table_rows(both)).splitlines()
+    assert len(table) == 2 + len(paper_scale.experiments.EXPERIMENTS)  # every experiment a row
+    never = [ln for ln in table if "no run stored" in ln]
+    assert len(never) == len(paper_scale.experiments.EXPERIMENTS) - 2
+    with pytest.raises(SystemExit):
+        paper_scale.main(["--only", "no_such_experiment", "--results", str(results)])
+    results.write_text("[1, 2]")
+    with pytest.raises(ValueError, match="not a paper-times file"):
+        paper_scale.load_results(results)
+
+
+def test_the_stored_paper_rows_name_only_experiments_that_exist():
+    stored = paper_scale.load_results(paper_scale.RESULTS)
+    assert set(stored) <= set(paper_scale.experiments.EXPERIMENTS)
+    for name, row in stored.items():
+        assert {"cells", "when", "commit", "load", "sweeps"} <= set(row), name
+
+
 def test_paper_table_marks_every_row():
     rows = [
         {"experiment": "a", "sweeps": False,
@@ -217,13 +287,13 @@ def test_paper_table_marks_every_row():
          "one": {"how": "failed (exit 1)", "seconds": None, "cpu_seconds": None, "why": "boom"}},
     ]  # fmt: skip
     lines = paper_scale.markdown(rows, scaling=2.0).splitlines()[2:]
-    assert "1.5 min CPU, 1.7 min wall (measured)" in lines[0] and lines[0].endswith("| met |")
+    assert "1.5 min CPU, 1.7 min wall (measured)" in lines[0] and lines[0].endswith("| met | – |")
     assert "(one process: as 1 worker)" in lines[0]
     # 2e4 CPU s / 2.0 = 2.78 h on 2 cores: below 8 h but a low projection, so not "met"
     assert "≈ 2.78 h+ (projected: 1 worker / 2.00)" in lines[1] and "| open:" in lines[1]
     assert "at a CPU share of 0.50" in lines[1]
-    assert lines[2].endswith("| missed (projected) |")  # 7e4 / 2 = 9.7 h > 8 h
-    assert "failed (exit 1): boom" in lines[3] and lines[3].endswith("| not measured |")
+    assert lines[2].endswith("| missed (projected) | – |")  # 7e4 / 2 = 9.7 h > 8 h
+    assert "failed (exit 1): boom" in lines[3] and lines[3].endswith("| not measured | – |")
 
 
 def test_measured_scaling_reads_the_sweep_table(tmp_path):

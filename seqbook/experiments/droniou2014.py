@@ -288,6 +288,18 @@ def _settings(scale: str) -> dict:
     return SETTINGS[config.check_scale(scale)]
 
 
+#: the four networks of the chapter, in the order they are trained (the sweep's tasks)
+NETWORKS = ("repertoire", "ablation", "rotation", "lasa")
+
+
+def network_tasks(scale: str, seed: int) -> list[dict]:
+    """The sweep's tasks at ``scale``: one :func:`train_network` call per network of
+    :data:`NETWORKS` (what a ``cache_dir`` holds, and what :func:`seqbook.parallel.cached` reads
+    to watch a long ``paper`` run)."""
+    scale = config.check_scale(scale)
+    return [dict(kind=k, scale=scale, seed=int(seed)) for k in NETWORKS]
+
+
 def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_dir=None) -> Result:
     """All measurements of chapter 12 at ``scale`` (see the module docstring).
 
@@ -296,8 +308,8 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     """
     scale = config.check_scale(scale)
     s = _settings(scale)
-    kinds = ("repertoire", "ablation", "rotation", "lasa")
-    tasks = [dict(kind=k, scale=scale, seed=seed) for k in kinds]
+    kinds = NETWORKS
+    tasks = network_tasks(scale, seed)
     outs = sweep(train_network, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
                  progress=progress, desc="droniou2014: training")  # fmt: skip
     nets = {k: _load(o) for k, o in zip(kinds, outs, strict=True)}
