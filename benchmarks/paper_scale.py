@@ -434,9 +434,14 @@ def markdown(rows: list[dict], scaling: float = 2.0) -> str:
     ]
     for row in rows:
         c = row.get("cells") or cells(row, scaling)
-        when = (
-            f"{row['when']} `{row['commit']}`, load {row['load']:.1f}" if row.get("when") else "–"
-        )
+        if not row.get("when"):
+            when = "–"
+        elif (row.get("one") or {}).get(
+            "how"
+        ) == "cache":  # the tasks ran earlier, under their load
+            when = f"cache read {row['when']} `{row['commit']}`"
+        else:
+            when = f"{row['when']} `{row['commit']}`, load {row['load']:.1f}"
         lines.append(
             f"| `{row['experiment']}` | {'yes' if row['sweeps'] else 'no'} | {c['one']} | "
             f"{c['two']} | {c['mark']} | {when} |"

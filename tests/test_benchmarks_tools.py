@@ -215,6 +215,8 @@ def test_a_complete_cache_is_measured_as_the_sum_of_its_tasks(tmp_path, monkeypa
     row = {"experiment": "comparison", "sweeps": True, "one": r}
     c = paper_scale.cells(row, 2.0)
     assert c["mark"] == "met" and "measured in the cache: all 3 tasks finished" in c["one"]
+    stored = {**row, "cells": c, "when": "2026-12-17 18:00 UTC", "commit": "abc1234", "load": 0.3}
+    assert paper_scale.markdown([stored]).endswith("| cache read 2026-12-17 18:00 UTC `abc1234` |")
     # one task missing: projected again (mean × total), never "measured"
     (cache / f"{__import__('seqbook').parallel.task_key(toy_task, tasks[2])}.npz").unlink()
     r = paper_scale.project_cache("comparison", cache, [], scaling=2.0)
