@@ -147,6 +147,15 @@ def test_experiments_run_takes_sweep_options_from_the_environment(monkeypatch, t
                         cache_dir=str(tmp_path / "araujo2002"))  # fmt: skip
     E.run("araujo2002", "quick", jobs=1, cache_dir=None)  # given options win
     assert seen["jobs"] == 1 and seen["cache_dir"] is None
+    E.run("araujo2002", "quick", default_jobs=2)  # a chapter's default: SEQBOOK_JOBS still wins
+    assert seen["jobs"] == 3
+    monkeypatch.delenv(config.JOBS_VAR)
+    E.run("araujo2002", "quick", default_jobs=2)
+    assert seen["jobs"] == 2 and seen["cache_dir"] == str(tmp_path / "araujo2002")
+    E.run("araujo2002", "quick")
+    assert seen["jobs"] == 1  # the experiment's own default
+    with pytest.raises(ValueError, match="does not run a sweep.*default_jobs=2"):
+        E.run("logistic_lyapunov", "quick", default_jobs=2)
     # an experiment that does not sweep is not handed the options
     calls = []
     lyap = E.get("logistic_lyapunov")

@@ -263,7 +263,13 @@ def sweeps(name: str) -> bool:
 
 
 def run(
-    name: str, scale: str | None = None, seed: int = 0, progress: bool = True, **options
+    name: str,
+    scale: str | None = None,
+    seed: int = 0,
+    progress: bool = True,
+    *,
+    default_jobs: int | None = None,
+    **options,
 ) -> Result:
     """Run experiment ``name`` at ``scale`` (default: ``seqbook.config.scale()``).
 
@@ -273,6 +279,10 @@ def run(
     ``SEQBOOK_JOBS``, ``SEQBOOK_SCHEDULER``, and ``SEQBOOK_CACHE=<folder>``, which caches in
     ``<folder>/<name>`` (what ``python -m seqbook reproduce <name> --cache <folder>/<name>``
     fills). Experiments that do not sweep ignore those variables.
+
+    ``default_jobs`` is the number of workers when neither ``jobs`` nor ``SEQBOOK_JOBS`` says
+    (a chapter's choice, e.g. ``2`` for a book-scale sweep, that the reader's environment can
+    still override); only for an experiment that sweeps.
     """
     from seqbook import config
 
@@ -285,4 +295,11 @@ def run(
                 options.setdefault(key, env[key])
         if "cache_root" in env:
             options.setdefault("cache_dir", os.path.join(env["cache_root"], name))
+        if default_jobs is not None:
+            options.setdefault("jobs", default_jobs)
+    elif default_jobs is not None:
+        raise ValueError(
+            f"{name} does not run a sweep (its run() takes no jobs), so default_jobs="
+            f"{default_jobs!r} would do nothing; drop it"
+        )
     return module.run(scale=scale, seed=seed, progress=progress, **options)
