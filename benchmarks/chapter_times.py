@@ -46,6 +46,8 @@ import threading
 import time
 from pathlib import Path
 
+from seqbook import io
+
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = Path(__file__).resolve().parent / "chapter_times.json"
 TARGET_MIN = {"quick": 1.5, "book": 15.0}
@@ -199,18 +201,12 @@ def run_chapter(nb: Path, scale: str, timeout: float, keep: Path | None = None) 
 
 
 def load_results(path: Path) -> dict:
-    if not path.exists():
-        return {}
-    data = json.loads(path.read_text())
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object of chapters, got {type(data).__name__}")
-    return data
+    """``{chapter: {scale: record}}`` kept in ``path`` (empty if there is none yet)."""
+    return io.load_json_table(path, "chapter-times file ({chapter: {scale: record}})")
 
 
 def save_results(path: Path, data: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    io.save_json_table(path, data)
 
 
 def main(argv=None) -> dict:

@@ -57,7 +57,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from seqbook import experiments
+from seqbook import experiments, io
 
 HERE = Path(__file__).resolve().parent
 README = HERE / "README.md"
@@ -455,18 +455,11 @@ def markdown(rows: list[dict], scaling: float = 2.0) -> str:
 
 def load_results(path: Path) -> dict:
     """``{experiment: row}`` kept in ``path`` (empty if there is none yet)."""
-    if not path.exists():
-        return {}
-    data = json.loads(path.read_text())
-    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
-        raise ValueError(f"{path} is not a paper-times file ({{experiment: row}})")
-    return data
+    return io.load_json_table(path, "paper-times file ({experiment: row})")
 
 
 def save_results(path: Path, data: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    io.save_json_table(path, data)
 
 
 def table_rows(stored: dict, names: list[str] | None = None) -> list[dict]:

@@ -103,6 +103,49 @@ def save(path: str | os.PathLike, params: dict, meta: dict | None = None) -> Pat
     return path
 
 
+def load_json_table(path: str | os.PathLike, what: str = "table") -> dict:
+    """A JSON object of rows, ``{key: {...}}``, kept in ``path``; ``{}`` if the file does not exist.
+
+    A file that holds anything else (a list, or a value that is not an object) is refused with a
+    ``ValueError`` naming ``what`` was expected, never silently replaced by an empty table. The
+    benchmark reports (``benchmarks/chapter_times.json``, ``benchmarks/paper_times.json``) are kept
+    this way, so that runs in several sittings add their rows to one file.
+    """
+    path = Path(path)
+    if not path.exists():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path} is not valid JSON ({exc}); expected a {what}") from None
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise ValueError(
+            f"{path} is not a {what}: expected a JSON object of rows ({{key: {{...}}}}), "
+            f"got {type(data).__name__}"
+        )
+    return data
+
+
+def save_json_table(path: str | os.PathLike, data: dict) -> Path:
+    """Write ``data`` (a JSON-serialisable object, finite numbers only) to ``path`` atomically:
+    to a temporary file in the same folder, then renamed, so a reader (or a run stopped midway)
+    sees the old file or the new one, never half of one. Keys are sorted, one per line."""
+    path = Path(path)
+    if not isinstance(data, dict):
+        raise TypeError(f"data must be a dict of rows, got {type(data).__name__}")
+    text = json.dumps(data, indent=1, sort_keys=True, allow_nan=False) + "\n"
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
 def read_header(path: str | os.PathLike) -> dict:
     """The JSON header of checkpoint ``path`` (validated), without loading the arrays."""
     with _open(path) as npz:

@@ -145,3 +145,33 @@ def test_checkpointable_mixin_saves_loads_and_refuses_foreign_classes(tmp_path):
         ValueError, match=r"checkpoint holds model_class 'Memory', expected 'Other'"
     ):
         Other.load(path)
+
+
+def test_json_table_round_trip_and_refusals(tmp_path):
+    path = tmp_path / "rows.json"
+    assert io.load_json_table(path) == {}
+    rows = {"b": {"seconds": 1.5}, "a": {"seconds": 2, "note": "x"}}
+    io.save_json_table(path, rows)
+    assert io.load_json_table(path) == rows
+    assert path.read_text().index('"a"') < path.read_text().index('"b"')  # sorted keys
+    assert [p.name for p in tmp_path.iterdir()] == ["rows.json"]  # no temporary file left
+    path.write_text("[1, 2]")
+    with pytest.raises(ValueError, match="paper-times"):
+        io.load_json_table(path, "paper-times file")
+    path.write_text('{"a": 3}')
+    with pytest.raises(ValueError, match="JSON object of rows"):
+        io.load_json_table(path)
+    path.write_text('{"a": ')
+    with pytest.raises(ValueError, match="not valid JSON"):
+        io.load_json_table(path)
+
+
+def test_failed_json_save_keeps_the_old_file(tmp_path):
+    path = tmp_path / "rows.json"
+    io.save_json_table(path, {"a": {"x": 1}})
+    with pytest.raises(ValueError):
+        io.save_json_table(path, {"a": {"x": float("nan")}})  # not JSON: refused before writing
+    assert io.load_json_table(path) == {"a": {"x": 1}}
+    assert [p.name for p in tmp_path.iterdir()] == ["rows.json"]
+    with pytest.raises(TypeError, match="dict of rows"):
+        io.save_json_table(path, [1])
