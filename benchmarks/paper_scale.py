@@ -179,11 +179,18 @@ def _droniou2014():
     return m.train_network, m.network_tasks("paper", 0), "kind"
 
 
+def _tani2008_goals():
+    from seqbook.experiments import tani2008_goals as m
+
+    return m.train_network, m.network_tasks("paper", 0), "network"
+
+
 #: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
 CACHE_SOURCES = {
     "tani2014_chaos": _tani2014_chaos,
     "paine2005_evolution": _paine2005_evolution,
     "droniou2014": _droniou2014,
+    "tani2008_goals": _tani2008_goals,
 }
 
 

@@ -224,14 +224,18 @@ def test_a_complete_cache_is_measured_as_the_sum_of_its_tasks(tmp_path, monkeypa
     assert paper_scale.cells({**row, "one": r}, 2.0)["mark"].startswith("met (projected")
 
 
-def test_droniou2014_is_a_cache_source_with_the_runs_tasks():
-    from seqbook.experiments import droniou2014 as m
+@pytest.mark.parametrize(
+    ("name", "group"), [("droniou2014", "kind"), ("tani2008_goals", "network")]
+)
+def test_network_sweeps_are_cache_sources_with_the_runs_tasks(name, group):
+    import importlib
 
-    fn, tasks, group = paper_scale.CACHE_SOURCES["droniou2014"]()
-    assert fn is m.train_network and group == "kind"
-    assert [t["kind"] for t in tasks] == list(m.NETWORKS) and {t["scale"] for t in tasks} == {
-        "paper"
-    }
+    m = importlib.import_module(f"seqbook.experiments.{name}")
+    fn, tasks, key = paper_scale.CACHE_SOURCES[name]()
+    assert fn is m.train_network and key == group
+    assert [t[group] for t in tasks] == list(m.NETWORKS)
+    assert {t["scale"] for t in tasks} == {"paper"}
+    assert tasks == m.network_tasks("paper", 0)  # what the CLI's --scale paper run caches
 
 
 def test_paper_rows_are_stored_and_a_partial_run_keeps_the_others(tmp_path, monkeypatch):

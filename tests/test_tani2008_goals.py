@@ -296,3 +296,27 @@ def test_exercise_checks(quick):
     ep = E.act(E.trained_network(quick), logit(a)[None], object_position("right"))
     want = E.goal_reached(ep)[0] == E.GOALS.index("move_left")
     assert check("05.2", a, quiet=True).ok == want
+
+
+def test_networks_are_one_sweep_whose_result_does_not_depend_on_workers(quick, tmp_path):
+    from seqbook import experiments
+    from seqbook.parallel import sweep
+
+    assert experiments.sweeps("tani2008_goals")
+    tasks = [t for t in E.network_tasks("quick", 0) if t["network"] in ("nominal", "tau_half")]
+    one = sweep(E.train_network, tasks, n_jobs=1, cache_dir=tmp_path)
+    two = sweep(E.train_network, tasks, n_jobs=2)
+    for a, b in zip(one, two, strict=True):
+        for k in a["params"]:
+            np.testing.assert_array_equal(a["params"][k], b["params"][k])
+    # the run's nominal network is this task's network, bit for bit
+    for k, v in one[0]["params"].items():
+        np.testing.assert_array_equal(quick.arrays[f"net_{k}"], v)
+    # and τ/2 really is another network (its own τ), trained on the same data
+    assert not np.array_equal(one[0]["history"], one[1]["history"])
+    assert quick.arrays["train_cpu_seconds"].shape == (len(E.NETWORKS),)
+    # a second sweep over the same cache loads the finished networks instead of training
+    again = sweep(E.train_network, tasks, n_jobs=1, cache_dir=tmp_path)
+    assert [a["seconds"] for a in again] == [a["seconds"] for a in one]
+    with pytest.raises(ValueError, match="network must be one of"):
+        E.train_network("nine goals", "quick", 0)

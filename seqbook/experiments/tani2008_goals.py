@@ -62,6 +62,7 @@ from seqbook.experiments import OURS, Result
 from seqbook.loop import humanoid_agent, judge, tutor_agent
 from seqbook.loop import run as run_loop
 from seqbook.nn import SGD, JordanCTRNN, next_step_batch
+from seqbook.parallel import sweep
 from seqbook.robots import humanoid as hum
 from seqbook.tasks.positions import object_position, object_positions
 from seqbook.tasks.tutor import SQUEEZE
@@ -131,7 +132,12 @@ LR, MOMENTUM = 4.0, 0.9
 #: c0 fixed at 0.5 for the first 1000 epochs  0.00102  0.17 / 0.18   0.52
 #: head angles fed from the demonstration     0.00080  -0.11 / 0.35  0.11
 #: (``mix`` 0 on vision; 0.5: 0.00093, -0.10 / 0.53, 0.19)
+#: ours, 24 000 epochs                        0.00045  0.17 / 0.10   0.44
 #: ========================================== ======== ============= =======
+#:
+#: (24 000 epochs: between the trained positions 0.93 instead of 0.33 at 4000, but recognition
+#: 0.64 instead of 0.83, extrapolation 0 at 1-5 cm, and the centre's lift context fails at the
+#: trained left position; measured 2026-12-17 with the book's data and rates, seed 0.)
 #:
 #: So the code is *not* there because the network cannot see where the box is: fed the
 #: observed head angles at every step it is stronger, not weaker. Within a goal's cluster the
@@ -161,6 +167,8 @@ TRAIN_MIX = np.ones(10)
 #: choice of η by the search's own objective: of 0.5, 2 and 8 (300 iterations, a book-scale
 #: network) 8 left the lowest vision error (0.0013, 0.00076, 0.00066)
 REC_ITERATIONS, REC_LR = 300, 8.0
+#: training epochs of every network per scale (the paper: 50 000)
+EPOCHS: dict[str, int] = {"quick": 100, "book": 4000, "paper": 50000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
 
@@ -721,6 +729,53 @@ def _train_on(goals, epochs: int, *, seed: int, tau: float = TAU, progress: bool
     return net, data, hist
 
 
+#: the networks of :func:`run`, each one task of its sweep: name -> (number of goals, τ factor).
+#: The 7-goal network (the largest batch) comes first, so that two workers finish together
+NETWORKS: dict[str, tuple[int, float]] = {
+    "7 goals": (7, 1.0),
+    "5 goals": (5, 1.0),
+    "nominal": (3, 1.0),
+    "tau_half": (3, 0.5),
+    "tau_double": (3, 2.0),
+}
+
+
+def network_tasks(scale: str, seed: int) -> list[dict]:
+    """The sweep's tasks at ``scale``: one :func:`train_network` call per network of
+    :data:`NETWORKS` (what a ``cache_dir`` holds; :func:`seqbook.parallel.cached` reads a running
+    ``paper`` sweep's progress from them)."""
+    scale = config.check_scale(scale)
+    return [dict(network=k, scale=scale, seed=int(seed)) for k in NETWORKS]
+
+
+def train_network(network: str, scale: str, seed: int) -> dict:
+    """Train one network of :data:`NETWORKS` at ``scale`` (its teaching data from ``seed + 1``,
+    its weights from ``seed``); ``{"params", "history", "seconds", "cpu_seconds"}``."""
+    import time
+
+    if network not in NETWORKS:
+        raise ValueError(f"network must be one of {list(NETWORKS)}, got {network!r}")
+    epochs = EPOCHS[config.check_scale(scale)]
+    n_goals, factor = NETWORKS[network]
+    t0, c0 = time.perf_counter(), time.process_time()
+    net, _, hist = _train_on(CAPACITY_GOALS[n_goals], epochs, seed=seed,
+                             tau=max(1.0, factor * TAU), progress=False, desc=network)  # fmt: skip
+    return {
+        "params": {k: v.copy() for k, v in net.params.items()},
+        "history": hist,
+        "seconds": time.perf_counter() - t0,
+        "cpu_seconds": time.process_time() - c0,
+    }
+
+
+def _network(out: dict, n_seq: int, tau: float):
+    """A network of :func:`train_network`'s result."""
+    net = make_network(n_seq, tau=tau)
+    for k in net.params:
+        net.params[k][...] = out["params"][k]
+    return net
+
+
 def _add_claims(res: Result) -> None:
     """The claims of chapter 05, decided from ``res.metrics`` alone (the tests feed it the
     metrics of broken ingredients and check that the claims then fail)."""
@@ -858,7 +913,15 @@ def _add_claims(res: Result) -> None:
     )
 
 
-def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+def run(
+    scale: str = "book",
+    seed: int = 0,
+    progress: bool = True,
+    *,
+    jobs: int = 1,
+    scheduler=None,
+    cache_dir=None,
+) -> Result:
     """Experiment 1 of Tani, Nishimoto & Paine (2008) at ``scale``, every behaviour in the world.
 
     Sizes (quick / book / paper): training 100 / 4000 / 50 000 epochs (the paper: 50 000) for
@@ -866,17 +929,24 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
     (trained and unseen positions) with 30 / 300 / 600 search steps; basin grid 8 × 8 / 41 × 41
     / 81 × 81; 8 / 48 / 96 contexts along the branch line.
+
+    The five networks (:data:`NETWORKS`) are trained first, as one
+    :func:`seqbook.parallel.sweep` (``jobs`` processes, or a Dask ``scheduler``; ``cache_dir``
+    keeps every finished network, so an interrupted ``paper`` run resumes); everything after is
+    measured in this process. The result does not depend on ``jobs``.
     """
     scale = config.check_scale(scale)
-    epochs = config.by_scale(100, 4000, 50000, scale)
+    epochs = EPOCHS[scale]
     n_trials = config.by_scale(2, 5, 5, scale)
     n_rec, rec_iters = config.by_scale((1, 30), (2, REC_ITERATIONS), (3, 600), scale)
     n_grid = config.by_scale(8, 41, 81, scale)
     n_line = config.by_scale(8, 48, 96, scale)
     res = Result()
     m, arr = res.metrics, res.arrays
-    stages = ["nominal network", "tests in the world", "recognition", "τ/2 and 2τ", "basins",
-              "capacity"]  # fmt: skip
+    outs = dict(zip(NETWORKS, sweep(train_network, network_tasks(scale, seed), n_jobs=jobs,
+                                    scheduler=scheduler, cache_dir=cache_dir, progress=progress,
+                                    desc="tani2008_goals: training"), strict=True))  # fmt: skip
+    stages = ["tests in the world", "recognition", "τ/2 and 2τ", "basins", "capacity"]
     bar = None
     if progress:
         from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
@@ -889,7 +959,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
             bar.update(1)
 
     # 1. the nominal network
-    net, data, hist = _train_on(GOALS, epochs, seed=seed, progress=progress, desc="τ")
+    data = teaching_data(seed + 1, goals=GOALS)
+    net, hist = _network(outs["nominal"], len(data["sense"]), TAU), outs["nominal"]["history"]
     G = len(GOALS)
     at_centre = data["position"] == POSITIONS.index("centre")
     goal_c0 = goal_contexts(net, data["goal"], G, at_centre)
@@ -904,7 +975,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         goal_c0=goal_c0,
     )
     arr.update({f"net_{k}": v.copy() for k, v in net.params.items()})
-    done("nominal network")
+    arr["train_seconds"] = np.array([outs[k]["seconds"] for k in NETWORKS])
+    arr["train_cpu_seconds"] = np.array([outs[k]["cpu_seconds"] for k in NETWORKS])
 
     # 2. goals from the learned contexts, judged in the world
     rng = config.rng(seed + 2)
@@ -954,8 +1026,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     m["goal_success"], m["position_error"] = base["success"], base["position_error"]
     for name, factor in (("half", 0.5), ("double", 2.0)):
         tau = max(1.0, factor * TAU)
-        net_t = make_network(data["sense"].shape[0], tau=tau, seed=seed)
-        h_t = train(net_t, data["sense"], epochs, progress=progress, desc=f"τ = {tau:g}")
+        out_t = outs[f"tau_{name}"]
+        net_t, h_t = _network(out_t, len(data["sense"]), tau), out_t["history"]
         ev = evaluate(net_t, goal_contexts(net_t, data["goal"], G, at_centre), xy_test, rng,
                       n_trials)  # fmt: skip
         m[f"tau_{name}_goal_success"] = ev["success"]
@@ -991,9 +1063,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         if n_goals == G:
             net_c, data_c = net, data
         else:
-            net_c, data_c, _ = _train_on(
-                goals, epochs, seed=seed, progress=progress, desc=f"{n_goals} goals"
-            )
+            data_c = teaching_data(seed + 1, goals=goals)
+            net_c = _network(outs[f"{n_goals} goals"], len(data_c["sense"]), TAU)
         ev = evaluate(
             net_c,
             goal_contexts(net_c, data_c["goal"], n_goals, data_c["position"] == 1),
