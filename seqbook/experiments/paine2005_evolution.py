@@ -52,6 +52,14 @@ be told from chance; one book-size run costs about 26 CPU seconds, so the paper'
 runs fits the book's budget. ``paper`` is the paper's 20 runs × 200 generations × 80
 individuals for both networks; :func:`run` alternates the two networks' runs, so a sweep that
 is stopped part-way holds equally many of each (:func:`finished_runs` reads such a cache).
+
+The world is noise-free (our choice; the paper's simulator and its sensor model are not given).
+Whether noise is what makes a flat network fail was probed once (2026-12-17, outside the
+experiment, not adopted): the first 4 book runs of each network evolved with Gaussian noise of
+s.d. 0.05 on every proximity reading (readings lie in [0, 1]), their final champions judged on 5
+fresh noisy episodes: bottleneck 1.0, 4.4, 1.0, 4.2 goals (mean 2.65), standard 4.0, 4.4, 1.4,
+1.0 (mean 2.7); noise-free, the same runs' champions reach 5, 2, 1, 5 and 6, 7, 5, 2. With 4 runs
+per network this is weak evidence, but it shows no sign of the paper's gap.
 """
 
 from __future__ import annotations
