@@ -5,11 +5,15 @@ uncommitted files are not in it. ``.ci/run`` makes a fresh virtual environment, 
 ``environment.txt``, lints and runs the whole test suite at the quick scale; it prints the seconds
 since its start after each phase, which this script reads. Target: ≤ 30 min on 2 cores.
 
-Run: ``python benchmarks/ci_time.py``
+Run: ``python benchmarks/ci_time.py`` (clones and runs CI, 12-15 min), or
+``python benchmarks/ci_time.py --log FILE --commit SHA`` to read the output of a ``.ci/run`` that
+was already made in a fresh clone of commit ``SHA`` (e.g. the check before landing), so the table
+can say what that run measured without running CI a second time.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import re
 import subprocess
@@ -23,6 +27,20 @@ TARGET_MIN = 30.0
 
 
 def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--log", type=Path, default=None, help="the output of a finished .ci/run")
+    ap.add_argument("--commit", default=None, help="with --log: the commit that run tested")
+    args = ap.parse_args(argv)
+    if args.log is not None:
+        if not args.commit:
+            ap.error("--log needs --commit: the log does not say which commit it tested")
+        if not args.log.is_file():
+            ap.error(f"--log {args.log}: no such file")
+        row = from_log(args.log.read_text(errors="replace"), args.commit)
+        print(markdown(row))
+        return row
+    if args.commit:
+        ap.error("--commit goes with --log (without it, CI runs on this repository's HEAD)")
     with tempfile.TemporaryDirectory(prefix="seqbook-ci-") as tmp:
         clone = Path(tmp, "repo")
         subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
@@ -65,6 +83,20 @@ def parse(out: str) -> dict:
         "passed": counts.get("passed"),
         "failed": counts.get("failed", 0) + counts.get("error", 0),
     }
+
+
+def from_log(out: str, commit: str) -> dict:
+    """A row from the output of a finished ``.ci/run``: its phases, counts and exit status (the
+    ``tests: N s (exit E)`` line; a log without it is a run that did not finish its tests, and
+    counts as failed). The total is the last phase's seconds since CI's start (the clone before
+    it, a few seconds, is not in the log)."""
+    got = parse(out)
+    m = re.search(r"^tests: \d+ s \(exit (\d+)\)", out, re.M)
+    code = int(m.group(1)) if m else 1
+    done = [got[k] for k in ("install", "lint", "tests") if got[k] is not None]
+    if not done:
+        raise ValueError("the log has no phase line of .ci/run (install: N s ...): not a CI log")
+    return {"commit": commit, "seconds": float(max(done)), "exit": code, **got}
 
 
 def markdown(r: dict) -> str:

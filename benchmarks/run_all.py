@@ -9,7 +9,8 @@ around the markers is never touched; a benchmark that fails keeps its old table.
 
 Run: ``python benchmarks/run_all.py [--only bptt,mle,...] [--skip ci,paper] [--budget 600]``
 (chapters: ``--scales quick,book --chapters 00,05 --keep DIR``; paper: ``--cache NAME=DIR``,
-``--bars NAME=FILE``, ``--paper-only NAME,...``; see the scripts' docstrings) with the names
+``--bars NAME=FILE``, ``--paper-only NAME,...``; ci: ``--ci-log FILE --ci-commit SHA`` reads a CI run
+already made instead of running it; see the scripts' docstrings) with the names
 
   bptt      bptt_speed.py     ours vs torch eager vs JAX jit vs the BLAS floor
   mle       mle_speed.py      subnetwork MLE at Tani 2014's protocol
@@ -79,6 +80,7 @@ def _commit() -> str:
 
 
 def run(name: str, extra: list[str]) -> tuple[str | None, str]:
+    """Run benchmark ``name`` with ``extra`` arguments; (its table under a note, its stdout)."""
     script, args, env_extra = BENCHMARKS[name]
     load = os.getloadavg()[0]
     env = dict(os.environ, **env_extra)
@@ -110,6 +112,13 @@ def run(name: str, extra: list[str]) -> tuple[str | None, str]:
             f"process included). One BLAS thread: the CPU minutes are about the time on a quiet "
             f"machine and the targets are judged from them; wall minutes under load are upper "
             f"bounds._"
+        )
+    if name == "ci" and "--log" in extra:
+        log, commit = extra[extra.index("--log") + 1], extra[extra.index("--commit") + 1]
+        note = (
+            f"_Read {when} from `{Path(log).name}`, the output of `bash .ci/run` in a fresh clone "
+            f"of commit `{commit}` (that run's own phase times; the machine's load during it is "
+            f"not in the log)._"
         )
     if name == "paper":
         note = (
@@ -147,6 +156,8 @@ def main(argv=None) -> int:
         help="paper: NAME=FILE[,FILE] of that sweep's progress-bar output (repeatable)",
     )
     ap.add_argument("--paper-only", default=None, help="paper: experiment names to run")
+    ap.add_argument("--ci-log", default=None, help="ci: the output of a finished .ci/run")
+    ap.add_argument("--ci-commit", default=None, help="ci: the commit that --ci-log tested")
     ap.add_argument("--dry-run", action="store_true", help="print the tables, leave README alone")
     args = ap.parse_args(argv)
     names = args.only.split(",") if args.only else list(BENCHMARKS)
@@ -173,6 +184,8 @@ def main(argv=None) -> int:
             extra["paper"] += ["--bars", b]
         if args.paper_only:
             extra["paper"] += ["--only", args.paper_only]
+        if args.ci_log or args.ci_commit:
+            extra["ci"] = ["--log", str(args.ci_log), "--commit", str(args.ci_commit)]
         print(f"== {name}", flush=True)
         body, out = run(name, extra.get(name, []))
         if body is None:

@@ -377,3 +377,22 @@ def test_run_chapter_reports_a_timeout(tmp_path):
     rec = chapter_times.run_chapter(nb, "quick", timeout=3)
     assert rec["status"] == "timed out" and rec["error"] == "stopped after 3 s"
     assert 3 <= rec["wall_s"] < 60
+
+
+def test_ci_row_from_the_log_of_a_finished_run(tmp_path, capsys):
+    row = ci_time.from_log(CI_LOG, "abc1234")
+    assert row["seconds"] == 880.0 and row["exit"] == 0 and row["passed"] == 2109
+    assert ci_time.markdown(row).splitlines()[2].endswith("| 14.7 | met |")
+    # a log cut before the tests' end line is a failed run, not a met one
+    cut = CI_LOG[: CI_LOG.index("tests: 880 s")]
+    assert ci_time.from_log(cut, "abc")["exit"] == 1
+    with pytest.raises(ValueError, match="not a CI log"):
+        ci_time.from_log("hello", "abc")
+    log = tmp_path / "ci.log"
+    log.write_text(CI_LOG)
+    assert ci_time.main(["--log", str(log), "--commit", "abc1234"]) == row
+    assert "| abc1234 |" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        ci_time.main(["--log", str(log)])  # which commit did it test?
+    with pytest.raises(SystemExit):
+        ci_time.main(["--commit", "abc1234"])
