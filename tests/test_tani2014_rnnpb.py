@@ -323,3 +323,12 @@ def test_primed_rolls_hands_over_from_the_tutor_and_its_control_holds_still(demo
     assert r["hands"].shape == (2, T, 2) and r["ball"].shape == (2, T)
     with pytest.raises(ValueError, match="n_primed"):
         E.primed_rolls(net, [-1], 10)
+
+
+def test_play_data_takes_the_chains_of_two_plays():
+    with pytest.raises(ValueError, match="plays"):
+        E.play_data(1, 0, plays={"roll": E.ROLL})
+    # the carrying stroke of the docstring is the primitives' roll with its parameters
+    assert E.ROLL_CARRY[1] == ("roll_left", E.CARRY_STROKE)
+    assert E.ROLL_CARRY[2] == ("roll_right", E.CARRY_STROKE)
+    assert len(E.ROLL_CARRY) == len(E.ROLL)

@@ -39,6 +39,40 @@ commands, replayed with the ball 2 mm further forward, make 1 crossing instead o
 pushed straight along y, and the same commands roll the ball with it moved by 1 cm in any
 direction. Play 2 is unaffected (the grasp was already tolerant).
 
+The tutor's stroke: a measured alternative, not adopted (``CARRY_STROKE``, ``ROLL_CARRY``).
+The paper's tutor rolled the ball "by gently pushing it" and gives no speed; the primitives'
+default roll (used here) is a flick: the pusher moves 5 cm in 0.3 s (about three control steps)
+and the ball rolls on to the other hand by itself, which the network's slow closed-loop stroke
+does not reproduce (below). So we built a stroke a network can follow: ``roll_left`` /
+``roll_right`` with ``depth`` = 12 cm, ``push`` = 1 s, ``gap`` = 1.5 cm (parameters of the
+primitives; their defaults are the flick): the pusher stays on the ball for about ten steps and
+carries it across the centre line, stopping 1.5 cm before the catching hand, into which the
+ball rolls on. Crossing then depends on how far the hand moves, not on how fast. With the tutor
+in ``WORLD`` (``tests/test_primitives_ball.py`` and a 20-seed check) it makes 11 crossings in
+every demonstration, as the flick does (the first stroke starts on the centre line); its
+commands replayed with the ball moved by up to 1 cm along x or y still make 11 (once 12), as
+the flick's do; the ball moves at most about 2.2 cm in a step instead of 3.1. The gap is not free: stopping 2 cm short leaves the ball short of the catching hand and
+the tutor made 2-4 crossings; stopping 1 cm short in 0.8 s squeezed the ball between the hands
+in 1 of 20 demonstrations. Play 1 grows from 158 to 245 steps (play 2 has 232).
+
+Trained on it with the ``book`` schedule (seed 0, ``play_data(1, 0, plays={"roll":
+ROLL_CARRY, "lift": LIFT})``; 6.5 min of CPU for the training), the network *can* roll the
+ball: handed over from the tutor after 1, 3 or 6 of its rolls (``primed_rolls(...,
+roll=ROLL_CARRY)``) it adds 2, 1 and 2 crossings of its own (the flick's network: none).
+But it does not start play 1 from its PB (0 crossings from step 0), and it loses play 2 (no
+grasp in the world), the teacher-forced RMSE is 0.0129 (flick: 0.0048) and the closed-loop arm
+RMSE 0.026 (play 1) and 0.017 (play 2) (flick: 0.0085, 0.0061). The stages tell where: after
+the 10 000 teacher-forced epochs the RMSE was 0.0047 with a closed-loop arm RMSE of 0.11 and
+0.15; the half-fed-back stages (``ARM_BETA``) raised the closed-loop error to 0.16 and the
+RMSE to 0.0083 (loss spikes to 0.03), and only the fully fed-back stage brought the
+closed-loop error down, to about 0.02, while the teacher-forced error rose. Continuing the
+10 000-epoch network instead with 16 000 fully fed-back epochs (step 1e-4, clipped) reached 0.020 and
+0.013 after 12 000 epochs, then a loss spike raised them to 0.024 and 0.030, and the robot
+rolled nothing from step 0 and grasped once. Neither schedule gives a network that plays both
+plays in the world, so the flick stays the default and the carrying stroke is documented as
+what it is: a stroke that the network can reproduce once the play is under way, with a
+training that does not yet hold both plays in closed loop.
+
 Training (our choices where the paper is silent). Adam in stages of falling step size. In the
 first half the network reads the demonstration at every step (teacher forcing); then its 8 arm
 inputs are ``ARM_BETA`` = 0.5 of its own prediction and half the demonstration
@@ -134,8 +168,13 @@ CLAIMS = (
 )
 
 N_X, N_HIDDEN, N_CONTEXT, N_PB = 11, 50, 70, 2
-#: play 1: roll the ball left <-> right, six cycles
+#: play 1: roll the ball left <-> right, six cycles (the primitives' default stroke, a flick)
 ROLL = ["ball_ready"] + ["roll_left", "roll_right"] * 6
+#: the measured alternative stroke of the module docstring: the pushing hand carries the ball
+#: up to 12 cm in 1 s, stopping 1.5 cm before the catching hand (not the default; see there)
+CARRY_STROKE = {"depth": 0.12, "push": 1.0, "gap": 0.015}
+#: play 1 with the carrying stroke
+ROLL_CARRY = ["ball_ready"] + [("roll_left", CARRY_STROKE), ("roll_right", CARRY_STROKE)] * 6
 #: play 2: grasp the ball at the centre, lift it, drop it, six cycles
 LIFT = ["approach", "grasp", "lift", "drop_ball"] * 6
 PLAYS = {"roll": ROLL, "lift": LIFT}
@@ -165,16 +204,22 @@ def perception(demos) -> np.ndarray:
     return np.concatenate([demos.ball, demos.sense[..., 2:]], axis=-1)
 
 
-def play_data(n_per_play: int, seed: int, world: hum.WorldParams = WORLD) -> dict:
+def play_data(n_per_play: int, seed: int, world: hum.WorldParams = WORLD, plays=None) -> dict:
     """``n_per_play`` tutor demonstrations of each play in ``world``, padded to one length.
+
+    ``plays`` (default ``PLAYS``): the two plays' primitive chains, play 1 first (e.g.
+    ``{"roll": ROLL_CARRY, "lift": LIFT}`` for the carrying stroke of the module docstring).
 
     Returns a dict with ``x`` (B, T, 11), ``mask`` (B, T), ``play`` (B,) (0 roll, 1 lift),
     ``lengths`` (B,) and ``events`` (name -> (B,) counts of ``cross``, ``grasp``, ``land``).
     """
     if not isinstance(world, hum.WorldParams):
         raise TypeError(f"world must be a WorldParams, got {type(world).__name__}")
+    chains = PLAYS if plays is None else dict(plays)
+    if len(chains) != len(PLAYS):
+        raise ValueError(f"plays must name {len(PLAYS)} plays (roll, lift), got {list(chains)}")
     xs, ms, plays, ev = [], [], [], {e: [] for e in ("cross", "grasp", "land")}
-    for k, task in enumerate(PLAYS.values()):
+    for k, task in enumerate(chains.values()):
         d = tutor.demonstrations(
             task, n_per_play, config.rng(seed + k), obj="ball", world_params=world
         )
@@ -298,7 +343,8 @@ def closed_loop_arm_rmse(net, data: dict) -> list:
     return out
 
 
-def primed_rolls(net, n_primed, n_steps: int, *, seed: int = 0, world: hum.WorldParams = WORLD):
+def primed_rolls(net, n_primed, n_steps: int, *, seed: int = 0, world: hum.WorldParams = WORLD,
+                 roll=ROLL):  # fmt: skip
     """The diagnosis of generation: the tutor plays play 1 for the first ``n_primed[i]`` steps,
     then the network takes over (closed loop from play 1's learned PB, which has been reading
     the world all along).
@@ -310,13 +356,14 @@ def primed_rolls(net, n_primed, n_steps: int, *, seed: int = 0, world: hum.World
     demonstration), ``hands`` / ``ball`` (the network's runs: hand and ball ``y`` [m], shape
     (S, n_steps, 2) and (S, n_steps)) and ``tutor_hands`` / ``tutor_ball`` (the same of the
     demonstration, (T, 2) and (T,)). If the network rolls the ball itself, ``net`` exceeds
-    ``hold``.
+    ``hold``. ``roll``: play 1's primitive chain (default ``ROLL``; ``ROLL_CARRY`` for a
+    network trained on the carrying stroke).
     """
     n_primed = np.atleast_1d(np.asarray(n_primed))
     if n_primed.ndim != 1 or n_primed.dtype.kind not in "iu" or (n_primed < 0).any():
         raise ValueError(f"n_primed must be step counts >= 0, got {n_primed!r}")
     n_steps = int(n_steps)
-    d = tutor.demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
+    d = tutor.demonstrations(roll, 1, config.rng(seed), obj="ball", world_params=world)
     S = n_primed.size
     B = 2 * S  # the network's runs, then the holding control's
     w = hum.HumanoidWorld(B, obj="ball", object_xy=d.object_xy, params=world)

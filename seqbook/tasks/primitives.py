@@ -242,9 +242,12 @@ def _ball_ready(pusher: int) -> Maker:
     return make
 
 
-def _roll(pusher: int, depth: float) -> tuple[Maker, Maker, Maker]:
+def _roll(pusher: int, depth: float, gap: float = 0.02) -> tuple[Maker, Maker, Maker]:
     """One roll: both hands line up with the ball; the pusher, touching the ball, strikes it
-    towards the other hand, which waits to catch it; then the pusher goes back to wait."""
+    towards the other hand, which waits to catch it; then the pusher goes back to wait.
+
+    The stroke moves the pusher ``depth`` m along y, but no further than would bring the
+    ball (were it carried all the way) within ``gap`` m of the catching hand."""
     catcher = 1 - pusher
     s = hum._SIDE[pusher]  # +1 left hand (pushes towards -y), -1 right hand
 
@@ -257,9 +260,9 @@ def _roll(pusher: int, depth: float) -> tuple[Maker, Maker, Maker]:
 
     def push(ctx: Context):
         w = ctx.world
-        # stop the stroke 2 cm before the ball would reach the catching hand
+        # stop the stroke ``gap`` before the ball would reach the catching hand
         room = BALL_WAIT - w.p.ball_radius - w.p.hand_radius + s * ctx.obj[:, 1]
-        stroke = np.clip(room - 0.02, 0.02, depth)
+        stroke = np.clip(room - gap, 0.02, depth)
         end = ctx.cmd.copy()
         end[:, pusher, 1] = ctx.cmd[:, pusher, 1] - s * stroke
         return None, end
@@ -393,14 +396,22 @@ def _build_ball_ready(prm, seg):
 for _name, _pusher in (("roll_left", 1), ("roll_right", 0)):
 
     def _build_roll(prm, seg, _pusher=_pusher):
-        align, push, back = _roll(_pusher, prm["depth"])
-        return (seg(align, 0.3, exact=True), seg(push, 0.3, exact=True), seg(back, 0.6))
+        if not prm["depth"] > 0 or not prm["gap"] >= 0 or not prm["push"] > 0:
+            raise ValueError(
+                f"{'roll_left' if _pusher == 1 else 'roll_right'}: depth and push must be > 0 "
+                f"and gap >= 0, got depth={prm['depth']}, push={prm['push']}, gap={prm['gap']}"
+            )
+        align, push, back = _roll(_pusher, prm["depth"], prm["gap"])
+        return (seg(align, 0.3, exact=True), seg(push, prm["push"], exact=True), seg(back, 0.6))
 
     _register(
         _name,
         f"the {('left', 'right')[_pusher]} hand strikes the ball towards "
-        f"{'−y' if _pusher == 0 else '+y'}; the other hand catches it",
+        f"{'−y' if _pusher == 0 else '+y'}; the other hand catches it (stroke ``depth`` m "
+        f"in ``push`` s, stopping ``gap`` m short of the catcher)",
         depth=0.05,
+        push=0.3,
+        gap=0.02,
     )(_build_roll)
 
 del _name, _hand, _pusher, _what, _direction, _default
