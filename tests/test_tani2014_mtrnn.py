@@ -194,6 +194,24 @@ def test_each_claim_fails_when_its_ingredient_fails(over, fails):
     assert [c["id"] for c in bad.claims if not c["holds"]] == [fails]
 
 
+def test_the_tasks_at_a_position_begin_with_the_sight_the_world_gives_there():
+    """No object jitter (``E.OBJECT_SIGMA``): the five tasks at a position begin with the same
+    sensation, the one the world gives at the named position, so the first sight cannot tell
+    the tasks apart (only the intention can); different positions are seen differently."""
+    assert E.OBJECT_SIGMA == 0.0
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["1", "3"])
+    first = data["sense"][:, 0]
+    for p in (0, 1):
+        rows = np.flatnonzero(data["position"] == p)
+        assert len(rows) == len(mt.BASIC_TASKS)
+        assert np.array_equal(first[rows], np.repeat(first[rows[:1]], len(rows), axis=0))
+    assert np.abs(first[data["position"] == 0, :2] - first[data["position"] == 1, :2]).max() > 0.05
+    coding = E.make_coding(data["sense"], seed=1)
+    net = E.make_network(coding, len(first), seed=2)
+    ep = E.act(net, coding, data, np.arange(len(first)), T=1, record_states=False)
+    np.testing.assert_allclose(ep.sensation[:, 0], first, atol=1e-12)
+
+
 def test_a_network_that_ignores_its_intention_fails_the_tasks():
     """All intentions equal (one c0 for every task): at most one task's sequence can come out,
     so the world's judge cannot pass the five tasks."""

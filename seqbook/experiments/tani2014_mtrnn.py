@@ -52,7 +52,8 @@ N_SLOW, N_FAST, N_INTENTION = 20, 30, 2
 #: time constants (paper): I/O 2, fast 5, slow 70
 TAU_IO, TAU_FAST, TAU_SLOW = 2.0, 5.0, 70.0
 #: Adam step size and gradient-norm clip: our choice (the paper uses plain gradient descent).
-#: Measured (seed 0, the book run, one BLAS thread): at this constant rate the basic loss
+#: Measured (seed 0, the book run of 1500 epochs, one BLAS thread, with the 5 mm object jitter
+#: then used, see ``OBJECT_SIGMA``): at this constant rate the basic loss
 #: spikes twice (to 3.5 from 0.71 at epoch 620, to 1.35 from 0.42 at 1071) and recovers, ending
 #: at 0.215 after 1500 epochs (12 / 25 tasks); a longer run spiked to 4.1 from 0.25 at epoch
 #: 2414, and at `paper` scale the loss climbed from 0.08 at epoch 4200 to 0.71 at 5000. Adam's
@@ -62,6 +63,13 @@ TAU_IO, TAU_FAST, TAU_SLOW = 2.0, 5.0, 70.0
 #: with it (1500 epochs) gave 3 / 25 tasks and a slow / fast timescale ratio of 1.65. So it is
 #: not used: the spikes are not what fails the tasks (the chapter's §9 says what does)
 LR, CLIP = 0.02, 1.0
+#: basic-training epochs at `book` scale (paper 5000). Measured (seed 0, book data without the
+#: object jitter, this rate; the network's own runs in the world): 7 / 25 tasks after 1000
+#: epochs, 11 after 1500, 11 after 2000, 19 after 2500, 19 after 3000 (the clap task: 0 / 5
+#: until 2000, then 5 / 5 and 4 / 5). Fewer epochs leave the fast clap (hands 6 cm apart at
+#: best, 4.5 cm needed) and the grasp's approach too smooth. The loss still spikes (0.10 at
+#: 2500 to 0.33 at 2750) and recovers (0.13 at 3000)
+BOOK_EPOCHS = 3000
 #: share of the network's own prediction in its input during training (our choice, after the
 #: MTRNN literature's 0.9 : 0.1 mix of own prediction and target). We measured the alternatives
 #: at 1000-1500 epochs: fed the demonstration (0) or half of it (0.5), the network follows the
@@ -80,6 +88,18 @@ DTYPE = np.float32
 #: proprioceptive code places the hands; the paper's robot had compliant hands); the hold lets
 #: go beyond 30 mm. ``task_success_default_world`` reports the same runs in the default world.
 WORLD = hum.WorldParams(grasp_tol=0.015, release_tol=0.03, clap_tol=0.015, touch_tol=0.01)
+#: jitter [m] of the object around its named position in the demonstrations: none (our
+#: choice; the tutor's default is 5 mm). Measured (seed 0, book data, 1500 epochs): with the
+#: 5 mm jitter every one of the 25 demonstrations starts from its own sight of the object (head
+#: angles up to 0.033 from those at the named position, scaled), and the network keys its
+#: sequence on that first sight instead of on its intention. Run from the named position with
+#: its own prediction fed back entirely (the world read only at the first step), its units
+#: left those of the same network run on the taught first input by up to 0.9 within 20 steps,
+#: and most failed runs in the world did another task's primitives (12 / 25 succeeded; the
+#: network's own prediction, replayed as joint targets, succeeded 18 / 25). Without the jitter
+#: the five tasks at a position begin with the same sight, only the intention tells them apart
+#: (as the paper intends), and every intention is tested where it was taught
+OBJECT_SIGMA = 0.0
 #: steps the final posture is held after each demonstration (the robot must stay at home)
 HOLD = 10
 #: the τ ratios of Fig. 12 (τ_f = 5)
@@ -138,7 +158,9 @@ def task_data(tasks, *, seed: int, positions=None, repeats: int = 1, T: int | No
     names, xy = object_positions(mt.LAYOUT, positions)
     rng = config.rng(seed)
     demos = [
-        mt.demonstrations(k, rng, positions=names, repeats=repeats, world_params=WORLD)
+        mt.demonstrations(
+            k, rng, positions=names, repeats=repeats, world_params=WORLD, object_sigma=OBJECT_SIGMA
+        )
         for k in tasks
     ]
     T = int(max(d.lengths.max() for d in demos) + HOLD) if T is None else int(T)
@@ -332,8 +354,13 @@ def measured_timescales(ep, net) -> dict:
 # one τ ratio, from scratch: the unit of the sweep
 # ---------------------------------------------------------------------------------------------
 def _sizes(scale: str) -> dict:
+    # novel training at `book`: 600 epochs. Measured (seed 0, the book network of 3000 epochs):
+    # it does not converge at any rate we tried — from re-drawn slow weights the loss rose from
+    # 6.8 (epoch 250) to 14.7 (1500) at LR and fell from 6.2 to 6.0 in 750 epochs at 0.003;
+    # from the trained slow weights it fell from 6.3 to 4.5 in 750 (the basic loss: 0.13); no
+    # novel run succeeded in the world at any of these, so longer training is not spent here
     return {
-        "epochs": config.by_scale(30, 1500, 5000, scale),
+        "epochs": config.by_scale(30, BOOK_EPOCHS, 5000, scale),
         "novel_epochs": config.by_scale(20, 600, 5000, scale),
         "positions": config.by_scale(("0", "4"), None, None, scale),
         "sweep_ratios": config.by_scale((1.0, 14.0), (2.0, 14.0), RATIOS, scale),
@@ -402,7 +429,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         scheduler=None, cache_dir=None) -> Result:  # fmt: skip
     """Tani (2014, §III-C) at ``scale``; every behaviour judged in the humanoid world.
 
-    Sizes (quick / book / paper): basic training 30 / 1500 / 5000 epochs (paper 5000), novel
+    Sizes (quick / book / paper): basic training 30 / 3000 / 5000 epochs (paper 5000), novel
     training 20 / 600 / 5000; positions 2 / 5 / 5; the τ-ratio sweep over {1, 14} / {2, 14} /
     {1, 2, 5, 10, 14} with 1 / 1 / 5 repetitions (the book's ratio 14 is the main network);
     noise trials 1 / 2 / 5 per task and position.
@@ -468,7 +495,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         obj_pos=ep.world["obj_pos"],
         joints=ep.world["q"],
     )
-    res.model, res.coding = net, coding
+    # ``model``: after the novel training; ``basic_model``: as the basic training left it
+    res.model, res.basic_model, res.coding = net, base_net, coding
 
     # 4. slow-unit noise: repetition counts change, primitives still finish
     rng = config.rng(seed + 10)
