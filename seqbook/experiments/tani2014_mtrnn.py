@@ -358,7 +358,10 @@ def _sizes(scale: str) -> dict:
     # it does not converge at any rate we tried — from re-drawn slow weights the loss rose from
     # 6.8 (epoch 250) to 14.7 (1500) at LR and fell from 6.2 to 6.0 in 750 epochs at 0.003;
     # from the trained slow weights it fell from 6.3 to 4.5 in 750 (the basic loss: 0.13); no
-    # novel run succeeded in the world at any of these, so longer training is not spent here
+    # novel run succeeded in the world at any of these, so longer training is not spent here.
+    # Controls (750 epochs from the trained weights): with the slow units' weights to the fast
+    # units free too, the loss fell to 2.2 (no success); with every weight free, to 0.22 and
+    # 6 / 10 novel runs succeeded: the frozen lower network is the bottleneck
     return {
         "epochs": config.by_scale(30, BOOK_EPOCHS, 5000, scale),
         "novel_epochs": config.by_scale(20, 600, 5000, scale),
