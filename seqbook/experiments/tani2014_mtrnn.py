@@ -98,7 +98,10 @@ WORLD = hum.WorldParams(grasp_tol=0.015, release_tol=0.03, clap_tol=0.015, touch
 #: and most failed runs in the world did another task's primitives (12 / 25 succeeded; the
 #: network's own prediction, replayed as joint targets, succeeded 18 / 25). Without the jitter
 #: the five tasks at a position begin with the same sight, only the intention tells them apart
-#: (as the paper intends), and every intention is tested where it was taught
+#: (as the paper intends), and every intention is tested where it was taught. Its effect on
+#: the score is small (seed 0, 3000 epochs): with the jitter 18 / 25 runs succeeded in the world
+#: and 24 / 25 of the network's own predictions, replayed; without it 19 / 25 and 21 / 25 (the
+#: runs lost in the closed loop fall from 6 to 2, the predictions are a little less precise)
 OBJECT_SIGMA = 0.0
 #: steps the final posture is held after each demonstration (the robot must stay at home)
 HOLD = 10
