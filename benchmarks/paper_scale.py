@@ -22,10 +22,12 @@ tasks in ``DIR`` (the ``seqbook.parallel.sweep`` cache of that experiment's pape
 0, read through ``seqbook.parallel``: ``.npz`` + JSON, checksums verified, never unpickled) give the
 measured fraction: their per-task seconds, averaged, times the protocol's number of tasks is the
 1-worker figure, divided by the measured sweep scaling on 2 cores. The per-task seconds are the
-``seconds`` a task records itself when it does (``tani2014_chaos.network_run``); otherwise the
+``cpu_seconds`` a task records itself when every finished task does (``tani2008_goals.
+train_network``: its worker's CPU time, about the time on a quiet core whatever the load), else its
+``seconds`` (``tani2014_chaos.network_run``, ``droniou2014.train_network``); otherwise the
 sweep's own progress bar, given with ``--bars NAME=FILE[,FILE...]`` (the stderr of the ``reproduce``
-run): with 1 worker the time between two completions is one task's. Both are wall seconds of a
-machine shared with other work, i.e. upper bounds of the CPU seconds. Without either, the row says
+run): with 1 worker the time between two completions is one task's. The recorded ``seconds`` and
+the bars are wall seconds of a machine shared with other work, i.e. upper bounds of the CPU seconds. Without either, the row says
 that no per-task time was recorded.
 
 When all of a sweep's tasks are in the cache, the 1-worker figure is the *sum* of their recorded
@@ -239,14 +241,24 @@ def project_cache(name: str, cache_dir: Path, bars: list[Path], scaling: float) 
     got = read_cache(fn, tasks, cache_dir)
     fin = got["finished"]
     total = len(tasks)
-    secs = [
-        float(v["seconds"])
-        for v in fin.values()
-        if isinstance(v, dict) and isinstance(v.get("seconds"), (int, float))
-    ]
-    if secs:
-        source = f"the `seconds` each finished task recorded ({len(secs)} tasks)"
+
+    def recorded(key):
+        return [
+            float(v[key])
+            for v in fin.values()
+            if isinstance(v, dict) and isinstance(v.get(key), (int, float))
+        ]
+
+    clock = "wall"
+    secs = recorded("cpu_seconds")
+    if secs and len(secs) == len(fin):  # every finished task clocked its own CPU time
+        clock = "cpu"
+        source = f"the `cpu_seconds` each finished task recorded ({len(secs)} tasks)"
     else:
+        secs = recorded("seconds")
+    if clock == "wall" and secs:
+        source = f"the `seconds` each finished task recorded ({len(secs)} tasks)"
+    elif clock == "wall":
         secs = []
         for b in bars:
             secs += bar_task_seconds(Path(b).read_text(errors="replace"))
@@ -266,6 +278,7 @@ def project_cache(name: str, cache_dir: Path, bars: list[Path], scaling: float) 
         "groups": groups,
         "group_key": group,
         "how": "cache",
+        "clock": clock,
     }
     if not secs:
         row.update(seconds=None, why="no per-task time recorded" if fin else "no task finished")
@@ -363,6 +376,13 @@ def _dur(s: float) -> str:
     return f"{s / 3600:.2f} h" if s >= 3600 else f"{s / 60:.1f} min" if s >= 60 else f"{s:.0f} s"
 
 
+def _clock(r: dict) -> str:
+    """What a cache row's seconds are: the tasks' own CPU time, or wall time under load."""
+    if r.get("clock") == "cpu":
+        return "CPU seconds of the worker processes, about the time on a quiet core"
+    return "wall seconds, an upper bound of the CPU time under load"
+
+
 def _fmt_one(r: dict) -> str:
     if r["how"] == "cache":
         if r["seconds"] is None:
@@ -372,14 +392,14 @@ def _fmt_one(r: dict) -> str:
             return (
                 f"{_dur(r['seconds'])} (measured in the cache: all {r['total']} tasks finished"
                 f"{grp}, the sum of {r['source']}, {_dur(r['per_task_min'])}–"
-                f"{_dur(r['per_task_max'])} each; the analyses after the sweep not counted; wall "
-                f"seconds, an upper bound of the CPU time under load)"
+                f"{_dur(r['per_task_max'])} each; the analyses after the sweep not counted; "
+                f"{_clock(r)})"
             )
         return (
             f"≈ {_dur(r['seconds'])} (projected from the cache: {r['finished']} of {r['total']} "
             f"tasks finished{grp}; {_dur(r['per_task'])} per task, range "
-            f"{_dur(r['per_task_min'])}–{_dur(r['per_task_max'])}, from {r['source']}; wall "
-            f"seconds under load, an upper bound)"
+            f"{_dur(r['per_task_min'])}–{_dur(r['per_task_max'])}, from {r['source']}; "
+            f"{_clock(r)})"
         )
     s = r["seconds"]
     if s is None:

@@ -170,6 +170,10 @@ def toy_untimed(seed: int, group: str) -> dict:
     return {"value": float(seed)}
 
 
+def toy_cpu_timed(seed: int, group: str) -> dict:
+    return {"value": float(seed), "seconds": 100.0, "cpu_seconds": 10.0 * (seed + 1)}
+
+
 def test_project_cache_from_the_finished_tasks(tmp_path, monkeypatch):
     from seqbook.parallel import sweep
 
@@ -222,6 +226,23 @@ def test_a_complete_cache_is_measured_as_the_sum_of_its_tasks(tmp_path, monkeypa
     r = paper_scale.project_cache("comparison", cache, [], scaling=2.0)
     assert not r["complete"] and r["seconds"] == pytest.approx(45.0)
     assert paper_scale.cells({**row, "one": r}, 2.0)["mark"].startswith("met (projected")
+    assert "wall seconds, an upper bound" in paper_scale.cells(row, 2.0)["one"]
+
+
+def test_tasks_that_clock_their_cpu_time_are_measured_in_cpu_seconds(tmp_path, monkeypatch):
+    from seqbook.parallel import sweep
+
+    tasks = [{"seed": s, "group": "a"} for s in range(3)]
+    cache = tmp_path / "cache"
+    sweep(toy_cpu_timed, tasks, cache_dir=cache)  # 100 s wall each under load, 10 + 20 + 30 CPU s
+    monkeypatch.setitem(
+        paper_scale.CACHE_SOURCES, "comparison", lambda: (toy_cpu_timed, tasks, "group")
+    )
+    r = paper_scale.project_cache("comparison", cache, [], scaling=2.0)
+    assert r["clock"] == "cpu" and r["complete"] and r["seconds"] == pytest.approx(60.0)
+    assert "cpu_seconds" in r["source"]
+    one = paper_scale.cells({"experiment": "comparison", "sweeps": True, "one": r}, 2.0)["one"]
+    assert "CPU seconds of the worker processes" in one and "upper bound" not in one
 
 
 @pytest.mark.parametrize(
