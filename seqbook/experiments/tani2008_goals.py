@@ -51,7 +51,7 @@ the five 50 000-epoch trainings 2395 CPU s, the whole run 2439 CPU s, 73 min wal
 MSE 0.00032 (paper ≈ 0.0003), all goals at the centre, 97 % between the trained positions,
 extrapolation 0 % at 1-5 cm, silhouette 0.10 by goal / 0.01 by position, recognition 0.63 (0.56
 at unseen positions), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
-basins 0 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
+basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
 
 Random streams: the weights from ``seed``; the teaching demonstrations from
 ``spawn_seeds(seed + 1, n_goals)``; the test trials' object jitter from ``seed + 2``; the
