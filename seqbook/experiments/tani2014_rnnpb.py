@@ -51,9 +51,11 @@ ball rolls on. Crossing then depends on how far the hand moves, not on how fast.
 in ``WORLD`` (``tests/test_primitives_ball.py`` and a 20-seed check) it makes 11 crossings in
 every demonstration, as the flick does (the first stroke starts on the centre line); its
 commands replayed with the ball moved by up to 1 cm along x or y still make 11 (once 12), as
-the flick's do; the ball moves at most about 2.2 cm in a step instead of 3.1. The gap is not free: stopping 2 cm short leaves the ball short of the catching hand and
-the tutor made 2-4 crossings; stopping 1 cm short in 0.8 s squeezed the ball between the hands
-in 1 of 20 demonstrations. Play 1 grows from 158 to 245 steps (play 2 has 232).
+the flick's do; the ball moves at most about 2.2 cm in a step instead of 3.1. The gap is not
+free: stopping 2 cm short leaves the ball short of the catching hand and the tutor made 2-4
+crossings in 20 demonstrations; stopping 1 cm short in 0.8 s failed (0 crossings) in 1 of 20
+(at 0.5 cm we saw the ball jam between the two hands). Play 1 grows from 158 to 245 steps
+(play 2 has 232).
 
 Trained on it with the ``book`` schedule (seed 0, ``play_data(1, 0, plays={"roll":
 ROLL_CARRY, "lift": LIFT})``; 6.5 min of CPU for the training), the network *can* roll the
@@ -61,14 +63,19 @@ ball: handed over from the tutor after 1, 3 or 6 of its rolls (``primed_rolls(..
 roll=ROLL_CARRY)``) it adds 2, 1 and 2 crossings of its own (the flick's network: none).
 But it does not start play 1 from its PB (0 crossings from step 0), and it loses play 2 (no
 grasp in the world), the teacher-forced RMSE is 0.0129 (flick: 0.0048) and the closed-loop arm
-RMSE 0.026 (play 1) and 0.017 (play 2) (flick: 0.0085, 0.0061). The stages tell where: after
+RMSE 0.026 (play 1) and 0.017 (play 2) (flick: 0.0085, 0.0061). The whole experiment run
+so (``run("book")`` with ``ROLL`` and ``primed_rolls`` switched to the carrying stroke; 5.2
+min of CPU, 10 min of wall time at a load average of 2-4) holds 1 of 6 claims instead of 2:
+PB separation 4.8, recognition 5/6 (below 0.9), no switch, no rolling control (the robot
+crossed the centre line once in 200 steps and never grasped), ``window_sweep`` = [None,
+None, None]. The stages tell where: after
 the 10 000 teacher-forced epochs the RMSE was 0.0047 with a closed-loop arm RMSE of 0.11 and
 0.15; the half-fed-back stages (``ARM_BETA``) raised the closed-loop error to 0.16 and the
 RMSE to 0.0083 (loss spikes to 0.03), and only the fully fed-back stage brought the
 closed-loop error down, to about 0.02, while the teacher-forced error rose. Continuing the
-10 000-epoch network instead with 16 000 fully fed-back epochs (step 1e-4, clipped) reached 0.020 and
-0.013 after 12 000 epochs, then a loss spike raised them to 0.024 and 0.030, and the robot
-rolled nothing from step 0 and grasped once. Neither schedule gives a network that plays both
+10 000-epoch network instead with 16 000 fully fed-back epochs (step 1e-4, clipped) reached
+0.020 and 0.013 after 12 000 epochs, then a loss spike raised them to 0.024 and 0.030, and the
+robot rolled nothing from step 0 and grasped once. Neither schedule gives a network that plays both
 plays in the world, so the flick stays the default and the carrying stroke is documented as
 what it is: a stroke that the network can reproduce once the play is under way, with a
 training that does not yet hold both plays in closed loop.
