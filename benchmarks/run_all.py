@@ -8,7 +8,8 @@ the minute before; above 1.2 on this 2-core machine the row is marked *contended
 around the markers is never touched; a benchmark that fails keeps its old table.
 
 Run: ``python benchmarks/run_all.py [--only bptt,mle,...] [--skip ci,paper] [--budget 600]``
-(chapters: ``--scales quick,book --chapters 00,05 --keep DIR``; paper: ``--cache NAME=DIR``,
+(chapters: ``--scales quick,book --chapters 00,05 --keep DIR``, or ``--stored`` to rewrite the
+table from ``chapter_times.json`` without executing; paper: ``--cache NAME=DIR``,
 ``--bars NAME=FILE``, ``--paper-only NAME,...``; ci: ``--ci-log FILE --ci-commit SHA`` reads a CI run
 already made instead of running it; see the scripts' docstrings) with the names
 
@@ -144,6 +145,11 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--keep", default=None, help="chapters: keep executed notebooks in DIR/scale")
     ap.add_argument(
+        "--stored",
+        action="store_true",
+        help="chapters: rewrite the table from chapter_times.json, execute nothing",
+    )
+    ap.add_argument(
         "--cache",
         action="append",
         default=[],
@@ -178,6 +184,8 @@ def main(argv=None) -> int:
             extra["chapters"] += ["--only", args.chapters]
         if args.keep:
             extra["chapters"] += ["--keep", args.keep]
+        if args.stored:
+            extra["chapters"] = ["--table"]
         for c in args.cache:
             extra["paper"] += ["--cache", c]
         for b in args.bars:
