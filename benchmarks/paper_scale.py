@@ -187,12 +187,19 @@ def _tani2008_goals():
     return m.train_network, m.network_tasks("paper", 0), "network"
 
 
+def _tani2014_mtrnn():
+    from seqbook.experiments import tani2014_mtrnn as m
+
+    return m.sweep_task, m.sweep_tasks("paper", 0), "ratio"
+
+
 #: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
 CACHE_SOURCES = {
     "tani2014_chaos": _tani2014_chaos,
     "paine2005_evolution": _paine2005_evolution,
     "droniou2014": _droniou2014,
     "tani2008_goals": _tani2008_goals,
+    "tani2014_mtrnn": _tani2014_mtrnn,
 }
 
 

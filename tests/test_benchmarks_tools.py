@@ -259,6 +259,14 @@ def test_network_sweeps_are_cache_sources_with_the_runs_tasks(name, group):
     assert tasks == m.network_tasks("paper", 0)  # what the CLI's --scale paper run caches
 
 
+def test_the_mtrnn_ratio_sweep_is_a_cache_source_with_the_runs_tasks():
+    from seqbook.experiments import tani2014_mtrnn as m
+
+    fn, tasks, key = paper_scale.CACHE_SOURCES["tani2014_mtrnn"]()
+    assert fn is m.sweep_task and key == "ratio" and len(tasks) == 25
+    assert tasks == m.sweep_tasks("paper", 0) and {t["scale"] for t in tasks} == {"paper"}
+
+
 def test_paper_rows_are_stored_and_a_partial_run_keeps_the_others(tmp_path, monkeypatch):
     results = tmp_path / "paper_times.json"
     calls = []

@@ -25,6 +25,17 @@ def test_run_returns_the_declared_metrics_and_claims(quick):
     assert quick.arrays["gen_fast"].shape[-1] == E.N_FAST
 
 
+def test_sweep_tasks_are_the_protocols_and_clock_themselves():
+    paper = E.sweep_tasks("paper", 0)
+    assert [t["ratio"] for t in paper] == [r for r in E.RATIOS for _ in range(5)]  # 5 × 5
+    assert len({t["seed"] for t in paper}) == 25
+    # below paper the main network's ratio (14) is measured by run() itself, not swept
+    assert [t["ratio"] for t in E.sweep_tasks("book", 0)] == [2.0]
+    assert [t["ratio"] for t in E.sweep_tasks("quick", 0)] == [1.0]
+    out = E.sweep_task(**E.sweep_tasks("quick", 0)[0])
+    assert out["ratio"] == 1.0 and 0 < out["cpu_seconds"] <= out["seconds"] * 1.5 + 1
+
+
 def test_the_network_has_the_papers_levels(quick):
     net = quick.model
     g = net.groups()

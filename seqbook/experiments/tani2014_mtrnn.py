@@ -422,10 +422,34 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
 
 
 def sweep_task(ratio: float, scale: str, seed: int) -> dict:
-    """One point of the τ-ratio sweep (a top-level function, so sweep workers import it)."""
+    """One point of the τ-ratio sweep (a top-level function, so sweep workers import it); its
+    five numbers, and the task's own ``seconds`` (wall) and ``cpu_seconds`` (its process's CPU
+    time, what ``benchmarks/paper_scale.py`` reads from a paper run's cache)."""
+    import time
+
+    t0, c0 = time.perf_counter(), time.process_time()
     out = basic_and_novel(ratio=ratio, scale=scale, seed=seed)
-    return {k: out[k] for k in ("ratio", "basic_rmse", "additional_rmse", "basic_success",
-                                "novel_success")}  # fmt: skip
+    row = {k: out[k] for k in ("ratio", "basic_rmse", "additional_rmse", "basic_success",
+                               "novel_success")}  # fmt: skip
+    return {**row, "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0}
+
+
+def sweep_tasks(scale: str, seed: int) -> list[dict]:
+    """The τ-ratio sweep's tasks at ``scale`` (at ``book`` and ``quick`` without the main
+    network's ratio, which :func:`run` measures itself); what a ``cache_dir`` holds."""
+    sz = _sizes(config.check_scale(scale))
+    ratio0 = TAU_SLOW / TAU_FAST
+    tasks = []
+    seeds = config.spawn_seeds(seed, len(sz["sweep_ratios"]) * sz["sweep_repeats"])
+    i = 0
+    for r in sz["sweep_ratios"]:
+        for _ in range(sz["sweep_repeats"]):
+            if scale != "paper" and r == ratio0:
+                i += 1
+                continue  # the main network is this point
+            tasks.append({"ratio": float(r), "scale": scale, "seed": int(seeds[i])})
+            i += 1
+    return tasks
 
 
 # ---------------------------------------------------------------------------------------------
@@ -517,16 +541,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
     arr["noise_symbols"] = np.array([" ".join(s) for s in jn["symbols"]])
 
     # 5. the τ-ratio sweep (Fig. 12)
-    tasks = []
-    seeds = config.spawn_seeds(seed, len(sz["sweep_ratios"]) * sz["sweep_repeats"])
-    i = 0
-    for r in sz["sweep_ratios"]:
-        for _ in range(sz["sweep_repeats"]):
-            if scale != "paper" and r == ratio0:
-                i += 1
-                continue  # the main network is this point
-            tasks.append({"ratio": float(r), "scale": scale, "seed": int(seeds[i])})
-            i += 1
+    tasks = sweep_tasks(scale, seed)
     done = sweep(sweep_task, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
                  progress=progress, desc="τ ratio sweep")  # fmt: skip
     if scale != "paper":
