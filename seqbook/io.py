@@ -91,10 +91,19 @@ def save(path: str | os.PathLike, params: dict, meta: dict | None = None) -> Pat
     blob = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
     if not path.parent.exists():
         raise ValueError(f"cannot save {path}: the folder {path.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".seqbook-", suffix=".npz.tmp", dir=path.parent)
+    return _replace_atomically(
+        path, ".seqbook-", ".npz.tmp", "wb", lambda fh: np.savez(fh, **{HEADER_KEY: blob}, **arrays)
+    )
+
+
+def _replace_atomically(path: Path, prefix: str, suffix: str, mode: str, write) -> Path:
+    """Write ``path`` through ``write(file)`` into a temporary file of the same folder, then
+    rename it over ``path``: a reader (or a run stopped midway) sees the old file or the new
+    one, never half of one, and a failed write leaves the old file and no temporary behind."""
+    fd, tmp = tempfile.mkstemp(prefix=prefix, suffix=suffix, dir=path.parent)
     try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **{HEADER_KEY: blob}, **arrays)
+        with os.fdopen(fd, mode) as fh:
+            write(fh)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -127,23 +136,14 @@ def load_json_table(path: str | os.PathLike, what: str = "table") -> dict:
 
 
 def save_json_table(path: str | os.PathLike, data: dict) -> Path:
-    """Write ``data`` (a JSON-serialisable object, finite numbers only) to ``path`` atomically:
-    to a temporary file in the same folder, then renamed, so a reader (or a run stopped midway)
-    sees the old file or the new one, never half of one. Keys are sorted, one per line."""
+    """Write ``data`` (a JSON-serialisable object, finite numbers only) to ``path`` atomically
+    (as :func:`save`: a temporary file in the same folder, then renamed). Keys are sorted, one
+    per line."""
     path = Path(path)
     if not isinstance(data, dict):
         raise TypeError(f"data must be a dict of rows, got {type(data).__name__}")
     text = json.dumps(data, indent=1, sort_keys=True, allow_nan=False) + "\n"
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return _replace_atomically(path, f".{path.name}-", ".tmp", "w", lambda fh: fh.write(text))
 
 
 def read_header(path: str | os.PathLike) -> dict:
