@@ -18,7 +18,9 @@ An experiment that sweeps many independent runs (see :mod:`seqbook.parallel`) al
 
 from __future__ import annotations
 
+import contextlib
 import os
+import time
 from typing import TypeVar
 
 import numpy as np
@@ -193,3 +195,27 @@ def one_blas_thread():
             "seqbook.config.one_blas_thread needs threadpoolctl (pip install -r environment.txt)"
         ) from exc
     return threadpool_limits(limits=1)
+
+
+@contextlib.contextmanager
+def clocked():
+    """A context manager that times its body on two clocks and yields the dict it fills on exit.
+
+    ``seconds`` is the wall time (``time.perf_counter``) and ``cpu_seconds`` the CPU time of this
+    process (``time.process_time``). A sweep task records both, so that a paper run's cache says
+    what each task cost: on a busy machine the wall time is only an upper bound, while the CPU
+    time of a one-thread task is what it takes on a quiet core (``benchmarks/paper_scale.py``
+    reads it). The dict is filled even when the body raises.
+
+    >>> with clocked() as clock:
+    ...     total = sum(range(1000))
+    >>> sorted(clock), clock["seconds"] >= 0.0, clock["cpu_seconds"] >= 0.0
+    (['cpu_seconds', 'seconds'], True, True)
+    """
+    times: dict[str, float] = {}
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        yield times
+    finally:
+        times["seconds"] = time.perf_counter() - t0
+        times["cpu_seconds"] = time.process_time() - c0

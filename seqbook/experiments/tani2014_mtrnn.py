@@ -425,13 +425,11 @@ def sweep_task(ratio: float, scale: str, seed: int) -> dict:
     """One point of the τ-ratio sweep (a top-level function, so sweep workers import it); its
     five numbers, and the task's own ``seconds`` (wall) and ``cpu_seconds`` (its process's CPU
     time, what ``benchmarks/paper_scale.py`` reads from a paper run's cache)."""
-    import time
-
-    t0, c0 = time.perf_counter(), time.process_time()
-    out = basic_and_novel(ratio=ratio, scale=scale, seed=seed)
+    with config.clocked() as clock:
+        out = basic_and_novel(ratio=ratio, scale=scale, seed=seed)
     row = {k: out[k] for k in ("ratio", "basic_rmse", "additional_rmse", "basic_success",
                                "novel_success")}  # fmt: skip
-    return {**row, "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0}
+    return {**row, **clock}
 
 
 def sweep_tasks(scale: str, seed: int) -> list[dict]:
