@@ -328,11 +328,8 @@ def teaching_data(
         ``object_xy`` (N, 2) the nominal positions; ``q`` (N, T + 1, 10) head and arm joints
         [rad]; ``obj_pos`` (N, T + 1, 3); ``reached`` (N,) the goal index judged in the world.
     """
-    if object_xy is None:
-        _, xy = object_positions("tani2008_exp1", positions)
-    else:
-        xy = np.asarray(object_xy, dtype=float).reshape(-1, 2)
-    xys = np.repeat(xy, repeats, axis=0)
+    labels = teaching_labels(goals, positions, repeats, object_xy)
+    xys = labels["object_xy"][: labels["object_xy"].shape[0] // len(goals)]
     n = xys.shape[0]
     seeds = config.spawn_seeds(seed, len(goals))
     parts = []
@@ -343,12 +340,26 @@ def teaching_data(
     ep_all = [p[0] for p in parts]
     return {
         "sense": np.concatenate([e.sensation for e in ep_all]),
-        "goal": np.repeat(np.arange(len(goals)), n),
-        "position": np.tile(np.repeat(np.arange(xy.shape[0]), repeats), len(goals)),
-        "object_xy": np.tile(xys, (len(goals), 1)),
+        **labels,
         "q": np.concatenate([np.concatenate([e.world["head"], e.world["q"]], -1) for e in ep_all]),
         "obj_pos": np.concatenate([e.world["obj_pos"] for e in ep_all]),
         "reached": np.concatenate([p[1] for p in parts]),
+    }
+
+
+def teaching_labels(goals=GOALS, positions=POSITIONS, repeats: int = 3, object_xy=None) -> dict:
+    """The labels of :func:`teaching_data`'s sequences, without running the tutor: ``goal`` (N,),
+    ``position`` (N,) and ``object_xy`` (N, 2), in its order (goal-major, then position, then
+    repetition). What a trained network's learned contexts are read with."""
+    if object_xy is None:
+        _, xy = object_positions("tani2008_exp1", positions)
+    else:
+        xy = np.asarray(object_xy, dtype=float).reshape(-1, 2)
+    xys = np.repeat(xy, repeats, axis=0)
+    return {
+        "goal": np.repeat(np.arange(len(goals)), xys.shape[0]),
+        "position": np.tile(np.repeat(np.arange(xy.shape[0]), repeats), len(goals)),
+        "object_xy": np.tile(xys, (len(goals), 1)),
     }
 
 
@@ -760,21 +771,14 @@ def network_tasks(scale: str, seed: int) -> list[dict]:
 def train_network(network: str, scale: str, seed: int) -> dict:
     """Train one network of :data:`NETWORKS` at ``scale`` (its teaching data from ``seed + 1``,
     its weights from ``seed``); ``{"params", "history", "seconds", "cpu_seconds"}``."""
-    import time
-
     if network not in NETWORKS:
         raise ValueError(f"network must be one of {list(NETWORKS)}, got {network!r}")
     epochs = EPOCHS[config.check_scale(scale)]
     n_goals, factor = NETWORKS[network]
-    t0, c0 = time.perf_counter(), time.process_time()
-    net, _, hist = _train_on(CAPACITY_GOALS[n_goals], epochs, seed=seed,
-                             tau=max(1.0, factor * TAU), progress=False, desc=network)  # fmt: skip
-    return {
-        "params": {k: v.copy() for k, v in net.params.items()},
-        "history": hist,
-        "seconds": time.perf_counter() - t0,
-        "cpu_seconds": time.process_time() - c0,
-    }
+    with config.clocked() as clock:
+        net, _, hist = _train_on(CAPACITY_GOALS[n_goals], epochs, seed=seed,
+                                 tau=max(1.0, factor * TAU), progress=False, desc=network)  # fmt: skip
+    return {"params": {k: v.copy() for k, v in net.params.items()}, "history": hist, **clock}
 
 
 def _network(out: dict, n_seq: int, tau: float):
@@ -1072,8 +1076,8 @@ def run(
         if n_goals == G:
             net_c, data_c = net, data
         else:
-            data_c = teaching_data(seed + 1, goals=goals)
-            net_c = _network(outs[f"{n_goals} goals"], len(data_c["sense"]), TAU)
+            data_c = teaching_labels(goals)  # the sweep's worker trained on the demonstrations
+            net_c = _network(outs[f"{n_goals} goals"], len(data_c["goal"]), TAU)
         ev = evaluate(
             net_c,
             goal_contexts(net_c, data_c["goal"], n_goals, data_c["position"] == 1),
