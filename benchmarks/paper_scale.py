@@ -193,6 +193,12 @@ def _tani2014_mtrnn():
     return m.sweep_task, m.sweep_tasks("paper", 0), "ratio"
 
 
+def _comparison():
+    from seqbook.experiments import comparison as m
+
+    return m.cell, m.cell_tasks("paper", 0), "model"
+
+
 #: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
 CACHE_SOURCES = {
     "tani2014_chaos": _tani2014_chaos,
@@ -200,6 +206,7 @@ CACHE_SOURCES = {
     "droniou2014": _droniou2014,
     "tani2008_goals": _tani2008_goals,
     "tani2014_mtrnn": _tani2014_mtrnn,
+    "comparison": _comparison,
 }
 
 

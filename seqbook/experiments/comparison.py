@@ -169,7 +169,15 @@ def _task(name: str) -> benchmarks.BenchmarkTask:
 
 def cell(model: str, task: str, scale: str, seed: int) -> dict:
     """Every measure of one (model, task) cell; a dict of numbers, lists and strings, plus the
-    generated paths (``"paths"``, (n_seq, T, d)) for the figures."""
+    generated paths (``"paths"``, (n_seq, T, d)) for the figures, and the cell's own ``seconds``
+    (wall) and ``cpu_seconds`` (what ``benchmarks/paper_scale.py`` reads from a paper run's
+    cache). One task of :func:`run`'s sweep."""
+    with config.clocked() as clock:
+        out = _measure(model, task, scale, seed)
+    return {**out, **clock}
+
+
+def _measure(model: str, task: str, scale: str, seed: int) -> dict:
     cfg = settings(scale)
     t = _task(task)
     rng = config.rng(seed)
@@ -243,6 +251,14 @@ def cell_seeds(seed: int = 0) -> dict[tuple[str, str], int]:
     return dict(zip(cells, config.spawn_seeds(seed, len(cells))))
 
 
+def cell_tasks(scale: str, seed: int = 0) -> list[dict]:
+    """The sweep's tasks of :func:`run` at ``scale``, one :func:`cell` call per (model, task) in
+    table order (what a ``cache_dir`` holds)."""
+    scale = config.check_scale(scale)
+    return [{"model": m, "task": t, "scale": scale, "seed": s}
+            for (m, t), s in cell_seeds(seed).items()]  # fmt: skip
+
+
 def run_task(task: str, scale: str = "book", seed: int = 0) -> dict:
     """The metrics of one task's column for every model, as :func:`run` measures them (the
     same seeds), without the other tasks: ``{"<measure>[model][task]": value}``."""
@@ -271,9 +287,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
     from seqbook.parallel import sweep
 
     cfg = settings(scale)
-    cells = [(m, t) for t in TASK_NAMES for m in MODEL_NAMES]
-    seeds = config.spawn_seeds(seed, len(cells))
-    tasks = [{"model": m, "task": t, "scale": scale, "seed": s} for (m, t), s in zip(cells, seeds)]
+    tasks = cell_tasks(scale, seed)
+    cells = [(t["model"], t["task"]) for t in tasks]
     outs = sweep(
         cell, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir, progress=progress,
         desc="comparison",
