@@ -193,6 +193,12 @@ def _tani2014_mtrnn():
     return m.sweep_task, m.sweep_tasks("paper", 0), "ratio"
 
 
+def _tani2014_language():
+    from seqbook.experiments import tani2014_language as m
+
+    return m.train_condition, m.condition_tasks("paper", 0), "condition"
+
+
 def _comparison():
     from seqbook.experiments import comparison as m
 
@@ -206,6 +212,7 @@ CACHE_SOURCES = {
     "droniou2014": _droniou2014,
     "tani2008_goals": _tani2008_goals,
     "tani2014_mtrnn": _tani2014_mtrnn,
+    "tani2014_language": _tani2014_language,
     "comparison": _comparison,
 }
 

@@ -267,6 +267,22 @@ def test_the_mtrnn_ratio_sweep_is_a_cache_source_with_the_runs_tasks():
     assert tasks == m.sweep_tasks("paper", 0) and {t["scale"] for t in tasks} == {"paper"}
 
 
+@pytest.mark.parametrize(
+    ("name", "fn", "tasks", "group", "n"),
+    [
+        ("tani2014_language", "train_condition", "condition_tasks", "condition", 4),
+        ("comparison", "cell", "cell_tasks", "model", 42),
+    ],
+)
+def test_the_other_sweeps_are_cache_sources_with_the_runs_tasks(name, fn, tasks, group, n):
+    import importlib
+
+    m = importlib.import_module(f"seqbook.experiments.{name}")
+    got_fn, got, key = paper_scale.CACHE_SOURCES[name]()
+    assert got_fn is getattr(m, fn) and key == group and len(got) == n
+    assert got == getattr(m, tasks)("paper", 0) and {t["scale"] for t in got} == {"paper"}
+
+
 def test_paper_rows_are_stored_and_a_partial_run_keeps_the_others(tmp_path, monkeypatch):
     results = tmp_path / "paper_times.json"
     calls = []

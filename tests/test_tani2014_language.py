@@ -158,3 +158,21 @@ def test_the_claims_follow_their_criteria():
         got = _claims("paper", **over)
         assert not got[cid], cid
         assert all(v for k, v in got.items() if k != cid), (cid, got)
+
+
+def test_the_trainings_are_one_sweep_that_resumes_from_its_cache(quick, tmp_path):
+    """The sweep path (a cache) gives the in-process run's result bit for bit, the paper scale
+    sweeps all four conditions, and a second run loads the finished training."""
+    assert [t["condition"] for t in E.condition_tasks("paper", 0)] == list(E.CONDITIONS)
+    assert [t["condition"] for t in E.condition_tasks("book", 3)] == ["set 0"]
+    with pytest.raises(ValueError, match="condition must be one of"):
+        E.train_condition("set 9", "quick", 0)
+    swept = E.run("quick", seed=0, progress=False, cache_dir=tmp_path)
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    for k in ("history", "pb_recognised", "pb_behaviour", "success", "poses"):
+        np.testing.assert_array_equal(swept.arrays[k], quick.arrays[k])
+    assert swept.metrics == quick.metrics
+    again = E.run("quick", seed=0, progress=False, cache_dir=tmp_path)
+    # loaded, not retrained: the training's own clock is the stored one
+    assert again.arrays["train_cpu_seconds"][0] == swept.arrays["train_cpu_seconds"][0]
+    assert again.metrics == quick.metrics

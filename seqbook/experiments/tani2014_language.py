@@ -420,22 +420,77 @@ def pb_grid(pb: np.ndarray, seed: int, sentences=lang.SENTENCES) -> dict:
 # ---------------------------------------------------------------------------------------------
 # one condition, and the whole experiment
 # ---------------------------------------------------------------------------------------------
-def condition(demos, unbound, s: dict, seed: int, bar=None) -> dict:
-    """Train with ``unbound`` held out, recognise all 18 sentences, act them out in the world
-    (training and recognition under one BLAS thread: ``config.one_blas_thread``)."""
+#: the trainings of :func:`run`, each one task of its sweep: name -> the sentences left unbound.
+#: ``book`` and ``quick`` train the first; ``paper`` all four (the three held-out sets of
+#: ``tasks.language.HELDOUT_SETS``, and 8 sentences removed).
+CONDITIONS: dict[str, tuple[str, ...]] = {
+    "set 0": lang.HELDOUT_SETS[0],
+    "set 1": lang.HELDOUT_SETS[1],
+    "set 2": lang.HELDOUT_SETS[2],
+    "8 removed": lang.REMOVED_8,
+}
+
+
+def condition_tasks(scale: str, seed: int) -> list[dict]:
+    """The sweep's tasks at ``scale``: one :func:`train_condition` call per condition of
+    :data:`CONDITIONS` that the scale trains (what a ``cache_dir`` holds)."""
+    scale = config.check_scale(scale)
+    names = list(CONDITIONS) if scale == "paper" else ["set 0"]
+    return [dict(condition=c, scale=scale, seed=int(seed)) for c in names]
+
+
+def train_condition(condition: str, scale: str, seed: int, *, progress=False) -> dict:
+    """Train both modules of one condition of :data:`CONDITIONS` at ``scale`` and recognise the
+    18 sentences (one task of :func:`run`'s sweep; the demonstrations from ``seed``).
+
+    Returns ``{"language", "behaviour"}`` (each ``{"arrays", "meta"}``, the module's checkpoint),
+    ``"history"``, ``"bound"``, ``"pb"`` (the recognised PBs, (18, 6)), and the task's own
+    ``"seconds"`` and ``"cpu_seconds"`` (:func:`seqbook.config.clocked`). ``progress``: an epoch
+    bar on stderr (``True``) or a tqdm bar to advance (only for a run in this process; a sweep
+    never passes it).
+    """
+    if condition not in CONDITIONS:
+        raise ValueError(f"condition must be one of {list(CONDITIONS)}, got {condition!r}")
+    s = _settings(config.check_scale(scale))
+    with config.clocked() as clock:
+        demos = demonstrations(s["n_demo"], seed, s["n_steps"])
+        out = _train_condition(demos, condition, s, seed, progress)
+    return {**out, **clock}
+
+
+def _train_condition(demos, condition: str, s: dict, seed: int, progress) -> dict:
+    """:func:`train_condition` on demonstrations already made (training and recognition under one
+    BLAS thread: ``config.one_blas_thread``)."""
     with config.one_blas_thread():
         ling, beh, hist, bound = train(
-            demos, unbound, s["schedule"], seed=seed, progress=bar if bar is not None else False
+            demos, CONDITIONS[condition], s["schedule"], seed=seed, progress=progress
         )
         pb = recognise(ling, lang.SENTENCES, s["rec_iter"])
+    (la, lm), (ba, bm) = ling.to_checkpoint(), beh.to_checkpoint()
+    return {
+        "language": {"arrays": la, "meta": lm},
+        "behaviour": {"arrays": ba, "meta": bm},
+        "history": hist,
+        "bound": list(bound),
+        "pb": pb,
+    }
+
+
+def condition(demos, out: dict, condition: str, s: dict, seed: int) -> dict:
+    """One trained condition (:func:`train_condition`'s ``out``) acted out in the world: each
+    recognised sentence's PB drives the behavioural module in closed loop."""
+    ling = nn.RNNPB.from_checkpoint(out["language"]["arrays"], out["language"]["meta"])
+    beh = nn.RNNPB.from_checkpoint(out["behaviour"]["arrays"], out["behaviour"]["meta"])
+    pb = np.asarray(out["pb"])
     band = arm_prediction_rmse(beh, demos) if ARM_DEADBAND == "measured" else float(ARM_DEADBAND)
     ep, ok = act(beh, pb, lang.SENTENCES, s["n_steps"], config.rng(seed + 1000), band)
+    unbound = CONDITIONS[condition]
     is_unbound = np.array([x in unbound for x in lang.SENTENCES])
     return {
         "ling": ling,
         "beh": beh,
-        "history": hist,
-        "bound": bound,
+        "history": np.asarray(out["history"]),
+        "bound": list(out["bound"]),
         "pb": pb,
         "episode": ep,
         "success": ok,
@@ -455,24 +510,53 @@ def _settings(scale: str) -> dict:
     )  # fmt: skip
 
 
-def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+def run(
+    scale: str = "book",
+    seed: int = 0,
+    progress: bool = True,
+    *,
+    jobs: int = 1,
+    scheduler=None,
+    cache_dir=None,
+) -> Result:
     """All measurements of chapter 09 at ``scale`` (see the module docstring).
 
     ``quick`` runs every code path with tiny budgets; ``book`` trains 6000 epochs from 3
     demonstrations of each sentence; ``paper`` trains the published 50 000 and adds the three
-    held-out sets and the 8-removed condition (5 trainings: hours).
+    held-out sets and the 8-removed condition (4 trainings: hours).
+
+    The trainings (:func:`condition_tasks`) are one :func:`seqbook.parallel.sweep` of
+    :func:`train_condition` (``jobs`` processes, or a Dask ``scheduler``; ``cache_dir`` keeps
+    every finished training, so an interrupted ``paper`` run resumes from the command line). With
+    one job, no scheduler and no cache they run in this process under an epoch bar. Acting in
+    the world follows, in this process. The result does not depend on ``jobs``.
     """
     scale = config.check_scale(scale)
     s = _settings(scale)
-    epochs = sum(e for e, _ in s["schedule"])
-    n_cond = 1 + (3 if scale == "paper" else 0)  # set 0 once; sets 1, 2 and 8 removed at paper
-    bar = None
-    if progress:
-        from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
-
-        bar = tqdm(total=n_cond * epochs, desc="tani2014_language", unit="epoch", mininterval=1.0)
+    tasks = condition_tasks(scale, seed)
     demos = demonstrations(s["n_demo"], seed, s["n_steps"])
-    main = condition(demos, lang.HELDOUT_SETS[0], s, seed, bar)
+    if jobs == 1 and scheduler is None and cache_dir is None:
+        bar = None
+        if progress:
+            from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
+
+            epochs = len(tasks) * sum(e for e, _ in s["schedule"])
+            bar = tqdm(total=epochs, desc="tani2014_language", unit="epoch", mininterval=1.0)
+        trained = []
+        for t in tasks:
+            with config.clocked() as clock:
+                out = _train_condition(demos, t["condition"], s, seed, bar if bar else False)
+            trained.append({**out, **clock})
+        if bar is not None:
+            bar.close()
+    else:
+        from seqbook.parallel import sweep
+
+        trained = sweep(train_condition, tasks, n_jobs=jobs, scheduler=scheduler,
+                        cache_dir=cache_dir, progress=progress,
+                        desc="tani2014_language: training")  # fmt: skip
+    outs = {t["condition"]: o for t, o in zip(tasks, trained, strict=True)}
+    main = condition(demos, outs["set 0"], "set 0", s, seed)
     res = Result()
     m = res.metrics
     hist = main["history"]
@@ -489,14 +573,12 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     m["success_unbound_when_8_removed"] = None
     if scale == "paper":
         sets = [int(ok[unb].sum())]
-        for k in (1, 2):
-            c = condition(demos, lang.HELDOUT_SETS[k], s, seed, bar)
+        for name in ("set 1", "set 2"):
+            c = condition(demos, outs[name], name, s, seed)
             sets.append(int(c["success"][c["unbound"]].sum()))
         m["heldout_sets"] = sets
-        c8 = condition(demos, lang.REMOVED_8, s, seed, bar)
+        c8 = condition(demos, outs["8 removed"], "8 removed", s, seed)
         m["success_unbound_when_8_removed"] = int(c8["success"][c8["unbound"]].sum())
-    if bar is not None:
-        bar.close()
 
     # generation from the behaviour module's own learned PBs (the module alone, no language)
     _, ok_learned = act(
@@ -530,6 +612,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         events=np.array([{k: sorted(v) for k, v in e.items() if isinstance(v, set)}
                          for e in ep.final], dtype=object),
     )  # fmt: skip
+    res.arrays["train_seconds"] = np.array([o["seconds"] for o in trained])
+    res.arrays["train_cpu_seconds"] = np.array([o["cpu_seconds"] for o in trained])
     res.models = {"language": main["ling"], "behaviour": main["beh"]}
     res.bound = main["bound"]
     _add_claims(res, scale)
