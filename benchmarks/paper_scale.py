@@ -193,6 +193,12 @@ def _tani2014_mtrnn():
     return m.sweep_task, m.sweep_tasks("paper", 0), "ratio"
 
 
+def _tani2008_experts():
+    from seqbook.experiments import tani2008_experts as m
+
+    return m.train_model, m.training_tasks("paper", 0), "training"
+
+
 def _tani2014_language():
     from seqbook.experiments import tani2014_language as m
 
@@ -212,6 +218,7 @@ CACHE_SOURCES = {
     "droniou2014": _droniou2014,
     "tani2008_goals": _tani2008_goals,
     "tani2014_mtrnn": _tani2014_mtrnn,
+    "tani2008_experts": _tani2008_experts,
     "tani2014_language": _tani2014_language,
     "comparison": _comparison,
 }

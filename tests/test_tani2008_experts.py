@@ -184,3 +184,23 @@ def test_one_step_hand_errors_compare_with_staying_put(tutor_runs):
     assert np.isclose(out["copy"], copy) and copy > 0.001
     assert out["best_expert"] <= out["gated"] + 1e-12
     assert out["gated"] > out["copy"]  # an untrained network predicts worse than staying put
+
+
+def test_the_trainings_are_one_sweep_whose_result_does_not_depend_on_workers(result, tmp_path):
+    """Two loky workers and a cache give the in-process run's result bit for bit; a second run
+    over the cache loads the five trainings instead of training them again."""
+    tasks = E.training_tasks("paper", 0)
+    assert [t["training"] for t in tasks] == list(E.TRAININGS) and len(tasks) == 5
+    with pytest.raises(ValueError, match="training must be one of"):
+        E.train_model("online", "quick", 0)
+    swept = E.run("quick", seed=0, progress=False, jobs=2, cache_dir=tmp_path)
+    assert len(list(tmp_path.glob("*.npz"))) == len(E.TRAININGS)
+    for k in ("history_low", "history_high", "final_gates", "final_q", "batch_ok", "net_code0"):
+        np.testing.assert_array_equal(swept.arrays[k], result.arrays[k])
+    drop = {"seconds"}
+    same = {k: v for k, v in swept.metrics.items() if k not in drop}
+    assert same == {k: v for k, v in result.metrics.items() if k not in drop}
+    again = E.run("quick", seed=0, progress=False, cache_dir=tmp_path)
+    np.testing.assert_array_equal(  # loaded: the trainings' own clocks are the stored ones
+        again.arrays["train_cpu_seconds"], swept.arrays["train_cpu_seconds"]
+    )

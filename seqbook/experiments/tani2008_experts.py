@@ -602,14 +602,98 @@ def _add_claims(res: Result) -> None:
     )
 
 
-def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+# ---------------------------------------------------------------------------------------------
+# the trainings, one sweep
+# ---------------------------------------------------------------------------------------------
+#: the trainings of :func:`run`, each one task of its sweep: the developmental scheme (three
+#: sessions), the batch baseline, and one network per σ² of :data:`SIGMA_SWEEP`
+TRAININGS: tuple[str, ...] = ("developmental", "batch") + tuple(
+    f"sigma2={s2:g}" for s2 in SIGMA_SWEEP
+)
+
+
+def training_tasks(scale: str, seed: int) -> list[dict]:
+    """The sweep's tasks at ``scale``: one :func:`train_model` call per training of
+    :data:`TRAININGS` (what a ``cache_dir`` holds)."""
+    scale = config.check_scale(scale)
+    return [dict(training=name, scale=scale, seed=int(seed)) for name in TRAININGS]
+
+
+def train_model(training: str, scale: str, seed: int, *, progress: bool = False) -> dict:
+    """One training of :data:`TRAININGS` at ``scale`` (one task of :func:`run`'s sweep).
+
+    ``"developmental"``: the three tutoring sessions, each re-learned from the previous weights;
+    ``"batch"``: a fresh network on the session-1 data with the same total epochs;
+    ``"sigma2=…"``: a fresh network with that σ² on the session-1 data (the sweep's epochs).
+
+    Returns ``{"checkpoints", "histories", "teach", "seconds", "cpu_seconds"}``: the model's
+    checkpoint (``{"arrays", "meta"}``) and loss histories after each session (one for the
+    others), the sessions' teaching data (the developmental training only), and the task's own
+    clocks (:func:`seqbook.config.clocked`). ``progress`` shows the epoch bars (only for a run in
+    this process; a sweep never passes it).
+    """
+    if training not in TRAININGS:
+        raise ValueError(f"training must be one of {list(TRAININGS)}, got {training!r}")
+    S = SCALES[config.check_scale(scale)]
+    T = S["T"]
+    session_seeds = config.spawn_seeds(seed + 1, 3)
+    checkpoints, histories, teach = [], [], []
+
+    def keep(model, h):
+        arrays, meta = model.to_checkpoint()
+        checkpoints.append({"arrays": arrays, "meta": meta})
+        histories.append(h)
+
+    with config.clocked() as clock:
+        if training == "developmental":
+            model = make_model(seed)
+            for k in range(3):
+                data = teaching_session(None if k == 0 else model, session_seeds[k], T=T)
+                teach.append(data)
+                h = train_levels(model, data["sense"], data["task"], S["low"][k], S["high"][k],
+                                 lr_low=LR_LOW[k], progress=progress, desc=f"session {k + 1}")  # fmt: skip
+                keep(model, h)
+        else:
+            data = teaching_session(None, session_seeds[0], T=T)
+            if training == "batch":
+                model, epochs, desc = make_model(seed), (sum(S["low"]), sum(S["high"])), "batch"
+            else:
+                s2 = SIGMA_SWEEP[TRAININGS.index(training) - 2]
+                model, epochs, desc = make_model(seed, sigma2=s2), S["sweep"], f"σ²={s2:g}"
+            keep(model, train_levels(model, data["sense"], data["task"], *epochs,
+                                     progress=progress, desc=desc))  # fmt: skip
+    return {"checkpoints": checkpoints, "histories": histories, "teach": teach, **clock}
+
+
+def _model(checkpoint: dict) -> ExpertHierarchy:
+    return ExpertHierarchy.from_checkpoint(checkpoint["arrays"], checkpoint["meta"])
+
+
+def run(
+    scale: str = "book",
+    seed: int = 0,
+    progress: bool = True,
+    *,
+    jobs: int = 1,
+    scheduler=None,
+    cache_dir=None,
+) -> Result:
     """Developmental tutoring in 3 sessions vs one batch training; analyses; claims.
+
+    The five trainings (:data:`TRAININGS`) are one :func:`seqbook.parallel.sweep` of
+    :func:`train_model` (``jobs`` processes, or a Dask ``scheduler``; ``cache_dir`` keeps every
+    finished training, so an interrupted ``paper`` run resumes from the command line). With one
+    job, no scheduler and no cache they run in this process under their epoch bars. Everything
+    after (every judgement in the world) runs in this process; the result does not depend on
+    ``jobs``.
 
     Parameters
     ----------
     scale : {"quick", "book", "paper"}
     seed : int
     progress : bool
+    jobs, scheduler, cache_dir
+        See :func:`seqbook.parallel.sweep`.
 
     Returns
     -------
@@ -619,31 +703,31 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     S = SCALES[scale]
     T = S["T"]
     t0 = time.perf_counter()
-    session_seeds = config.spawn_seeds(seed + 1, 3)
-    model = make_model(seed)
+    tasks = training_tasks(scale, seed)
+    if jobs == 1 and scheduler is None and cache_dir is None:
+        trained = [train_model(**t, progress=progress) for t in tasks]
+    else:
+        from seqbook.parallel import sweep
+
+        trained = sweep(train_model, tasks, n_jobs=jobs, scheduler=scheduler,
+                        cache_dir=cache_dir, progress=progress,
+                        desc="tani2008_experts: training")  # fmt: skip
+    outs = dict(zip(TRAININGS, trained, strict=True))
     res = Result()
     A = res.arrays
     session_success, blended_success, histories = [], [], []
     vel_teach, vel_robot, teach_data = [], [], []
     eval_rng = config.rng(seed + 2)
+    dev = outs["developmental"]
     for k in range(3):
-        data = teaching_session(None if k == 0 else model, session_seeds[k], T=T)
+        data = dev["teach"][k]
         teach_data.append(data)
         if k > 0:
             blended_success.append(
                 [float(data["success"][data["task"] == i].mean()) for i in range(len(TASKS))]
             )
-        h = train_levels(
-            model,
-            data["sense"],
-            data["task"],
-            S["low"][k],
-            S["high"][k],
-            lr_low=LR_LOW[k],
-            progress=progress,
-            desc=f"session {k + 1}",
-        )
-        histories.append(h)
+        histories.append(dev["histories"][k])
+        model = _model(dev["checkpoints"][k])
         ev = evaluate(model, TRAIN_POSITIONS, eval_rng, T=T)
         session_success.append(ev["success"].tolist())
         # the velocity profiles of task 1 at position 0 (Fig. 13): teaching and generated
@@ -663,16 +747,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     purity = primitive_purity(post["gates"], d3["labels"], d3["task"])
 
     # the baseline: a fresh network, session-1 data only, the same total epochs
-    base = make_model(seed)
-    train_levels(
-        base,
-        teach_data[0]["sense"],
-        teach_data[0]["task"],
-        sum(S["low"]),
-        sum(S["high"]),
-        progress=progress,
-        desc="batch",
-    )
+    base = _model(outs["batch"]["checkpoints"][0])
     batch = evaluate(base, TRAIN_POSITIONS, eval_rng, trials=S["test_trials"], T=T)
 
     # pantomime and frozen vision (task 2)
@@ -681,17 +756,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
 
     # the σ² sweep (batch training on session-1 data, our addition)
     sweep = []
-    for s2 in SIGMA_SWEEP:
-        m = make_model(seed, sigma2=s2)
-        train_levels(
-            m,
-            teach_data[0]["sense"],
-            teach_data[0]["task"],
-            S["sweep"][0],
-            S["sweep"][1],
-            progress=progress,
-            desc=f"σ²={s2:g}",
-        )
+    for s2, name in zip(SIGMA_SWEEP, TRAININGS[2:], strict=True):
+        m = _model(outs[name]["checkpoints"][0])
         g = m.lower.errors(teach_data[0]["sense"])["gates"]
         ev = evaluate(m, TRAIN_POSITIONS, eval_rng, T=T)
         sweep.append(
@@ -717,6 +783,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         sigma2=SIGMA2,
         seconds=round(time.perf_counter() - t0, 1),
     )
+    A["train_seconds"] = np.array([outs[k]["seconds"] for k in TRAININGS])
+    A["train_cpu_seconds"] = np.array([outs[k]["cpu_seconds"] for k in TRAININGS])
     # arrays for the figures
     n_pos = len(TRAIN_POSITIONS) * S["test_trials"]
     i2 = n_pos + 2 * S["test_trials"]  # task 2 at position 2 (its first trial)
