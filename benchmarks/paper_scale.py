@@ -22,8 +22,9 @@ tasks in ``DIR`` (the ``seqbook.parallel.sweep`` cache of that experiment's pape
 0, read through ``seqbook.parallel``: ``.npz`` + JSON, checksums verified, never unpickled) give the
 measured fraction: their per-task seconds, averaged, times the protocol's number of tasks is the
 1-worker figure, divided by the measured sweep scaling on 2 cores. The per-task seconds are the
-``cpu_seconds`` a task records itself when every finished task does (``tani2008_goals.
-train_network``: its worker's CPU time, about the time on a quiet core whatever the load), else its
+``cpu_seconds`` a task records itself when every finished task does (``seqbook.config.clocked``, as
+in ``tani2008_goals``, ``tani2008_experts``, ``tani2014_language``, ``tani2014_mtrnn`` and
+``comparison``: its worker's CPU time, about the time on a quiet core whatever the load), else its
 ``seconds`` (``tani2014_chaos.network_run``, ``droniou2014.train_network``); otherwise the
 sweep's own progress bar, given with ``--bars NAME=FILE[,FILE...]`` (the stderr of the ``reproduce``
 run): with 1 worker the time between two completions is one task's. The recorded ``seconds`` and
