@@ -164,65 +164,32 @@ def run_one(name: str, jobs: int | None, budget: float) -> dict:
 # a running paper sweep: project from its cache
 
 
-def _tani2014_chaos():
-    from seqbook.experiments import tani2014_chaos as m
+def _source(name: str, fn: str, group: str, tasks: str = "", tasks_of=None):
+    """A loader of experiment ``name``'s paper sweep: ``() -> (fn, tasks, group)``, the tasks
+    from ``module.<tasks>("paper", 0)`` (or ``tasks_of(module)``); imported only when read."""
 
-    return m.network_run, m._tasks(m.settings("paper"), 0), "analyse"
+    def load():
+        import importlib
 
+        m = importlib.import_module(f"seqbook.experiments.{name}")
+        return getattr(m, fn), (tasks_of(m) if tasks_of else getattr(m, tasks)("paper", 0)), group
 
-def _paine2005_evolution():
-    from seqbook.experiments import paine2005_evolution as m
-
-    return m.evolve_run, m.run_tasks("paper", 0), "network"
-
-
-def _droniou2014():
-    from seqbook.experiments import droniou2014 as m
-
-    return m.train_network, m.network_tasks("paper", 0), "kind"
-
-
-def _tani2008_goals():
-    from seqbook.experiments import tani2008_goals as m
-
-    return m.train_network, m.network_tasks("paper", 0), "network"
-
-
-def _tani2014_mtrnn():
-    from seqbook.experiments import tani2014_mtrnn as m
-
-    return m.sweep_task, m.sweep_tasks("paper", 0), "ratio"
-
-
-def _tani2008_experts():
-    from seqbook.experiments import tani2008_experts as m
-
-    return m.train_model, m.training_tasks("paper", 0), "training"
-
-
-def _tani2014_language():
-    from seqbook.experiments import tani2014_language as m
-
-    return m.train_condition, m.condition_tasks("paper", 0), "condition"
-
-
-def _comparison():
-    from seqbook.experiments import comparison as m
-
-    return m.cell, m.cell_tasks("paper", 0), "model"
+    return load
 
 
 #: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
 CACHE_SOURCES = {
-    "tani2014_chaos": _tani2014_chaos,
-    "paine2005_evolution": _paine2005_evolution,
-    "droniou2014": _droniou2014,
-    "tani2008_goals": _tani2008_goals,
-    "tani2014_mtrnn": _tani2014_mtrnn,
-    "tani2008_experts": _tani2008_experts,
-    "tani2014_language": _tani2014_language,
-    "comparison": _comparison,
-}
+    "tani2014_chaos": _source("tani2014_chaos", "network_run", "analyse",
+                              tasks_of=lambda m: m._tasks(m.settings("paper"), 0)),
+    "paine2005_evolution": _source("paine2005_evolution", "evolve_run", "network", "run_tasks"),
+    "droniou2014": _source("droniou2014", "train_network", "kind", "network_tasks"),
+    "tani2008_goals": _source("tani2008_goals", "train_network", "network", "network_tasks"),
+    "tani2008_experts": _source("tani2008_experts", "train_model", "training", "training_tasks"),
+    "tani2014_language": _source("tani2014_language", "train_condition", "condition",
+                                 "condition_tasks"),
+    "tani2014_mtrnn": _source("tani2014_mtrnn", "sweep_task", "ratio", "sweep_tasks"),
+    "comparison": _source("comparison", "cell", "model", "cell_tasks"),
+}  # fmt: skip
 
 
 def read_cache(fn, tasks: list[dict], cache_dir: Path) -> dict:
