@@ -179,6 +179,7 @@ def _source(name: str, fn: str, group: str, tasks: str = "", tasks_of=None):
 
 #: experiment -> () -> (the sweep's task function, the paper protocol's tasks, a grouping key)
 CACHE_SOURCES = {
+    "bptt_basics": _source("bptt_basics", "train_task", "kind", "sweep_tasks"),
     "tani2014_chaos": _source("tani2014_chaos", "network_run", "analyse",
                               tasks_of=lambda m: m._tasks(m.settings("paper"), 0)),
     "paine2005_evolution": _source("paine2005_evolution", "evolve_run", "network", "run_tasks"),

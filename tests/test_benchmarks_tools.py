@@ -272,6 +272,7 @@ def test_the_mtrnn_ratio_sweep_is_a_cache_source_with_the_runs_tasks():
     [
         ("tani2014_language", "train_condition", "condition_tasks", "condition", 4),
         ("tani2008_experts", "train_model", "training_tasks", "training", 5),
+        ("bptt_basics", "train_task", "sweep_tasks", "kind", 27),
         ("comparison", "cell", "cell_tasks", "model", 42),
     ],
 )

@@ -210,3 +210,26 @@ def test_rnn_figures_draw_and_refuse_bad_shapes():
     with pytest.raises(ValueError, match="target"):
         rv.trajectory_2d(axes[0], np.zeros(5))
     plt.close(fig)
+
+
+def test_the_trainings_are_one_resumable_sweep_whose_result_does_not_depend_on_workers(
+    quick, tmp_path
+):
+    """Two loky workers and a cache give the in-process run's result bit for bit (the loop pairs
+    and every lag cell are their own tasks), and a second run loads them."""
+    tasks = bb.sweep_tasks("paper", 0)
+    assert [t["kind"] for t in tasks].count("pair") == 6 and len(tasks) == 6 + 3 * 7
+    with pytest.raises(ValueError, match="kind must be"):
+        bb.train_task("decay", "quick", 0)
+    with pytest.raises(ValueError, match="needs tau and lag"):
+        bb.train_task("lag", "quick", 0)
+    one = quick
+    two = bb.run("quick", seed=0, progress=False, jobs=2, cache_dir=tmp_path)
+    assert len(list(tmp_path.glob("*.npz"))) == len(bb.sweep_tasks("quick", 0))
+    assert two.metrics == one.metrics
+    for k in ("lag_nmse", "history_open", "generated_closed", "c0_recognised"):
+        np.testing.assert_array_equal(two.arrays[k], one.arrays[k])
+    again = bb.run("quick", seed=0, progress=False, cache_dir=tmp_path)
+    np.testing.assert_array_equal(
+        again.arrays["train_cpu_seconds"], two.arrays["train_cpu_seconds"]
+    )

@@ -313,31 +313,120 @@ def _loop_pair(seqs: np.ndarray, epochs: int, seed: int, progress=False) -> dict
     return out
 
 
-def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
+# ----------------------------------------------------------------------------- the sweep
+def _sizes(scale: str) -> dict:
+    """The sizes of :func:`run` at ``scale`` (the seeds of the lag sweep relative to ``seed``)."""
+    scale = config.check_scale(scale)
+    epochs_is, rec_iters = config.by_scale((500, 150), (2000, 300), (5000, 600), scale)
+    return {
+        "epochs_is": epochs_is,
+        "rec_iters": rec_iters,
+        "n_loop_seeds": config.by_scale(1, 4, 6, scale),
+        "lags": config.by_scale(
+            [5, 20], [5, 10, 20, 40, 80, 160], [5, 10, 20, 40, 80, 160, 320], scale
+        ),  # fmt: skip
+        "taus_lag": config.by_scale([1.0, 4.0], [1.0, 4.0, 10.0], [1.0, 4.0, 10.0], scale),
+        # six seeds at book scale: with three, round-off-level changes flipped the verdict
+        "n_seeds_lag": config.by_scale(1, 6, 10, scale),
+        "epochs_lag": config.by_scale(60, 500, 1000, scale),
+        "k_max": config.by_scale(40, 100, 200, scale),
+    }
+
+
+def loop_pair_task(scale: str, seed: int) -> dict:
+    """One task of :func:`run`'s sweep: the open- and the closed-loop initial-state network
+    trained from ``seed`` at ``scale``; for each, the checkpoint (``{"arrays", "meta"}``), the
+    loss history and the closed- and open-loop RMSE per sequence, and the task's own
+    ``seconds`` and ``cpu_seconds`` (:func:`seqbook.config.clocked`)."""
+    sz = _sizes(scale)
+    with config.clocked() as clock, config.one_blas_thread():
+        pair = _loop_pair(sequences(60), sz["epochs_is"], int(seed))
+    out = {}
+    for name, p in pair.items():
+        arrays, meta = p.pop("net").to_checkpoint()
+        out[name] = {"arrays": arrays, "meta": meta, **p}
+    return {**out, **clock}
+
+
+def lag_task(tau: float, lag: int, scale: str, seed: int, *, progress=False) -> dict:
+    """One task of :func:`run`'s sweep: the lag-sweep cell (``tau``, ``lag``) over the sweep's
+    seeds (``seed``, ``seed + 1``, …); ``{"nmse": (n_seeds,), "seconds", "cpu_seconds"}``.
+    ``progress``: a tqdm bar advanced per network (only for a run in this process)."""
+    sz = _sizes(scale)
+    seeds = list(range(int(seed), int(seed) + sz["n_seeds_lag"]))
+    with config.clocked() as clock, config.one_blas_thread():
+        nmse = lag_sweep([int(lag)], [float(tau)], seeds, sz["epochs_lag"], progress=progress)
+    return {"nmse": nmse[0, 0], **clock}
+
+
+def sweep_tasks(scale: str, seed: int) -> list[dict]:
+    """The sweep's tasks at ``scale``, each the keywords of one :func:`train_task` call: first
+    one ``kind="pair"`` task per loop seed, then one ``kind="lag"`` task per τ and lag (τ-major);
+    what a ``cache_dir`` holds."""
+    scale = config.check_scale(scale)
+    sz = _sizes(scale)
+    pairs = [dict(kind="pair", scale=scale, seed=int(seed) + k) for k in range(sz["n_loop_seeds"])]
+    lags = [dict(kind="lag", tau=float(t), lag=int(g), scale=scale, seed=int(seed))
+            for t in sz["taus_lag"] for g in sz["lags"]]  # fmt: skip
+    return pairs + lags
+
+
+def train_task(kind: str, scale: str, seed: int, tau=None, lag=None, *, progress=False) -> dict:
+    """The sweep's task function: :func:`loop_pair_task` (``kind="pair"``) or :func:`lag_task`
+    (``kind="lag"``, with ``tau`` and ``lag``), so that one sweep (one cache) holds both."""
+    if kind == "pair":
+        return loop_pair_task(scale, seed)
+    if kind == "lag":
+        if tau is None or lag is None:
+            raise ValueError("a 'lag' task needs tau and lag")
+        return lag_task(tau, lag, scale, seed, progress=progress)
+    raise ValueError(f"kind must be 'pair' or 'lag', got {kind!r}")
+
+
+def _pair_nets(out: dict) -> dict:
+    """:func:`loop_pair_task`'s result with each network rebuilt from its checkpoint."""
+    return {name: {**{k: v for k, v in out[name].items() if k not in ("arrays", "meta")},
+                   "net": CTRNN.from_checkpoint(out[name]["arrays"], out[name]["meta"])}
+            for name in ("open", "closed")}  # fmt: skip
+
+
+def run(
+    scale: str = "book",
+    seed: int = 0,
+    progress: bool = True,
+    *,
+    jobs: int = 1,
+    scheduler=None,
+    cache_dir=None,
+) -> Result:
     """All measurements of chapter 03 at ``scale``.
 
     Sizes (quick / book / paper): initial-state training 500 / 2000 / 5000 epochs, trained open-
     and closed-loop from 1 / 4 / 6 seeds; error decay over 40 / 100 / 200 steps; lag sweep over
     2 / 6 / 7 lags, 2 / 3 / 3 values of τ, 1 / 6 / 10 seeds, 60 / 500 / 1000 epochs.
+
+    The trainings (:func:`sweep_tasks`: one task per loop seed and one per cell of the lag
+    sweep) are one :func:`seqbook.parallel.sweep` (``jobs`` processes, or a Dask ``scheduler``;
+    ``cache_dir`` keeps every finished task, so an interrupted ``paper`` run resumes). With one
+    job, no scheduler and no cache they run in this process under one bar. The result does not
+    depend on ``jobs``.
     """
+    sz = _sizes(scale)
     scale = config.check_scale(scale)
-    epochs_is, rec_iters = config.by_scale((500, 150), (2000, 300), (5000, 600), scale)
-    n_loop_seeds = config.by_scale(1, 4, 6, scale)
-    lags = config.by_scale([5, 20], [5, 10, 20, 40, 80, 160], [5, 10, 20, 40, 80, 160, 320], scale)
-    taus_lag = config.by_scale([1.0, 4.0], [1.0, 4.0, 10.0], [1.0, 4.0, 10.0], scale)
-    # six seeds at book scale: with three, round-off-level changes flipped the verdict
-    seeds_lag = config.by_scale(
-        [seed], list(range(seed, seed + 6)), list(range(seed, seed + 10)), scale
-    )
-    epochs_lag = config.by_scale(60, 500, 1000, scale)
+    rec_iters = sz["rec_iters"]
+    n_loop_seeds = sz["n_loop_seeds"]
+    lags, taus_lag = sz["lags"], sz["taus_lag"]
+    seeds_lag = list(range(seed, seed + sz["n_seeds_lag"]))
     taus_decay = [1.0, 2.0, 5.0, 10.0, 20.0]
-    k_max = config.by_scale(40, 100, 200, scale)
+    k_max = sz["k_max"]
     res = Result()
     m = res.metrics
+    tasks = sweep_tasks(scale, seed)
+    in_process = jobs == 1 and scheduler is None and cache_dir is None
     # one bar for the whole run: 2 trainings per loop seed, the decay, one step per lag-sweep net
     n_tasks = 2 * n_loop_seeds + 1 + len(taus_lag) * len(lags) * len(seeds_lag)
     bar = None
-    if progress:
+    if progress and in_process:
         from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
 
         bar = tqdm(total=n_tasks, desc="bptt_basics", unit="net", mininterval=1.0)
@@ -348,6 +437,25 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
                 bar.set_postfix_str(stage, refresh=True)
             bar.update(n)
 
+    if in_process:
+        outs = []
+        for t in tasks:
+            if t["kind"] == "pair":
+                done(0, f"open/closed-loop training, seed {t['seed']}")
+            else:
+                done(0, f"lag sweep, τ = {t['tau']:g}, lag {t['lag']}")
+            outs.append(train_task(**t, progress=bar if bar is not None else False))
+            if t["kind"] == "pair":
+                done(2)
+    else:
+        from seqbook.parallel import sweep
+
+        outs = sweep(train_task, tasks, n_jobs=jobs, scheduler=scheduler, cache_dir=cache_dir,
+                     progress=progress, desc="bptt_basics: training")  # fmt: skip
+    pair_outs = [o for t, o in zip(tasks, outs, strict=True) if t["kind"] == "pair"]
+    lag_outs = [o for t, o in zip(tasks, outs, strict=True) if t["kind"] == "lag"]
+    res.arrays["train_cpu_seconds"] = np.array([o["cpu_seconds"] for o in pair_outs + lag_outs])
+
     # 1. gradient check
     report = gradient_check(seed)
     m["gradcheck_max_rel_error"] = worst(report)
@@ -356,12 +464,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
 
     # 2. initial states, open vs closed loop (several seeds), recognition
     seqs = sequences(60)
-    loop_seeds = list(range(seed, seed + n_loop_seeds))
-    pairs = []
-    for s_ in loop_seeds:
-        done(0, f"open/closed-loop training, seed {s_}")
-        pairs.append(_loop_pair(seqs, epochs_is, s_))
-        done(2)
+    loop_seeds = [t["seed"] for t in tasks if t["kind"] == "pair"]
+    pairs = [_pair_nets(o) for o in pair_outs]
     first = pairs[0]
     for name in ("open", "closed"):
         m[f"{name}_trained_closed_loop_rmse"] = first[name]["closed_loop"].tolist()
@@ -408,10 +512,10 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     m["decay_slope_per_step"] = [decay_slope(d) for d in decay]
     res.arrays["decay_norms"] = decay
     res.arrays["decay_distance"] = np.arange(1, k_max + 1)
-    done(1, "lag sweep")
+    done(1)
 
-    # 4. τ and the longest learnable lag
-    nmse = lag_sweep(lags, taus_lag, seeds_lag, epochs_lag, progress=bar if bar else False)
+    # 4. τ and the longest learnable lag (the sweep's lag tasks, τ-major)
+    nmse = np.stack([o["nmse"] for o in lag_outs]).reshape(len(taus_lag), len(lags), -1)
     m["lag_taus"] = taus_lag
     m["lags"] = list(lags)
     m["lag_median_nmse"] = np.median(nmse, axis=2).tolist()
