@@ -332,3 +332,39 @@ def test_play_data_takes_the_chains_of_two_plays():
     assert E.ROLL_CARRY[1] == ("roll_left", E.CARRY_STROKE)
     assert E.ROLL_CARRY[2] == ("roll_right", E.CARRY_STROKE)
     assert len(E.ROLL_CARRY) == len(E.ROLL)
+
+
+def test_seen_ball_generation_feeds_robot_1_the_demonstrations_ball_and_robot_0_the_worlds():
+    from seqbook import config
+    from seqbook.tasks import tutor
+
+    net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    seen = []
+
+    class Recording:
+        pb = net.pb
+
+        def initial_state(self, *a, **k):
+            return net.initial_state(*a, **k)
+
+        def step(self, x, st):
+            seen.append(x.copy())
+            return net.step(x, st)
+
+    r = E.seen_ball_generation(Recording(), seed=0, n_steps=60)
+    T1, T2 = r["lengths"]
+    assert (T1, T2) == (60, 60)
+    assert len(seen) == T1 + T2 and set(r) == {"rolls", "grasps", "lands", "lengths"}
+    x = np.array(seen[:T1])  # play 1's steps, (T, 2 robots, 11)
+    d = tutor.demonstrations(E.ROLL, 1, config.rng(0), obj="ball", world_params=E.WORLD)
+    np.testing.assert_array_equal(x[:, 1, :3], E.perception(d)[0, :T1, :3])
+    # both robots sense their own arms; robot 0 the world's ball, which starts where the tutor's
+    # did and then, with a network that cannot play, stays put while the demonstration's rolls
+    np.testing.assert_allclose(x[0, 0], x[0, 1], atol=1e-12)
+    assert np.ptp(x[:, 0, 1]) < 0.01 < np.ptp(x[:, 1, 1])
+    # a network blind to the ball's inputs plays the same in both conditions
+    net.params["W_H"][:, :3] = 0.0
+    r = E.seen_ball_generation(net, seed=0, n_steps=60)
+    assert r["rolls"][0] == r["rolls"][1] and r["grasps"][0] == r["grasps"][1]
+    with pytest.raises(ValueError, match="plays"):
+        E.seen_ball_generation(net, plays={"roll": E.ROLL})

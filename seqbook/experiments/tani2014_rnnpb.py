@@ -80,6 +80,35 @@ plays in the world, so the flick stays the default and the carrying stroke is do
 what it is: a stroke that the network can reproduce once the play is under way, with a
 training that does not yet hold both plays in closed loop.
 
+The carrying stroke without the half-fed-back stages (measured, not adopted; seed 0). The
+book schedule's 10 000 teacher-forced epochs, then the arms fed back wholly (``CLIP``) for
+8 000 epochs at step 1e-4 and 4 000 at 3e-5, judged in the world every 2 000 epochs: the
+closed-loop arm RMSE falls steadily (0.11 and 0.15 before; 0.036 and 0.031 after 2 000
+epochs, 0.028 and 0.023 after 6 000, 0.020 and 0.014 after 12 000; teacher-forced RMSE
+0.0094), yet at none of the six checkpoints does the robot regenerate a play from its PB
+(from ξ1 0 or 1 crossing of 11, from ξ2 no grasp), and its own rolls once primed
+(``primed_extra_rolls``) fall from [0, 6, 3, 6] after 2 000 epochs to [0, 0, 1, 0]. A smaller
+closed-loop error in training does not make the play in the world. Feeding the ball back too
+(all 11 inputs the own prediction, 6 000 epochs from the same 10 000-epoch network) left the
+fully fed-back RMSE near 0.05, with 0-1 crossings from ξ1 and 1-2 grasps from ξ2.
+
+The cause, measured (:func:`seen_ball_generation`, on that 22 000-epoch network): the same
+closed loop from ξ1, in the world of play 1's demonstration, but with the network seeing the
+demonstration's ball (its training condition) instead of the world's, crosses the centre line
+10 times (the tutor 11; play 1 would be matched); seeing the world's ball, its hands settle
+within about 15 steps at a still posture before the first stroke, the ball never moves, and it
+crosses 0 times. The network has learned to move its arms in step with the ball it sees (in
+the demonstrations the ball is always there to see, and in a carried stroke it moves with the
+hand), and in the world the ball moves only when the arms move it, so nothing starts the
+play. Play 2 is lost for a different reason: seeing the demonstration's ball, the hands still
+never grasp (closed-loop arm RMSE 0.014 on play 2; a grasp needs both hands within a surface
+gap of 6 mm of the ball, ``WorldParams.grasp_tol``). A direct remedy for the first cause,
+tried and not adopted: the same 6 000 fed-back epochs with Gaussian noise of s.d. 0.05 (scaled,
+about 2.5 cm) on the seen ball, drawn afresh every 10 epochs, so that the exact ball cannot
+time the arms. It weakened the tie (seeing the demonstration's ball the robot now crosses 2
+times, not 10) without giving arms that make the play themselves: from ξ1 0-1 crossing in the
+world, from ξ2 no grasp, ``primed_extra_rolls`` [0, 0, 0, 0] after 6 000 epochs.
+
 Training (our choices where the paper is silent). Adam in stages of falling step size. In the
 first half the network reads the demonstration at every step (teacher forcing); then its 8 arm
 inputs are ``ARM_BETA`` = 0.5 of its own prediction and half the demonstration
@@ -113,13 +142,15 @@ the earlier networks up to 0.1 in a scaled joint at the first stroke). Teacher f
 the network every step of a stroke; in closed loop it must make them, and a smoothed stroke
 does not roll the ball.
 
-Measured (seed 0, ``book``; 7.9 min of CPU, about 32 min of wall time running on a 2-core machine
-shared at a load average of 7-10): teacher-forced RMSE 0.0048 (paper < 0.0003), closed-loop arm RMSE 0.0085
+Measured (seed 0, ``book``; 5.1 min of CPU, 14.5 min of wall time running on a 2-core machine
+shared at a load average of about 5; earlier 7.9 min of CPU at a load of 7-10, the same
+numbers): teacher-forced RMSE 0.0048 (paper < 0.0003), closed-loop arm RMSE 0.0085
 (play 1) and 0.0061 (play 2), PB separation 5.0, recognition 6/6 from vision, play 2
 regenerated in the world (6 grasps, 5 lands), play 1 not (no crossing; ``primed_extra_rolls`` =
 [0, 0, 0, 0]: after 0, 1, 3 or 6 of the tutor's rolls the network adds none, its stroke covering
-5 cm in about ten steps and leaving the ball about 2 cm short of the centre line), and so
-neither the switch out of rolling nor the rolling control holds: fed the errors of a robot that
+5 cm in about ten steps and leaving the ball about 2 cm short of the centre line; seeing
+the demonstration's ball instead of the world's, :func:`seen_ball_generation`, it still
+crosses 0 times, and it grasps 6 times in both runs of play 2), and so neither the switch out of rolling nor the rolling control holds: fed the errors of a robot that
 does not roll, the online regression moves the PB nearer play 2's by step 40 without any nudge
 (it saturates at (1, 1)), and the robot grasps at step 42, before the nudge at 60;
 ``window_sweep`` = [None, None, None]. Before the closed-loop stage (20 000 epochs, 5.8 min of
@@ -164,6 +195,7 @@ METRICS = (
     "window_sweep",
     "closed_loop_arm_rmse",
     "primed_extra_rolls",
+    "seen_ball_generation",
 )
 CLAIMS = (
     "train_rmse_small",
@@ -398,6 +430,51 @@ def primed_rolls(net, n_primed, n_steps: int, *, seed: int = 0, world: hum.World
             "tutor_hands": d.hands[0, :, :, 1], "tutor_ball": d.obj_pos[0, :, 1]}  # fmt: skip
 
 
+def seen_ball_generation(net, *, seed: int = 0, world: hum.WorldParams = WORLD, plays=None,
+                         n_steps=None):  # fmt: skip
+    """The diagnosis of the closed loop through the ball: generation from each learned PB in
+    the world of its play's demonstration (seed ``seed + k``, the ball where the tutor had it),
+    with the ball the network *sees* either the world's (as in :func:`generate`) or the
+    demonstration's, replayed, while its arm predictions drive the robot in both.
+
+    The second is the condition of training (the ball inputs always come from the
+    demonstration): if the robot plays with the demonstration's ball but not with the world's,
+    the network's arms follow the ball it sees, and the world, whose ball moves only when the
+    arms move it, does not drive them. ``plays``: the two chains (default ``PLAYS``);
+    ``n_steps``: run only each play's first steps (default its whole demonstration).
+
+    Returns a dict with ``rolls`` (play 1's crossings) and ``grasps`` and ``lands`` (play 2's),
+    each ``[world's ball, demonstration's ball]``, and ``lengths`` (the demonstrations').
+    """
+    chains = list((PLAYS if plays is None else dict(plays)).values())
+    if len(chains) != len(PLAYS):
+        raise ValueError(f"plays must name {len(PLAYS)} plays (roll, lift), got {len(chains)}")
+    out, lengths = {}, []
+    for k, chain in enumerate(chains):
+        d = tutor.demonstrations(chain, 1, config.rng(seed + k), obj="ball", world_params=world)
+        seen = perception(d)[0]
+        T = int(d.mask[0].sum()) if n_steps is None else min(int(n_steps), int(d.mask[0].sum()))
+        lengths.append(T)
+        w = hum.HumanoidWorld(2, obj="ball", object_xy=np.repeat(d.object_xy, 2, axis=0),
+                              params=world)  # fmt: skip
+        env = L.HumanoidEnv(w, sense="ball")
+        st = net.initial_state(0, 2, pb=np.repeat(net.pb[k : k + 1], 2, axis=0))
+        counts = {e: np.zeros(2, int) for e in ("cross", "grasp", "land")}
+        for t in range(T):
+            x = env.sense().copy()
+            x[1, :3] = seen[t, :3]  # robot 1 sees the demonstration's ball
+            y, st = net.step(x, st)
+            ev = env.step(L.arm_targets(y[:, 3:]))
+            for e in counts:
+                counts[e] += np.asarray(ev[e], dtype=int)
+        if k == 0:
+            out["rolls"] = counts["cross"].tolist()
+        else:
+            out["grasps"], out["lands"] = counts["grasp"].tolist(), counts["land"].tolist()
+    out["lengths"] = lengths
+    return out
+
+
 def pb_separation(pb_learned: np.ndarray, pb_recognised: np.ndarray, play: np.ndarray) -> float:
     """Distance between the learned PBs over the spread of the recognised ones around them
     (mean distance of each recognised PB from its own play's learned PB)."""
@@ -547,7 +624,7 @@ def _settings(scale: str) -> dict:
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """All measurements of chapter 08 at ``scale`` (see the module docstring).
 
-    ``quick`` runs every code path with tiny budgets (a minute); ``book`` trains 20 000 Adam
+    ``quick`` runs every code path with tiny budgets (a minute); ``book`` trains 26 000 Adam
     epochs; ``paper`` the published 50 000.
     """
     scale = config.check_scale(scale)
@@ -591,6 +668,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     # the diagnosis: does the network roll the ball once the tutor has rolled it for a while?
     primed = primed_rolls(net, list(PRIMED), int(data["lengths"][0]) + 40, seed=seed)
     res.metrics["primed_extra_rolls"] = (primed["net"] - primed["hold"]).tolist()
+    # the diagnosis: the same closed loop, seeing the demonstration's ball instead of the world's
+    seen = seen_ball_generation(net, seed=seed)
+    res.metrics["seen_ball_generation"] = {k: seen[k] for k in ("rolls", "grasps", "lands")}
     done("generation")
 
     # recognition of new demonstrations from vision only
