@@ -36,6 +36,26 @@ def test_sweep_tasks_are_the_protocols_and_clock_themselves():
     assert out["ratio"] == 1.0 and 0 < out["cpu_seconds"] <= out["seconds"] * 1.5 + 1
 
 
+def test_training_keeps_the_parameters_of_its_lowest_loss():
+    """KEEP_BEST: the trained network's loss is the lowest of the run's history, also when the
+    run ends far above it (provoked here by a rate fifty times the module's)."""
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["0", "4"])
+    coding = E.make_coding(data["sense"], seed=1)
+    B = len(data["task"])
+    runs = {}
+    for keep in (True, False):
+        net = E.make_network(coding, B, seed=2)
+        hist = E.train(net, coding, data["sense"], 25, keep_best=keep, lr=1.0)
+        batch = E._batch(coding, data["sense"], np.arange(B))
+        runs[keep] = (hist, float(net.loss(batch, mix=E.TRAIN_MIX)))
+    (hist, kept), (plain, last) = runs[True], runs[False]
+    assert len(hist) == 26 and len(plain) == 25
+    assert np.array_equal(hist[:25], plain)  # the same run; only the parameters returned differ
+    assert last == hist[-1]  # without keep_best: the final parameters
+    assert hist.argmin() < 25 and hist.min() < hist[-1]  # the run did end above its best
+    assert kept == pytest.approx(hist.min(), rel=1e-6)
+
+
 def test_the_network_has_the_papers_levels(quick):
     net = quick.model
     g = net.groups()

@@ -61,15 +61,24 @@ TAU_IO, TAU_FAST, TAU_SLOW = 2.0, 5.0, 70.0
 #: a spike. A rate decaying exponentially to 0.001 over the run removes the spikes but trains
 #: less: over 3000 epochs the loss fell smoothly to 0.19 with 9 / 25 tasks; the whole book run
 #: with it (1500 epochs) gave 3 / 25 tasks and a slow / fast timescale ratio of 1.65. So it is
-#: not used: the spikes are not what fails the tasks (the chapter's §9 says what does)
+#: not used; the constant rate is kept and its spikes are answered by ``KEEP_BEST``
 LR, CLIP = 0.02, 1.0
-#: basic-training epochs at `book` scale (paper 5000). Measured (seed 0, book data without the
-#: object jitter, this rate; the network's own runs in the world): 7 / 25 tasks after 1000
-#: epochs, 11 after 1500, 11 after 2000, 19 after 2500, 19 after 3000 (the clap task: 0 / 5
-#: until 2000, then 5 / 5 and 4 / 5). Fewer epochs leave the fast clap (hands 6 cm apart at
-#: best, 4.5 cm needed) and the grasp's approach too smooth. The loss still spikes (0.10 at
-#: 2500 to 0.33 at 2750) and recovers (0.13 at 3000)
-BOOK_EPOCHS = 3000
+#: keep the best parameters (our choice): every training (basic, novel, every network of the
+#: sweep, every seed) ends with the parameters of its lowest training loss, the final ones
+#: included — the loss is the whole-batch KL that Adam descends, so this is the usual
+#: checkpoint of the best epoch, not a selection on the world's judgement. Measured without it
+#: (seed 0, book, 3000 epochs): the ratio-2 network of the sweep ended on a spike (its loss
+#: 0.165 at epoch 2951, 1.13 at the last), which failed ``sweep_basic_flat`` by itself
+KEEP_BEST = True
+#: basic-training epochs at `book` scale: the paper's 5000. Measured (seed 0, book data, one
+#: run to 5000 epochs, each checkpoint's parameters acted in the world): with the kept best
+#: parameters (``KEEP_BEST``) 19, 19, 20, 21, 21 and 22 / 25 tasks after 2500, 3000, 3500,
+#: 4000, 4500 and 5000 epochs; with the final parameters 19, 19, 20, 16, 19 and 21 (at epoch
+#: 4000 the run sat on a spike, loss 0.21 against its best 0.076). 5000 epochs cost 209 CPU s
+#: (one thread). An earlier measurement without keep-best: 7 / 25 after 1000 epochs, 11 after
+#: 1500 and 2000 (the clap task: 0 / 5 until 2000). Fewer epochs leave the fast clap (hands
+#: 6 cm apart at best, 4.5 cm needed) and the grasp's approach too smooth
+BOOK_EPOCHS = 5000
 #: share of the network's own prediction in its input during training (our choice, after the
 #: MTRNN literature's 0.9 : 0.1 mix of own prediction and target). We measured the alternatives
 #: at 1000-1500 epochs: fed the demonstration (0) or half of it (0.5), the network follows the
@@ -232,26 +241,60 @@ def _batch(coding: SOMCoding, sense, index):
     return next_step_batch(coding.encode(sense), index=np.asarray(index))
 
 
+class _BestParams:
+    """``fit`` callback that remembers the parameters of the lowest training loss seen.
+
+    ``fit`` records at epoch ``e`` the loss of the parameters *before* update ``e``, and calls
+    back after it, so the parameters that loss belongs to are those copied at the previous call.
+    """
+
+    def __init__(self, net):
+        self.net = net
+        self.prev = net.copy_params()
+        self.loss, self.params, self.epoch = np.inf, None, -1
+
+    def __call__(self, epoch: int, loss: float) -> None:
+        if loss < self.loss:
+            self.loss, self.params, self.epoch = float(loss), self.prev, int(epoch)
+        self.prev = self.net.copy_params()
+
+
 def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progress=False,
-          desc="training") -> np.ndarray:  # fmt: skip
-    """Train ``net`` on the codes of ``sense`` (KL per softmax group; Adam, clipped).
+          desc="training", keep_best: bool = KEEP_BEST, lr: float = LR) -> np.ndarray:  # fmt: skip
+    """Train ``net`` on the codes of ``sense`` (KL per softmax group; Adam, clipped); with
+    ``keep_best`` (default ``KEEP_BEST``) ``net`` ends with the parameters of the lowest
+    training loss of the run (the final parameters' loss included), see ``KEEP_BEST``.
 
     Under one BLAS thread (:func:`seqbook.config.one_blas_thread`): float32 training amplifies
     the last bit of a product, and a multi-threaded BLAS sums in an order that depends on its
     thread count, so without it one seed trains different networks on different machines.
+
+    Returns the loss history (before each update; with ``keep_best`` one more entry, the loss of
+    the final parameters).
     """
     index = np.arange(len(sense)) if index is None else np.asarray(index)
+    batch = _batch(coding, sense, index)
+    kw = {"mix": TRAIN_MIX}
+    best = _BestParams(net) if keep_best else None
     with config.one_blas_thread():
-        return fit(
+        hist = fit(
             net,
-            _batch(coding, sense, index),
-            Adam(LR, clip=CLIP),
+            batch,
+            Adam(lr, clip=CLIP),
             epochs,
-            loss_kwargs={"mix": TRAIN_MIX},
+            loss_kwargs=kw,
             trainable=trainable,
+            callback=best,
             progress=progress,
             desc=desc,
         )
+        if best is None:
+            return hist
+        final = float(net.loss(batch, **kw))
+    if best.params is not None and best.loss < final:
+        for k, v in best.params.items():
+            net.params[k][...] = v
+    return np.append(hist, final)
 
 
 def decoded_rmse(net, coding, sense, index) -> float:
@@ -357,14 +400,23 @@ def measured_timescales(ep, net) -> dict:
 # one τ ratio, from scratch: the unit of the sweep
 # ---------------------------------------------------------------------------------------------
 def _sizes(scale: str) -> dict:
-    # novel training at `book`: 600 epochs. Measured (seed 0, the book network of 3000 epochs):
-    # it does not converge at any rate we tried — from re-drawn slow weights the loss rose from
-    # 6.8 (epoch 250) to 14.7 (1500) at LR and fell from 6.2 to 6.0 in 750 epochs at 0.003;
-    # from the trained slow weights it fell from 6.3 to 4.5 in 750 (the basic loss: 0.13); no
-    # novel run succeeded in the world at any of these, so longer training is not spent here.
-    # Controls (750 epochs from the trained weights): with the slow units' weights to the fast
-    # units free too, the loss fell to 2.2 (no success); with every weight free, to 0.22 and
-    # 6 / 10 novel runs succeeded: the frozen lower network is the bottleneck
+    # novel training at `book`: 600 epochs (paper 5000). Measured on the book network of 5000
+    # epochs (seed 0, kept best parameters, every run judged in the world): no novel run
+    # succeeded with the slow rows free, whatever we tried. At the closed-loop mix of training
+    # (0.9) the loss stays near that of an untrained network: from re-drawn slow weights its
+    # best was 5.55 in 600 epochs at LR and 4.73 in 1500 at 0.005, from the trained ones 5.88
+    # and 5.55 (the basic loss: 0.064). Taught with the target as input (mix 0) it converges
+    # (0.35-0.36 in 1000 epochs), but acting at 0.9 the robot performs at best "G UD UD UD LR
+    # LR R" for task 6 (one LR short) and "G FB FB FB LR R" for task 7; a schedule 0 → 0.5 →
+    # 0.9 (500 epochs each) gives "G UD UD UD" and one to three LR for task 6 (once all of task
+    # 6's symbols, but the arm does not end at home) and "G FB FB FB R" (no touch) for task 7:
+    # still 0 / 10. Setting only the slow units'
+    # potentials, in the world, to those of another task's teaching run at its primitive's
+    # onset switches the frozen lower network: task 1 then goes on after UD × 3 with LR at 3 of
+    # 5 positions, task 3 after its release with a touch at 3 of 5. Our basic
+    # chains never contain UD → LR, release → touch, three LR cycles or a single touch
+    # (mtrnn_tasks), so the higher network must learn to drive transitions and counts the lower
+    # one has never followed, from its own predictions, and does not within these budgets
     return {
         "epochs": config.by_scale(30, BOOK_EPOCHS, 5000, scale),
         "novel_epochs": config.by_scale(20, 600, 5000, scale),
@@ -396,7 +448,7 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     out = {
         "ratio": float(ratio),
         "basic_rmse": basic_rmse,
-        "basic_loss": float(hist[-1]),
+        "basic_loss": float(np.min(hist)),  # the kept parameters' loss
         "basic_success": float(jb["success"].mean()),
     }
     novel = task_data(mt.NOVEL_TASKS, seed=seed + 3, positions=sz["positions"])
@@ -408,7 +460,7 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     nh = train(net, coding, novel["sense"], sz["novel_epochs"], index=new, trainable=mask,
                progress=progress, desc=f"novel, τ ratio {ratio:g}")  # fmt: skip
     out["additional_rmse"] = decoded_rmse(net, coding, novel["sense"], new)
-    out["additional_loss"] = float(nh[-1])
+    out["additional_loss"] = float(np.min(nh))
     epn = act(net, coding, novel, new)
     jn = judge_episode(epn, novel["task"])
     out["novel_success"] = [float(jn["success"][novel["task"] == k].mean()) for k in mt.NOVEL_TASKS]
@@ -457,7 +509,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         scheduler=None, cache_dir=None) -> Result:  # fmt: skip
     """Tani (2014, §III-C) at ``scale``; every behaviour judged in the humanoid world.
 
-    Sizes (quick / book / paper): basic training 30 / 3000 / 5000 epochs (paper 5000), novel
+    Sizes (quick / book / paper): basic training 30 / 5000 / 5000 epochs (paper 5000), novel
     training 20 / 600 / 5000; positions 2 / 5 / 5; the τ-ratio sweep over {1, 14} / {2, 14} /
     {1, 2, 5, 10, 14} with 1 / 1 / 5 repetitions (the book's ratio 14 is the main network);
     noise trials 1 / 2 / 5 per task and position.
