@@ -94,20 +94,31 @@ fully fed-back RMSE near 0.05, with 0-1 crossings from ξ1 and 1-2 grasps from �
 
 The cause, measured (:func:`seen_ball_generation`, on that 22 000-epoch network): the same
 closed loop from ξ1, in the world of play 1's demonstration, but with the network seeing the
-demonstration's ball (its training condition) instead of the world's, crosses the centre line
-10 times (the tutor 11; play 1 would be matched); seeing the world's ball, its hands settle
-within about 15 steps at a still posture before the first stroke, the ball never moves, and it
-crosses 0 times. The network has learned to move its arms in step with the ball it sees (in
-the demonstrations the ball is always there to see, and in a carried stroke it moves with the
-hand), and in the world the ball moves only when the arms move it, so nothing starts the
-play. Play 2 is lost for a different reason: seeing the demonstration's ball, the hands still
-never grasp (closed-loop arm RMSE 0.014 on play 2; a grasp needs both hands within a surface
-gap of 6 mm of the ball, ``WorldParams.grasp_tol``). A direct remedy for the first cause,
-tried and not adopted: the same 6 000 fed-back epochs with Gaussian noise of s.d. 0.05 (scaled,
-about 2.5 cm) on the seen ball, drawn afresh every 10 epochs, so that the exact ball cannot
-time the arms. It weakened the tie (seeing the demonstration's ball the robot now crosses 2
-times, not 10) without giving arms that make the play themselves: from ξ1 0-1 crossing in the
-world, from ξ2 no grasp, ``primed_extra_rolls`` [0, 0, 0, 0] after 6 000 epochs.
+demonstration's ball (its training condition) instead of the world's, crosses the centre line 10
+times (the tutor 11; play 1 would be matched); seeing the world's ball, its hands come to rest
+in one posture by about step 35 (the tutor's first crossing is at step 45), the ball never
+moves, and it crosses 0 times. The network has learned to move its arms in step with the ball it
+sees (in the demonstrations the ball is always there to see, and in a carried stroke it moves
+with the hand), and in the world the ball moves only when the arms move it, so nothing starts
+the play. On that network play 2 is short of precision too: seeing the demonstration's ball its
+hands still never grasp (closed-loop arm RMSE 0.014 on play 2; a grasp needs both hands within a
+surface gap of 6 mm of the ball, ``WorldParams.grasp_tol``). A direct remedy for the first
+cause, tried and not adopted: 6 000 fed-back epochs (step 1e-4) from the same 10 000-epoch
+network with Gaussian noise of s.d. 0.05 (scaled, about 2.5 cm) on the seen ball, drawn afresh
+every 10 epochs, so that the exact ball cannot time the arms. It weakened the tie (seeing the
+demonstration's ball the robot now crosses 2 times, not 10) without giving arms that make the
+play themselves: from ξ1 0-1 crossing in the world, from ξ2 no grasp, ``primed_extra_rolls`` =
+[0, 0, 0, 0] after 6 000 epochs. The whole experiment run with the carrying stroke and no
+half-fed-back stage, on the book budget (``run("book")`` with ``ROLL_CARRY`` and the stages (2
+000, 0.01), (4 000, 0.003), (4 000, 0.001), (12 000, 1e-4, 1, ``CLIP``), (4 000, 3e-5, 1,
+``CLIP``), 26 000 epochs; 5.4 min of CPU, 16.6 min of wall time at a load average of 5-6) holds
+1 of 6 claims: teacher-forced RMSE 0.0093, closed-loop arm RMSE 0.017 and 0.013, PB separation
+2.0, recognition 4/6, neither play regenerated, ``primed_extra_rolls`` [0, 1, 1, 0], no switch,
+no rolling control, ``window_sweep`` [None, None, None]. Its ``seen_ball_generation`` is the
+clearest statement of the cause: seeing the demonstration's ball the robot crosses the centre
+line 11 times (the tutor 11) and grasps and lands 5 times each (the tutor 6), so both plays
+would be matched; seeing the world's ball, 0 crossings and 2 grasps. The network has both plays,
+but as responses to the ball it sees, not as movements it makes itself.
 
 Training (our choices where the paper is silent). Adam in stages of falling step size. In the
 first half the network reads the demonstration at every step (teacher forcing); then its 8 arm
@@ -150,9 +161,10 @@ regenerated in the world (6 grasps, 5 lands), play 1 not (no crossing; ``primed_
 [0, 0, 0, 0]: after 0, 1, 3 or 6 of the tutor's rolls the network adds none, its stroke covering
 5 cm in about ten steps and leaving the ball about 2 cm short of the centre line; seeing
 the demonstration's ball instead of the world's, :func:`seen_ball_generation`, it still
-crosses 0 times, and it grasps 6 times in both runs of play 2), and so neither the switch out of rolling nor the rolling control holds: fed the errors of a robot that
-does not roll, the online regression moves the PB nearer play 2's by step 40 without any nudge
-(it saturates at (1, 1)), and the robot grasps at step 42, before the nudge at 60;
+crosses 0 times, and it grasps 6 times in both runs of play 2), and so neither the switch
+out of rolling nor the rolling control holds: fed the errors of a robot that does not roll,
+the online regression moves the PB nearer play 2's by step 40 without any nudge (it
+saturates at (1, 1)), and the robot grasps at step 42, before the nudge at 60;
 ``window_sweep`` = [None, None, None]. Before the closed-loop stage (20 000 epochs, 5.8 min of
 CPU) the numbers were RMSE 0.0045, closed-loop arm RMSE 0.021 on play 1, separation 4.5, the
 same verdicts, and ``window_sweep`` = [None, None, 9].
