@@ -118,7 +118,10 @@ no rolling control, ``window_sweep`` [None, None, None]. Its ``seen_ball_generat
 clearest statement of the cause: seeing the demonstration's ball the robot crosses the centre
 line 11 times (the tutor 11) and grasps and lands 5 times each (the tutor 6), so both plays
 would be matched; seeing the world's ball, 0 crossings and 2 grasps. The network has both plays,
-but as responses to the ball it sees, not as movements it makes itself.
+but as responses to the ball it sees, not as movements it makes itself. Continuing that network
+for 4 000 epochs (step 1e-4, clipped) with the ball inputs half its own prediction and half the
+demonstration's did not loosen the tie: seeing the demonstration's ball still 11 crossings, the
+world's still 0 (closed-loop arm RMSE 0.0176 and 0.0145).
 
 Training (our choices where the paper is silent). Adam in stages of falling step size. In the
 first half the network reads the demonstration at every step (teacher forcing); then its 8 arm
