@@ -412,7 +412,7 @@ def _sizes(scale: str) -> dict:
     # 6's symbols, but the arm does not end at home) and "G FB FB FB R" (no touch) for task 7:
     # still 0 / 10; with 1500 epochs per phase (169 CPU s) the loss at 0.9 fell to 1.81, still
     # falling, and task 6 succeeded at 1 of 5 positions, three others ending one LR short ("G UD
-    # UD UD LR LR R", task 2's count), while task 7 stopped after its release at 4 of 5 ("G FB
+    # UD UD LR LR R", task 2's count), while task 7 stopped after its release at 3 of 5 ("G FB
     # FB FB R", task 3's ending). Setting only the slow units'
     # potentials, in the world, to those of another task's teaching run at its primitive's
     # onset switches the frozen lower network: task 1 then goes on after UD × 3 with LR at 3 of
