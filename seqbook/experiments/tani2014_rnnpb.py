@@ -156,9 +156,9 @@ the earlier networks up to 0.1 in a scaled joint at the first stroke). Teacher f
 the network every step of a stroke; in closed loop it must make them, and a smoothed stroke
 does not roll the ball.
 
-Measured (seed 0, ``book``; 5.1 min of CPU, 14.5 min of wall time running on a 2-core machine
-shared at a load average of about 5; earlier 7.9 min of CPU at a load of 7-10, the same
-numbers): teacher-forced RMSE 0.0048 (paper < 0.0003), closed-loop arm RMSE 0.0085
+Measured (seed 0, ``book``; 5.1 and 5.7 min of CPU in two runs, 14.5 and 15.3 min of wall
+time, on a 2-core machine shared at a load average of 4-5; earlier 7.9 min of CPU at a load of
+7-10, the same numbers): teacher-forced RMSE 0.0048 (paper < 0.0003), closed-loop arm RMSE 0.0085
 (play 1) and 0.0061 (play 2), PB separation 5.0, recognition 6/6 from vision, play 2
 regenerated in the world (6 grasps, 5 lands), play 1 not (no crossing; ``primed_extra_rolls`` =
 [0, 0, 0, 0]: after 0, 1, 3 or 6 of the tutor's rolls the network adds none, its stroke covering
