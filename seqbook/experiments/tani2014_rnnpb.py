@@ -178,7 +178,12 @@ the arms at most half fed back: ``python -m seqbook reproduce tani2014_rnnpb --s
 1.5, recognition 5/10, neither play regenerated in the world, no switch (the PB was already
 nearer play 2's at the nudge), no rolling control; ``window_sweep`` = [None, None, 18]. More
 epochs lowered the teacher-forced error but did not give a network that rolls the ball in
-closed loop. The paper scale has not been re-run with the closed-loop stage.
+closed loop. Re-run with the closed-loop stage (2026-12-18, seed 0, the same command; 641 s
+of CPU, 17.5 min of wall time at a load average of about 3): RMSE 0.0033, PB separation 2.04,
+recognition 6/6, play 2 regenerated and play 1 not, no switch, and the unperturbed run leaves
+play 1 too: 2 of 6 claims, as at ``book``. ``seen_ball_generation`` gives rolls [0, 11] and
+grasps [6, 6] there: at this budget the flick's network also rolls only when it sees the
+demonstration's ball.
 
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
