@@ -368,3 +368,67 @@ def test_seen_ball_generation_feeds_robot_1_the_demonstrations_ball_and_robot_0_
     assert r["rolls"][0] == r["rolls"][1] and r["grasps"][0] == r["grasps"][1]
     with pytest.raises(ValueError, match="plays"):
         E.seen_ball_generation(net, plays={"roll": E.ROLL})
+
+
+def test_recovery_chain_pushes_from_the_centres_side_and_drops_a_held_ball_first():
+    right = E.recovery_chain(0, -0.01, False)
+    left = E.recovery_chain(0, 0.03, False)
+    assert right[0] == ("ball_ready", {"pusher": "right"}) and right[1] == "roll_left"
+    assert left[0] == ("ball_ready", {"pusher": "left"}) and left[1] == "roll_right"
+    assert len(right) == len(left) == 13
+    assert E.recovery_chain(1, 0.0, False) == E.LIFT
+    assert E.recovery_chain(1, 0.0, True) == ["drop_ball"] + E.LIFT
+
+
+def test_corrections_are_the_robots_steps_then_the_tutors_from_where_it_left_the_world():
+    net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    net.params["W_U"][:] = 0.0  # a network that predicts a constant: it never plays
+    c = E.corrections(net, 90, [0, 25], seed=3)
+    assert c["x"].shape == (4, 90, 11) and c["play"].tolist() == [0, 0, 1, 1]
+    assert c["handover"].tolist() == [0, 25, 0, 25]
+    # the loss counts only the tutor's steps: targets from the step after the hand-over
+    for b, h in enumerate(c["handover"]):
+        np.testing.assert_array_equal(c["mask"][b], np.arange(90) > h)
+    # the robot's own steps: its arms sit still at its constant prediction; then the tutor acts
+    y_const = net.step(c["x"][1, :1], net.initial_state(0, 1, pb=net.pb[:1]))[0][0, 3:]
+    arms = c["x"][1, 2:25, 3:]
+    assert np.ptp(arms, axis=0).max() < 1e-9
+    np.testing.assert_allclose(arms[0], np.clip(y_const, 0, 1), atol=1e-9)
+    assert np.ptp(c["x"][1, 26:, 3:], axis=0).max() > 0.05
+    # from wherever the robot left the world, the tutor plays the play: it rolls and grasps
+    assert (c["events"]["cross"][:2] >= 3).all() and (c["events"]["grasp"][:2] == 0).all()
+    assert (c["events"]["grasp"][2:] >= 1).all() and (c["events"]["cross"][2:] == 0).all()
+    with pytest.raises(ValueError, match="handovers"):
+        E.corrections(net, 50, [60])
+
+
+def test_dagger_aggregates_the_rounds_and_trains_on_them(demo_data):
+    short = {k: demo_data[k][:, :50] for k in ("x", "mask")} | {"play": demo_data["play"]}
+    net, _ = E.train(short, [(2, 0.01)], seed=0)
+    before = {k: v.copy() for k, v in net.params.items()}
+    hist, agg = E.dagger(net, short, 2, 3, 1e-3, handovers=(10,), seed=0)
+    assert hist.shape == (6,)
+    # the demonstrations, then two corrections (one per play) from each round
+    assert agg["x"].shape[0] == 2 + 2 * 2 and agg["play"].tolist() == [0, 1, 0, 1, 0, 1]
+    assert agg["round"].tolist() == [0, 0, 1, 1] and agg["tutor_events"].shape == (4, 3)
+    assert any(not np.array_equal(before[k], net.params[k]) for k in before)
+    assert agg["x"].shape[1] == 50 and agg["mask"][2:, :11].sum() == 0
+    with pytest.raises(ValueError, match="rounds"):
+        E.dagger(net, short, -1, 3, 1e-3)
+
+
+def test_watched_regression_stays_with_the_play_it_watches_and_leaves_it_for_the_other(
+    two_patterns,
+):
+    net, x = two_patterns
+    same = E.watched_regression(net, x[:1], window=10, passes=10, lr=0.05)
+    other = E.watched_regression(net, x[1:], window=10, passes=10, lr=0.05)
+    assert same.shape == other.shape == (1, x.shape[1], 2)
+    d = lambda p, k: np.linalg.norm(p - net.pb[k], axis=-1)  # noqa: E731
+    near_1 = lambda p: np.mean(d(p[0], 0) < d(p[0], 1))  # noqa: E731
+    # watching pattern 1 from its PB the PB stays (mostly) nearer it; watching pattern 2 it
+    # leaves it and ends nearer pattern 2's PB (from vision only, 3 of 11 dims, it wobbles)
+    assert near_1(same) > 0.75 and near_1(other) < 0.35
+    assert d(other[0, -1], 1) < d(other[0, -1], 0)
+    with pytest.raises(ValueError, match="shape"):
+        E.watched_regression(net, x[0])

@@ -123,6 +123,51 @@ for 4 000 epochs (step 1e-4, clipped) with the ball inputs half its own predicti
 demonstration's did not loosen the tie: seeing the demonstration's ball still 11 crossings, the
 world's still 0 (closed-loop arm RMSE 0.0176 and 0.0145).
 
+Training on the states the robot reaches (DAgger-style; measured, not adopted). The
+paper's robot was taught by a human guiding it, so its data came from the robot's own
+states; ours come from a tutor who never errs, and the robot in closed loop soon reaches
+states no demonstration showed. :func:`dagger` tries the remedy of imitation learning
+(DAgger, Ross et al. 2011): run the trained network from each learned PB in the world (the
+ball jittered by 5 mm, ``config.rng(seed + 100 + r)`` in round ``r``), hand the world over to
+the tutor at each step of ``HANDOVERS`` (15, 40, 70, 100, 130, 160), and let the tutor
+continue the play from the state actually reached (:func:`recovery_chain`: play 1 from
+``ball_ready`` with the pusher on the centre's side of the ball, play 2 from ``approach``, a
+held ball dropped first; every segment planned from where the ball and the hands really
+are). Each such run is a training sequence whose robot steps are inputs only (no loss) and
+whose targets from the hand-over on are the tutor's (:func:`corrections`); the 12 of a round
+join the demonstrations and the earlier rounds', and training continues (three rounds of
+2 000 Adam epochs, ``DAGGER_MEASURED``). The tutor does recover from the robot's states (from
+the flick's network: 12, 12, 12, 10, 6 and 3 crossings after the six hand-overs within the
+232 steps; 6, 5, 4, 3, 3 and 2 grasps). Measured at ``book`` (seed 0) from the book schedule's
+network (teacher-forced RMSE 0.0048, closed-loop arm RMSE 0.0085 and 0.0061, play 2
+regenerated, play 1 not), every variant lost play 2 before play 1 rolled:
+
+* arms fed back (``beta`` 1), step 1e-4, clipped (``DAGGER_MEASURED``): after the first
+  round the closed-loop arm RMSE on the demonstrations rose to 0.013 and 0.011, the robot
+  crossed the centre line 0 times from ξ1 and grasped once from ξ2 (6 before); seeing the
+  demonstration's ball, 0 crossings and 1 grasp (stopped there);
+* the same at step 3e-4: 0.013 and 0.010 after one round, 0.016 and 0.014 after two; 0
+  crossings, 1 then 0 grasps;
+* on the carrying stroke's network (``ROLL_CARRY``, the corrections with the carrying
+  stroke; before: 0 crossings and 2 grasps in the world, 11 and 5 seeing the demonstration's
+  ball), arms fed back at 1e-4: 0, 0 and 0 crossings from ξ1 after rounds 1-3 (1, 0, 0 grasps
+  from ξ2), and seeing the demonstration's ball still 10 crossings after two rounds: the tie to
+  the seen ball did not loosen; after the third round nothing was played in either condition
+  (closed-loop arm RMSE 0.026 and 0.025);
+* the same network teacher-forced on the corrections (``beta`` 0, 3e-4): the loss on them fell
+  to 4e-5, but the closed-loop arm RMSE rose to 0.18 and 0.16 and the robot played nothing.
+
+The measured cause at this budget: with the arms fed back the network does not fit the
+corrections (the training loss over demonstrations and corrections ended each round of 2 000
+epochs at 0.0007-0.0010 on the flick's network and 0.0013-0.0015 on the carrying stroke's, an
+RMSE of 0.027-0.039, where the same error on the demonstrations alone had been 0.0085 and
+0.0061, and 0.017 and 0.013), and what it learns of them costs it
+the precision play 2 needed (grasps need both hands within 6 mm of the ball); teacher-forced
+it fits them and loses the closed loop altogether. Rounds of the size that would fit them
+exceed the book budget (an epoch over the third round's 38 sequences costs about 0.04 s of
+CPU, five times one over the two demonstrations). So the default has no on-robot rounds
+(``NO_DAGGER``), and :func:`dagger` stays as the measured tool.
+
 Training (our choices where the paper is silent). Adam in stages of falling step size. In the
 first half the network reads the demonstration at every step (teacher forcing); then its 8 arm
 inputs are ``ARM_BETA`` = 0.5 of its own prediction and half the demonstration
@@ -172,6 +217,17 @@ saturates at (1, 1)), and the robot grasps at step 42, before the nudge at 60;
 CPU) the numbers were RMSE 0.0045, closed-loop arm RMSE 0.021 on play 1, separation 4.5, the
 same verdicts, and ``window_sweep`` = [None, None, 9].
 
+Why the unperturbed run leaves play 1 (measured; :func:`watched_regression`, re-measured
+2026-12-18 at ``book``, seed 0, 282 s of CPU and 8.4 min of wall time at a load average of
+about 4, every number above unchanged: 2 of 6 claims). The same online regression, from ξ1
+with the same window and passes, watching a new demonstration of play 1 (the tutor rolling)
+keeps the PB nearer ξ1 in 88 % of the steps (``watched_roll_nearer_1``), leaning toward ξ2 for
+at most 9 steps around some strokes, and ends at ξ1 ((0.38, 0.42); learned (0.34, 0.38)). In
+the robot's own unperturbed run the PB leaves ξ1 for good at step 40 and the robot grasps at
+step 42 (and 64, 85, 105): its first stroke moved the ball 7 mm, and from step 20 on the ball
+lies still at y = 7 mm, which play 2 predicts and play 1 does not. The regression is sound;
+the spontaneous switch is the failure to roll seen from the PB.
+
 Measured before the closed-loop stage was added (seed 0, ``paper``, then 50 000 epochs with
 the arms at most half fed back: ``python -m seqbook reproduce tani2014_rnnpb --scale paper``;
 10.9 min of CPU, 70 min of wall time at a load average of 8-25): RMSE 0.0025, PB separation
@@ -216,6 +272,7 @@ METRICS = (
     "closed_loop_arm_rmse",
     "primed_extra_rolls",
     "seen_ball_generation",
+    "watched_roll_nearer_1",
 )
 CLAIMS = (
     "train_rmse_small",
@@ -248,6 +305,13 @@ ARM_BETA = 0.5
 CLIP = 1.0
 #: hand-over steps of the diagnosis :func:`primed_rolls` (after 0, 1, 3 and 6 of the tutor's rolls)
 PRIMED = (0, 40, 60, 100)
+#: hand-over steps of the on-robot corrections (:func:`corrections`; our choice)
+HANDOVERS = (15, 40, 70, 100, 130, 160)
+#: the on-robot corrections measured at ``book`` (module docstring): 3 rounds of 2 000 epochs
+#: on the flick's network, the arms fed back (``beta`` 1), clipped; not adopted
+DAGGER_MEASURED = dict(rounds=3, epochs=2000, lr=1e-4, beta=1.0, handovers=HANDOVERS)
+#: the default of every scale: no on-robot rounds (they did not improve the claims)
+NO_DAGGER = dict(rounds=0, epochs=0, lr=1e-4, beta=1.0, handovers=HANDOVERS)
 PERTURB_AT = 60  # step of the nudge in the switching run
 NUDGE = 0.03  # m toward the centre line (never past it)
 RMSE_PAPER = 0.0003
@@ -495,6 +559,134 @@ def seen_ball_generation(net, *, seed: int = 0, world: hum.WorldParams = WORLD, 
     return out
 
 
+# ---------------------------------------------------------------------------------------------
+# on-robot data: the tutor corrects the states the robot itself reaches (DAgger-style)
+# ---------------------------------------------------------------------------------------------
+def recovery_chain(play: int, ball_y: float, held: bool, stroke=None) -> list:
+    """The tutor's continuation of play ``play`` from a state the robot reached (our choice).
+
+    Play 1: ``ball_ready`` with the hand on the centre's side of the ball as the pusher (the
+    right hand if the ball lies at ``y <= 0``, as in the demonstration), then strokes
+    alternating from there, twelve of them (``stroke``: the roll primitives' parameters, e.g.
+    ``CARRY_STROKE``; default theirs). Play 2: a held ball is dropped first, then
+    ``approach``, ``grasp``, ``lift``, ``drop_ball`` six times. Either way the tutor plans
+    every segment from the world as it is (where the ball and the hands really are).
+    """
+    if play == 0:
+        left = bool(ball_y > 0.0)
+        rolls = ["roll_right", "roll_left"] if left else ["roll_left", "roll_right"]
+        if stroke is not None:
+            rolls = [(r, dict(stroke)) for r in rolls]
+        return [("ball_ready", {"pusher": "left" if left else "right"})] + rolls * 6
+    return (["drop_ball"] if held else []) + LIFT
+
+
+def corrections(net, n_steps: int, handovers=HANDOVERS, *, seed: int = 0,
+                world: hum.WorldParams = WORLD, stroke=None) -> dict:  # fmt: skip
+    """On-robot corrections of the network's closed loop (the DAgger step; our choice).
+
+    For each play ``k`` and each hand-over step ``h`` of ``handovers``: the network acts from
+    play ``k``'s learned PB in a world of its own (the ball jittered around its default place,
+    ``config.rng(seed)``), sensing that world, for ``h`` steps; then the tutor takes over from
+    the state the robot reached and continues the play (:func:`recovery_chain`, planned from
+    where the ball and the hands are) up to ``n_steps``. The recorded 11-D perception is a
+    sequence whose first ``h`` steps are the robot's own (inputs only: ``mask`` 0 there) and
+    whose targets from step ``h`` on are what the tutor did from there. ``stroke``: the
+    tutor's roll parameters (:func:`recovery_chain`).
+
+    Returns a dict like :func:`play_data`'s (``x``, ``mask``, ``play``, ``lengths``) with
+    ``handover`` (B,) and ``events`` (the tutor's ``cross``, ``grasp``, ``land`` after the
+    hand-over, (B,) counts).
+    """
+    hs = np.atleast_1d(np.asarray(handovers))
+    n_steps = int(n_steps)
+    if hs.ndim != 1 or hs.dtype.kind not in "iu" or (hs < 0).any() or (hs >= n_steps - 1).any():
+        raise ValueError(
+            f"handovers must be step counts in [0, n_steps - 1) = [0, {n_steps - 1}), got "
+            f"{handovers!r}"
+        )
+    rng = config.rng(seed)
+    xs, ms, plays, hand, ev = [], [], [], [], {e: [] for e in ("cross", "grasp", "land")}
+    for k in range(len(PLAYS)):
+        for h in hs.tolist():
+            xy = np.asarray(hum.DEFAULT_OBJECT_XY, float) + np.clip(
+                rng.normal(0.0, 1.0, 2), -2.5, 2.5) * 0.005  # fmt: skip
+            w = hum.HumanoidWorld(1, obj="ball", object_xy=xy[None], params=world)
+            env = L.HumanoidEnv(w, sense="ball")
+            st = net.initial_state(0, 1, pb=net.pb[k : k + 1])
+            x = np.zeros((n_steps, N_X))
+            for t in range(h):
+                x[t] = env.sense()[0]
+                y, st = net.step(x[t : t + 1], st)
+                env.step(L.arm_targets(y[:, 3:]))
+            chain = recovery_chain(k, float(w.obj_pos[0, 1]), bool(w.held[0]), stroke)
+            plan = tutor.plan_demonstrations(chain, 1, rng, obj="ball", world_params=world)
+            policy = tutor.TutorPolicy(plan)
+            policy.reset(w)
+            counts = dict.fromkeys(ev, 0)
+            for t in range(h, n_steps):
+                x[t] = env.sense()[0]
+                e = env.step(policy.act(t - h))
+                for name in counts:
+                    counts[name] += int(np.asarray(e[name])[0])
+            m = (np.arange(n_steps) > h).astype(float)
+            xs.append(x)
+            ms.append(m)
+            plays.append(k)
+            hand.append(h)
+            for name in ev:
+                ev[name].append(counts[name])
+    mask = np.array(ms)
+    return {"x": np.array(xs), "mask": mask, "play": np.array(plays),
+            "lengths": np.full(len(xs), n_steps), "handover": np.array(hand),
+            "events": {e: np.array(v) for e, v in ev.items()}}  # fmt: skip
+
+
+def dagger(net, data: dict, rounds: int, epochs: int, lr: float, *, beta: float = 0.0,
+           clip=CLIP, handovers=HANDOVERS, seed: int = 0, world: hum.WorldParams = WORLD,
+           stroke=None, progress=None):  # fmt: skip
+    """Train on the states the robot itself reaches (DAgger-style; our choice, see the module
+    docstring): ``rounds`` times, collect :func:`corrections` from the current network
+    (``seed + 100 + r`` in round ``r``), add them to the demonstrations and the earlier
+    rounds' corrections, and continue training for ``epochs`` Adam epochs at step ``lr``
+    (arm inputs ``beta`` of the own prediction, :func:`arm_mix`; gradient norm clipped at
+    ``clip``). ``net`` is changed in place. Returns ``(history, aggregated)``: the loss per
+    epoch and the training data of the last round (``x``, ``mask``, ``play``: demonstrations
+    first, then the corrections), with the corrections' ``handover``, ``play_c``, ``round``
+    and ``tutor_events`` ((n, 3) counts of cross, grasp, land after the hand-over)."""
+    if int(rounds) < 0 or int(epochs) < 0:
+        raise ValueError(f"rounds and epochs must be >= 0, got {rounds!r}, {epochs!r}")
+    T = data["x"].shape[1]
+    agg = {"x": [data["x"]], "mask": [data["mask"]], "play": [data["play"]]}
+    hist = []
+    cb = None
+    if progress is not None:
+
+        def cb(epoch, loss, bar=progress):
+            bar.update(1)
+
+    kw = {"mix": arm_mix(beta)} if beta > 0 else None
+    made = {"handover": [], "play_c": [], "round": [], "tutor_events": []}
+    for r in range(int(rounds)):
+        c = corrections(net, T, handovers, seed=seed + 100 + r, world=world, stroke=stroke)
+        for key in agg:
+            agg[key].append(c[key])
+        made["handover"].append(c["handover"])
+        made["play_c"].append(c["play"])
+        made["round"].append(np.full(c["play"].size, r))
+        made["tutor_events"].append(
+            np.stack([c["events"][e] for e in ("cross", "grasp", "land")], 1)
+        )
+        x, m = np.concatenate(agg["x"]), np.concatenate(agg["mask"])
+        batch = nn.Batch(x[:, :-1], x[:, 1:], m[:, 1:], index=np.concatenate(agg["play"]))
+        opt = nn.Adam(lr, clip=clip)
+        hist.append(nn.fit(net, batch, opt, int(epochs), loss_kwargs=kw, callback=cb))
+    out = {key: np.concatenate(v) for key, v in agg.items()}
+    for key, v in made.items():
+        out[key] = np.concatenate(v) if v else np.zeros((0, 3) if key == "tutor_events" else 0, int)
+    return (np.concatenate(hist) if hist else np.zeros(0)), out
+
+
 def pb_separation(pb_learned: np.ndarray, pb_recognised: np.ndarray, play: np.ndarray) -> float:
     """Distance between the learned PBs over the spread of the recognised ones around them
     (mean distance of each recognised PB from its own play's learned PB)."""
@@ -589,6 +781,22 @@ def switching_run(net, n_steps: int, *, window=30, passes=50, lr=0.1, perturb_at
     return ep, switch_verdict(ep, net.pb, perturb_at)
 
 
+def watched_regression(net, x: np.ndarray, *, window=30, passes=50, lr=0.05, pb_init=None):
+    """The control of the switching runs: the same online regression (from vision, starting at
+    play 1's learned PB) *watching* recorded perception ``x`` (B, T, 11), e.g. the tutor
+    rolling the ball, instead of the robot's own play. Returns the PB per step, (B, T, 2).
+
+    If the PB stays nearer play 1's while the tutor rolls, the regression is sound and a PB
+    that leaves play 1 in the robot's own run is driven by what the robot does."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 3 or x.shape[2] != N_X:
+        raise ValueError(f"x must have shape (B, T, {N_X}), got {x.shape}")
+    pb0 = net.pb[0] if pb_init is None else np.asarray(pb_init, float)
+    reg = nn.OnlinePBRegressor(net, window=window, passes=passes, lr=lr, mask=VISION,
+                               optimizer="adam", pb_init=pb0)  # fmt: skip
+    return np.stack([reg.step(x[:, t])[0] for t in range(x.shape[1])], axis=1)
+
+
 def switch_verdict(ep, pb_learned: np.ndarray, perturb_at) -> dict:
     """Switched out of play 1: the PB nearer play 1's learned PB than play 2's at ``perturb_at``
     (0 if None; a PB already nearer play 2's before the nudge has not been switched by it),
@@ -625,15 +833,17 @@ def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
 def _settings(scale: str) -> dict:
     s = config.by_scale(
         dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003, ARM_BETA), (10, 1e-4, 1.0, CLIP)],
-             rec_iter=20,
+             rec_iter=20, dagger=NO_DAGGER,
              T_switch=40, perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
         dict(n_demo=1, n_new=3, schedule=[(2000, 0.01), (4000, 0.003), (4000, 0.001),
                                           (6000, 0.001, ARM_BETA), (4000, 0.0003, ARM_BETA),
                                           (6000, 1e-4, 1.0, CLIP)],
+             dagger=NO_DAGGER,
              rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         dict(n_demo=1, n_new=5, schedule=[(5000, 0.01), (10000, 0.003), (10000, 0.001),
                                           (15000, 0.001, ARM_BETA), (10000, 1e-4, 1.0, CLIP)],
+             dagger=NO_DAGGER,
              rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         scale,
@@ -649,7 +859,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """
     scale = config.check_scale(scale)
     s = _settings(scale)
-    epochs = sum(st[0] for st in s["schedule"])
+    epochs = sum(st[0] for st in s["schedule"]) + s["dagger"]["rounds"] * s["dagger"]["epochs"]
     n_stages = 4 + len(s["windows"])
     bar = None
     if progress:
@@ -672,6 +882,12 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     if bar is not None:
         bar.set_postfix_str("training")
     net, hist = train(data, s["schedule"], seed, progress=bar if bar is not None else False)
+    dg = s["dagger"]
+    if bar is not None:
+        bar.set_postfix_str("on-robot corrections")
+    hist_dg, agg = dagger(net, data, dg["rounds"], dg["epochs"], dg["lr"], beta=dg["beta"],
+                          handovers=dg["handovers"], seed=seed, progress=bar)  # fmt: skip
+    hist = np.concatenate([hist, hist_dg])
     res.metrics["train_rmse"] = open_loop_rmse(net, data)
     res.metrics["closed_loop_arm_rmse"] = closed_loop_arm_rmse(net, data)
 
@@ -708,6 +924,13 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     done("switch")
     ep_no, v_no = switching_run(net, s["T_switch"], **dict(kw, perturb_at=None))
     res.metrics["no_switch_without_perturbation"] = kept_rolling(ep_no, v_no)
+    # the control of both: the same regression watching the tutor roll (a new demonstration)
+    b1 = int(np.flatnonzero(new["play"] == 0)[0])
+    n_w = min(int(new["lengths"][b1]), s["T_switch"])
+    pb_w = watched_regression(net, new["x"][b1 : b1 + 1, :n_w], window=s["window"],
+                              passes=s["passes"], lr=0.05)[0]  # fmt: skip
+    d_w = np.linalg.norm(pb_w[:, None] - net.pb[None], axis=-1)
+    res.metrics["watched_roll_nearer_1"] = float(np.mean(d_w[:, 0] < d_w[:, 1]))
     done("no perturbation")
     sweep = []
     for w in s["windows"]:
@@ -725,7 +948,12 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         history=hist,
         train_beta=np.concatenate(
             [np.full(st[0], st[2] if len(st) >= 3 else 0.0) for st in s["schedule"]]
+            + [np.full(dg["rounds"] * dg["epochs"], dg["beta"])]
         ),
+        n_dagger_epochs=np.array(dg["rounds"] * dg["epochs"]),
+        dagger_handover=agg["handover"],
+        dagger_play=agg["play_c"],
+        dagger_tutor_events=agg["tutor_events"],
         pb_learned=net.pb,
         demo_x=data["x"],
         demo_mask=data["mask"],
@@ -750,6 +978,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         switch_cross=np.asarray(ep_sw.events["cross"]),
         noswitch_pb=ep_no.agent["pb"],
         noswitch_obj_pos=ep_no.world["obj_pos"],
+        noswitch_cross=np.asarray(ep_no.events["cross"]),
+        noswitch_grasp=np.asarray(ep_no.events["grasp"]),
+        watched_pb=pb_w,
         windows=np.array(s["windows"]),
         replay_shift=shift,
         replay_rolls_sphere=replay[0.0][0].reshape(2, -1),
