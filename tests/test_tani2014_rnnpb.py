@@ -398,6 +398,7 @@ def test_corrections_are_the_robots_steps_then_the_tutors_from_where_it_left_the
     # from wherever the robot left the world, the tutor plays the play: it rolls and grasps
     assert (c["events"]["cross"][:2] >= 3).all() and (c["events"]["grasp"][:2] == 0).all()
     assert (c["events"]["grasp"][2:] >= 1).all() and (c["events"]["cross"][2:] == 0).all()
+    assert E.corrections(net, 30, [5], plays=(1,))["play"].tolist() == [1]
     with pytest.raises(ValueError, match="handovers"):
         E.corrections(net, 50, [60])
 

@@ -582,7 +582,7 @@ def recovery_chain(play: int, ball_y: float, held: bool, stroke=None) -> list:
 
 
 def corrections(net, n_steps: int, handovers=HANDOVERS, *, seed: int = 0,
-                world: hum.WorldParams = WORLD, stroke=None) -> dict:  # fmt: skip
+                world: hum.WorldParams = WORLD, stroke=None, plays=(0, 1)) -> dict:  # fmt: skip
     """On-robot corrections of the network's closed loop (the DAgger step; our choice).
 
     For each play ``k`` and each hand-over step ``h`` of ``handovers``: the network acts from
@@ -592,7 +592,8 @@ def corrections(net, n_steps: int, handovers=HANDOVERS, *, seed: int = 0,
     where the ball and the hands are) up to ``n_steps``. The recorded 11-D perception is a
     sequence whose first ``h`` steps are the robot's own (inputs only: ``mask`` 0 there) and
     whose targets from step ``h`` on are what the tutor did from there. ``stroke``: the
-    tutor's roll parameters (:func:`recovery_chain`).
+    tutor's roll parameters (:func:`recovery_chain`); ``plays``: the plays corrected (0 roll,
+    1 lift; default both).
 
     Returns a dict like :func:`play_data`'s (``x``, ``mask``, ``play``, ``lengths``) with
     ``handover`` (B,) and ``events`` (the tutor's ``cross``, ``grasp``, ``land`` after the
@@ -605,9 +606,12 @@ def corrections(net, n_steps: int, handovers=HANDOVERS, *, seed: int = 0,
             f"handovers must be step counts in [0, n_steps - 1) = [0, {n_steps - 1}), got "
             f"{handovers!r}"
         )
+    which = [int(k) for k in plays]
+    if not which or any(k not in (0, 1) for k in which):
+        raise ValueError(f"plays must name plays 0 (roll) and/or 1 (lift), got {plays!r}")
     rng = config.rng(seed)
     xs, ms, plays, hand, ev = [], [], [], [], {e: [] for e in ("cross", "grasp", "land")}
-    for k in range(len(PLAYS)):
+    for k in which:
         for h in hs.tolist():
             xy = np.asarray(hum.DEFAULT_OBJECT_XY, float) + np.clip(
                 rng.normal(0.0, 1.0, 2), -2.5, 2.5) * 0.005  # fmt: skip
