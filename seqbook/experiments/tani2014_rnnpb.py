@@ -135,12 +135,13 @@ continue the play from the state actually reached (:func:`recovery_chain`: play 
 held ball dropped first; every segment planned from where the ball and the hands really
 are). Each such run is a training sequence whose robot steps are inputs only (no loss) and
 whose targets from the hand-over on are the tutor's (:func:`corrections`); the 12 of a round
-join the demonstrations and the earlier rounds', and training continues (three rounds of
-2 000 Adam epochs, ``DAGGER_MEASURED``). The tutor does recover from the robot's states (from
+join the demonstrations and the earlier rounds', and training continues (up to three rounds
+of 2 000 Adam epochs, ``DAGGER_MEASURED``; the variants below). The tutor does recover from the robot's states (from
 the flick's network: 12, 12, 12, 10, 6 and 3 crossings after the six hand-overs within the
 232 steps; 6, 5, 4, 3, 3 and 2 grasps). Measured at ``book`` (seed 0) from the book schedule's
 network (teacher-forced RMSE 0.0048, closed-loop arm RMSE 0.0085 and 0.0061, play 2
-regenerated, play 1 not), every variant lost play 2 before play 1 rolled:
+regenerated, play 1 not), no variant made play 1 roll, and those correcting both plays lost
+play 2 on the way:
 
 * arms fed back (``beta`` 1), step 1e-4, clipped (``DAGGER_MEASURED``): after the first
   round the closed-loop arm RMSE on the demonstrations rose to 0.013 and 0.011, the robot
@@ -156,6 +157,14 @@ regenerated, play 1 not), every variant lost play 2 before play 1 rolled:
   (closed-loop arm RMSE 0.026 and 0.025);
 * the same network teacher-forced on the corrections (``beta`` 0, 3e-4): the loss on them fell
   to 4e-5, but the closed-loop arm RMSE rose to 0.18 and 0.16 and the robot played nothing.
+* corrections of play 1 only, the play the robot fails (``corrections(plays=(0,))``, 6 a
+  round), with play 2's demonstration weighted as much as all of play 1's sequences, arms fed
+  back, 1e-4, on the flick's network: play 2 kept (6, 4 and 5 grasps after rounds 1-3;
+  closed-loop arm RMSE 0.012, 0.012, 0.014 on play 1 and 0.007 on play 2), play 1 never rolled
+  (0 crossings from ξ1, ``primed_extra_rolls`` [0, 0, 0, 0] after every round). Handed over
+  from the tutor after 40, 60 or 100 steps its fastest hand moved 0.5, 1.1 and 0.8 cm in a step
+  (before the rounds 0.6, 1.3 and 0.8; the tutor's stroke 3.3 cm): the corrections did not make
+  the stroke faster, and a slow stroke does not roll the ball (above).
 
 The measured cause at this budget: with the arms fed back the network does not fit the
 corrections (the training loss over demonstrations and corrections ended each round of 2 000
@@ -307,8 +316,8 @@ CLIP = 1.0
 PRIMED = (0, 40, 60, 100)
 #: hand-over steps of the on-robot corrections (:func:`corrections`; our choice)
 HANDOVERS = (15, 40, 70, 100, 130, 160)
-#: the on-robot corrections measured at ``book`` (module docstring): 3 rounds of 2 000 epochs
-#: on the flick's network, the arms fed back (``beta`` 1), clipped; not adopted
+#: the on-robot corrections as measured at ``book`` (module docstring: up to 3 rounds of 2 000
+#: epochs, the arms fed back (``beta`` 1), clipped; variants there); not adopted
 DAGGER_MEASURED = dict(rounds=3, epochs=2000, lr=1e-4, beta=1.0, handovers=HANDOVERS)
 #: the default of every scale: no on-robot rounds (they did not improve the claims)
 NO_DAGGER = dict(rounds=0, epochs=0, lr=1e-4, beta=1.0, handovers=HANDOVERS)
