@@ -43,6 +43,32 @@ ones (task 1: the hands stop millimetres short of the grasp window; task 2: the 
 the cycle's 4 cm), and the experts' one-step prediction of the hands is no better than staying
 put (the chapter's §12 shows the numbers of its run).
 
+Measured on 2026-12-18 (seed 0; probes outside the experiment, nothing adopted):
+
+* **The paper's epochs do not fix it.** The developmental network of the paper-scale run
+  (50 000 + 10 000 + 10 000 epochs, from its sweep cache), judged in the world as the
+  experiment judges it: task success after sessions 1, 2, 3 at the training positions
+  [0.08, 0, 0.17], [0.33, 0, 0], [0, 0, 0]; test positions [0, 0, 0.17]. Its one-step hand
+  error is now below "stay put" (3.9 against 6.7 mm), and the blended runs of sessions 2 and 3
+  succeed ([1, 1, 0.33] and [1, 1, 0.17]), yet alone it fails: in 4 of its 6 task-2 runs the
+  hands grasp the box and hold it for 47-55 steps, but stay at the *mean* height of the
+  tutor's up-down strokes instead of oscillating (the box rises 0-4 mm). Trained with the
+  demonstration's vision as input (:data:`TRAIN_MIX`), the experts predict the strokes from the
+  box they see move; in the world the held box moves only when the hands do, so nothing starts
+  the oscillation.
+* **Closed-loop vision in training does not fix it at book scale either.** The whole book run
+  with the vision dims of :data:`TRAIN_MIX` at 1 (the network's own prediction, as in chapter
+  05) or 0.5: task success after session 3 [0, 0, 0] and [0.33, 0, 0] (the default: [0.33,
+  0.08, 0]); batch [0.33, 0.25, 0.33] and [0.33, 0, 0]; 4 of the 9 claims each (the default:
+  3), each gaining a different one (vision at 1: the pantomime; 0.5: the gates' purity). With
+  vision at 1 the box is lifted 59-67 mm in 5 of 12 task-2 runs after session 1, but in one or
+  two strokes, not three, and the pantomime gives 3 cycles while frozen vision still gives 2; at 0.5 the gates' purity reaches 0.71 and the pantomime 1 cycle. One seed each,
+  472 and 483 CPU s; not adopted (task success falls, and one seed cannot carry one claim).
+* **What sessions 2-3 re-learn at book scale.** The blended runs themselves often fail: task
+  success of the blended trajectories [0.5, 0.17, 0.5] in session 2 and [1, 0.17, 0.17] in
+  session 3 (the default run, 493 CPU s). Re-learning them cannot teach task 2, so at this
+  budget the developmental scheme has nothing to gain over the batch baseline on task 2.
+
 Our choices (the paper is silent; all are module constants): the experts' size
 (:data:`N_HIDDEN`), σ² and the error window (:data:`SIGMA2`, :data:`WINDOW`), the higher
 level's size and its log code of the errors, Adam instead of the paper's momentum rule, the
