@@ -73,8 +73,44 @@ def test_novel_training_changes_only_the_slow_network(quick):
     net = quick.model
     g = net.groups()
     mask = E.slow_trainable(net, [net.n_seq - 1])
-    assert mask["W"][g["slow"]].any() and not mask["W"][g["fast"]].any()
-    assert not mask["W"][g["io"]].any() and mask["c0"].sum() == net.params["c0"].shape[1]
+    fast, slow, io = g["fast"], g["slow"], g["io"]
+    assert mask["W"][slow].any() and not mask["W"][np.ix_(fast, fast)].any()
+    assert not mask["W"][io].any() and mask["c0"].sum() == net.params["c0"].shape[1]
+    assert mask["W"][np.ix_(fast, slow)].all() == E.HIGHER_TOP_DOWN  # the top-down weights
+    assert not mask["b"][fast].any() and mask["b"][slow].all() and "W_in" not in mask
+    assert not E.slow_trainable(net, [0], top_down=False)["W"][fast].any()
+
+
+def test_novel_training_ramps_the_mix_and_keeps_its_best_closed_loop_parameters():
+    """train_novel: the first phase is teacher-forced (the same updates as fit at mix 0); the
+    parameters kept are those of the lowest loss of the final phase (at TRAIN_MIX); frozen
+    entries are untouched."""
+    from seqbook import config
+    from seqbook.nn import Adam, fit
+
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["0", "4"])
+    coding = E.make_coding(data["sense"], seed=1)
+    B = len(data["task"])
+    net = E.make_network(coding, B, seed=2)
+    E.randomize_slow(net, seed=3)
+    mask = E.slow_trainable(net, np.arange(B))
+    twin = net.copy()
+    before = net.copy_params()
+    hist = E.train_novel(net, coding, data["sense"], 24, index=np.arange(B), trainable=mask,
+                         ramp=0.5, ramp_steps=3, lr=0.5)  # fmt: skip
+    assert len(hist) == 25
+    with config.one_blas_thread():
+        first = fit(twin, E._batch(coding, data["sense"], np.arange(B)), Adam(0.5, clip=E.CLIP),
+                    4, loss_kwargs={"mix": 0.0}, trainable=mask)  # fmt: skip
+    assert np.array_equal(hist[:4], first)
+    final_phase = hist[12:]  # 3 ramp steps of 4 epochs, then 12 at TRAIN_MIX and the final loss
+    kept = E.training_loss(net, coding, data["sense"], np.arange(B))
+    assert kept == pytest.approx(final_phase.min(), rel=1e-5)
+    for k, v in before.items():
+        frozen = ~mask[k] if k in mask else np.ones(v.shape, bool)
+        assert np.array_equal(net.params[k][frozen], v[frozen]), k
+    with pytest.raises(ValueError, match="ramp"):
+        E.train_novel(net, coding, data["sense"], 4, index=np.arange(B), trainable=mask, ramp=1.0)
 
 
 def test_noise_on_the_slow_units_reaches_the_network():

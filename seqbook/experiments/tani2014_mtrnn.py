@@ -11,8 +11,9 @@ judged from the world's record (primitive sequence and repetition counts,
 :mod:`seqbook.tasks.mtrnn_tasks`), never from the network's prediction.
 
 Then: the measured timescales of slow and fast units; two novel tasks learned by retraining only
-the slow units' weights and two new intention rows (everything else frozen, and shown to be
-unchanged); the τ-ratio sweep of Fig. 12 (through :func:`seqbook.parallel.sweep`); noise on the
+the higher network — every weight to or from a slow unit, the slow biases and two new intention
+rows (``HIGHER_TOP_DOWN``), re-drawn first and then trained with the closed-loop mix ramped up
+from teacher forcing (``NOVEL_RAMP``) — everything else frozen, and shown to be unchanged; the τ-ratio sweep of Fig. 12 (through :func:`seqbook.parallel.sweep`); noise on the
 slow units ("fluid compositionality").
 
 Choices the paper leaves open are module constants marked "our choice".
@@ -116,6 +117,24 @@ OBJECT_SIGMA = 0.0
 HOLD = 10
 #: the τ ratios of Fig. 12 (τ_f = 5)
 RATIOS = (1.0, 2.0, 5.0, 10.0, 14.0)
+#: what the novel-task training may change, "the higher network" (our reading of Tani 2014,
+#: §III-C, where only the higher network's weights change and those of the lower and I/O
+#: networks stay fixed; the paper does not list them): every weight that touches a slow unit —
+#: slow → slow, fast → slow and the top-down slow → fast — and the slow biases, with the two
+#: new intention rows (c0 of the 2 intention units, Eq. 8). The lower and I/O networks — fast →
+#: fast, fast ↔ I/O, vision ↔ vision, proprio ↔ proprio, the input weights, the fast and I/O
+#: biases — and the old intention rows stay frozen (``frozen_max_change``). The weights are
+#: split by the units they touch: a weight belongs to the lower and I/O networks when both its
+#: ends do. The other reading (only the weights *into* slow units; ``top_down=False``) leaves
+#: the higher network no weight of its own through which to act. See ``_sizes`` for what each
+#: reading measured
+HIGHER_TOP_DOWN = True
+#: the novel-task training schedule (our choice; the paper: the higher network retrained for
+#: 5000 epochs): the share of the network's own prediction in the input rises from 0 (teacher
+#: forcing) to ``TRAIN_MIX`` in ``NOVEL_RAMP_STEPS`` equal steps over the first ``NOVEL_RAMP``
+#: of the epochs, then stays at ``TRAIN_MIX`` (:func:`train_novel`). Trained at ``TRAIN_MIX``
+#: from the start, the novel loss stays near that of an untrained network (see ``_sizes``)
+NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
 #: noise on the slow units' potentials in the perturbation test (our choice of size)
 SLOW_NOISE = 0.5
 
@@ -297,6 +316,65 @@ def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progre
     return np.append(hist, final)
 
 
+def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=False,
+                desc="novel training", lr: float = LR, ramp: float | None = None,
+                ramp_steps: int | None = None, keep_best: bool = KEEP_BEST) -> np.ndarray:  # fmt: skip
+    """The novel-task training (``NOVEL_RAMP``): the share of the network's own prediction in
+    its input rises from 0 (the demonstration fed in, teacher forcing) to ``TRAIN_MIX`` in
+    ``ramp_steps`` equal steps over the first ``ramp`` of the ``epochs``, then stays at
+    ``TRAIN_MIX``; one Adam throughout (its moments carried from step to step). With
+    ``keep_best``, ``net`` ends with the parameters of the lowest loss of the final phase (at
+    ``TRAIN_MIX``; losses at different mixes do not compare), the final ones included.
+
+    Returns the loss history (each entry at its phase's mix; with ``keep_best`` one more entry,
+    the loss of the final parameters at ``TRAIN_MIX``).
+    """
+    ramp = NOVEL_RAMP if ramp is None else float(ramp)
+    ramp_steps = NOVEL_RAMP_STEPS if ramp_steps is None else int(ramp_steps)
+    if not 0.0 <= ramp < 1.0:
+        raise ValueError(f"ramp must be a share of the epochs in [0, 1), got {ramp!r}")
+    if ramp_steps < 1:
+        raise ValueError(f"ramp_steps must be a positive integer, got {ramp_steps!r}")
+    index = np.asarray(index)
+    batch = _batch(coding, sense, index)
+    n_ramp = int(round(ramp * epochs)) // ramp_steps if ramp > 0 else 0
+    phases = [(TRAIN_MIX * i / ramp_steps, n_ramp) for i in range(ramp_steps) if n_ramp]
+    phases.append((TRAIN_MIX, int(epochs) - n_ramp * len(phases)))
+    opt = Adam(lr, clip=CLIP)
+    hists, best = [], None
+    with config.one_blas_thread():
+        for i, (mix, n) in enumerate(phases):
+            last = i == len(phases) - 1
+            best = _BestParams(net) if (keep_best and last) else None
+            hists.append(
+                fit(
+                    net,
+                    batch,
+                    opt,
+                    n,
+                    loss_kwargs={"mix": mix},
+                    trainable=trainable,
+                    callback=best,
+                    progress=progress,
+                    desc=f"{desc}, mix {mix:.2f}",
+                )  # fmt: skip
+            )
+        hist = np.concatenate(hists)
+        if best is None:
+            return hist
+        final = float(net.loss(batch, mix=TRAIN_MIX))
+    if best.params is not None and best.loss < final:
+        for k, v in best.params.items():
+            net.params[k][...] = v
+    return np.append(hist, final)
+
+
+def training_loss(net, coding, sense, index) -> float:
+    """The training loss (KL at ``TRAIN_MIX``) of ``net``'s present parameters on ``sense``."""
+    with config.one_blas_thread():
+        return float(net.loss(_batch(coding, sense, index), mix=TRAIN_MIX))
+
+
 def decoded_rmse(net, coding, sense, index) -> float:
     """RMS error of the decoded one-step predictions against the scaled sensations."""
     X = coding.encode(sense)
@@ -305,12 +383,17 @@ def decoded_rmse(net, coding, sense, index) -> float:
     return float(np.sqrt(np.mean((coding.decode(y) - sense[:, 1:]) ** 2)))
 
 
-def slow_trainable(net: MTRNN, new_rows) -> dict:
-    """What the novel-task training may change: the slow units' incoming weights and biases
-    (the "higher network", our reading of the paper) and the intention rows ``new_rows``."""
+def slow_trainable(net: MTRNN, new_rows, *, top_down: bool | None = None) -> dict:
+    """What the novel-task training may change (``HIGHER``): the higher network's weights —
+    every weight that ends at a slow unit (slow → slow, fast → slow), with ``top_down`` (default
+    ``HIGHER_TOP_DOWN``) also those that start at one (slow → fast) — the slow biases, and the
+    intention rows ``new_rows``."""
+    top_down = HIGHER_TOP_DOWN if top_down is None else bool(top_down)
     g = net.groups()
     W = np.zeros(net.params["W"].shape, bool)
     W[g["slow"], :] = True
+    if top_down:
+        W[:, g["slow"]] = True
     W &= net.W_mask.astype(bool)
     b = np.zeros(net.N, bool)
     b[g["slow"]] = True
@@ -319,14 +402,21 @@ def slow_trainable(net: MTRNN, new_rows) -> dict:
     return {"W": W, "b": b, "c0": c0}
 
 
-def randomize_slow(net: MTRNN, *, seed: int) -> None:
-    """New random incoming weights (and zero biases) of the slow units, drawn as at
-    initialisation (std ``1 / sqrt(N)``): Fig. 12's additional training starts from them."""
-    g = net.groups()["slow"]
+def randomize_slow(net: MTRNN, *, seed: int, top_down: bool | None = None) -> None:
+    """New random weights (and zero biases) of the higher network, drawn as at initialisation
+    (std ``1 / sqrt(N)``): its incoming weights, with ``top_down`` (default
+    ``HIGHER_TOP_DOWN``) also its slow → fast weights. Fig. 12's additional training starts
+    from them (and so does ours, at every ratio)."""
+    top_down = HIGHER_TOP_DOWN if top_down is None else bool(top_down)
+    g = net.groups()
+    slow, fast = g["slow"], g["fast"]
     rng = config.rng(seed)
-    fresh = init.normal((len(g), net.N), 1.0 / np.sqrt(net.N), rng, net.dtype)
-    net.params["W"][g, :] = fresh * net.W_mask[g, :]
-    net.params["b"][g] = 0.0
+    fresh = init.normal((len(slow), net.N), 1.0 / np.sqrt(net.N), rng, net.dtype)
+    net.params["W"][slow, :] = fresh * net.W_mask[slow, :]
+    net.params["b"][slow] = 0.0
+    if top_down:
+        down = init.normal((len(fast), len(slow)), 1.0 / np.sqrt(net.N), rng, net.dtype)
+        net.params["W"][np.ix_(fast, slow)] = down * net.W_mask[np.ix_(fast, slow)]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -400,29 +490,36 @@ def measured_timescales(ep, net) -> dict:
 # one τ ratio, from scratch: the unit of the sweep
 # ---------------------------------------------------------------------------------------------
 def _sizes(scale: str) -> dict:
-    # novel training at `book`: 600 epochs (paper 5000). Measured on the book network of 5000
-    # epochs (seed 0, kept best parameters, every run judged in the world): no novel run
-    # succeeded with the slow rows free, whatever we tried. At the closed-loop mix of training
-    # (0.9) the loss stays near that of an untrained network: from re-drawn slow weights its
-    # best was 5.55 in 600 epochs at LR and 4.73 in 1500 at 0.005, from the trained ones 5.88
-    # and 5.55 (the basic loss: 0.064). Taught with the target as input (mix 0) it converges
-    # (0.35-0.36 in 1000 epochs), but acting at 0.9 the robot performs at best "G UD UD UD LR
-    # LR R" for task 6 (one LR short) and "G FB FB FB LR R" for task 7; a schedule 0 → 0.5 →
-    # 0.9 (500 epochs each) gives "G UD UD UD" and one to three LR for task 6 (once all of task
-    # 6's symbols, but the arm does not end at home) and "G FB FB FB R" (no touch) for task 7:
-    # still 0 / 10; with 1500 epochs per phase (169 CPU s) the loss at 0.9 fell to 1.81, still
-    # falling, and task 6 succeeded at 1 of 5 positions, three others ending one LR short ("G UD
-    # UD UD LR LR R", task 2's count), while task 7 stopped after its release at 3 of 5 ("G FB
-    # FB FB R", task 3's ending). Setting only the slow units'
-    # potentials, in the world, to those of another task's teaching run at its primitive's
-    # onset switches the frozen lower network: task 1 then goes on after UD × 3 with LR at 3 of
-    # 5 positions, task 3 after its release with a touch at 3 of 5. Our basic
-    # chains never contain UD → LR, release → touch, three LR cycles or a single touch
-    # (mtrnn_tasks), so the higher network must learn to drive transitions and counts the lower
-    # one has never followed, from its own predictions, and does not within these budgets
+    # novel training at `book`: the paper's 5000 epochs (``NOVEL_RAMP``, ``HIGHER_TOP_DOWN``).
+    # Measured before (task 2 then LR × 2; the book network of 5000 epochs, seed 0, kept best
+    # parameters, every run judged in the world): trained at the closed-loop mix of training
+    # (0.9) from the start, with only the slow units' incoming weights free, the novel loss
+    # stays near that of an untrained network: from re-drawn slow weights its best was 5.55 in
+    # 600 epochs at LR and 4.73 in 1500 at 0.005, from the trained ones 5.88 and 5.55 (the
+    # basic loss: 0.064); taught with the target as input (mix 0) it converges (0.35-0.36 in
+    # 1000 epochs), but acting at 0.9 the robot performs at best "G UD UD UD LR LR R" for task
+    # 6 (one LR short, task 2's count then) and "G FB FB FB LR R" for task 7; a schedule 0 →
+    # 0.5 → 0.9 with 1500 epochs per phase got task 6 at 1 of 5 positions. Setting only the slow
+    # units' potentials, in the world, to those of another task's teaching run at its
+    # primitive's onset switches the frozen lower network: task 1 then goes on after UD × 3
+    # with LR at 3 of 5 positions, task 3 after its release with a touch at 3 of 5.
+    # Measured now (task 2 = LR × 3, its basic network: best loss 0.0725, 18 / 25 tasks in the
+    # world; 5000 novel epochs, the mix ramped 0 → 0.9 over the first half, seed 0; ``best``
+    # is the lowest loss at 0.9, tasks 6 / 7 out of 5 positions each): only the incoming slow
+    # weights free and re-drawn: best 1.66, none at the ramp's end; incoming and top-down free,
+    # the incoming re-drawn: best 0.649, 2 / 0 (the same with the ramp over 0.3 of the epochs:
+    # 0.628, 1 / 0; from the trained slow weights, none re-drawn: 0.682, 2 / 0); incoming and
+    # top-down both re-drawn (this module): 1.94 at the ramp's end against 0.96 with the
+    # top-down weights kept (that run was stopped there; ``run`` measures it). The novel loss
+    # is high everywhere, not only at the new transitions: at mix 0, per step, 0.43 during the
+    # reach (the basic network at 0.9: 0.15-0.17), 1.04 during task 7's touch; at 0.9 2.1 in
+    # the touch and 1.4 in task 7's release. No run touched the box after task 7's release:
+    # the robot goes home, or moves the box again. So the higher network learns to reuse the
+    # lower one's primitives only partly within 5000 epochs, and never the touch after a
+    # release (a movement the lower network has only made from home, task 5)
     return {
         "epochs": config.by_scale(30, BOOK_EPOCHS, 5000, scale),
-        "novel_epochs": config.by_scale(20, 600, 5000, scale),
+        "novel_epochs": config.by_scale(20, 5000, 5000, scale),
         "positions": config.by_scale(("0", "4"), None, None, scale),
         "sweep_ratios": config.by_scale((1.0, 14.0), (2.0, 14.0), RATIOS, scale),
         "sweep_repeats": config.by_scale(1, 1, 5, scale),
@@ -451,7 +548,7 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     out = {
         "ratio": float(ratio),
         "basic_rmse": basic_rmse,
-        "basic_loss": float(np.min(hist)),  # the kept parameters' loss
+        "basic_loss": training_loss(net, coding, basic["sense"], np.arange(B)),  # kept params
         "basic_success": float(jb["success"].mean()),
     }
     novel = task_data(mt.NOVEL_TASKS, seed=seed + 3, positions=sz["positions"])
@@ -460,10 +557,10 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     net.params["c0"][new] = config.rng(seed + 5).normal(0.0, C0_STD, (len(new), N_INTENTION))
     randomize_slow(net, seed=seed + 4)
     mask = slow_trainable(net, new)
-    nh = train(net, coding, novel["sense"], sz["novel_epochs"], index=new, trainable=mask,
-               progress=progress, desc=f"novel, τ ratio {ratio:g}")  # fmt: skip
+    nh = train_novel(net, coding, novel["sense"], sz["novel_epochs"], index=new, trainable=mask,
+                     progress=progress, desc=f"novel, τ ratio {ratio:g}")  # fmt: skip
     out["additional_rmse"] = decoded_rmse(net, coding, novel["sense"], new)
-    out["additional_loss"] = float(np.min(nh))
+    out["additional_loss"] = training_loss(net, coding, novel["sense"], new)
     epn = act(net, coding, novel, new)
     jn = judge_episode(epn, novel["task"])
     out["novel_success"] = [float(jn["success"][novel["task"] == k].mean()) for k in mt.NOVEL_TASKS]
@@ -513,7 +610,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
     """Tani (2014, §III-C) at ``scale``; every behaviour judged in the humanoid world.
 
     Sizes (quick / book / paper): basic training 30 / 5000 / 5000 epochs (paper 5000), novel
-    training 20 / 600 / 5000; positions 2 / 5 / 5; the τ-ratio sweep over {1, 14} / {2, 14} /
+    training 20 / 5000 / 5000 (paper 5000); positions 2 / 5 / 5; the τ-ratio sweep over {1, 14} / {2, 14} /
     {1, 2, 5, 10, 14} with 1 / 1 / 5 repetitions (the book's ratio 14 is the main network);
     noise trials 1 / 2 / 5 per task and position.
     """
@@ -571,6 +668,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         novel_teach_sense=main["novel"]["sense"],
         novel_teach_labels=main["novel"]["labels"].astype(str),
         novel_task=main["novel"]["task"],
+        novel_object_xy=main["novel"]["object_xy"],
         novel_gen_sense=main["novel_episode"].sensation,
         novel_gen_fast=main["novel_episode"].agent["units"][..., g["fast"]],
         novel_gen_slow=main["novel_episode"].agent["units"][..., g["slow"]],

@@ -15,13 +15,16 @@ symbol    what the world shows (judged from the object and the world's events)
 ``TL``    a touch of the object's top with the left hand (``hover``, ``touch_left``)
 ========  =================================================================================
 
-The tasks (our choice of chains and counts; the paper states the primitives, not the chains):
+The tasks (our choice of chains and counts; the paper states the primitives, not the chains).
+Each cyclic primitive repeats three times in its basic task (an earlier version taught task 2
+as LR × 2; three, as in tasks 1 and 3, makes the counts uniform). No basic task contains a
+novel task's transitions (UD → LR; a touch after a release):
 
 ======  ==========================================  =========================================
 task    primitives                                  symbols read from the world
 ======  ==========================================  =========================================
 1       reach, grasp, UD × 3, release, home         ``G UD UD UD R``
-2       reach, grasp, LR × 2, release, home         ``G LR LR R``
+2       reach, grasp, LR × 3, release, home         ``G LR LR LR R``
 3       reach, grasp, FB × 3, release, home         ``G FB FB FB R``
 4       clap × 3, home                              ``CL CL CL``
 5       hover, touch (left) × 2, home               ``TL TL``
@@ -94,7 +97,7 @@ _END = ["release", "home"]
 #: Task number -> primitive chain (for ``seqbook.tasks.tutor.demonstrations``).
 TASKS: dict[int, list] = {
     1: _REACH + _UD * 3 + _END,
-    2: _REACH + _LR * 2 + _END,
+    2: _REACH + _LR * 3 + _END,
     3: _REACH + _FB * 3 + _END,
     4: ["clap_ready", "clap", "clap", "clap", "home"],
     5: ["hover", "touch_left", "touch_left", "home"],
@@ -107,7 +110,7 @@ NOVEL_TASKS = (6, 7)
 #: Task number -> the symbol sequence the world must show.
 EXPECTED: dict[int, tuple] = {
     1: ("G", "UD", "UD", "UD", "R"),
-    2: ("G", "LR", "LR", "R"),
+    2: ("G", "LR", "LR", "LR", "R"),
     3: ("G", "FB", "FB", "FB", "R"),
     4: ("CL", "CL", "CL"),
     5: ("TL", "TL"),
