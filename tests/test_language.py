@@ -209,3 +209,46 @@ def test_loss_kwargs_reach_each_module_as_fit_passes_them():
     with pytest.raises(TypeError, match="pair of dicts"):
         nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.0,
                      loss_kwargs={"mix": 0.5})  # fmt: skip
+
+
+def test_pb_noise_shifts_the_pass_and_keeps_the_step_on_the_clean_pb():
+    """With an optimiser that does not move, ρ comes back bit for bit; the loss is that of the
+    shifted PB; the noise is drawn from the rng and only for the module asked."""
+
+    class Still:
+        def step(self, params, grads, keys=None):
+            pass
+
+    a, b, ba, bb = _pair()
+    rb = b.params["rho"].copy()
+    h = nn.fit_bound(a, b, ba, bb, Still(), Still(), 1, pairs=PAIRS, k_b=0.0,
+                     pb_noise=(0.0, 0.5), rng=np.random.default_rng(3))  # fmt: skip
+    assert np.array_equal(b.params["rho"], rb)
+    eps = np.random.default_rng(3).normal(0.0, 0.5, rb.shape)
+    b2 = _pair()[1]
+    b2.params["rho"] += eps
+    assert h[0, 1] == b2.loss_and_grad(bb)[0]
+    assert h[0, 0] == a.loss_and_grad(ba)[0]  # a's pass clean
+    runs = []
+    for seed in (0, 0, 1):
+        a, b, ba, bb = _pair()
+        runs.append(nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 10, pairs=PAIRS,
+                                 k_b=0.5, pb_noise=0.3, rng=np.random.default_rng(seed)))  # fmt: skip
+    assert np.array_equal(runs[0], runs[1]) and not np.array_equal(runs[0], runs[2])
+    a, b, ba, bb = _pair()
+    with pytest.raises(TypeError, match="rng"):
+        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
+                     pb_noise=0.1)  # fmt: skip
+    with pytest.raises(ValueError, match="pb_noise"):
+        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
+                     pb_noise=-0.1, rng=np.random.default_rng(0))  # fmt: skip
+
+
+def test_word_target_levels():
+    x, t, w = lang.next_word(["push red", "hit left"], (0.1, 0.9))
+    x0, t0, _ = lang.next_word(["push red", "hit left"])
+    assert np.array_equal(x, x0) and np.allclose(t, 0.1 + 0.8 * t0)
+    assert lang.decode(t) == ["push red", "hit left"]
+    for bad in ((0.9, 0.1), (-0.1, 1.0), (0.5, 0.5)):
+        with pytest.raises(ValueError, match="levels"):
+            lang.next_word(["push red"], bad)

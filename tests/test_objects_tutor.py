@@ -247,3 +247,55 @@ def test_bad_demonstration_input():
         T.TutorParams.varied(g, base=3)
     with pytest.raises(ValueError, match="shape"):
         T.command_from_prediction(np.zeros((2, 26)), np.zeros((3, 26)))
+
+
+@pytest.mark.parametrize("behaviour", BEHAVIOURS)
+def test_the_tutor_takes_over_from_wherever_another_controller_left_the_robot(behaviour):
+    """After random commands for k steps the tutor finishes the behaviour on its target."""
+    g = np.random.default_rng(5)
+    phases = set()
+    for place in PLACES:
+        for k in (15, 45):
+            pose, objects = T.varied_start(g, SCENE)
+            tut = T.ObjectsTutor(behaviour, place, SCENE, rng=g)
+            wild = g.uniform([-0.2, -0.2, -2.0], [0.2, 0.2, 2.0], (k, 3))
+            step = {"t": 0}
+
+            def ctrl(w, wild=wild, tut=tut, step=step, k=k):
+                t = step["t"]
+                step["t"] += 1
+                if t < k:
+                    return tuple(wild[t])
+                if t == k:
+                    phases.add(tut.take_over(w))
+                return tut(w)
+
+            ep = run_objects(ctrl, k + 200, SCENE, pose, objects=objects)
+            colour = SCENE.colours[PLACES.index(place)]
+            done = {"point": "pointed", "push": "pushed", "hit": "struck"}[behaviour]
+            assert colour in ep["events"][done], (behaviour, place, k, ep["events"])
+    assert phases <= {"turn", "aim", "go", "raise", "reraise", "done"}
+    with pytest.raises(TypeError, match="ObjectsWorld"):
+        T.ObjectsTutor(behaviour, "left").take_over("world")
+
+
+def test_take_over_reads_the_phase_from_the_world():
+    home, centre = SCENE.home, SCENE.object_positions()[1]
+    near = np.array([*(centre - 0.1 * (centre - home[:2]) / np.linalg.norm(centre - home[:2])),
+                     home[2]])  # fmt: skip
+    cases = [
+        ("point", "centre", {}, "aim"),  # straight ahead
+        ("point", "left", {}, "turn"),  # 35 degrees off, arm at rest
+        ("point", "left", {"arm_angle": 0.0}, "aim"),  # arm already up: correct while holding
+        ("push", "right", {}, "turn"),
+        ("push", "centre", {}, "go"),
+        ("hit", "centre", {}, "go"),  # far away
+        ("hit", "centre", {"pose": near}, "raise"),  # within the stopping distance, arm at rest
+        ("hit", "centre", {"pose": near, "arm_angle": 0.0}, "reraise"),  # arm below the raise
+    ]
+    for b, target, kw, want in cases:
+        assert T.ObjectsTutor(b, target, SCENE).take_over(ObjectsWorld(SCENE, **kw)) == want, (
+            b,
+            target,
+            kw,
+        )

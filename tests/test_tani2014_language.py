@@ -31,9 +31,11 @@ def test_run_returns_the_declared_metrics_and_claims(quick):
     a = quick.arrays
     assert a["pb_recognised"].shape == (18, 6) and a["pcs"].shape == (18, 2)
     assert a["unbound"].sum() == 4 and a["success"].shape == (18,)
-    assert a["poses"].shape[:2] == (18, E.N_STEPS + 1)
+    assert a["poses"].shape[:2] == (18, E._settings("quick")["n_steps"] + 1)
     assert quick.bound == lang.bound_sentences(lang.HELDOUT_SETS[0])
     assert np.isfinite(a["history"]).all() and a["history"].shape[1] == 2
+    # quick: one round of corrected rollouts (one per sentence) after the first stage
+    assert a["corrected_success"].shape == (1, 18) and a["corrected_takeover"].shape == (1, 18)
 
 
 def test_the_modules_have_the_papers_sizes():
@@ -69,8 +71,42 @@ def test_training_runs_every_epoch_with_a_progress_bar():
 
     demos = E.demonstrations(1, 0, n_steps=12)
     bar = Bar()
-    _, _, hist, _ = E.train(demos, lang.HELDOUT_SETS[0], [(3, 0.01), (2, 0.003)], progress=bar)
-    assert hist.shape == (5, 2) and bar.n == 5
+    _, _, hist, _, rounds = E.train(
+        demos, lang.HELDOUT_SETS[0], [(3, 0.01), (2, 0.003)], progress=bar
+    )
+    assert hist.shape == (5, 2) and bar.n == 5 and rounds == []
+
+
+def test_corrected_rollouts_weight_only_the_tutors_steps():
+    """The tutor takes over at its drawn step; the module's own steps weigh 0 in the loss, and
+    from an untrained module the tutor still finishes most behaviours."""
+    _, beh = E.modules(14)
+    ro = E.corrected_rollouts(beh, 1, 180, np.random.default_rng(0), first=5, last=30)
+    assert ro["perception"].shape == (18, 181, 26) and ro["task"].tolist() == list(range(18))
+    assert ro["poses"].shape == (18, 181, 3) and ro["objects"].shape == (18, 3, 2)
+    assert ((ro["takeover"] >= 5) & (ro["takeover"] <= 30)).all()
+    assert set(ro["phase"]) <= {"turn", "aim", "go", "raise", "reraise", "done"}
+    assert ro["success"].sum() >= 12, ro["success"]
+    b = E.corrected_batch(ro)
+    w = b.weights.sum(axis=-1)
+    for r in range(18):
+        k = ro["takeover"][r]
+        assert (w[r, :k] == 0).all() and (w[r, k:] > 0).all()
+    assert b.index.tolist() == ro["task"].tolist()
+    with pytest.raises(ValueError, match="first <= last"):
+        E.corrected_rollouts(beh, 1, 20, np.random.default_rng(0), first=10, last=30)
+
+
+def test_a_correction_round_joins_the_behaviour_data():
+    demos = E.demonstrations(1, 0, n_steps=40)
+    _, beh, hist, _, rounds = E.train(
+        demos, lang.HELDOUT_SETS[0], [(2, 0.01), (2, 0.003)], corrections_after=(0,),
+        n_corrected=1,
+    )  # fmt: skip
+    assert hist.shape == (4, 2) and len(rounds) == 1 and rounds[0]["after"] == 0
+    assert rounds[0]["success"].shape == (18,)
+    with pytest.raises(ValueError, match="corrections_after"):
+        E.train(demos, lang.HELDOUT_SETS[0], [(1, 0.01)], corrections_after=(1,))
 
 
 def test_the_scene_batch_steps_each_scene_as_alone():
@@ -176,3 +212,21 @@ def test_the_trainings_are_one_sweep_that_resumes_from_its_cache(quick, tmp_path
     # loaded, not retrained: the training's own clock is the stored one
     assert again.arrays["train_cpu_seconds"][0] == swept.arrays["train_cpu_seconds"][0]
     assert again.metrics == quick.metrics
+
+
+def test_word_targets_inside_0_1_let_recognition_return_to_the_learned_pb():
+    """With the PBs held fixed at known values, the linguistic module's weights learn the bound
+    sentences; PB regression from 0.5 then finds those PBs again with E.WORD_LEVELS (a finite
+    minimum of the word error), and stops farther away with 0/1 targets (no finite minimum)."""
+    bound = lang.bound_sentences(lang.HELDOUT_SETS[0])
+    P = np.random.default_rng(4).uniform(0.1, 0.9, (len(bound), 6))
+    gap = {}
+    for levels in ((0.0, 1.0), E.WORD_LEVELS):
+        x, t, w = lang.next_word(bound, levels)
+        batch = nn.Batch(x, t, weights=w)
+        ling, _ = E.modules(len(bound))
+        ling.params["rho"][:] = np.log(P / (1 - P))
+        nn.fit(ling, batch, nn.Adam(0.01), 4000, keys=[k for k in ling.params if k != "rho"])
+        pb, _ = ling.regress_pb(batch, iterations=500, lr=0.1, optimizer="adam")
+        gap[levels] = np.abs(pb - P).mean()
+    assert gap[E.WORD_LEVELS] < 0.04 and gap[(0.0, 1.0)] > 0.08, gap  # measured 0.025, 0.127

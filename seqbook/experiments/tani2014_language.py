@@ -9,7 +9,9 @@ Two modules learn together:
   outputs act as the paper's 9;
 * the **behavioural** RNNPB, ``RNNPB(26, 70, 4, 6)``, predicts the robot's next 26-D perception
   (21 camera features, 2 torques, 2 wheel speeds, the arm angle) in the pymunk objects scene, from
-  3 tutor demonstrations of each of the 18 sentences (:func:`seqbook.tasks.objects.demonstrations`).
+  3 tutor demonstrations of each of the 18 sentences (:func:`seqbook.tasks.objects.demonstrations`),
+  and, during training, rollouts in which the module acts and the tutor takes over and finishes
+  (:func:`corrected_rollouts`; loss weight 0 on the module's own steps).
 
 Each sentence has a PB vector in each module. For the 14 *bound* sentences both PBs are learned by
 their own module's error and pulled toward each other (``Δρ_L += k_b (p_B − p_L)`` and back;
@@ -29,27 +31,38 @@ sentences with the same verb and different objects (``synonym_distance_ratio``).
 scale the whole experiment is repeated for the 3 held-out sets, and once with 8 sentences removed
 (``REMOVED_8``).
 
-Measured (seed 0, ``book``, 6000 epochs, after the camera and the arm servo of "Our choices";
-337 s of CPU — 317 s user, 19 s system — 27 min wall on a 2-core machine at load ≈ 10): RMSE
-0.0030 (linguistic) and 0.0185 (behavioural), both at or below the paper's; the bound PBs agree
-within 0.0007; from its own learned PBs the behavioural module carries out 9 / 18 sentences (4 / 18
-before these two changes); recognised by the linguistic module, 5 / 14 bound and 1 / 4 unbound
-sentences are carried out (before: 0 / 14, 1 / 4); probes 1.0 (verb) and 0.28 (object), synonym
-ratio 0.80. The claims on success, the grid and the synonyms do not hold at this budget. What
-still fails: in closed loop (from the learned PBs) it points in 5 / 6 sentences, pushes in 4 / 6
-and hits in none — it stops too far away or raises the arm part-way and never swings, turns to a
-side object for the centre one, and two pushes stop at the first contact; and recognition by PB regression from 0.5 stops 0.09 per unit
-(mean over the bound sentences) from the learned PBs, and decodes 17 / 18 sentences — the word
-loss is flat in most PB directions, while the behavioural module reads all of them. Other
-regression schedules measured on the same trained modules do not come closer: Adam at lr 0.01
-(0.15 per unit; 0 / 14 bound, 2 / 4 unbound), plain gradient descent at lr 1 or 10 (0.27, 0.20;
-0 / 14, 0 / 4), Adam from the mean learned ρ (0.087; 2 / 14, 2 / 4). Measured once with ``DEMO_START = dict(heading_sigma=np.deg2rad(8.0))`` (wider start headings,
-so that the tutor's turn to each object starts from either side; 346 s of CPU): 11 / 18 from the
-learned PBs, but 1 / 14 bound and 0 / 4 unbound after recognition, probes 1.0 and 0.5, synonym
-ratio 0.75 — one seed each way, so the default stays the tutor's 3°. Earlier measurement with
-``MOTOR_MIX = 0.5`` (the motor dims half fed back from the module's own prediction in training;
-off by default; box camera, no dead band): 1 / 14 bound, 1 / 4 unbound, 7 / 18 from the learned
-PBs — no better in what it claims.
+Measured (seed 0, ``book``, 6000 epochs with three rounds of corrected rollouts, the word targets
+0.1 / 0.9; 419 s of CPU — 412 s user, 7 s system — 777 s wall on a 2-core machine at load ≈ 3.5;
+the training alone 405 CPU s): RMSE 0.0140 (linguistic; ≤ 2 × the paper's 0.0091) and 0.0179
+(behavioural; paper 0.025); the bound PBs agree within 0.0008; every corrected rollout of the 3
+rounds (54 each) ended in the right act. From its own learned PBs the behavioural module carries
+out 13 / 18 sentences (points 6 / 6, pushes 5 / 6, hits 2 / 6; 9 / 18 before the corrected
+rollouts, 4 / 18 before the camera and the arm servo). Recognition now returns to the learned PB
+of each bound sentence within 0.0056 per unit (mean; at most 0.014; it was 0.09 with 0/1 word
+targets). Recognised by the linguistic module, 6 / 14 bound and 1 / 4 unbound sentences are
+carried out; probes 0.83 (verb) and 0.44 (object), synonym ratio 0.77. The claims on success,
+the grid and the synonyms do not hold at this budget. What still fails, measured: (1) the closed
+loop is fragile in the PB — 4 bound sentences done from the learned PB fail from a recognised PB
+at most 0.014 per unit away (point centre never raises the arm; push green; hit left and hit red
+end 0.13-0.15 m from the object with the arm just rising); (2) the hits run out of time: in the
+trials from the recognised PBs all 6 hits end at step 150 still approaching (0.10-0.45 m from the
+object; the stopping distance is 0.12 m) or with the arm part-way up, while the tutor's hits end
+at step 102-139 (measured once with 200 steps, ``N_STEPS``: no
+better, 10 / 18 from the learned PBs, 5 / 14 + 1 / 4); (3) for the 4 unbound sentences the PB the
+linguistic module finds lies 0.20-0.26 per unit from the behaviour module's learned PB: no
+verb × noun grid forms (noun probe 0.44), so the unbound sentences are not understood (1 / 4, push
+left). Intermediate measurements with the same code: two rounds of corrected rollouts (after
+3000 and 5000 epochs; 441 CPU s): 12 / 18 from the learned PBs, 6 / 14 + 1 / 4, probes 0.83 and
+0.44; one and two rounds added to a finished run (1000 epochs each at lr 0.001): 9 → 12 → 14 / 18
+from the learned PBs, but with 0/1 word targets 1 / 14 + 0 / 4 recognised. Before the corrected
+rollouts and with 0/1 targets (this code's predecessor, 278 CPU s): 9 / 18 from the learned PBs,
+5 / 14 + 1 / 4, probes 1.0 and 0.28, synonym ratio 0.80 — recognition stopped 0.09 per unit from
+the learned PBs, and other regression schedules measured then came no closer: Adam at lr 0.01
+(0.15 per unit), plain gradient descent at lr 1 or 10 (0.27, 0.20), Adam from the mean learned ρ
+(0.087). Measured once then with ``DEMO_START = dict(heading_sigma=np.deg2rad(8.0))`` (wider
+start headings): 11 / 18 from the learned PBs, 1 / 14 + 0 / 4 — the default stays the tutor's
+3°; and with ``MOTOR_MIX = 0.5`` (the motor dims half fed back in training; box camera, no dead
+band): 1 / 14 + 1 / 4, 7 / 18 from the learned PBs — off.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
@@ -64,7 +77,11 @@ tests/test_mobile_objects.py); the arm's servo in the adapter with a soft dead b
 (``ARM_DEADBAND``: the module's own arm-angle RMSE on the demonstrations, measured after each
 training) — with the one-step gain 1 / dt alone the wobble of the predicted angle (a few
 hundredths of a radian) moved the arm faster than the 0.3 rad/s of a *held* point; Adam instead
-of gradient descent; the binding strength ``K_B``; word targets 0/1; 150 steps (7.5 s) per demonstration; the gentler tutor of
+of gradient descent; the binding strength ``K_B``; word targets 0.1 / 0.9 (``WORD_LEVELS``: with
+0/1 targets the word error has no finite minimum and PB regression drifts past the learned PB);
+the corrected rollouts (``CORRECTIONS``, the scale's ``corrections_after``: DAgger-style data in
+which the tutor takes over from the states the module reaches); 150 steps (7.5 s) per
+demonstration and trial (``N_STEPS``); the gentler tutor of
 ``TUTOR`` (turn gain 2 /s, at most 1 rad/s) so that a demonstration's turn spans several steps; the
 torque dims weighted ``TORQUE_WEIGHT`` in the behavioural loss (they are spiky at contacts) and the
 motor dims ``MOTOR_WEIGHT`` (they move the robot); input noise ``INPUT_NOISE`` on the behavioural
@@ -116,6 +133,13 @@ BEHAV_SIZES = dict(n_x=26, n_hidden=70, n_context=4, n_pb=6)
 LANG_RMSE_PAPER, BEHAV_RMSE_PAPER = 0.0091, 0.025
 #: binding strength k_b (our choice)
 K_B = 0.5
+#: target values (off, on) of the linguistic module's word outputs (our choice): inside (0, 1),
+#: so the sigmoid outputs can meet them and the word error has a finite minimum at the learned
+#: PB. With 0/1 targets the error falls on as the outputs saturate, and PB regression drifts
+#: past the learned PB along the directions that sharpen the words (measured with the PBs of a
+#: book run held fixed: recognition 0.069 per unit from the learned PB with 0/1, 0.008 with
+#: 0.1/0.9)
+WORD_LEVELS = (0.1, 0.9)
 #: the tutor whose demonstrations are learned (our choice: turns spread over several steps)
 TUTOR = O.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15)
 #: loss weight of the two torque dims in the behavioural module (our choice)
@@ -152,6 +176,20 @@ DEMO_START = dict(heading_sigma=np.deg2rad(3.0))
 #: move the arm, so an arm held at an object stays still, while a swing is followed at full speed)
 ARM_DEADBAND = "measured"
 
+#: DAgger-style corrected rollouts (our choice, after Ross, Gordon & Bagnell 2011, with our tutor
+#: as the expert): after each training stage named in the scale's ``corrections_after``, every
+#: sentence is acted out ``n`` times by the behavioural module from its own learned PB in fresh
+#: scenes; at a step drawn uniformly from ``[first, last]`` the tutor takes over
+#: (``tasks.objects.ObjectsTutor.take_over``) and finishes the behaviour from the state the module
+#: reached. These rollouts join the behavioural module's data with loss weight 0 on the module's
+#: own steps, so it learns what to do next from the states it actually gets into — the
+#: demonstrations alone never show a recovery from an error.
+CORRECTIONS = dict(n=3, first=5, last=75)
+
+#: steps (0.05 s) of each demonstration and of each trial in the world (our choice; the paper:
+#: "more than 100"). Measured once with 200 (10 s, so that a slower module has time to finish a
+#: hit; the tutor's pushes and hits end at step 97-139): 10 / 18 from the learned PBs, 5 / 14 +
+#: 1 / 4 recognised, 529 CPU s — not better than 150, so 150 stays
 N_STEPS = 150
 PROBE_MIN = 0.9
 SYNONYM_RATIO_MAX = 0.5
@@ -166,8 +204,9 @@ def sentence_tasks(sentences=lang.SENTENCES) -> list[tuple[str, str]]:
 
 
 def language_batch(sentences) -> nn.Batch:
-    """Next-word batch of the linguistic module (row i has PB row i; start output weighted 0)."""
-    x, target, w = lang.next_word(sentences)
+    """Next-word batch of the linguistic module (row i has PB row i; start output weighted 0;
+    word targets :data:`WORD_LEVELS`)."""
+    x, target, w = lang.next_word(sentences, WORD_LEVELS)
     return nn.Batch(x, target, weights=w)
 
 
@@ -216,6 +255,8 @@ def train(
     seed: int = 0,
     k_b: float = K_B,
     input_noise: float = INPUT_NOISE,
+    corrections_after=(),
+    n_corrected: int = CORRECTIONS["n"],
     progress=False,
 ):
     """Train both modules with the sentences of ``unbound`` left unbound.
@@ -232,6 +273,10 @@ def train(
         Binding strength.
     input_noise : float
         Input noise of the behavioural module (the linguistic one reads clean words).
+    corrections_after : sequence of int
+        After each of these stages (indices into ``schedule``) a round of
+        :func:`corrected_rollouts` (``n_corrected`` per sentence, rng ``seed + 2000 + stage``)
+        joins the behavioural module's data (:data:`CORRECTIONS`).
     progress : bool or tqdm bar
         A bar is advanced by the epochs.
 
@@ -239,9 +284,13 @@ def train(
     -------
     ling, beh : RNNPB
     history : ndarray (epochs, 2)
-        MSE of the linguistic and of the behavioural module per epoch.
+        MSE of the linguistic and of the behavioural module per epoch (the behavioural one over
+        the data of that stage).
     bound : list of str
         The bound sentences, in the order of the linguistic module's PB rows.
+    rounds : list of dict
+        Each correction round: ``after`` (stage), ``success`` (B,) and ``takeover`` (B,) of its
+        rollouts, ``task`` (B,).
     """
     bound = lang.bound_sentences(unbound)
     ling, beh = modules(len(bound), seed)
@@ -255,8 +304,11 @@ def train(
         def cb(epoch, loss_l, loss_b):
             bar.update(1)  # returns None: training goes on
 
-    hist, g = [], config.rng(seed + 7)
-    for epochs, lr in schedule:
+    hist, g, rounds = [], config.rng(seed + 7), []
+    after = {int(i) for i in corrections_after}
+    if after and not all(0 <= i < len(schedule) for i in after):
+        raise ValueError(f"corrections_after must index the {len(schedule)} stages, got {after}")
+    for i, (epochs, lr) in enumerate(schedule):
         opt_l.lr = opt_b.lr = lr
         hist.append(
             nn.fit_bound(ling, beh, batch_l, batch_b, opt_l, opt_b, epochs, pairs=pairs,
@@ -264,7 +316,95 @@ def train(
                          loss_kwargs=({}, {"mix": motor_mix()}) if MOTOR_MIX else None,
                          callback=cb, progress=progress is True)
         )  # fmt: skip
-    return ling, beh, np.concatenate(hist), bound
+        if i in after:
+            band = arm_prediction_rmse(beh, demos) if ARM_DEADBAND == "measured" else ARM_DEADBAND
+            T = demos.perception.shape[1] - 1
+            last = min(CORRECTIONS["last"], T // 2)
+            ro = corrected_rollouts(beh, n_corrected, T, config.rng(seed + 2000 + i), float(band),
+                                    first=min(CORRECTIONS["first"], last), last=last)  # fmt: skip
+            batch_b = _join(batch_b, corrected_batch(ro))
+            rounds.append({"after": i, **{k: ro[k] for k in ("success", "takeover", "task")}})
+    return ling, beh, np.concatenate(hist), bound, rounds
+
+
+def corrected_rollouts(
+    beh: nn.RNNPB,
+    n: int,
+    n_steps: int,
+    rng: np.random.Generator,
+    arm_deadband: float = 0.0,
+    *,
+    first: int = CORRECTIONS["first"],
+    last: int = CORRECTIONS["last"],
+) -> dict:
+    """``n`` rollouts of each of the 18 sentences by the behavioural module (from its own learned
+    PB row of the sentence) in fresh scenes, the tutor taking over at a random step and finishing
+    the behaviour (see :data:`CORRECTIONS`). One batched model step per time step.
+
+    Returns ``perception`` (B, n_steps + 1, 26) scaled, ``poses`` (B, n_steps + 1, 3),
+    ``objects`` (B, 3, 2) at the end, ``task`` (B,), ``takeover`` (B,): the step from which the
+    tutor commands, ``success`` (B,) as judged by the world (the whole rollout), ``phase``
+    (B,): the tutor's phase at the take-over.
+    """
+    n, n_steps = int(n), int(n_steps)
+    first, last = int(first), int(last)
+    if n < 1 or not 0 <= first <= last < n_steps:
+        raise ValueError(
+            f"need n >= 1 and 0 <= first <= last < n_steps, got n={n}, first={first}, "
+            f"last={last}, n_steps={n_steps}"
+        )
+    tasks = sentence_tasks()
+    task = np.repeat(np.arange(len(tasks)), n)
+    worlds = fresh_scenes(task.size, rng)
+    tutors = [
+        O.ObjectsTutor(*tasks[k], SCENE, params=O.TutorParams.varied(rng, base=TUTOR)) for k in task
+    ]
+    k_over = rng.integers(first, last + 1, task.size)
+    env = SceneBatch(worlds)
+    agent = behaviour_agent(beh, beh.pb[task], arm_deadband=arm_deadband)
+    agent.reset(env)
+    obs = np.empty((task.size, n_steps + 1, O.N_OBS))
+    poses = np.empty((task.size, n_steps + 1, 3))
+    obs[:, 0], poses[:, 0] = env.sense(), [w.pose for w in worlds]
+    phase = [""] * task.size
+    for t in range(n_steps):
+        cmd = np.array(agent.act(t, obs[:, t]), dtype=float)
+        for b in np.flatnonzero(k_over <= t):
+            if t == k_over[b]:
+                phase[b] = tutors[b].take_over(worlds[b])
+            cmd[b] = tutors[b](worlds[b])
+        env.step(cmd)
+        obs[:, t + 1], poses[:, t + 1] = env.sense(), [w.pose for w in worlds]
+    ok = np.array([O.succeeded(w.events(), *tasks[k], SCENE) for w, k in zip(worlds, task)])
+    return {
+        "perception": O.to_unit(obs, SCENE),
+        "poses": poses,
+        "objects": np.stack([w.object_positions for w in worlds]),
+        "task": task,
+        "takeover": k_over,
+        "success": ok,
+        "phase": np.array(phase),
+    }
+
+
+def corrected_batch(rollouts: dict) -> nn.Batch:
+    """The behavioural module's batch of :func:`corrected_rollouts`: next-step targets weighted
+    as :func:`behaviour_weights` from the take-over on, 0 on the module's own steps before it."""
+    x = rollouts["perception"]
+    B, T = x.shape[0], x.shape[1] - 1
+    w = behaviour_weights(T, B)
+    w *= (np.arange(T)[None] >= rollouts["takeover"][:, None])[..., None]
+    return nn.Batch(x[:, :-1], x[:, 1:], index=rollouts["task"], weights=w)
+
+
+def _join(a: nn.Batch, b: nn.Batch) -> nn.Batch:
+    return nn.Batch(
+        np.concatenate([a.inputs, b.inputs]),
+        np.concatenate([a.targets, b.targets]),
+        np.concatenate([a.mask, b.mask]),
+        np.concatenate([a.index, b.index]),
+        np.concatenate([a.weights, b.weights]),
+    )
 
 
 def recognise(ling: nn.RNNPB, sentences, iterations: int, lr: float = 0.1) -> np.ndarray:
@@ -462,9 +602,11 @@ def _train_condition(demos, condition: str, s: dict, seed: int, progress) -> dic
     """:func:`train_condition` on demonstrations already made (training and recognition under one
     BLAS thread: ``config.one_blas_thread``)."""
     with config.one_blas_thread():
-        ling, beh, hist, bound = train(
-            demos, CONDITIONS[condition], s["schedule"], seed=seed, progress=progress
-        )
+        ling, beh, hist, bound, rounds = train(
+            demos, CONDITIONS[condition], s["schedule"], seed=seed,
+            corrections_after=s["corrections_after"], n_corrected=s["n_corrected"],
+            progress=progress,
+        )  # fmt: skip
         pb = recognise(ling, lang.SENTENCES, s["rec_iter"])
     (la, lm), (ba, bm) = ling.to_checkpoint(), beh.to_checkpoint()
     return {
@@ -473,6 +615,7 @@ def _train_condition(demos, condition: str, s: dict, seed: int, progress) -> dic
         "history": hist,
         "bound": list(bound),
         "pb": pb,
+        "corrections": rounds,
     }
 
 
@@ -501,11 +644,14 @@ def condition(demos, out: dict, condition: str, s: dict, seed: int) -> dict:
 
 def _settings(scale: str) -> dict:
     return config.by_scale(
-        dict(n_demo=1, n_steps=N_STEPS, schedule=[(20, 0.01), (10, 0.003)], rec_iter=30),
-        dict(n_demo=3, n_steps=N_STEPS, schedule=[(3000, 0.01), (2000, 0.003), (1000, 0.001)],
-             rec_iter=500),
+        dict(n_demo=1, n_steps=120, schedule=[(20, 0.01), (10, 0.003)], rec_iter=30,
+             corrections_after=(0,), n_corrected=1),
+        dict(n_demo=3, n_steps=N_STEPS, schedule=[(3000, 0.01), (2000, 0.003), (500, 0.001),
+                                                  (500, 0.001)],
+             rec_iter=500, corrections_after=(0, 1, 2), n_corrected=CORRECTIONS["n"]),
         dict(n_demo=3, n_steps=N_STEPS, schedule=[(30000, 0.01), (15000, 0.003),
-                                                  (5000, 0.001)], rec_iter=1000),
+                                                  (5000, 0.001)], rec_iter=1000,
+             corrections_after=(0, 1), n_corrected=CORRECTIONS["n"]),
         scale,
     )  # fmt: skip
 
@@ -522,7 +668,9 @@ def run(
     """All measurements of chapter 09 at ``scale`` (see the module docstring).
 
     ``quick`` runs every code path with tiny budgets; ``book`` trains 6000 epochs from 3
-    demonstrations of each sentence; ``paper`` trains the published 50 000 and adds the three
+    demonstrations of each sentence, with rounds of corrected rollouts (3 per sentence) joining
+    the data after stages of the schedule (``corrections_after``); ``paper`` trains the
+    published 50 000 (two rounds) and adds the three
     held-out sets and the 8-removed condition (4 trainings: hours).
 
     The trainings (:func:`condition_tasks`) are one :func:`seqbook.parallel.sweep` of
@@ -612,6 +760,9 @@ def run(
         events=np.array([{k: sorted(v) for k, v in e.items() if isinstance(v, set)}
                          for e in ep.final], dtype=object),
     )  # fmt: skip
+    rounds = outs["set 0"]["corrections"]
+    res.arrays["corrected_success"] = np.array([np.asarray(r["success"]) for r in rounds])
+    res.arrays["corrected_takeover"] = np.array([np.asarray(r["takeover"]) for r in rounds])
     res.arrays["train_seconds"] = np.array([o["seconds"] for o in trained])
     res.arrays["train_cpu_seconds"] = np.array([o["cpu_seconds"] for o in trained])
     res.models = {"language": main["ling"], "behaviour": main["beh"]}

@@ -450,6 +450,19 @@ class OnlinePBRegressor:
         return np.stack([self.step(obs[:, t])[0] for t in range(obs.shape[1])], axis=1)
 
 
+def _pb_noisy_update(model, batch, s, rng, **kw) -> float:
+    """One ``_update`` with ``ρ`` shifted by N(0, s²) for the pass, the step kept on the clean ρ
+    (``fit_bound``'s ``pb_noise``); s = 0: exactly ``_update``."""
+    if s == 0:
+        return _update(model, batch, **kw)
+    eps = rng.normal(0.0, s, model.params["rho"].shape)
+    model.params["rho"] += eps
+    try:
+        return _update(model, batch, **kw)
+    finally:
+        model.params["rho"] -= eps
+
+
 def fit_bound(
     a: RNNPB,
     b: RNNPB,
@@ -464,6 +477,7 @@ def fit_bound(
     input_noise=0.0,
     rng: np.random.Generator | None = None,
     loss_kwargs=None,
+    pb_noise=0.0,
     callback=None,
     progress: bool = False,
     desc: str = "bound training",
@@ -504,6 +518,12 @@ def fit_bound(
     loss_kwargs : (dict, dict), optional
         Extra keyword arguments of ``a.loss_and_grad`` and ``b.loss_and_grad`` (e.g.
         ``({}, {"mix": beta})`` to feed some of ``b``'s own predictions back in training).
+    pb_noise : float or (float, float)
+        Standard deviation of Gaussian noise added to the internal PB values ``ρ`` of ``a`` and
+        of ``b`` (one number: both) for each epoch's forward and backward pass, drawn anew each
+        epoch; the update is applied to the clean ``ρ``. A module then learns each sequence
+        from a neighbourhood of its PB (a regulariser: a PB found near the learned one, e.g. by
+        recognition in the partner module, calls up the same sequence). Default 0: none.
     callback : callable, optional
         ``callback(epoch, loss_a, loss_b)`` after each epoch; returning ``True`` stops.
     progress : bool
@@ -557,6 +577,11 @@ def fit_bound(
         raise ValueError(f"input_noise must be finite numbers >= 0, got {input_noise!r}")
     if np.any(sig > 0):
         check_generator("rng", rng)
+    pb_sig = np.broadcast_to(np.asarray(pb_noise, dtype=float), (2,))
+    if not np.all(np.isfinite(pb_sig)) or np.any(pb_sig < 0):
+        raise ValueError(f"pb_noise must be finite numbers >= 0, got {pb_noise!r}")
+    if np.any(pb_sig > 0):
+        check_generator("rng", rng)
 
     def noisy(batch, s):
         if s == 0:
@@ -578,12 +603,14 @@ def fit_bound(
     n = 0
     for epoch in it:
         kw = dict(keys=None, masks={}, epoch=epoch)
-        history[epoch, 0] = _update(
-            a, noisy(batch_a, sig[0]), optimizer=opt_a, loss_kwargs=loss_kwargs[0], **kw
-        )
-        history[epoch, 1] = _update(
-            b, noisy(batch_b, sig[1]), optimizer=opt_b, loss_kwargs=loss_kwargs[1], **kw
-        )
+        history[epoch, 0] = _pb_noisy_update(
+            a, noisy(batch_a, sig[0]), pb_sig[0], rng, optimizer=opt_a,
+            loss_kwargs=loss_kwargs[0], **kw,
+        )  # fmt: skip
+        history[epoch, 1] = _pb_noisy_update(
+            b, noisy(batch_b, sig[1]), pb_sig[1], rng, optimizer=opt_b,
+            loss_kwargs=loss_kwargs[1], **kw,
+        )  # fmt: skip
         if ia.size and k_b > 0:
             # binding (Tani 2014, §III-B): Δρ_L += k_b (p_B − p_L), Δρ_B += k_b (p_L − p_B)
             p_a, p_b = a.pb[ia], b.pb[ib]

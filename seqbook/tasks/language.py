@@ -134,7 +134,7 @@ def encode(sentences) -> np.ndarray:
     return np.stack(out)
 
 
-def next_word(sentences) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def next_word(sentences, levels=(0.0, 1.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Next-word data of the linguistic module: inputs ``<s>, verb``, targets ``verb, noun``.
 
     The start unit's output is never a target: its loss weight is 0 (1 on the 9 word units), so
@@ -144,15 +144,22 @@ def next_word(sentences) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Parameters
     ----------
     sentences : sequence of str
+    levels : (float, float)
+        Target values of a word unit that is off and on (the inputs stay one-hot 0/1). With
+        sigmoid outputs, targets inside (0, 1) — e.g. (0.1, 0.9) — can be met exactly, so the
+        error has a finite minimum in the PB (PB regression then stops at it).
 
     Returns
     -------
     x, target, weight : ndarray, each shape (B, 2, 10)
     """
+    off, on = (float(v) for v in levels)
+    if not (0.0 <= off < on <= 1.0):
+        raise ValueError(f"levels must be (off, on) with 0 <= off < on <= 1, got {levels!r}")
     words = encode(sentences)
     w = np.ones(words[:, 1:].shape)
     w[..., len(WORDS)] = 0.0
-    return words[:, :-1], words[:, 1:], w
+    return words[:, :-1], off + (on - off) * words[:, 1:], w
 
 
 def decode(y) -> list[str]:

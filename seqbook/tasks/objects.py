@@ -15,7 +15,9 @@ contacts) as a teacher watching the scene would. With an ``rng`` the tutor's own
 vary a little from demonstration to demonstration (turn gain, push distance and speed, the hit's
 stopping distance and raised angle); ``varied_start`` draws small variations of the robot's
 start pose and of the object positions. Without an ``rng`` the tutor is exactly the fixed
-controller the library has always had.
+controller the library has always had. :meth:`ObjectsTutor.take_over` lets the tutor finish its
+behaviour from wherever another controller (a learner) left the robot: data that show recovery
+from a learner's own errors (DAgger-style).
 
 For learning (Tani 2014, §III-B: 3 tutored trials of each of 18 sentences, with slight
 variation of the object and start positions), :func:`demonstrations` records ``n`` varied
@@ -189,6 +191,46 @@ class ObjectsTutor:
         self.world = world
         self._start()
 
+    def take_over(self, world: ObjectsWorld, *, turn_tol: float = 0.2) -> str:
+        """Take over ``world`` wherever another controller left it, and finish the behaviour.
+
+        The tutor reads the state it finds (heading error to the target, distance, arm angle,
+        contacts and the world's events so far) and enters the phase a teacher would continue
+        from: a heading error above ``turn_tol`` [rad] with the arm at rest (or, for a push,
+        before any contact) → ``turn``; a point → ``aim`` (correct the heading while raising
+        the arm); a push → ``go`` (the push is measured from the first contact seen from now
+        on); a hit → ``go`` while farther than the stopping distance, else ``raise`` when the
+        arm is above the raised angle, ``reraise`` (lift it to the raised angle first) when it
+        is below, and ``done`` once the target was struck. Used to record demonstrations that
+        show recovery from the states a learner actually reaches (DAgger-style data). The
+        step counter of :meth:`act` restarts at 0. Returns the phase entered.
+        """
+        if not isinstance(world, ObjectsWorld):
+            raise TypeError(f"world must be an ObjectsWorld, got {type(world).__name__}")
+        check_nonnegative("turn_tol", turn_tol)
+        self.world = world
+        self._start()
+        sc, prm, i = self.scene, self.params, self.index
+        x, y, th = world.pose
+        to = world.object_positions[i] - np.array([x, y])
+        dist = float(np.hypot(*to))
+        err = abs(float(_wrap(np.arctan2(to[1], to[0]) - th)))
+        at_rest = world.arm_angle > 0.5 * (np.pi + prm.hit_raise)
+        if self.behaviour == "point":
+            ph = "turn" if (err > turn_tol and at_rest) else "aim"
+        elif self.behaviour == "push":
+            ph = "turn" if (err > turn_tol and not world.body_contact[i]) else "go"
+        elif sc.colours[i] in world.events()["struck"]:
+            ph = "done"
+        elif dist > sc.arm_length - prm.hit_margin:
+            ph = "turn" if (err > turn_tol and at_rest) else "go"
+        elif world.arm_angle >= prm.hit_raise + 0.05:
+            ph = "raise"
+        else:
+            ph = "reraise"
+        self.phase = ph
+        return ph
+
     def act(self, t: int, sensation=None) -> np.ndarray:
         """The command for step ``t`` (0, 1, 2, ... after ``reset``), shape (1, 3)."""
         if self.world is None:
@@ -254,6 +296,10 @@ class ObjectsTutor:
                 return (0.0, 0.0, arm_to(world, np.pi))
             v = float(np.clip(2.0 * (dist - stop), 0.02, 0.15))
             return (*drive(v, omega), arm_to(world, np.pi))
+        if ph == "reraise":  # only after take_over: the arm below the raised angle
+            if world.arm_angle > prm.hit_raise - 0.05:
+                self.phase = "swing"
+            return (0.0, 0.0, arm_to(world, prm.hit_raise))
         if ph == "raise":
             if world.arm_angle < prm.hit_raise + 0.05:
                 self.phase = "swing"
