@@ -165,6 +165,15 @@ play 2 on the way:
   from the tutor after 40, 60 or 100 steps its fastest hand moved 0.5, 1.1 and 0.8 cm in a step
   (before the rounds 0.6, 1.3 and 0.8; the tutor's stroke 3.3 cm): the corrections did not make
   the stroke faster, and a slow stroke does not roll the ball (above).
+* a medium stroke, then the same corrections of play 1 only. The tutor's roll with ``depth``
+  8 cm, ``push`` 0.6 s, ``gap`` 2 cm (between the flick and ``CARRY_STROKE``) makes 11
+  crossings in each of 8 demonstrations. Trained on it with the book schedule (seed 0, 265 s of
+  CPU): teacher-forced RMSE 0.0046, closed-loop arm RMSE 0.0087 and 0.0083, play 2 regenerated
+  (6 grasps, 6 lands), play 1 not (0 crossings), but seeing the demonstration's ball 11
+  crossings (``primed_extra_rolls`` [0, 0, 2, 1]): the carrying stroke's tie to the seen ball.
+  Three rounds of play-1 corrections (with this stroke, weighted as above, 1e-4) kept play 2
+  (6, 6, 6 grasps) and left the tie as it was: 0 crossings from ξ1 in the world after every
+  round, 10 seeing the demonstration's ball, ``primed_extra_rolls`` [0, 1, 2, 1] at the end.
 
 The measured cause at this budget: with the arms fed back the network does not fit the
 corrections (the training loss over demonstrations and corrections ended each round of 2 000
