@@ -68,6 +68,16 @@ Measured on 2026-12-18 (seed 0; probes outside the experiment, nothing adopted):
   success of the blended trajectories [0.5, 0.17, 0.5] in session 2 and [1, 0.17, 0.17] in
   session 3 (the default run, 493 CPU s). Re-learning them cannot teach task 2, so at this
   budget the developmental scheme has nothing to gain over the batch baseline on task 2.
+* **The gates are soft at our σ².** At :data:`SIGMA2` = 1e-4 the largest of the 16 gates
+  averages 0.26 (the paper-scale network, steps 30-90 of task 2, in the world and on the
+  tutor's data alike): the output is a blend of several experts, not the one-at-a-time
+  competition of the paper's Fig. 10. The whole book run at σ² = 2.5e-5 (the sweep's sharpest;
+  521 CPU s) opens one gate at a time (largest gate 0.98) and holds 5 of the 9 claims instead
+  of 3: the gates' purity (0.76) and the frozen-vision freeze (0 cycles; the pantomime 2) hold
+  too, and the blended runs of sessions 2-3 succeed more often ([1, 0.83, 0.17] and [1, 1,
+  0]); but the robot alone succeeds in no task (train [0, 0, 0]; batch [0, 0, 0.17]). One
+  seed; not adopted this session (a change of σ² needs the σ² sweep, the chapter's prose and
+  the paper-scale cache redone with it).
 
 Our choices (the paper is silent; all are module constants): the experts' size
 (:data:`N_HIDDEN`), σ² and the error window (:data:`SIGMA2`, :data:`WINDOW`), the higher
