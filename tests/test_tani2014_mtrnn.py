@@ -56,6 +56,19 @@ def test_training_keeps_the_parameters_of_its_lowest_loss():
     assert kept == pytest.approx(hist.min(), rel=1e-6)
 
 
+def test_the_maps_can_be_fitted_to_the_demonstrated_steps_only():
+    """make_coding(lengths=): the rows' first lengths[b] steps, nothing of the padding."""
+    data = E.task_data([4, 5], seed=0, positions=["0"])
+    S, L = data["sense"], data["lengths"]
+    assert (L < data["T"]).all()  # the rows are padded
+    full = E.make_coding(S, seed=1, lengths=np.full(len(S), data["T"]))
+    assert np.array_equal(full.proprio.prototypes, E.make_coding(S, seed=1).proprio.prototypes)
+    demo = E.make_coding(S, seed=1, lengths=L)
+    flat = np.concatenate([S[b, :n] for b, n in enumerate(L)])
+    assert np.array_equal(demo.proprio.prototypes, E.make_coding(flat, seed=1).proprio.prototypes)
+    assert not np.array_equal(demo.proprio.prototypes, full.proprio.prototypes)
+
+
 def test_the_network_has_the_papers_levels(quick):
     net = quick.model
     g = net.groups()

@@ -46,6 +46,14 @@ VISION_MAP, PROPRIO_MAP = (6, 6), (8, 8)
 #: softmax temperatures of the vision and proprioception codes: our choice, for our [0, 1]
 #: joints (the paper's σ ≈ 0.01 blurs our maps: decoding then mixes neighbouring postures)
 SIGMA = (0.001, 0.003)
+#: the maps are fitted to the demonstrated steps only, not to the final postures held to pad
+#: every demonstration to a common length (our choice). Measured (seed 0, book data, task 2 =
+#: LR × 3): the taught joints, coded and decoded, replayed as joint targets in the world (what
+#: a network predicting the codes perfectly would do), succeed in 20 / 25 basic runs (task 5:
+#: 1 / 5) and 4 / 5 and 1 / 5 of novel tasks 6 and 7 with maps fitted to the padded batch (the
+#: held postures are 34 % of its steps, most of them home), in 22 / 25 (task 5: 5 / 5; tasks
+#: 1-3: 4 / 5 each) and 4 / 5 and 3 / 5 with maps fitted to the demonstrated steps
+MAP_DEMONSTRATED_ONLY = True
 #: the map training (batch map, width 4 → 0.15 cells, rate 0.5 → 0.02): our choice
 SOM_EPOCHS, SOM_WIDTH = 300, (4.0, 0.15)
 #: unit counts: slow 20 (2 of them intention units), fast 30 (the text; Fig. 10 shows 60)
@@ -222,8 +230,13 @@ def task_data(tasks, *, seed: int, positions=None, repeats: int = 1, T: int | No
     }
 
 
-def make_coding(sense, *, seed: int) -> SOMCoding:
-    """The two Kohonen maps trained on ``sense`` and frozen (6×6 vision, 8×8 proprioception)."""
+def make_coding(sense, *, seed: int, lengths=None) -> SOMCoding:
+    """The two Kohonen maps trained on ``sense`` and frozen (6×6 vision, 8×8 proprioception);
+    with ``lengths`` (B,) only on the first ``lengths[b]`` steps of each row, the demonstrated
+    ones (``MAP_DEMONSTRATED_ONLY``)."""
+    if lengths is not None:
+        S = np.asarray(sense)
+        sense = np.concatenate([S[b, : int(L)] for b, L in enumerate(lengths)])
     with config.one_blas_thread():
         return SOMCoding.fit(
             sense,
@@ -510,7 +523,9 @@ def _sizes(scale: str) -> dict:
     # the incoming re-drawn: best 0.649, 2 / 0 (the same with the ramp over 0.3 of the epochs:
     # 0.628, 1 / 0; from the trained slow weights, none re-drawn: 0.682, 2 / 0); incoming and
     # top-down both re-drawn (this module): 1.94 at the ramp's end against 0.96 with the
-    # top-down weights kept (that run was stopped there; ``run`` measures it). The novel loss
+    # top-down weights kept; its `book` run gave best 0.98, 2 / 0 with the maps fitted to the
+    # padded batch, best 0.55, 1 / 0 with them fitted to the demonstrated steps
+    # (``MAP_DEMONSTRATED_ONLY``; the ratio-2 network: 0 / 0). The novel loss
     # is high everywhere, not only at the new transitions: at mix 0, per step, 0.43 during the
     # reach (the basic network at 0.9: 0.15-0.17), 1.04 during task 7's touch; at 0.9 2.1 in
     # the touch and 1.4 in task 7's release. No run touched the box after task 7's release:
@@ -537,7 +552,8 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     """
     sz = _sizes(scale)
     basic = task_data(mt.BASIC_TASKS, seed=seed, positions=sz["positions"])
-    coding = make_coding(basic["sense"], seed=seed + 1)
+    coding = make_coding(basic["sense"], seed=seed + 1,
+                         lengths=basic["lengths"] if MAP_DEMONSTRATED_ONLY else None)  # fmt: skip
     B = len(basic["task"])
     net = make_network(coding, B, ratio=ratio, seed=seed + 2)
     hist = train(net, coding, basic["sense"], sz["epochs"], progress=progress,
