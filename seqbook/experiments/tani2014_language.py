@@ -62,7 +62,9 @@ the learned PBs, and other regression schedules measured then came no closer: Ad
 (0.087). Measured once then with ``DEMO_START = dict(heading_sigma=np.deg2rad(8.0))`` (wider
 start headings): 11 / 18 from the learned PBs, 1 / 14 + 0 / 4 — the default stays the tutor's
 3°; and with ``MOTOR_MIX = 0.5`` (the motor dims half fed back in training; box camera, no dead
-band): 1 / 14 + 1 / 4, 7 / 18 from the learned PBs — off.
+band): 1 / 14 + 1 / 4, 7 / 18 from the learned PBs — off. Measured once with the present code and
+``PB_NOISE = 0.3`` (noise on the behavioural module's ρ in training, against the fragility in
+the PB): 10 / 18 from the learned PBs, 6 / 14 + 0 / 4 recognised — off.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
@@ -152,6 +154,12 @@ INPUT_NOISE = 0.02
 #: angle) in training: in the world these are echoes of its own commands (our choice: off; see
 #: the module docstring for the one measurement with 0.5)
 MOTOR_MIX = 0.0
+#: noise on the behavioural module's internal PB values ρ in training (``fit_bound``'s
+#: ``pb_noise``; our choice: off): the module learns each behaviour from a neighbourhood of its PB
+#: rather than from one point. Measured once at ``book`` with 0.3 (against the fragility of
+#: the closed loop in the PB; 450 CPU s): 10 / 18 from the learned PBs, 6 / 14 + 0 / 4
+#: recognised — no better, so off
+PB_NOISE = 0.0
 
 
 def motor_mix(beta: float = MOTOR_MIX) -> np.ndarray:
@@ -312,7 +320,8 @@ def train(
         opt_l.lr = opt_b.lr = lr
         hist.append(
             nn.fit_bound(ling, beh, batch_l, batch_b, opt_l, opt_b, epochs, pairs=pairs,
-                         k_b=k_b, input_noise=(0.0, input_noise), rng=g,
+                         k_b=k_b, input_noise=(0.0, input_noise), pb_noise=(0.0, PB_NOISE),
+                         rng=g,
                          loss_kwargs=({}, {"mix": motor_mix()}) if MOTOR_MIX else None,
                          callback=cb, progress=progress is True)
         )  # fmt: skip
@@ -581,10 +590,12 @@ def condition_tasks(scale: str, seed: int) -> list[dict]:
 
 def train_condition(condition: str, scale: str, seed: int, *, progress=False) -> dict:
     """Train both modules of one condition of :data:`CONDITIONS` at ``scale`` and recognise the
-    18 sentences (one task of :func:`run`'s sweep; the demonstrations from ``seed``).
+    18 sentences (one task of :func:`run`'s sweep; the demonstrations from ``seed``, and the
+    rounds of corrected rollouts of the scale's ``corrections_after``).
 
     Returns ``{"language", "behaviour"}`` (each ``{"arrays", "meta"}``, the module's checkpoint),
-    ``"history"``, ``"bound"``, ``"pb"`` (the recognised PBs, (18, 6)), and the task's own
+    ``"history"``, ``"bound"``, ``"pb"`` (the recognised PBs, (18, 6)), ``"corrections"`` (the
+    rounds of :func:`train`), and the task's own
     ``"seconds"`` and ``"cpu_seconds"`` (:func:`seqbook.config.clocked`). ``progress``: an epoch
     bar on stderr (``True``) or a tqdm bar to advance (only for a run in this process; a sweep
     never passes it).
