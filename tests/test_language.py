@@ -189,13 +189,6 @@ def test_input_noise_is_drawn_from_the_rng_and_only_where_asked():
     assert not np.array_equal(clean, n0)
     assert np.array_equal(only_b[:1, 0], clean[:1, 0])  # module a read clean inputs at epoch 0
     assert not np.array_equal(only_b[:, 1], clean[:, 1])
-    a, b, ba, bb = _pair()
-    with pytest.raises(TypeError, match="rng"):
-        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
-                     input_noise=0.1)  # fmt: skip
-    with pytest.raises(ValueError, match="input_noise"):
-        nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
-                     input_noise=-0.1, rng=np.random.default_rng(0))  # fmt: skip
 
 
 def test_loss_kwargs_reach_each_module_as_fit_passes_them():
@@ -235,13 +228,17 @@ def test_pb_noise_shifts_the_pass_and_keeps_the_step_on_the_clean_pb():
         runs.append(nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 10, pairs=PAIRS,
                                  k_b=0.5, pb_noise=0.3, rng=np.random.default_rng(seed)))  # fmt: skip
     assert np.array_equal(runs[0], runs[1]) and not np.array_equal(runs[0], runs[2])
+
+
+@pytest.mark.parametrize("name", ["input_noise", "pb_noise"])
+def test_training_noise_needs_an_rng_and_a_non_negative_level(name):
     a, b, ba, bb = _pair()
     with pytest.raises(TypeError, match="rng"):
         nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
-                     pb_noise=0.1)  # fmt: skip
-    with pytest.raises(ValueError, match="pb_noise"):
+                     **{name: 0.1})  # fmt: skip
+    with pytest.raises(ValueError, match=name):
         nn.fit_bound(a, b, ba, bb, nn.Adam(0.02), nn.Adam(0.02), 1, pairs=PAIRS, k_b=0.5,
-                     pb_noise=-0.1, rng=np.random.default_rng(0))  # fmt: skip
+                     rng=np.random.default_rng(0), **{name: -0.1})  # fmt: skip
 
 
 def test_word_target_levels():
