@@ -246,3 +246,26 @@ def test_fitness_shaping_is_less_than_a_goal():
 
 def test_ranges_are_documented_values():
     assert RANGES["weight"] == (-5.0, 5.0) and RANGES["task_a0"] == (0.05, 0.95)
+
+
+def test_task_code_controllers_hold_the_task_neurons_and_fitness_uses_them():
+    from seqbook.evolve import task_code_controllers
+
+    gm = NetworkGenome("standard", n_states=3)
+    rng = np.random.default_rng(4)
+    g = gm.low + (gm.high - gm.low) * rng.random((2, gm.n_genes))
+    a0 = gm.decode(g)["task_a0"].reshape(6, 2)
+    held, free = task_code_controllers(gm, g), gm.controllers(g)
+    s = rng.random((30, 6, 8))
+    for t in range(30):
+        held(s[t])
+        free(s[t])
+    np.testing.assert_allclose(held.units("task"), a0, atol=1e-12)
+    assert np.abs(free.units("task") - a0).max() > 1e-3  # free task neurons move
+    # the fitness with constant_task runs exactly these controllers
+    maze = BatchMaze()
+    fit = Fitness(gm, n_steps=60, shaping=0.1, maze=maze, constant_task=True)
+    f = fit(g)
+    ep = run_episodes(task_code_controllers(gm, g), 60, maze=maze)
+    prog = progress(maze.maze, ep.poses).reshape(2, 3).mean(axis=1)
+    np.testing.assert_allclose(f, goals_fitness(ep.goals, 2, 3) + 0.1 * prog)

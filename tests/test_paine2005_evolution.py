@@ -50,6 +50,12 @@ def test_every_analysis_is_computed(result):
     assert -1 <= m["decoupled_upper_correlation"] <= 1
     assert 0 <= m["pymunk_replay_agreement"] <= 1
     assert m["motor_tau_over_upper_tau"] > 0
+    for net in P.NETWORKS:  # the constant-code diagnostic, one count per run
+        cc = m[f"constant_code_goals_{net}"]
+        assert len(cc) == m["n_runs"] and all(0 <= x <= 8 for x in cc)
+        assert m[f"constant_code_runs_same_{net}"] == sum(
+            a == b for a, b in zip(cc, m[f"goals_{net}"])
+        )
     assert a["champion_units"].shape == (m["n_steps"] + 1, m["n_states"], 11)
     # the champion's goals are those its run reported
     from seqbook.evolve import goals_fitness

@@ -22,6 +22,7 @@ from seqbook.evolve.navigation import (
     pymunk_goals,
     run_episodes,
     stop_at_collision,
+    task_code_controllers,
 )
 
 __all__ = [
@@ -39,4 +40,5 @@ __all__ = [
     "pymunk_goals",
     "run_episodes",
     "stop_at_collision",
+    "task_code_controllers",
 ]

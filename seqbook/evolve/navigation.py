@@ -61,6 +61,7 @@ __all__ = [
     "run_episodes",
     "goals_fitness",
     "Fitness",
+    "task_code_controllers",
     "first_turn",
     "progress",
     "pymunk_goals",
@@ -376,26 +377,42 @@ def goals_fitness(goals, P: int, K: int) -> np.ndarray:
     return hit[:, 1:].sum(axis=1)
 
 
+def task_code_controllers(genome: NetworkGenome, genomes) -> CTRNNController:
+    """:meth:`NetworkGenome.controllers` with the task neurons **clamped** at their initial
+    activations for the whole run: the route can then be chosen only by a constant code, never
+    by an unfolding time course of the task neurons (a diagnostic, not the papers' model)."""
+    g = genome._genomes(genomes)
+    c = genome.controllers(g)
+    c.clamp("task", genome.decode(g)["task_a0"].reshape(g.shape[0] * genome.n_states, -1))
+    return c
+
+
 class Fitness:
     """The fitness of a population: ``Fitness(genome_map, ...)(genomes) -> (P,)``.
 
     Distinct goals reached over the genome's task states plus ``shaping × mean progress``
-    (see the module docstring); ``last`` keeps the goal counts of the last call."""
+    (see the module docstring); ``last`` keeps the goal counts of the last call. With
+    ``constant_task`` the task neurons are held at their initial activations
+    (:func:`task_code_controllers`; a diagnostic of whether the task needs their dynamics)."""
 
     def __init__(self, genome: NetworkGenome, n_steps: int = N_STEPS, shaping: float = 0.1,
                  maze: BatchMaze | None = None,
-                 stop_on_collision: bool = STOP_ON_COLLISION):  # fmt: skip
+                 stop_on_collision: bool = STOP_ON_COLLISION,
+                 constant_task: bool = False):  # fmt: skip
         if not (np.isfinite(shaping) and 0 <= shaping < 1):
             raise ValueError(f"shaping must be in [0, 1) (less than one goal), got {shaping}")
         self.genome, self.n_steps, self.shaping = genome, int(n_steps), float(shaping)
         self.maze = maze or BatchMaze()
         self.stop_on_collision = bool(stop_on_collision)
+        self.constant_task = bool(constant_task)
         self.last = None
 
     def __call__(self, genomes) -> np.ndarray:
         g = self.genome._genomes(genomes)
         P, K = g.shape[0], self.genome.n_states
-        ep = run_episodes(self.genome.controllers(g), self.n_steps, maze=self.maze,
+        make = task_code_controllers if self.constant_task else NetworkGenome.controllers
+        c = make(self.genome, g)
+        ep = run_episodes(c, self.n_steps, maze=self.maze,
                           stop_on_collision=self.stop_on_collision)  # fmt: skip
         goals = goals_fitness(ep.goals, P, K)
         self.last = goals

@@ -78,6 +78,7 @@ from seqbook.evolve import (
     goals_fitness,
     pymunk_goals,
     run_episodes,
+    task_code_controllers,
 )
 from seqbook.experiments import OURS, Result
 from seqbook.robots.mobile import TURN_STRINGS
@@ -133,6 +134,10 @@ METRICS: tuple[str, ...] = (
     "decoupled_upper_correlation",
     "pymunk_replay_agreement",
     "pymunk_replay_same_goal_sets",
+    "constant_code_goals_bottleneck",
+    "constant_code_goals_standard",
+    "constant_code_runs_same_bottleneck",
+    "constant_code_runs_same_standard",
     "evolution_seconds",
     "seconds",
 )
@@ -303,6 +308,17 @@ def replay(genomes: dict, runs: dict, n_steps: int) -> tuple[float, float, dict]
             "pymunk": np.array([x or "" for x in pm]).reshape(R, K),
         }
     return float(np.mean(same)), float(np.mean(sets)), out
+
+
+def constant_code_goals(genome: NetworkGenome, G: np.ndarray, n_steps: int,
+                        maze: BatchMaze | None = None) -> np.ndarray:  # fmt: skip
+    """Distinct goals each genome of ``G`` (R, n_genes) reaches when its task neurons are held
+    at their initial activations for the whole run (:func:`~seqbook.evolve.task_code_controllers`):
+    a constant code instead of an unfolding plan. Equal to the free count, the genome's routes
+    need no time course of the task neurons."""
+    G = np.atleast_2d(G)
+    ep = run_episodes(task_code_controllers(genome, G), n_steps, maze=maze)
+    return goals_fitness(ep.goals, G.shape[0], genome.n_states)
 
 
 def sem(x) -> float:
@@ -506,11 +522,16 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     for net in NETWORKS:
         res.arrays[f"replay_twin_{net}"] = goals_rep[net]["twin"]
         res.arrays[f"replay_pymunk_{net}"] = goals_rep[net]["pymunk"]
+    for net in NETWORKS:  # the routes with the task neurons held constant
+        G = np.stack([r["best_genome"] for r in runs[net]])
+        cc = constant_code_goals(genomes[net], G, steps, maze)
+        m[f"constant_code_goals_{net}"] = cc.tolist()
+        m[f"constant_code_runs_same_{net}"] = int(np.sum(cc == np.array(m[f"goals_{net}"])))
     m["seconds"] = time.perf_counter() - t_start
     _add_claims(res)
     return res
 
 
 __all__ = ["run", "settings", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
-           "tau_ratio", "replay", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
+           "tau_ratio", "replay", "constant_code_goals", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip
