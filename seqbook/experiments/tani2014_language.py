@@ -66,6 +66,17 @@ band): 1 / 14 + 1 / 4, 7 / 18 from the learned PBs — off. Measured once with t
 ``PB_NOISE = 0.3`` (noise on the behavioural module's ρ in training, against the fragility in
 the PB): 10 / 18 from the learned PBs, 6 / 14 + 0 / 4 recognised — off.
 
+How much one world draw decides (measured 2026-12-18 on the book network, retrained on a fresh
+machine with the same result as above — 6 / 14 + 1 / 4 recognised, 13 / 18 from the learned PBs;
+:func:`act` runs one trial per sentence): over four draws of the test scenes (``seed + 1000 … 1003``) the learned PBs carry
+out 13, 13, 12 and 15 of 18 sentences and the recognised PBs 7, 9, 9 and 10; the learned PBs with
+Gaussian noise of 0.005 per unit added still 12 and 13, with 0.02 still 11 and 11; with 200 or 300
+steps instead of 150, 15 and 14. So a count differs by about ±2 between draws, and the gap
+between the learned and the recognised PBs is not the loop's fragility to any small change of
+the PB: it is systematic, in the sentences whose recognised PB moved in a particular direction
+(point centre fails in all four draws from its recognised PB and in none from its learned one)
+and in the unbound ones.
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
