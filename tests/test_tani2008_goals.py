@@ -245,6 +245,35 @@ def test_act_runs_the_network_in_the_world_and_shuffled_contexts_change_the_beha
     assert not np.allclose(ep.sensation, ep2.sensation)
 
 
+def test_a_lift_that_does_not_follow_the_box_tolerates_only_millimetres():
+    # the tutor's lift planned for the box at the centre, replayed open loop on boxes moved
+    # along y: the grasp window of the world (each hand's gap within [-7.5, +6] mm of its face,
+    # the tutor pressing 3 mm in) leaves a few millimetres, so 1 cm asks the hands to follow
+    from seqbook.loop import tutor_agent
+
+    agent, world = tutor_agent("lift", 1, config.rng(0), object_xy=[[0.16, 0.0]], object_sigma=0.0)
+    cmds = np.asarray(run(agent, world, E.T_STEPS).commands)
+    dy = np.array([0.0, 0.004, -0.004, 0.01, -0.01])
+    step = iter(range(10**6))
+    replay = FunctionAgent(lambda s: np.repeat(cmds[:, min(next(step), len(cmds[0]) - 1)], 5, 0))
+    ep = run(replay, HumanoidWorld(5, object_xy=np.stack([np.full(5, 0.16), dy], 1)), E.T_STEPS)
+    assert E.goal_reached(ep).tolist() == [0, 0, 0, -1, -1]
+
+
+def test_position_gain_is_zero_for_a_network_blind_to_the_head(trained):
+    net, data, _ = trained
+    c0 = net.params["c0"][0]
+    gain, mid = E.position_gain(net, c0)
+    assert mid.shape == (len(E.GAIN_Y),) and np.isfinite(gain)
+    blind = E.make_network(27)
+    for k in blind.params:
+        blind.params[k][...] = net.params[k]
+    blind.params["W_H"][:, :2] = 0.0  # no weight from the head angles: the box is invisible
+    g0, mid0 = E.position_gain(blind, c0)
+    assert abs(g0) < 1e-9 and np.ptp(mid0) < 1e-12
+    assert np.ptp(mid) > 1e-6  # the trained network's hands do depend on where the box is
+
+
 def test_branch_along_line_finds_a_switch_in_a_world_with_two_basins(trained):
     net, _, _ = trained
     line = E.branch_along_line(net, [0.2, 0.2], [0.8, 0.8], 6, refine=1)

@@ -55,7 +55,8 @@ basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 
 
 Random streams: the weights from ``seed``; the teaching demonstrations from
 ``spawn_seeds(seed + 1, n_goals)``; the test trials' object jitter from ``seed + 2``; the
-recognition demonstrations from ``seed + 3``.
+recognition demonstrations from ``seed + 3``; the object jitter of the diagnostic extrapolation
+from the left position's own context from ``seed + 4``.
 """
 
 from __future__ import annotations
@@ -157,7 +158,44 @@ LR, MOMENTUM = 4.0, 0.9
 #: over. The paper's equal η would leave the position to the weights, but with it the training
 #: stays on the plateau where the three branches are averaged (MSE ≈ 0.008) for thousands of
 #: epochs, and its 50 000 epochs (≈ 11 ms of CPU each: ≈ 9 min per network) for five networks
-#: do not fit the book's 15 CPU-minutes
+#: do not fit the book's 15 CPU-minutes.
+#:
+#: Measured on 2026-12-18 (seed 0, the book's nominal network unless said; 3 goals × 5 trials):
+#:
+#: * *The world's tolerance.* The tutor's lift planned for the box at the centre and replayed
+#:   open loop on a box moved along y lifts it for shifts of −6 … +5 mm and fails at +6, +8,
+#:   +10 and −10 mm (the grasp window: each hand's gap to its face within [−7.5, +6] mm, the
+#:   tutor pressing 3 mm in; ``tests/test_tani2008_goals.py``). A box 1 cm off is already out
+#:   of reach of hands that do not follow it, so every position test asks the weights to read
+#:   the head angles.
+#: * *How much they do* (:func:`position_gain`, the metric ``position_gain``): with the centre's
+#:   lift context the hands' midpoint moves 0.52 mm per mm of box (the left's context 0.40, the
+#:   right's 0.49; the tutor 1), and the three contexts shift it by themselves (box at the
+#:   centre: +19.5 / −4.1 / −20.8 mm with the left / centre / right lift contexts): about half of
+#:   the box's position is read from vision, half stored in the context. With a gain ``g`` a
+#:   context can only work within ≈ 5 mm / (1 − g) ≈ 1 cm of its own position. So the centre's
+#:   lift context fails at the trained left position (4 cm) and beyond, while the *left*
+#:   position's own lift context lifts 100 % at the left position and 1 cm beyond and 0 % from
+#:   2 cm on (metric ``extrapolation_success_left_context``): the curve of Fig. 5 does fall,
+#:   about 1 cm from the context's own position instead of 2-3 cm from the trained range.
+#: * *The demonstrations already vary the box* within each named position: the tutor's jitter
+#:   σ = 5 mm (the 9 boxes of a position have y spread 4.7-5.6 mm). A larger jitter (our
+#:   trial, σ 10 / 15 / 20 mm, 4000 epochs) makes the teaching harder without moving the
+#:   position out of the contexts: MSE 0.0034 / 0.0019 / 0.0018, centre 0 / 20 / 33 %, between
+#:   the positions 0 / 50 / 33 %, extrapolation 0 everywhere, silhouette by goal / position
+#:   0.18 / −0.06, 0.30 / −0.01, 0.27 / 0.01, recognition (300 iterations) 31 / 92 / 92 %. With
+#:   12 000 epochs: σ 5 mm MSE 0.00067, centre 100 %, between 50 %, recognition 83 %; σ 10 mm
+#:   0.00083, 67 %, 47 %, 56 %; σ 15 mm 0.00077, 67 %, 70 %, 61 %; extrapolation 0 in all.
+#:   Not adopted.
+#: * *Contexts tied per goal* (each goal's 9 context gradients averaged; our diagnostic of where
+#:   the position code comes from, not the paper's rule): tied for the whole training, the
+#:   network stays on the plateau (MSE 0.0070, or 0.0076 with the 9-fold sum as step) and the
+#:   three goals' contexts move together to a corner ((0.05, 0.90), (0.01, 0.69), (0.10, 0.99)):
+#:   no goal is reached. Tied for the first 25 % and free after: MSE 0.0011, centre 33 %,
+#:   between 20 %, recognition 47 %; the same with the contexts reset to 0.5 when untied: MSE
+#:   0.0020, centre 0 %, recognition 100 %; tied 50 %, reset, then η_c0 = η = 4: MSE 0.0060,
+#:   nothing reached. In our training the goals separate through the per-sequence freedom of
+#:   the contexts, and the box's position flows in with it
 LR_C0 = 200.0
 #: epochs (as a share of all) during which only the weights learn and the initial contexts stay
 #: at 0.5 (0: both learn from the start, as in the paper)
@@ -174,8 +212,20 @@ TRAIN_MIX = np.ones(10)
 #: each observed sequence's own mean vision error: the searches of several sequences run in one
 #: batch, but each ``c0`` follows only its own sequence (as if it were searched alone). Our
 #: choice of η by the search's own objective: of 0.5, 2 and 8 (300 iterations, a book-scale
-#: network) 8 left the lowest vision error (0.0013, 0.00076, 0.00066)
-REC_ITERATIONS, REC_LR = 300, 8.0
+#: network) 8 left the lowest vision error (0.0013, 0.00076, 0.00066). Our choice of the
+#: iterations, also by that objective alone: on the book's nominal network (seed 0, its 36
+#: recognition sequences) the mean vision error after 300 / 600 / 1200 / 2400 / 4800 iterations
+#: (η 8) is 0.000720 / 0.000704 / 0.000697 / 0.000695 / 0.000693: 300 iterations stop 4 % above
+#: the converged value, 1200 within 0.6 %, so the book searches 1200 (the accuracy, read only
+#: afterwards: 0.83 / 0.89 / 0.92 / 0.92 / 0.92). Where a search ends nearest another goal's
+#: context it is not for want of a better-fitting context of the right goal being out of reach
+#: of the model: for each of the 36 sequences the best-fitting *learned* context (lowest vision
+#: error of the 27) belongs to the right goal; the failing searches (300 iterations) end in a
+#: point that fits about as well (e.g. 0.00103 against 0.00099) but lies off the clusters,
+#: one unit saturated at 0, nearer a lift context: the position code (see :data:`LR_C0`)
+#: stretches each goal's cluster along the box's position, and a box 1 cm beyond the trained
+#: left position asks for a point beyond the cluster's end
+REC_ITERATIONS, REC_LR = 1200, 8.0
 #: training epochs of every network per scale (the paper: 50 000)
 EPOCHS: dict[str, int] = {"quick": 100, "book": 4000, "paper": 50000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
@@ -188,6 +238,8 @@ METRICS: tuple[str, ...] = (
     "goal_success_center",
     "goal_success_interpolated",
     "extrapolation_success",
+    "extrapolation_success_left_context",
+    "position_gain",
     "c0_goal_silhouette",
     "c0_position_silhouette",
     "recognition_accuracy",
@@ -503,6 +555,32 @@ def grip_error(ep, steps: int = 40) -> np.ndarray:
     target[..., 0, 1] += grip
     target[..., 1, 1] -= grip
     return np.linalg.norm(hands - target, axis=-1).mean(axis=-1).min(axis=1)
+
+
+#: box positions [m, y] of :func:`position_gain`'s fit: the trained range, left to right
+GAIN_Y = (0.04, 0.03, 0.02, 0.01, 0.0, -0.01, -0.02, -0.03, -0.04)
+
+
+def position_gain(net, c0, y=GAIN_Y, x: float = 0.16) -> tuple[float, np.ndarray]:
+    """How much the hands follow the box: one initial context ``c0`` (2,) (logits) acting with
+    the box at each ``y`` (x fixed), and the slope of the hands' midpoint (y, at the step where
+    the two hands are nearest to each other along y: the grasp, or the attempt) against the
+    box's y. The tutor's slope is 1 (it plans for the box it sees); a network that ignores the
+    head angles has slope 0. (Our diagnostic, not the paper's.)
+
+    Returns
+    -------
+    gain : float
+    mid : ndarray, shape (len(y),)
+        The hands' midpoint y [m] per box position.
+    """
+    y = np.asarray(y, dtype=float)
+    xy = np.stack([np.full(y.size, x), y], axis=1)
+    ep = act(net, np.repeat(np.atleast_2d(c0), y.size, axis=0), xy)
+    hands_y = np.asarray(ep.world["hands"])[..., 1]  # (B, T, 2)
+    t = np.argmin(np.abs(hands_y[:, :, 0] - hands_y[:, :, 1]), axis=1)
+    mid = hands_y[np.arange(y.size), t].mean(axis=-1)
+    return float(np.polyfit(y, mid, 1)[0]), mid
 
 
 def test_positions() -> np.ndarray:
@@ -940,7 +1018,7 @@ def run(
     Sizes (quick / book / paper): training 100 / 4000 / 50 000 epochs (the paper: 50 000) for
     the nominal network, the τ/2 and 2τ networks and the 5- and 7-goal networks; 2 / 5 / 5
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
-    (trained and unseen positions) with 30 / 300 / 600 search steps; basin grid 8 × 8 / 41 × 41
+    (trained and unseen positions) with 30 / 1200 / 2400 search steps; basin grid 8 × 8 / 41 × 41
     / 81 × 81; 8 / 48 / 96 contexts along the branch line.
 
     The five networks (:data:`NETWORKS`) are trained first, as one
@@ -951,7 +1029,7 @@ def run(
     scale = config.check_scale(scale)
     epochs = EPOCHS[scale]
     n_trials = config.by_scale(2, 5, 5, scale)
-    n_rec, rec_iters = config.by_scale((1, 30), (2, REC_ITERATIONS), (3, 600), scale)
+    n_rec, rec_iters = config.by_scale((1, 30), (2, REC_ITERATIONS), (3, 2 * REC_ITERATIONS), scale)
     n_grid = config.by_scale(8, 41, 81, scale)
     n_line = config.by_scale(8, 48, 96, scale)
     res = Result()
@@ -1003,6 +1081,16 @@ def run(
     ep = act(net, np.repeat(goal_c0[:1], len(obj), axis=0), obj)
     ext = (goal_reached(ep, GOALS) == 0).reshape(len(EXTRAPOLATED), 5).mean(axis=1)
     m["extrapolation_success"] = [float(e) for e in ext]
+    # our diagnostics of the same test (not the paper's): the left position's own lift context
+    # (the mean of the three learned at the trained left position) over the same distances, and
+    # how much the hands follow the box with the centre's lift context (the tutor: 1)
+    left_c0 = goal_contexts(net, data["goal"], G, data["position"] == POSITIONS.index("left"))
+    obj = jitter(ext_xy, 5, config.rng(seed + 4))
+    ep = act(net, np.repeat(left_c0[:1], len(obj), axis=0), obj)
+    ext_l = (goal_reached(ep, GOALS) == 0).reshape(len(EXTRAPOLATED), 5).mean(axis=1)
+    m["extrapolation_success_left_context"] = [float(e) for e in ext_l]
+    m["position_gain"], arr["gain_hands_y"] = position_gain(net, goal_c0[0])
+    arr["gain_box_y"] = np.asarray(GAIN_Y)
     # taught vs generated, object at the centre, one run per goal (for the figures)
     centre_idx = np.flatnonzero(data["position"] == POSITIONS.index("centre"))[::3]
     ep = act(net, goal_c0, data["object_xy"][centre_idx], record_states=True)
