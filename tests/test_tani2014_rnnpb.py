@@ -276,10 +276,14 @@ def test_a_negative_palm_is_refused():
 def test_the_tutors_own_commands_roll_only_with_palms_when_the_ball_is_moved():
     shifts = [[0.0, 0.0], [0.004, 0.0], [0.0, 0.004]]
     palm, tutor_palm = E.replay_rolls(shifts, palm=E.PALM)
-    sphere, tutor_sphere = E.replay_rolls(shifts, palm=0.0)
+    # on the rougher table (friction 0.03) the tutor rolls with sphere hands too, ...
+    sphere, tutor_sphere = E.replay_rolls(shifts, palm=0.0, mu_roll=0.03)
     assert tutor_palm >= 10 and tutor_sphere >= 10  # the tutor itself rolls in both worlds
     assert palm.tolist() == [tutor_palm] * 3  # the same commands, the ball 4 mm off: all rolls
     assert sphere[0] == tutor_sphere and sphere[1:].max() <= tutor_sphere // 2
+    # ... on the chapter's table (MU_ROLL) the longer rolls defeat the sphere-handed tutor itself
+    _, tutor_sphere_low = E.replay_rolls(shifts[:1], palm=0.0)
+    assert tutor_sphere_low <= tutor_palm // 2
     with pytest.raises(ValueError, match="shifts"):
         E.replay_rolls([[0.0, 0.0, 0.0]], palm=0.0)
 
@@ -433,3 +437,38 @@ def test_watched_regression_stays_with_the_play_it_watches_and_leaves_it_for_the
     assert d(other[0, -1], 1) < d(other[0, -1], 0)
     with pytest.raises(ValueError, match="shape"):
         E.watched_regression(net, x[0])
+
+
+def test_the_controller_reaches_each_target_within_the_step():
+    """The joints sensed at t + 1 are the tutor's targets at t (gain 1): the network's targets
+    are its predicted joints, with no lag of the controller to learn or to undo."""
+    from seqbook import config
+    from seqbook.tasks import tutor
+
+    d = tutor.demonstrations(E.ROLL, 1, config.rng(0), obj="ball", world_params=E.WORLD)
+    T = int(d.mask[0].sum())
+    q = L.arm_targets(d.sense[0, :T, 2:], clip=False)
+    assert np.abs(q[1:] - d.targets[0, : T - 1]).max() < 1e-9
+    assert np.abs(q[:-1] - d.targets[0, : T - 1]).max() > 0.1  # not trivially equal
+
+
+def test_stretch_keeps_the_path_and_slows_the_hand():
+    tg = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]])
+    s = E.stretch(tg, 2.0)
+    assert s.shape == (6, 2)
+    assert np.allclose(s[0], tg[0]) and np.allclose(s[-1], tg[-1])
+    assert np.abs(np.diff(s, axis=0)).max() < np.abs(np.diff(tg, axis=0)).max()
+    assert np.allclose(E.stretch(tg, 1.0), tg)
+    with pytest.raises(ValueError, match="slower"):
+        E.stretch(tg, 0.5)
+
+
+def test_a_slowed_stroke_rolls_the_ball_only_on_a_low_friction_table():
+    """The measured physics behind play 1: the tutor's own flick, played 3 times slower (about
+    the network's hand speed), rolls the ball with ``MU_ROLL`` but not with friction 0.03."""
+    low, tut_low = E.slowed_rolls([1.0, 3.0], mu_roll=E.MU_ROLL)
+    high, tut_high = E.slowed_rolls([1.0, 3.0], mu_roll=0.03)
+    assert tut_low >= 10 and tut_high >= 10
+    assert low[0] == tut_low and high[0] == tut_high
+    assert low[1] >= tut_low - 1
+    assert high[1] <= 2

@@ -39,6 +39,31 @@ commands, replayed with the ball 2 mm further forward, make 1 crossing instead o
 pushed straight along y, and the same commands roll the ball with it moved by 1 cm in any
 direction. Play 2 is unaffected (the grasp was already tolerant).
 
+The table's rolling friction (our choice: ``MU_ROLL`` = 0.005; session 9, issue #17). The
+paper says nothing of the ball or the table. Until session 9 the ball world used the default
+``WorldParams.mu_roll`` = 0.03 (a deceleration of 0.29 m/s², a soft ball on cloth), and on
+that table the roll needs the tutor's hand speed: :func:`slowed_rolls` replays the tutor's own
+play-1 commands played slower (:func:`stretch`, the same hand path) and counts the crossings.
+With friction 0.03 (seeds 0-3, the tutor 11, 11, 11, 12): played 1.5 times slower 1, 1, 6, 2;
+2 times slower 0, 0, 0, 1; 3 times slower 0, 0, 0, 1. With 0.01: 11, 11, 11, 12 up to 2 times
+slower, 1, 1, 1, 2 at 3 times. With 0.005 (a hard ball on a hard table, 0.05 m/s²): 11, 11,
+11, 12 up to 3 times slower, 2, 1, 1, 2 at 4 times. The network's closed-loop stroke is about
+3 times slower than the flick (below), so on the old table no network stroke could roll the
+ball, whatever it learned; that was the "stroke too slow" of the earlier sessions. The
+tutor's demonstrations are unchanged in what they do (11 crossings in play 1; 6 grasps and 6
+lands in play 2, seeds 0-3, at every friction above): the catching hand stops the ball, so a
+lower friction does not make the ball overrun it. The controller was checked at the same
+time: the joints sensed at step t + 1 are exactly the targets of step t (gain 1; in the
+demonstration the largest difference is 3e-16 rad), so the network's predicted joints are
+what the robot reaches, with no lag between what the tutor commanded and what the network
+learns (``tests/test_tani2014_rnnpb.py``). With sphere hands the lower friction makes the
+tutor's own play fail (3 crossings, the longer rolls drift sideways), which the palms
+(``PALM``) prevent: with palms the commands roll 11 times with the ball 1 cm off, as before.
+Everything in this docstring measured before session 9 (the carrying stroke, the medium
+stroke, the on-robot corrections, the runs of the two paragraphs on the switch and the
+``paper`` run) was measured on the default table (friction 0.03); the chapter's numbers of
+session 9 are in the paragraph "Measured on the table of ``MU_ROLL``" below.
+
 The tutor's stroke: a measured alternative, not adopted (``CARRY_STROKE``, ``ROLL_CARRY``).
 The paper's tutor rolled the ball "by gently pushing it" and gives no speed; the primitives'
 default roll (used here) is a flick: the pusher moves 5 cm in 0.3 s (about three control steps)
@@ -202,6 +227,36 @@ network (the paper's training error); ``closed_loop_arm_rmse`` (per play) the sa
 the arms fed back. ``book`` trains 26 000 epochs, ``paper`` the published 50 000 (its last
 stage, 10 000 epochs, with the arms fed back).
 
+Measured on the table of ``MU_ROLL`` (session 9, 2026-12-18; seed 0, ``book``, 191 s of CPU,
+8.5 min of wall time at a load average of 4-7): 2 of 6 claims, as before. Teacher-forced RMSE
+0.0051, closed-loop arm RMSE 0.0082 (play 1) and 0.0059 (play 2), PB separation 5.7,
+recognition 6/6, play 2 regenerated (6 grasps, 5 lands), play 1 not (0 crossings). What
+changed is the diagnosis. Handed over from the tutor (``primed_extra_rolls``) the network now
+adds rolls of its own, [0, 1, 2, 2] (on the old table [0, 0, 0, 0]), and then stops with the
+ball lying mid-table, short of the catching hand; its fastest hand step after the hand-overs
+is 0.7-1.7 cm (the tutor's 3.3). And :func:`seen_ball_generation` gives rolls [0, 11], grasps
+[6, 5]: seeing the demonstration's ball the flick's network plays play 1 (11 crossings, the
+tutor 11), seeing the world's it does not. So, with the table no longer the limit, the flick's
+network shows the tie to the seen ball found earlier with the carrying stroke: its arms move in
+step with the ball it sees, and the world's ball moves only as fast as the arms push it. In
+the switching runs (with and without the nudge, identical) the robot acting on the regressor's
+predictions never touches the ball (its right hand stops 3 mm short), the ball lies on the
+centre line for all 200 steps, so the nudge toward the centre moves it by 0, no roll and no
+grasp happen, and neither the switch nor ``kept_rolling`` holds; the PB stays nearer ξ1 in 85 %
+of the steps and at the end. ``watched_roll_nearer_1`` = 0.94 (leaning toward ξ2 for at most 3
+steps), ``window_sweep`` [None, None, None]. Measured there and not adopted: three rounds of
+play-1 corrections (:func:`corrections` with ``plays=(0,)``, play 2's demonstration weighted as
+all of play 1's sequences, 2 000 epochs each, step 1e-4, arms fed back, clipped; 170 s of CPU):
+play 2 kept (5, 6, 6 grasps), 0 crossings from ξ1 after every round, ``primed_extra_rolls``
+[0, 0, 1, 1], [0, 0, 1, 1], [0, 0, 0, 1], and seeing the demonstration's ball 0 crossings
+from round 1 on (11 before): the corrections cost the network even the tie. Feeding the ball
+back as well (all 11 inputs the own prediction, step 1e-4, clipped, from the book network):
+after 2 000, 4 000 and 6 000 epochs play 2 lost (0 grasps), 1, 1 and 0 crossings from ξ1, the
+fully fed-back RMSE 0.031, 0.032, 0.10 (stopped there).
+
+The measurements below this paragraph, down to the ``paper`` run, were made on the default
+table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
+
 Why play 1 is not regenerated (measured; :func:`primed_rolls`). The tutor plays play 1 for the
 first 0, 40, 60 or 100 steps (0, 1, 3 or 6 of its rolls), then the network, which has been
 reading the world all along from play 1's PB, takes over; the control hands over to a robot
@@ -315,8 +370,12 @@ PLAYS = {"roll": ROLL, "lift": LIFT}
 VISION = np.r_[np.ones(3), np.zeros(8)]  # the ball dims of the 11-D perception
 #: half-width [m] of the hands' palms in the ball world (our choice; see the module docstring)
 PALM = 0.02
-#: the world of every ball play here: the default table world with palms on the hands
-WORLD = hum.WorldParams(palm=PALM)
+#: rolling friction of the ball on the table (deceleration ``MU_ROLL * g``; our choice, see the
+#: module docstring: the default 0.03 stops a ball pushed by a stroke 1.5 times slower than the
+#: tutor's flick; 0.005, a hard ball on a hard table, lets one 3 times slower still roll)
+MU_ROLL = 0.005
+#: the world of every ball play here: the table world with palms on the hands and ``MU_ROLL``
+WORLD = hum.WorldParams(palm=PALM, mu_roll=MU_ROLL)
 #: share of the own prediction in the arm inputs in the second half of training (our choice)
 ARM_BETA = 0.5
 #: bound on the gradient norm in the last, closed-loop stage (arms fed back fully; our choice)
@@ -381,10 +440,12 @@ def play_data(n_per_play: int, seed: int, world: hum.WorldParams = WORLD, plays=
     }
 
 
-def replay_rolls(shifts, *, palm: float, seed: int = 0) -> tuple[np.ndarray, int]:
+def replay_rolls(shifts, *, palm: float, seed: int = 0,
+                 mu_roll: float = MU_ROLL) -> tuple[np.ndarray, int]:  # fmt: skip
     """The diagnosis of the world: play 1's tutor commands replayed with the ball moved.
 
-    The tutor plays play 1 once (in a world with hands of palm half-width ``palm``); its own
+    The tutor plays play 1 once (in a world with hands of palm half-width ``palm`` and rolling
+    friction ``mu_roll``, default ``MU_ROLL``); its own
     joint-target stream is then replayed, unchanged, in worlds whose ball starts shifted by
     each ``(dx, dy)`` of ``shifts`` [m] from where the tutor had it. Returns ``(crossings
     (S,), the tutor's crossings)``: how many rolls the same commands still make. A robot
@@ -395,13 +456,52 @@ def replay_rolls(shifts, *, palm: float, seed: int = 0) -> tuple[np.ndarray, int
         raise ValueError(
             f"shifts must be finite (dx, dy) pairs of shape (S, 2), got {shifts.shape}"
         )
-    world = hum.WorldParams(palm=palm)
+    world = hum.WorldParams(palm=palm, mu_roll=float(mu_roll))
     plan = tutor.plan_demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
     d = tutor.run_tutor(plan)
     S = shifts.shape[0]
     r = tutor.run_joint_targets(np.repeat(d.targets, S, axis=0), obj="ball",
                                 object_xy=plan.object_xy + shifts, world_params=world)  # fmt: skip
     return r["events"]["cross"].sum(axis=1), int(d.events["cross"].sum())
+
+
+def stretch(targets: np.ndarray, factor: float) -> np.ndarray:
+    """A joint-target stream (T, 8) played ``factor`` times slower: ``round(T * factor)``
+    steps, linearly interpolated between the original steps (the same path, a slower hand)."""
+    targets = np.asarray(targets, dtype=float)
+    if targets.ndim != 2 or targets.shape[0] < 2:
+        raise ValueError(f"targets must have shape (T >= 2, n), got {targets.shape}")
+    if not (np.isfinite(factor) and factor >= 1.0):
+        raise ValueError(f"factor must be >= 1 (slower, not faster), got {factor!r}")
+    T = targets.shape[0]
+    s = np.linspace(0.0, T - 1, int(round(T * factor)))
+    i0 = np.floor(s).astype(int)
+    i1 = np.minimum(i0 + 1, T - 1)
+    f = (s - i0)[:, None]
+    return (1.0 - f) * targets[i0] + f * targets[i1]
+
+
+def slowed_rolls(factors, *, mu_roll: float = MU_ROLL, seed: int = 0) -> tuple[np.ndarray, int]:
+    """The diagnosis of the stroke's speed: play 1's tutor commands, played slower.
+
+    The tutor plays play 1 once (seed ``seed``) in ``WORLD`` with rolling friction
+    ``mu_roll``; its joint-target stream is replayed ``factor`` times slower for each of
+    ``factors`` (:func:`stretch`: the same hand path, the hand ``factor`` times slower), with
+    the ball where the tutor had it. Returns ``(crossings (F,), the tutor's crossings)``: the
+    crossings of the centre line made by each slowed replay. If they fall with the factor, a
+    slower stroke does not roll the ball in that world, whatever moves the hand.
+    """
+    factors = np.atleast_1d(np.asarray(factors, dtype=float))
+    world = hum.WorldParams(palm=PALM, mu_roll=float(mu_roll))
+    plan = tutor.plan_demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
+    d = tutor.run_tutor(plan)
+    T = int(d.mask[0].sum())
+    out = []
+    for k in factors:
+        r = tutor.run_joint_targets(stretch(d.targets[0, :T], float(k))[None], obj="ball",
+                                    object_xy=plan.object_xy, world_params=world)  # fmt: skip
+        out.append(int(r["events"]["cross"].sum()))
+    return np.array(out), int(d.events["cross"].sum())
 
 
 def batch_of(data: dict) -> nn.Batch:
