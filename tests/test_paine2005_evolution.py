@@ -303,3 +303,13 @@ def test_every_hint_points_to_a_section_of_the_chapter():
     assert len(ids) >= 5
     for ex_id in ids:
         assert any(exercises.get(ex_id).section in h for h in heads), ex_id
+
+
+def test_variant_run_as_is_is_the_experiments_run_and_the_variants_differ():
+    seed = P.run_tasks("quick")[0]["seed"]
+    ref = P.evolve_run("bottleneck", seed, 3, 8)["goals"]
+    assert P.variant_run("bottleneck", seed, "as_is", 3, 8) == ref
+    for v in P.VARIANTS:
+        assert 0 <= P.variant_run("standard", seed, v, 2, 6) <= 8
+    with pytest.raises(ValueError, match="variant"):
+        P.variant_run("standard", seed, "wide")

@@ -60,6 +60,36 @@ s.d. 0.05 on every proximity reading (readings lie in [0, 1]), their final champ
 fresh noisy episodes: bottleneck 1.0, 4.4, 1.0, 4.2 goals (mean 2.65), standard 4.0, 4.4, 1.4,
 1.0 (mean 2.7); noise-free, the same runs' champions reach 5, 2, 1, 5 and 6, 7, 5, 2. With 4 runs
 per network this is weak evidence, but it shows no sign of the paper's gap.
+
+**What makes the maze easy for the standard network?** (#16, measured 2026-12-18.) Fidelity
+first, against §5.1 of the paper: the standard network's 9 neurons, the 2 task neurons among
+them, all read the 8 sensors there as here; every τ is evolved there as here; the fitness is the
+number of distinct goals over the evolved set of task-neuron initial states there as here (with
+our tie-breaker below one goal). The paper's unit, ``τ u̇ = −u + Σ w a``, ``a = σ(u + b)``, is
+ours for the shifted potential ``u + b``; the paper does not give the other neurons' initial
+states (ours: potential 0), the maze's sizes, the robot's speed, sensor range or noise, the
+collision rule or the trial length, so these stay documented choices and nothing was changed.
+Then a screen outside the experiment, each condition evolved on the book's first seeds of each
+network with the book's sizes (40 generations × 40 individuals), goals of the final best (mean ±
+s.e., runs with ≥ 5 goals):
+
+* as here (6 runs): bottleneck 2.50 ± 0.81 (2 / 6), standard 4.50 ± 0.76 (3 / 6);
+* **task neurons held at their initial activations** for the whole run, during evolution
+  (``Fitness(constant_task=True)``, :func:`~seqbook.evolve.task_code_controllers`; 6 runs):
+  3.17 ± 0.91 vs 4.33 ± 0.99. Taking away every time course of the task neurons costs neither
+  network anything: in our maze a *constant* code, fed to a network whose other neurons read
+  the walls, chooses the route. Nothing forces a slow plan to unfold in the task neurons, so
+  there is no fast–slow interference for the bottleneck to avoid, which is the paper's
+  explanation of the standard network's failure (§5.2). The metrics
+  ``constant_code_goals_*`` repeat the test on every run's final best individual (evolved
+  free, then held);
+* corridors 0.2 m wide (two robot diameters) instead of 0.3 (20 runs): 1.75 ± 0.35 (1 / 20) vs
+  2.15 ± 0.48 (3 / 20): harder manoeuvring lowers both networks, the bottleneck as much;
+* sensor range 5 cm instead of 15 (6 runs): 1.50 ± 0.62 (0 / 6) vs 2.33 ± 0.88 (2 / 6);
+* sensor noise (above, 4 runs): no gap either.
+
+None of the conditions makes the bottleneck network better than the standard one. Each run is
+:func:`variant_run` (about 10 CPU s; the screen took about 8 CPU minutes, not part of the book).
 """
 
 from __future__ import annotations
@@ -196,6 +226,39 @@ def evolve_run(network: str, seed: int, generations: int, population: int, n_sta
         "best_genome": out.best_genome,
         "goals": int(best_goals[-1]),
     }
+
+
+#: the conditions of :func:`variant_run` (the screen in the module docstring)
+VARIANTS = ("as_is", "constant_task", "narrow", "short_range")
+
+
+def variant_run(network: str, seed: int, variant: str = "as_is", generations: int = 40,
+                population: int = 40, n_steps: int = 350, shaping: float = 0.1) -> int:  # fmt: skip
+    """One evolutionary run of the screen in the module docstring; returns the goals of the
+    final best individual. ``variant``: ``"as_is"`` (the experiment's run, as
+    :func:`evolve_run`), ``"constant_task"`` (task neurons held at their initial activations),
+    ``"narrow"`` (corridors 0.2 m instead of 0.3), ``"short_range"`` (sensor range 5 cm
+    instead of 15)."""
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+    from seqbook.robots.mobile import RobotSpec, make_maze
+
+    maze = {"narrow": lambda: BatchMaze(make_maze(width=0.2)),
+            "short_range": lambda: BatchMaze(robot=RobotSpec(sensor_range=0.05))}.get(
+        variant, lambda: None)()  # fmt: skip
+    genome = NetworkGenome(network, n_states=8)
+    fit = Fitness(genome, n_steps=n_steps, shaping=shaping, maze=maze,
+                  constant_task=variant == "constant_task")  # fmt: skip
+    ga = GA(genome.low, genome.high, population=population, **GA_OPTIONS)
+    best = []
+
+    def fitness(g):
+        f = fit(g)
+        best.append(int(fit.last[int(np.argmax(f))]))
+        return f
+
+    evolve(fitness, ga, generations, seed=seed)
+    return best[-1]
 
 
 # ------------------------------------------------------------------------------ analyses
@@ -533,5 +596,5 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
 
 
 __all__ = ["run", "settings", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
-           "tau_ratio", "replay", "constant_code_goals", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
+           "tau_ratio", "replay", "constant_code_goals", "variant_run", "VARIANTS", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip
