@@ -50,8 +50,16 @@ Measured at ``paper`` (seed 0, 2026-12-17, ``reproduce tani2008_goals --scale pa
 the five 50 000-epoch trainings 2395 CPU s, the whole run 2439 CPU s, 73 min wall at load 5-7):
 MSE 0.00032 (paper ≈ 0.0003), all goals at the centre, 97 % between the trained positions,
 extrapolation 0 % at 1-5 cm, silhouette 0.10 by goal / 0.01 by position, recognition 0.63 (0.56
-at unseen positions), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
+at unseen positions; 600 search steps then, 2400 now), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
 basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
+
+Measured at ``book`` (seed 0, 2026-12-18, ``reproduce tani2008_goals --scale book --json``, one
+process: 107 CPU s, 4 min wall at load 4-5): MSE 0.00094, all goals at the centre, 33 % between
+the trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context 100 % at
+1 cm, 0 % from 2 cm), hands following the box 0.52 mm per mm, silhouette 0.24 by goal / −0.01
+by position, recognition 0.92 (0.83 at unseen positions), τ/2: goals 0 %, grip error 32.6 mm vs
+13.9 mm; 2τ: 21.3 mm, goals 40 %; basins 2 / 5 / 12 % (none 81 %), a branch at step 37,
+capacity 53 / 12 / 0 %: 7 of 13 claims.
 
 Random streams: the weights from ``seed``; the teaching demonstrations from
 ``spawn_seeds(seed + 1, n_goals)``; the test trials' object jitter from ``seed + 2``; the
@@ -178,6 +186,13 @@ LR, MOMENTUM = 4.0, 0.9
 #:   position's own lift context lifts 100 % at the left position and 1 cm beyond and 0 % from
 #:   2 cm on (metric ``extrapolation_success_left_context``): the curve of Fig. 5 does fall,
 #:   about 1 cm from the context's own position instead of 2-3 cm from the trained range.
+#:   Training longer moves the position slowly from the contexts into the weights: after
+#:   12 000 epochs the centre's lift context's gain is 0.75 (0.52 after 4000); after 24 000
+#:   (MSE 0.00045) it is 0.93 over the trained range and the goals between the positions hold
+#:   (93 %), but that context lifts only for the box within ±2 cm of the centre (not at the
+#:   trained left or right position), extrapolation stays 0 % at 1-5 cm (the left's own lift
+#:   context: 100 % at 1 cm, 0 % from 2 cm), and recognition (1200 steps) falls to 61 % (56 %
+#:   at unseen positions): not adopted.
 #: * *The demonstrations already vary the box* within each named position: the tutor's jitter
 #:   σ = 5 mm (the 9 boxes of a position have y spread 4.7-5.6 mm). A larger jitter (our
 #:   trial, σ 10 / 15 / 20 mm, 4000 epochs) makes the teaching harder without moving the
@@ -561,11 +576,11 @@ def grip_error(ep, steps: int = 40) -> np.ndarray:
 GAIN_Y = (0.04, 0.03, 0.02, 0.01, 0.0, -0.01, -0.02, -0.03, -0.04)
 
 
-def position_gain(net, c0, y=GAIN_Y, x: float = 0.16) -> tuple[float, np.ndarray]:
+def position_gain(net, c0, y=GAIN_Y, x: float = 0.16, steps: int = 40) -> tuple[float, np.ndarray]:
     """How much the hands follow the box: one initial context ``c0`` (2,) (logits) acting with
-    the box at each ``y`` (x fixed), and the slope of the hands' midpoint (y, at the step where
-    the two hands are nearest to each other along y: the grasp, or the attempt) against the
-    box's y. The tutor's slope is 1 (it plans for the box it sees); a network that ignores the
+    the box at each ``y`` (x fixed), and the slope of the hands' midpoint (y, at the step of the
+    first ``steps`` where the two hands are nearest to each other along y: the grasp, or the
+    attempt; the window of :func:`grip_error`) against the box's y. The tutor's slope is 1 (it plans for the box it sees); a network that ignores the
     head angles has slope 0. (Our diagnostic, not the paper's.)
 
     Returns
@@ -577,7 +592,7 @@ def position_gain(net, c0, y=GAIN_Y, x: float = 0.16) -> tuple[float, np.ndarray
     y = np.asarray(y, dtype=float)
     xy = np.stack([np.full(y.size, x), y], axis=1)
     ep = act(net, np.repeat(np.atleast_2d(c0), y.size, axis=0), xy)
-    hands_y = np.asarray(ep.world["hands"])[..., 1]  # (B, T, 2)
+    hands_y = np.asarray(ep.world["hands"])[:, :steps, :, 1]  # (B, steps, 2)
     t = np.argmin(np.abs(hands_y[:, :, 0] - hands_y[:, :, 1]), axis=1)
     mid = hands_y[np.arange(y.size), t].mean(axis=-1)
     return float(np.polyfit(y, mid, 1)[0]), mid
