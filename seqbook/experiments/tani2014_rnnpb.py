@@ -253,6 +253,21 @@ from round 1 on (11 before): the corrections cost the network even the tie. Feed
 back as well (all 11 inputs the own prediction, step 1e-4, clipped, from the book network):
 after 2 000, 4 000 and 6 000 epochs play 2 lost (0 grasps), 1, 1 and 0 crossings from ξ1, the
 fully fed-back RMSE 0.031, 0.032, 0.10 (stopped there).
+Training the arms on the ball their own strokes produce (measured, not adopted; 78 s of
+CPU): three rounds, each running the network from each learned PB in its play's
+demonstration world, recording the world's ball, and adding that run as a sequence whose ball
+inputs are the world's and whose targets are the demonstration's arms (ball targets weighted
+0), then 2 000 epochs (step 1e-4, arms fed back, clipped) over the demonstrations and all such
+sequences. It did not fit them (loss 2e-4 to 5e-4, an arm RMSE near 0.02), play 1 still
+crossed 0 times from ξ1 in every round, ``primed_extra_rolls`` [0, 1, 1, 1], [0, 1, 1, 1],
+[0, 0, 1, 0], seeing the demonstration's ball 11, 0 and 0 crossings, play 2 matched in the
+world only after round 3 (5, 3 and 7 grasps after rounds 1-3), teacher-forced RMSE up to
+0.012. Why the first stroke fails, step by step in play 1's world (seed 0): the network's
+right hand reaches the ball a step early and pushes it slowly (to y = 0.7 cm by step 16,
+where the tutor's hand waits against it), and seeing the ball move it goes on as after a
+stroke, pulling the hand back (y -3.9, -4.1, -5.3 cm at steps 16, 19, 22) while the tutor's
+hand flicks (-4.5 to -1.0 cm). The ball stops at y = 3.4 cm, short of the catching hand
+(6.3), a state no demonstration shows.
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
