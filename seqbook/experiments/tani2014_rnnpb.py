@@ -268,6 +268,12 @@ where the tutor's hand waits against it), and seeing the ball move it goes on as
 stroke, pulling the hand back (y -3.9, -4.1, -5.3 cm at steps 16, 19, 22) while the tutor's
 hand flicks (-4.5 to -1.0 cm). The ball stops at y = 3.4 cm, short of the catching hand
 (6.3), a state no demonstration shows.
+Noise on the seen ball (s.d. 0.05 scaled, redrawn every 10 epochs; 4 000 fed-back epochs at
+1e-4, clipped, from the book network; 34 s of CPU; measured on the carrying stroke's network
+before, now on the flick's on this table): play 2 kept (6 grasps, 5 lands), 0 crossings from
+ξ1, ``primed_extra_rolls`` [0, 0, 1, 0], and seeing the demonstration's ball 0 crossings (11
+before): the tie goes, and no stroke of the network's own takes its place (closed-loop arm
+RMSE 0.014 and 0.016, teacher-forced 0.011). Not adopted.
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
