@@ -39,8 +39,11 @@ rounds (54 each) ended in the right act. From its own learned PBs the behavioura
 out 13 / 18 sentences (points 6 / 6, pushes 5 / 6, hits 2 / 6; 9 / 18 before the corrected
 rollouts, 4 / 18 before the camera and the arm servo). Recognition now returns to the learned PB
 of each bound sentence within 0.0056 per unit (mean; at most 0.014; it was 0.09 with 0/1 word
-targets). Recognised by the linguistic module, 6 / 14 bound and 1 / 4 unbound sentences are
-carried out; probes 0.83 (verb) and 0.44 (object), synonym ratio 0.77. The claims on success,
+targets). Recognised by the linguistic module (500 Adam steps then), 6 / 14 bound and 1 / 4
+unbound sentences are carried out; probes 0.83 (verb) and 0.44 (object), synonym ratio 0.77.
+With the search run to convergence (:data:`REC_ITERATIONS` = 4000; re-measured 2026-12-18 on a
+fresh machine, the same training: 309 CPU s, 742 s wall at load ≈ 5): **9 / 14 bound and 1 / 4
+unbound**, probes 0.83 and 0.50, synonym ratio 0.76. The claims on success,
 the grid and the synonyms do not hold at this budget. What still fails, measured: (1) the closed
 loop is fragile in the PB — 4 bound sentences done from the learned PB fail from a recognised PB
 at most 0.014 per unit away (point centre never raises the arm; push green; hit left and hit red
@@ -69,13 +72,14 @@ the PB): 10 / 18 from the learned PBs, 6 / 14 + 0 / 4 recognised — off.
 How much one world draw decides (measured 2026-12-18 on the book network, retrained on a fresh
 machine with the same result as above — 6 / 14 + 1 / 4 recognised, 13 / 18 from the learned PBs;
 :func:`act` runs one trial per sentence): over four draws of the test scenes (``seed + 1000 … 1003``) the learned PBs carry
-out 13, 13, 12 and 15 of 18 sentences and the recognised PBs 7, 9, 9 and 10; the learned PBs with
+out 13, 13, 12 and 15 of 18 sentences and the PBs recognised with 500 steps 7, 9, 9 and 10 (with
+4000 steps, :data:`REC_ITERATIONS`: 10, 10, 9 and 12); the learned PBs with
 Gaussian noise of 0.005 per unit added still 12 and 13, with 0.02 still 11 and 11; with 200 or 300
 steps instead of 150, 15 and 14. So a count differs by about ±2 between draws, and the gap
 between the learned and the recognised PBs is not the loop's fragility to any small change of
-the PB: it is systematic, in the sentences whose recognised PB moved in a particular direction
-(point centre fails in all four draws from its recognised PB and in none from its learned one)
-and in the unbound ones.
+the PB: it was systematic, in the sentences whose recognised PB (500 steps) moved in a
+particular direction (point centre failed in all four draws from that PB and in none from its
+learned one), and in the unbound ones.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
@@ -141,6 +145,15 @@ CLAIMS = (
 )
 
 N_WORDS = lang.N_UNITS  # 9 words + the start symbol
+#: Adam iterations of PB regression in the linguistic module at ``book`` and ``paper`` (our
+#: choice, by the search's own objective: the word error no longer falls). Measured on the book
+#: network (seed 0, 2026-12-18): mean word error 0.0011677 / 0.0011533 / 0.0011481 / 0.0011463 /
+#: 0.0011459 after 500 / 1000 / 2000 / 4000 / 8000 iterations (the last doubling: −0.04 %), the
+#: bound sentences' recognised PBs 0.0056 / 0.0024 / 0.0015 / 0.0011 / 0.0012 per unit from the
+#: learned ones; 4000 iterations take 0.7 CPU s for the 18 sentences. The 500 used before
+#: stopped the search early: with it 6, 8, 8 and 9 of the 14 bound sentences were carried out
+#: over four draws of the test scenes, with 4000 iterations 9, 9, 8 and 11
+REC_ITERATIONS = 4000
 LANG_SIZES = dict(n_hidden=50, n_context=4, n_pb=6)  # Tani 2014, §III-B
 BEHAV_SIZES = dict(n_x=26, n_hidden=70, n_context=4, n_pb=6)
 LANG_RMSE_PAPER, BEHAV_RMSE_PAPER = 0.0091, 0.025
@@ -670,9 +683,9 @@ def _settings(scale: str) -> dict:
              corrections_after=(0,), n_corrected=1),
         dict(n_demo=3, n_steps=N_STEPS, schedule=[(3000, 0.01), (2000, 0.003), (500, 0.001),
                                                   (500, 0.001)],
-             rec_iter=500, corrections_after=(0, 1, 2), n_corrected=CORRECTIONS["n"]),
+             rec_iter=REC_ITERATIONS, corrections_after=(0, 1, 2), n_corrected=CORRECTIONS["n"]),
         dict(n_demo=3, n_steps=N_STEPS, schedule=[(30000, 0.01), (15000, 0.003),
-                                                  (5000, 0.001)], rec_iter=1000,
+                                                  (5000, 0.001)], rec_iter=REC_ITERATIONS,
              corrections_after=(0, 1), n_corrected=CORRECTIONS["n"]),
         scale,
     )  # fmt: skip
