@@ -80,9 +80,14 @@ s.e., runs with ≥ 5 goals):
   network anything: in our maze a *constant* code, fed to a network whose other neurons read
   the walls, chooses the route. Nothing forces a slow plan to unfold in the task neurons, so
   there is no fast–slow interference for the bottleneck to avoid, which is the paper's
-  explanation of the standard network's failure (§5.2). The metrics
-  ``constant_code_goals_*`` repeat the test on every run's final best individual (evolved
-  free, then held);
+  explanation of the standard network's failure (§5.2). Robots evolved *free* do use the time
+  course of their task neurons: holding them afterwards (metrics ``constant_code_goals_*``,
+  book, seed 0) drops the bottleneck runs from 2.85 to 1.45 goals (the same count in 8 / 20
+  runs) and the standard runs from 3.30 to 0.50 (2 / 20). The standard network depends more on
+  them because its task neurons read the sensors and serve as two more neurons of the
+  sensorimotor loop; and like the bottleneck network it evolves fast motor neurons beside slow
+  ones without being held back (``motor_tau_over_other_tau_standard`` 0.14 at book, against
+  0.13 for motor / upper τ in the bottleneck network);
 * corridors 0.2 m wide (two robot diameters) instead of 0.3 (20 runs): 1.75 ± 0.35 (1 / 20) vs
   2.15 ± 0.48 (3 / 20): harder manoeuvring lowers both networks, the bottleneck as much;
 * sensor range 5 cm instead of 15 (6 runs): 1.50 ± 0.62 (0 / 6) vs 2.33 ± 0.88 (2 / 6);
