@@ -73,10 +73,11 @@ Then a screen outside the experiment, each condition evolved on the book's first
 network with the book's sizes (40 generations × 40 individuals), goals of the final best (mean ±
 s.e., runs with ≥ 5 goals):
 
-* as here (6 runs): bottleneck 2.50 ± 0.81 (2 / 6), standard 4.50 ± 0.76 (3 / 6);
+* as here (the book run, 20 runs): bottleneck 2.85 ± 0.42 (6 / 20), standard 3.30 ± 0.44
+  (5 / 20);
 * **task neurons held at their initial activations** for the whole run, during evolution
-  (``Fitness(constant_task=True)``, :func:`~seqbook.evolve.task_code_controllers`; 6 runs):
-  3.17 ± 0.91 vs 4.33 ± 0.99. Taking away every time course of the task neurons costs neither
+  (``Fitness(constant_task=True)``, :func:`~seqbook.evolve.task_code_controllers`; 20 runs):
+  3.35 ± 0.39 (6 / 20) vs 3.15 ± 0.51 (6 / 20). Taking away every time course of the task neurons costs neither
   network anything: in our maze a *constant* code, fed to a network whose other neurons read
   the walls, chooses the route. Nothing forces a slow plan to unfold in the task neurons, so
   there is no fast–slow interference for the bottleneck to avoid, which is the paper's
@@ -94,7 +95,7 @@ s.e., runs with ≥ 5 goals):
 * sensor noise (above, 4 runs): no gap either.
 
 None of the conditions makes the bottleneck network better than the standard one. Each run is
-:func:`variant_run` (about 10 CPU s; the screen took about 8 CPU minutes, not part of the book).
+:func:`variant_run` (about 10 CPU s; the screen took 15 CPU minutes, not part of the book).
 """
 
 from __future__ import annotations
