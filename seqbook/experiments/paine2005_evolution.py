@@ -77,16 +77,16 @@ s.e., runs with ≥ 5 goals):
   (5 / 20);
 * **task neurons held at their initial activations** for the whole run, during evolution
   (``Fitness(constant_task=True)``, :func:`~seqbook.evolve.task_code_controllers`; 20 runs):
-  3.35 ± 0.39 (6 / 20) vs 3.15 ± 0.51 (6 / 20). Taking away every time course of the task neurons costs neither
-  network anything: in our maze a *constant* code, fed to a network whose other neurons read
+  3.35 ± 0.39 (6 / 20) vs 3.15 ± 0.51 (6 / 20). Taking away every time course of the task
+  neurons costs neither network anything: in our maze a *constant* code, fed to a network whose other neurons read
   the walls, chooses the route. Nothing forces a slow plan to unfold in the task neurons, so
   there is no fast–slow interference for the bottleneck to avoid, which is the paper's
   explanation of the standard network's failure (§5.2). Robots evolved *free* do use the time
   course of their task neurons: holding them afterwards (metrics ``constant_code_goals_*``,
   book, seed 0) drops the bottleneck runs from 2.85 to 1.45 goals (the same count in 8 / 20
   runs) and the standard runs from 3.30 to 0.50 (2 / 20). The standard network depends more on
-  them because its task neurons read the sensors and serve as two more neurons of the
-  sensorimotor loop; and like the bottleneck network it evolves fast motor neurons beside slow
+  them, probably because its task neurons read the sensors and serve as two more neurons of
+  the sensorimotor loop (not tested); and like the bottleneck network it evolves fast motor neurons beside slow
   ones without being held back (``motor_tau_over_other_tau_standard`` 0.14 at book, against
   0.13 for motor / upper τ in the bottleneck network);
 * corridors 0.2 m wide (two robot diameters) instead of 0.3 (20 runs): 1.75 ± 0.35 (1 / 20) vs
