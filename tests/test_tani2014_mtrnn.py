@@ -56,6 +56,24 @@ def test_training_keeps_the_parameters_of_its_lowest_loss():
     assert kept == pytest.approx(hist.min(), rel=1e-6)
 
 
+def test_novel_intentions_start_at_the_basic_row_that_predicts_them_best():
+    """recognised_intentions (NOVEL_C0): for each demonstration, the candidate row of least
+    training loss; a trained row recognises its own demonstration among rows that differ."""
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["0", "4"])
+    coding = E.make_coding(data["sense"], seed=1)
+    B = len(data["task"])
+    net = E.make_network(coding, B, seed=2)
+    S = data["sense"]
+    got = E.recognised_intentions(net, coding, S[:3], np.arange(B))
+    for i, r in enumerate(got):
+        losses = [E.training_loss(net, coding, S[i : i + 1], [c]) for c in range(B)]
+        assert r == int(np.argmin(losses))
+    assert len(set(E.recognised_intentions(net, coding, S, [4]).tolist())) == 1  # one candidate
+    E.train(net, coding, S, 150)
+    own = E.recognised_intentions(net, coding, S, np.arange(B))
+    assert (own == np.arange(B)).mean() >= 0.5, own
+
+
 def test_the_maps_can_be_fitted_to_the_demonstrated_steps_only():
     """make_coding(lengths=): the rows' first lengths[b] steps, nothing of the padding."""
     data = E.task_data([4, 5], seed=0, positions=["0"])

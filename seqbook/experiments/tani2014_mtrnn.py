@@ -12,9 +12,11 @@ judged from the world's record (primitive sequence and repetition counts,
 
 Then: the measured timescales of slow and fast units; two novel tasks learned by retraining only
 the higher network — every weight to or from a slow unit, the slow biases and two new intention
-rows (``HIGHER_TOP_DOWN``), re-drawn first and then trained with the closed-loop mix ramped up
-from teacher forcing (``NOVEL_RAMP``) — everything else frozen, and shown to be unchanged; the τ-ratio sweep of Fig. 12 (through :func:`seqbook.parallel.sweep`); noise on the
-slow units ("fluid compositionality").
+rows (``HIGHER_TOP_DOWN``), re-drawn first (``NOVEL_REDRAW``; the new rows' start:
+``NOVEL_C0``) and then trained with the closed-loop mix ramped up from teacher forcing
+(``NOVEL_RAMP``) — everything else
+frozen, and shown to be unchanged; the τ-ratio sweep of Fig. 12 (through
+:func:`seqbook.parallel.sweep`); noise on the slow units ("fluid compositionality").
 
 Choices the paper leaves open are module constants marked "our choice".
 """
@@ -45,7 +47,7 @@ _TANI14 = "Tani 2014"
 VISION_MAP, PROPRIO_MAP = (6, 6), (8, 8)
 #: softmax temperatures of the vision and proprioception codes: our choice, for our [0, 1]
 #: joints (the paper's σ ≈ 0.01 blurs our maps: decoding then mixes neighbouring postures)
-SIGMA = (0.001, 0.003)
+SIGMA = (0.001, 0.001)
 #: the maps are fitted to the demonstrated steps only, not to the final postures held to pad
 #: every demonstration to a common length (our choice). Measured (seed 0, book data, task 2 =
 #: LR × 3): the taught joints, coded and decoded, replayed as joint targets in the world (what
@@ -54,8 +56,17 @@ SIGMA = (0.001, 0.003)
 #: held postures are 34 % of its steps, most of them home), in 22 / 25 (task 5: 5 / 5; tasks
 #: 1-3: 4 / 5 each) and 4 / 5 and 3 / 5 with maps fitted to the demonstrated steps
 MAP_DEMONSTRATED_ONLY = True
-#: the map training (batch map, width 4 → 0.15 cells, rate 0.5 → 0.02): our choice
-SOM_EPOCHS, SOM_WIDTH = 300, (4.0, 0.15)
+#: the map training (batch map, width 4 → 0.1 cells, rate 0.5 → 0.02, 300 epochs) and the
+#: proprioceptive σ 0.001: our choice, measured as the ceiling above (coded, decoded, replayed in
+#: the world; basic 25 runs + novel 5 + 5): width 4 → 0.15 with σ (0.001, 0.003) (before):
+#: 22 + 4 + 3; → 0.15, σ_p 0.001: 22 + 4 + 4; → 0.1: 25 + 4 + 3 (σ_p 0.003), 25 + 4 + 4
+#: (σ_p 0.001, used); → 0.05: 25 + 4 + 3 / 24 + 4 + 4; → 0.3 or 0.5: 14-16 + 3 + 1-2; σ_p
+#: 0.005 or 0.01 (→ 0.15): 14 + 3 + 2; σ_v 0.0005-0.002 changes nothing; 600 or 1000 epochs
+#: 21-24. Task 6 failed at position 0 in every map whose runs we read (a touch read in the reach).
+#: Trained on these maps the basic network (seed 0, 5000 epochs) reached 23 / 25 in the world
+#: (best loss 0.091; the sparser code's KL is not comparable with the 0.074 before, where it
+#: reached 21 / 25)
+SOM_EPOCHS, SOM_WIDTH = 300, (4.0, 0.1)
 #: unit counts: slow 20 (2 of them intention units), fast 30 (the text; Fig. 10 shows 60)
 N_SLOW, N_FAST, N_INTENTION = 20, 30, 2
 #: time constants (paper): I/O 2, fast 5, slow 70
@@ -143,6 +154,32 @@ HIGHER_TOP_DOWN = True
 #: of the epochs, then stays at ``TRAIN_MIX`` (:func:`train_novel`). Trained at ``TRAIN_MIX``
 #: from the start, the novel loss stays near that of an untrained network (see ``_sizes``)
 NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
+#: re-draw the higher network before the novel training (``randomize_slow``): yes, as in the
+#: paper's Fig. 12 protocol (for the main experiment, Fig. 11, the text says only that the
+#: higher network's weights alone were retrained; one choice for every network here). The
+#: alternative, measured (seed 0, book, 5000 novel epochs, ``NOVEL_RAMP``; best loss at mix
+#: 0.9; tasks 6 / 7 succeeding in the world out of 5 positions each) — on the maps of before
+#: (``SOM_WIDTH`` → 0.15, σ_p 0.003; basic network: best loss 0.074, 21 / 25): re-drawn,
+#: random c0: 0.546, 1 / 0; re-drawn at a 4 × smaller rate (0.005): 0.728, 2 / 0; kept, c0
+#: ``"recognised"``: 0.382, 3 / 0; kept, c0 copied from task 1's (task 6) and task 3's (task
+#: 7) intention at the same position, the task labels read (a check only): 0.371, 3 / 0. On
+#: the present maps (basic network: 0.091, 23 / 25): re-drawn, random c0 (this module): 1.65,
+#: 1 / 1 — the first task-7 run of ours to touch the box after its release; kept, c0
+#: ``"recognised"``: 0 / 0 (the whole `book` run with it: 6 / 9 claims, the ratio-2 network
+#: 0 / 0 too). Five positions per task cannot tell these apart; the paper's protocol is kept.
+#: Diagnostic upper bound, not a result: the *whole* network trained on tasks 6 and 7 (every
+#: weight free, kept, random c0; the maps of before): best loss 0.164, 0 / 0 — the loss spiked
+#: to 30.8 at the last epoch at this rate, and no run touched the box after task 7's release
+NOVEL_REDRAW = True
+#: how the new intention rows (c0 of the 2 intention units) of the novel demonstrations start
+#: (our choice; the paper does not say): ``"random"`` — drawn N(0, ``C0_STD``) as for the basic
+#: tasks; ``"recognised"`` — each at the learned basic intention that predicts that novel
+#: demonstration best (the lowest training loss at ``TRAIN_MIX`` over the whole demonstration,
+#: among the 25 basic rows; :func:`recognised_intentions`): recognition by choice among known
+#: intentions, the task labels never read (at seed 0 it picks a task-1 row for every task-6
+#: demonstration and a task-3 row for every task-7 one, the basic tasks that open the same
+#: way). Only meaningful with the higher network kept (``NOVEL_REDRAW = False``)
+NOVEL_C0 = "random"
 #: noise on the slow units' potentials in the perturbation test (our choice of size)
 SLOW_NOISE = 0.5
 
@@ -415,6 +452,21 @@ def slow_trainable(net: MTRNN, new_rows, *, top_down: bool | None = None) -> dic
     return {"W": W, "b": b, "c0": c0}
 
 
+def recognised_intentions(net: MTRNN, coding: SOMCoding, sense, candidates) -> np.ndarray:
+    """For each demonstration in ``sense`` (B, T, 10), the row of ``candidates`` (indices into
+    ``net.params["c0"]``) whose intention predicts it best: the lowest training loss (KL at
+    ``TRAIN_MIX``) of that demonstration started from that row's c0 (``NOVEL_C0``)."""
+    X = coding.encode(sense)
+    cand = np.asarray(candidates, dtype=int)
+    out = np.empty(len(X), dtype=int)
+    with config.one_blas_thread():
+        for i in range(len(X)):
+            losses = [float(net.loss(next_step_batch(X[i : i + 1], index=np.array([r])),
+                                     mix=TRAIN_MIX)) for r in cand]  # fmt: skip
+            out[i] = cand[int(np.argmin(losses))]
+    return out
+
+
 def randomize_slow(net: MTRNN, *, seed: int, top_down: bool | None = None) -> None:
     """New random weights (and zero biases) of the higher network, drawn as at initialisation
     (std ``1 / sqrt(N)``): its incoming weights, with ``top_down`` (default
@@ -531,7 +583,8 @@ def _sizes(scale: str) -> dict:
     # the touch and 1.4 in task 7's release. No run touched the box after task 7's release:
     # the robot goes home, or moves the box again. So the higher network learns to reuse the
     # lower one's primitives only partly within 5000 epochs, and never the touch after a
-    # release (a movement the lower network has only made from home, task 5)
+    # release (a movement the lower network has only made from home, task 5). Keeping the
+    # higher network and starting from recognised intentions: see ``NOVEL_REDRAW``
     return {
         "epochs": config.by_scale(30, BOOK_EPOCHS, 5000, scale),
         "novel_epochs": config.by_scale(20, 5000, 5000, scale),
@@ -544,8 +597,8 @@ def _sizes(scale: str) -> dict:
 
 def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = False,
                     keep: bool = False) -> dict:  # fmt: skip
-    """Train the basic tasks at τ_s/τ_f = ``ratio`` from scratch, then the novel tasks with the
-    slow units re-randomised and only they trained; judge both in the world.
+    """Train the basic tasks at τ_s/τ_f = ``ratio`` from scratch, then the novel tasks with only
+    the higher network trained (``NOVEL_REDRAW``, ``NOVEL_C0``); judge both in the world.
 
     Returns plain numbers (a sweep task): ``basic_rmse``, ``additional_rmse``,
     ``basic_success``, ``novel_success`` (per novel task), and with ``keep`` also the objects.
@@ -571,7 +624,14 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     before = {k: v.copy() for k, v in net.params.items()}
     new = net.add_sequences(len(novel["task"]))
     net.params["c0"][new] = config.rng(seed + 5).normal(0.0, C0_STD, (len(new), N_INTENTION))
-    randomize_slow(net, seed=seed + 4)
+    if NOVEL_C0 == "recognised":
+        rows = recognised_intentions(net, coding, novel["sense"], np.arange(B))
+        net.params["c0"][new] = net.params["c0"][rows]
+        out["novel_c0_from"] = [int(r) for r in rows]
+    elif NOVEL_C0 != "random":
+        raise ValueError(f"NOVEL_C0 must be 'random' or 'recognised', got {NOVEL_C0!r}")
+    if NOVEL_REDRAW:
+        randomize_slow(net, seed=seed + 4)
     mask = slow_trainable(net, new)
     nh = train_novel(net, coding, novel["sense"], sz["novel_epochs"], index=new, trainable=mask,
                      progress=progress, desc=f"novel, τ ratio {ratio:g}")  # fmt: skip
