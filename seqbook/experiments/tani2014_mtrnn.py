@@ -167,9 +167,14 @@ NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
 #: 1 / 1 — the first task-7 run of ours to touch the box after its release; kept, c0
 #: ``"recognised"``: 0 / 0 (the whole `book` run with it: 6 / 9 claims, the ratio-2 network
 #: 0 / 0 too). Five positions per task cannot tell these apart; the paper's protocol is kept.
-#: Diagnostic upper bound, not a result: the *whole* network trained on tasks 6 and 7 (every
-#: weight free, kept, random c0; the maps of before): best loss 0.164, 0 / 0 — the loss spiked
-#: to 30.8 at the last epoch at this rate, and no run touched the box after task 7's release
+#: Also on the present maps, re-drawn: at a 4 × smaller rate (0.005) 3.96, 0 / 0; the ramp over
+#: 0.8 of the epochs instead of 0.5: 4.62, 0 / 0. Diagnostic upper bound, not a result: the
+#: *whole* network trained on tasks 6 and 7 alone (every weight free, kept, random c0): on the
+#: maps of before, at ``LR``, best 0.164, 0 / 0 (its loss spiked to 30.8 at the last epoch);
+#: on the present maps at 0.005, best 0.079 (the basic network's 0.091), 2 / 2. So the frozen
+#: lower network costs the novel training a loss 20 × higher (1.65 against 0.079), and even
+#: the unconstrained network reproduces the novel chains in the world at only 2 of 5
+#: positions after 5000 epochs (a cycle short or a touch too many)
 NOVEL_REDRAW = True
 #: how the new intention rows (c0 of the 2 intention units) of the novel demonstrations start
 #: (our choice; the paper does not say): ``"random"`` — drawn N(0, ``C0_STD``) as for the basic
