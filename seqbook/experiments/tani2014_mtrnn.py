@@ -167,8 +167,9 @@ NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
 #: 1 / 1 — the first task-7 run of ours to touch the box after its release; kept, c0
 #: ``"recognised"``: 0 / 0 (the whole `book` run with it: 6 / 9 claims, the ratio-2 network
 #: 0 / 0 too). Five positions per task cannot tell these apart; the paper's protocol is kept.
-#: Also on the present maps, re-drawn: at a 4 × smaller rate (0.005) 3.96, 0 / 0; the ramp over
-#: 0.8 of the epochs instead of 0.5: 4.62, 0 / 0. Diagnostic upper bound, not a result: the
+#: Also on the present maps, re-drawn: at a 4 × smaller rate (0.005) 3.96, 0 / 0; at 2.5 ×
+#: the rate (0.05) 2.96, 0 / 0 (its last loss 12.6); the ramp over 0.8 of the epochs instead of
+#: 0.5: 4.62, 0 / 0; kept, random c0: 4.37, 0 / 0 (its last loss 21.3). Diagnostic upper bound, not a result: the
 #: *whole* network trained on tasks 6 and 7 alone (every weight free, kept, random c0): on the
 #: maps of before, at ``LR``, best 0.164, 0 / 0 (its loss spiked to 30.8 at the last epoch);
 #: on the present maps at 0.005, best 0.079 (the basic network's 0.091), 2 / 2. So the frozen
