@@ -81,6 +81,17 @@ the PB: it was systematic, in the sentences whose recognised PB (500 steps) move
 particular direction (point centre failed in all four draws from that PB and in none from its
 learned one), and in the unbound ones.
 
+Where the grid fails (our diagnostic, same network, 2026-12-18): for each sentence the PB a verb ×
+noun grid would predict from the others, ``pb(v n') + pb(v' n) − pb(v' n')`` averaged over the 10
+other-verb / other-noun pairs, against the PB the module has. Bound sentences: the behavioural
+module's learned PBs lie 0.113 per unit (0.048-0.190) from that prediction, the linguistic
+module's recognised PBs 0.063 (0.031-0.100). Unbound: the recognised PBs 0.067-0.169 (push left,
+push red, point right, point green: 0.067, 0.090, 0.108, 0.169), the behavioural module's own
+learned PBs of those behaviours 0.17-0.37 (0.174, 0.166, 0.279, 0.366), against a spread of the
+PBs of 0.33 per unit about their mean. The linguistic module places an unbound sentence about
+where its words put it; the behaviour the module learned alone sits off the grid, so the grid
+point does not drive it.
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
