@@ -305,11 +305,19 @@ def test_every_hint_points_to_a_section_of_the_chapter():
         assert any(exercises.get(ex_id).section in h for h in heads), ex_id
 
 
-def test_variant_run_as_is_is_the_experiments_run_and_the_variants_differ():
+def test_the_as_is_variant_is_the_experiments_run_and_each_variant_sets_its_condition():
     seed = P.run_tasks("quick")[0]["seed"]
-    ref = P.evolve_run("bottleneck", seed, 3, 8)["goals"]
-    assert P.variant_run("bottleneck", seed, "as_is", 3, 8) == ref
-    for v in P.VARIANTS:
-        assert 0 <= P.variant_run("standard", seed, v, 2, 6) <= 8
+    ref = P.evolve_run("bottleneck", seed, 3, 8)
+    got = P.evolve_run("bottleneck", seed, 3, 8, variant="as_is")
+    assert got["goals"] == ref["goals"] and np.array_equal(got["best_genome"], ref["best_genome"])
+    gm = NetworkGenome("standard", n_states=8)
+    base = P.variant_fitness(gm)
+    assert not base.constant_task and P.variant_fitness(gm, "constant_task").constant_task
+    narrow, short = P.variant_fitness(gm, "narrow"), P.variant_fitness(gm, "short_range")
+    assert not np.array_equal(narrow.maze.walls, base.maze.walls)
+    assert narrow.maze.robot.sensor_range == base.maze.robot.sensor_range
+    assert np.array_equal(short.maze.walls, base.maze.walls)
+    assert short.maze.robot.sensor_range == 0.05 != base.maze.robot.sensor_range
+    assert 0 <= P.evolve_run("standard", seed, 2, 6, variant="narrow")["goals"] <= 8
     with pytest.raises(ValueError, match="variant"):
-        P.variant_run("standard", seed, "wide")
+        P.variant_fitness(gm, "wide")

@@ -95,7 +95,7 @@ s.e., runs with ≥ 5 goals):
 * sensor noise (above, 4 runs): no gap either.
 
 None of the conditions makes the bottleneck network better than the standard one. Each run is
-:func:`variant_run` (about 10 CPU s; the screen took 15 CPU minutes, not part of the book).
+:func:`evolve_run` with its ``variant`` (about 10 CPU s; the screen took 15 CPU minutes, not part of the book).
 """
 
 from __future__ import annotations
@@ -114,7 +114,6 @@ from seqbook.evolve import (
     goals_fitness,
     pymunk_goals,
     run_episodes,
-    task_code_controllers,
 )
 from seqbook.experiments import OURS, Result
 from seqbook.robots.mobile import TURN_STRINGS
@@ -205,14 +204,16 @@ def settings(scale: str) -> dict:
 
 
 def evolve_run(network: str, seed: int, generations: int, population: int, n_states: int = 8,
-               n_steps: int = 350, shaping: float = 0.1, mutation_rate: float = 0.2) -> dict:  # fmt: skip
-    """One evolutionary run (a task of ``seqbook.parallel.sweep``).
+               n_steps: int = 350, shaping: float = 0.1, mutation_rate: float = 0.2,
+               variant: str = "as_is") -> dict:  # fmt: skip
+    """One evolutionary run (a task of ``seqbook.parallel.sweep``); ``variant`` one of
+    :data:`VARIANTS` (:func:`variant_fitness`; the experiment's runs are ``"as_is"``).
 
     Returns a dict of arrays: ``best_fitness``, ``mean_fitness`` (per generation, with the
     tie-breaker), ``best_goals``, ``mean_goals`` (distinct goals, per generation), the final
     ``best_genome`` and its ``goals``."""
     genome = NetworkGenome(network, n_states=n_states)
-    fit = Fitness(genome, n_steps=n_steps, shaping=shaping)
+    fit = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping)
     ga = GA(genome.low, genome.high, population=population,
             **{**GA_OPTIONS, "mutation_rate": mutation_rate})  # fmt: skip
     best_goals, mean_goals = [], []
@@ -234,17 +235,15 @@ def evolve_run(network: str, seed: int, generations: int, population: int, n_sta
     }
 
 
-#: the conditions of :func:`variant_run` (the screen in the module docstring)
+#: the conditions of the screen in the module docstring (:func:`variant_fitness`)
 VARIANTS = ("as_is", "constant_task", "narrow", "short_range")
 
 
-def variant_run(network: str, seed: int, variant: str = "as_is", generations: int = 40,
-                population: int = 40, n_steps: int = 350, shaping: float = 0.1) -> int:  # fmt: skip
-    """One evolutionary run of the screen in the module docstring; returns the goals of the
-    final best individual. ``variant``: ``"as_is"`` (the experiment's run, as
-    :func:`evolve_run`), ``"constant_task"`` (task neurons held at their initial activations),
-    ``"narrow"`` (corridors 0.2 m instead of 0.3), ``"short_range"`` (sensor range 5 cm
-    instead of 15)."""
+def variant_fitness(genome: NetworkGenome, variant: str = "as_is", n_steps: int = 350,
+                    shaping: float = 0.1) -> Fitness:  # fmt: skip
+    """The fitness of one condition of the screen: ``"as_is"`` (the experiment's), ``"constant_task"``
+    (task neurons held at their initial activations), ``"narrow"`` (corridors 0.2 m instead
+    of 0.3), ``"short_range"`` (sensor range 5 cm instead of 15)."""
     if variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
     from seqbook.robots.mobile import RobotSpec, make_maze
@@ -252,19 +251,8 @@ def variant_run(network: str, seed: int, variant: str = "as_is", generations: in
     maze = {"narrow": lambda: BatchMaze(make_maze(width=0.2)),
             "short_range": lambda: BatchMaze(robot=RobotSpec(sensor_range=0.05))}.get(
         variant, lambda: None)()  # fmt: skip
-    genome = NetworkGenome(network, n_states=8)
-    fit = Fitness(genome, n_steps=n_steps, shaping=shaping, maze=maze,
-                  constant_task=variant == "constant_task")  # fmt: skip
-    ga = GA(genome.low, genome.high, population=population, **GA_OPTIONS)
-    best = []
-
-    def fitness(g):
-        f = fit(g)
-        best.append(int(fit.last[int(np.argmax(f))]))
-        return f
-
-    evolve(fitness, ga, generations, seed=seed)
-    return best[-1]
+    return Fitness(genome, n_steps=n_steps, shaping=shaping, maze=maze,
+                   constant_task=variant == "constant_task")  # fmt: skip
 
 
 # ------------------------------------------------------------------------------ analyses
@@ -385,9 +373,9 @@ def constant_code_goals(genome: NetworkGenome, G: np.ndarray, n_steps: int,
     at their initial activations for the whole run (:func:`~seqbook.evolve.task_code_controllers`):
     a constant code instead of an unfolding plan. Equal to the free count, the genome's routes
     need no time course of the task neurons."""
-    G = np.atleast_2d(G)
-    ep = run_episodes(task_code_controllers(genome, G), n_steps, maze=maze)
-    return goals_fitness(ep.goals, G.shape[0], genome.n_states)
+    fit = Fitness(genome, n_steps=n_steps, maze=maze, constant_task=True)
+    fit(np.atleast_2d(G))
+    return fit.last
 
 
 def sem(x) -> float:
@@ -602,5 +590,5 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
 
 
 __all__ = ["run", "settings", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
-           "tau_ratio", "replay", "constant_code_goals", "variant_run", "VARIANTS", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
+           "tau_ratio", "replay", "constant_code_goals", "variant_fitness", "VARIANTS", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip

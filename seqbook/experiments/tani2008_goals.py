@@ -558,7 +558,11 @@ def jitter(xy, n: int, rng: np.random.Generator, sigma: float = TRIAL_SIGMA) -> 
     return xy + sigma * np.clip(rng.standard_normal(xy.shape), -2.5, 2.5)
 
 
-def grip_error(ep, steps: int = 40) -> np.ndarray:
+#: the steps in which the hands grasp (or try): the window of :func:`grip_error` and :func:`position_gain`
+GRIP_STEPS = 40
+
+
+def grip_error(ep, steps: int = GRIP_STEPS) -> np.ndarray:
     """How well the hands adapted to the object's position: the smallest distance [m], over the
     first ``steps`` steps, between the hands and the points where the tutor grasps the box
     (its ±y faces, ``SQUEEZE`` inside), averaged over the two hands; shape (B,)."""
@@ -572,11 +576,22 @@ def grip_error(ep, steps: int = 40) -> np.ndarray:
     return np.linalg.norm(hands - target, axis=-1).mean(axis=-1).min(axis=1)
 
 
+def lift_success(net, c0, obj_xy, n_trials: int) -> list[float]:
+    """The share of lifts, judged in the world, from one initial context ``c0`` (2,) with the
+    object at each row of ``obj_xy`` (P · n_trials, 2; ``n_trials`` consecutive rows per
+    position, as :func:`jitter` makes them); one value per position."""
+    ep = act(net, np.repeat(np.atleast_2d(c0), len(obj_xy), axis=0), obj_xy)
+    ok = goal_reached(ep, GOALS) == GOALS.index("lift")
+    return [float(e) for e in ok.reshape(-1, n_trials).mean(axis=1)]
+
+
 #: box positions [m, y] of :func:`position_gain`'s fit: the trained range, left to right
 GAIN_Y = (0.04, 0.03, 0.02, 0.01, 0.0, -0.01, -0.02, -0.03, -0.04)
 
 
-def position_gain(net, c0, y=GAIN_Y, x: float = 0.16, steps: int = 40) -> tuple[float, np.ndarray]:
+def position_gain(
+    net, c0, y=GAIN_Y, x: float = 0.16, steps: int = GRIP_STEPS
+) -> tuple[float, np.ndarray]:
     """How much the hands follow the box: one initial context ``c0`` (2,) (logits) acting with
     the box at each ``y`` (x fixed), and the slope of the hands' midpoint (y, at the step of the
     first ``steps`` where the two hands are nearest to each other along y: the grasp, or the
@@ -1092,18 +1107,14 @@ def run(
     inter = evaluate(net, goal_c0, INTERPOLATED_XY, rng, n_trials)
     m["goal_success_interpolated"] = inter["success"]
     _, ext_xy = object_positions("tani2008_exp1", EXTRAPOLATED)
-    obj = jitter(ext_xy, 5, rng)
-    ep = act(net, np.repeat(goal_c0[:1], len(obj), axis=0), obj)
-    ext = (goal_reached(ep, GOALS) == 0).reshape(len(EXTRAPOLATED), 5).mean(axis=1)
-    m["extrapolation_success"] = [float(e) for e in ext]
+    m["extrapolation_success"] = lift_success(net, goal_c0[0], jitter(ext_xy, 5, rng), 5)
     # our diagnostics of the same test (not the paper's): the left position's own lift context
     # (the mean of the three learned at the trained left position) over the same distances, and
     # how much the hands follow the box with the centre's lift context (the tutor: 1)
     left_c0 = goal_contexts(net, data["goal"], G, data["position"] == POSITIONS.index("left"))
-    obj = jitter(ext_xy, 5, config.rng(seed + 4))
-    ep = act(net, np.repeat(left_c0[:1], len(obj), axis=0), obj)
-    ext_l = (goal_reached(ep, GOALS) == 0).reshape(len(EXTRAPOLATED), 5).mean(axis=1)
-    m["extrapolation_success_left_context"] = [float(e) for e in ext_l]
+    m["extrapolation_success_left_context"] = lift_success(
+        net, left_c0[0], jitter(ext_xy, 5, config.rng(seed + 4)), 5
+    )
     m["position_gain"], arr["gain_hands_y"] = position_gain(net, goal_c0[0])
     arr["gain_box_y"] = np.asarray(GAIN_Y)
     # taught vs generated, object at the centre, one run per goal (for the figures)

@@ -462,15 +462,10 @@ def recognised_intentions(net: MTRNN, coding: SOMCoding, sense, candidates) -> n
     """For each demonstration in ``sense`` (B, T, 10), the row of ``candidates`` (indices into
     ``net.params["c0"]``) whose intention predicts it best: the lowest training loss (KL at
     ``TRAIN_MIX``) of that demonstration started from that row's c0 (``NOVEL_C0``)."""
-    X = coding.encode(sense)
+    S = np.asarray(sense)
     cand = np.asarray(candidates, dtype=int)
-    out = np.empty(len(X), dtype=int)
-    with config.one_blas_thread():
-        for i in range(len(X)):
-            losses = [float(net.loss(next_step_batch(X[i : i + 1], index=np.array([r])),
-                                     mix=TRAIN_MIX)) for r in cand]  # fmt: skip
-            out[i] = cand[int(np.argmin(losses))]
-    return out
+    losses = [[training_loss(net, coding, S[i : i + 1], [r]) for r in cand] for i in range(len(S))]
+    return cand[np.argmin(np.asarray(losses).reshape(len(S), len(cand)), axis=1)]
 
 
 def randomize_slow(net: MTRNN, *, seed: int, top_down: bool | None = None) -> None:

@@ -461,6 +461,14 @@ def play_data(n_per_play: int, seed: int, world: hum.WorldParams = WORLD, plays=
     }
 
 
+def _tutor_rolls_once(palm: float, mu_roll: float, seed: int):
+    """The tutor's play 1, once, in the ball world with palm half-width ``palm`` and rolling
+    friction ``mu_roll``: ``(world, plan, demonstration)``."""
+    world = hum.WorldParams(palm=palm, mu_roll=float(mu_roll))
+    plan = tutor.plan_demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
+    return world, plan, tutor.run_tutor(plan)
+
+
 def replay_rolls(shifts, *, palm: float, seed: int = 0,
                  mu_roll: float = MU_ROLL) -> tuple[np.ndarray, int]:  # fmt: skip
     """The diagnosis of the world: play 1's tutor commands replayed with the ball moved.
@@ -477,9 +485,7 @@ def replay_rolls(shifts, *, palm: float, seed: int = 0,
         raise ValueError(
             f"shifts must be finite (dx, dy) pairs of shape (S, 2), got {shifts.shape}"
         )
-    world = hum.WorldParams(palm=palm, mu_roll=float(mu_roll))
-    plan = tutor.plan_demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
-    d = tutor.run_tutor(plan)
+    world, plan, d = _tutor_rolls_once(palm, mu_roll, seed)
     S = shifts.shape[0]
     r = tutor.run_joint_targets(np.repeat(d.targets, S, axis=0), obj="ball",
                                 object_xy=plan.object_xy + shifts, world_params=world)  # fmt: skip
@@ -513,9 +519,7 @@ def slowed_rolls(factors, *, mu_roll: float = MU_ROLL, seed: int = 0) -> tuple[n
     slower stroke does not roll the ball in that world, whatever moves the hand.
     """
     factors = np.atleast_1d(np.asarray(factors, dtype=float))
-    world = hum.WorldParams(palm=PALM, mu_roll=float(mu_roll))
-    plan = tutor.plan_demonstrations(ROLL, 1, config.rng(seed), obj="ball", world_params=world)
-    d = tutor.run_tutor(plan)
+    world, plan, d = _tutor_rolls_once(PALM, mu_roll, seed)
     T = int(d.mask[0].sum())
     out = []
     for k in factors:
