@@ -148,6 +148,30 @@ def test_recognition_from_vision_finds_the_right_pattern(two_patterns):
     assert g_sw.tolist() != [0, 1]
 
 
+def test_recognition_keeps_the_start_of_lowest_vision_error(two_patterns):
+    net, x = two_patterns
+    m = np.ones(x.shape[:2])
+    starts = E.recognition_starts(net)
+    assert E.REC_STARTS == ("neutral", "learned")
+    assert np.allclose(starts, np.r_[[[0.5, 0.5]], net.pb])
+    with pytest.raises(ValueError, match="neutral"):
+        E.recognition_starts(net, ("centre",))
+    # a search that cannot move (one step of 1e-6: the flattest start there is): from the
+    # neutral start alone both patterns stay at 0.5 and get the same guess; from several
+    # starts the lowest vision error picks each pattern's own learned PB
+    _, _, g1 = E.recognise(net, x, m, 1, lr=1e-6, starts=("neutral",))
+    assert g1[0] == g1[1]
+    pb, path, g, errs, kept = E.recognise(net, x, m, 1, lr=1e-6, return_errors=True)
+    assert g.tolist() == [0, 1] and kept.tolist() == [1, 2]
+    assert np.array_equal(kept, errs.argmin(axis=0)) and errs.shape == (3, 2)
+    assert np.allclose(errs[kept, [0, 1]], E.vision_errors(net, x, m, pb))
+    assert np.allclose(path[0], starts[kept], atol=1e-4) and np.allclose(path[-1], pb)
+    # a real search: the kept result is no worse than the neutral start's alone
+    pb0, _, _ = E.recognise(net, x, m, 150, lr=0.05, starts=("neutral",))
+    pbm, _, _, errs, kept = E.recognise(net, x, m, 150, lr=0.05, return_errors=True)
+    assert (E.vision_errors(net, x, m, pbm) <= E.vision_errors(net, x, m, pb0) + 1e-15).all()
+
+
 def test_online_regression_moves_the_pb_only_when_it_may(two_patterns):
     net, x = two_patterns
 

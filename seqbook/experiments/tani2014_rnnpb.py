@@ -430,6 +430,16 @@ HANDOVERS = (15, 40, 70, 100, 130, 160)
 DAGGER_MEASURED = dict(rounds=3, epochs=2000, lr=1e-4, beta=1.0, handovers=HANDOVERS)
 #: the default of every scale: no on-robot rounds (they did not improve the claims)
 NO_DAGGER = dict(rounds=0, epochs=0, lr=1e-4, beta=1.0, handovers=HANDOVERS)
+#: the start PBs of recognition (our choice; the paper gives no start): the neutral PB 0.5 and
+#: every learned PB. Each new demonstration is searched from each (``rec_iter`` Adam steps) and
+#: keeps the PB of the lowest vision-only prediction error, the very loss the search descends, so
+#: no criterion of the claim enters the choice. Why: error regression is a local descent, and
+#: from a single start on a flat stretch of the error it stalls (measured on the 50 000-epoch
+#: network: one new lift's search from 0.5 stays at (0.485, 0.457), error 0.000521 -> 0.000513,
+#: after 150, 500 or 1 000 steps alike; from ξ2 it reaches (0.291, 0.493), error 0.000235).
+#: ``("neutral",)`` is the single neutral start of before. The online switching regressor is
+#: another thing: it starts at play 1's learned PB, where the robot is (Tani 2014, Fig. 4).
+REC_STARTS = ("neutral", "learned")
 PERTURB_AT = 60  # step of the nudge in the switching run
 NUDGE = 0.03  # m toward the centre line (never past it)
 RMSE_PAPER = 0.0003
@@ -907,18 +917,68 @@ def matches(counts: dict, play: int, demo: dict) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 # recognition and the switch
 # ---------------------------------------------------------------------------------------------
-def recognise(net, x: np.ndarray, mask: np.ndarray, iterations: int, lr: float):
+def recognition_starts(net, starts=REC_STARTS) -> np.ndarray:
+    """The start PBs of recognition, shape (S, n_pb): ``"neutral"`` is the PB 0.5 in every
+    unit, ``"learned"`` every learned PB of ``net`` (in the order of its plays)."""
+    rows = []
+    for name in starts:
+        if name == "neutral":
+            rows.append(np.full((1, net.n_pb), 0.5))
+        elif name == "learned":
+            rows.append(np.asarray(net.pb, float))
+        else:
+            raise ValueError(f"a recognition start is 'neutral' or 'learned', got {name!r}")
+    if not rows:
+        raise ValueError("recognition needs at least one start")
+    return np.concatenate(rows)
+
+
+def vision_errors(net, x: np.ndarray, mask: np.ndarray, pb: np.ndarray) -> np.ndarray:
+    """Each sequence's vision-only prediction error (the loss recognition descends: ball dims
+    counted, joints from the own prediction) with its PB held at ``pb`` (B, n_pb). Shape (B,)."""
+    pb = np.clip(np.asarray(pb, float), 1e-12, 1.0 - 1e-12)
+    out = np.empty(x.shape[0])
+    for b in range(x.shape[0]):
+        batch = nn.Batch(x[b : b + 1, :-1], x[b : b + 1, 1:], mask[b : b + 1, 1:])
+        rho = np.log(pb[b : b + 1] / (1.0 - pb[b : b + 1]))
+        # the loss before the first update is the error at ``pb`` (the update is discarded)
+        _, hist = net.regress_pb(batch, mask=VISION, iterations=1, lr=1.0, rho_init=rho)
+        out[b] = hist[0]
+    return out
+
+
+def recognise(net, x: np.ndarray, mask: np.ndarray, iterations: int, lr: float, *,
+              starts=REC_STARTS, return_errors: bool = False):  # fmt: skip
     """PB regression from vision only (ball dims count, joints from the own prediction).
 
-    Returns ``(pb (B, 2), path (iterations + 1, B, 2), guess (B,))`` with ``guess`` the play
-    whose learned PB is nearest.
+    The search runs ``iterations`` Adam steps from each start PB of ``starts``
+    (:func:`recognition_starts`; default ``REC_STARTS``, our choice) and keeps, per sequence,
+    the result whose vision-only prediction error (:func:`vision_errors`) is lowest.
+
+    Returns ``(pb (B, 2), path (iterations + 1, B, 2), guess (B,))`` with ``path`` the search
+    path of the kept start and ``guess`` the play whose learned PB is nearest; with
+    ``return_errors`` also ``(errors (S, B), kept (B,))``: each start's final error and the
+    index of the kept start.
     """
     batch = nn.Batch(x[:, :-1], x[:, 1:], mask[:, 1:])
-    pb, _, path = net.regress_pb(
-        batch, mask=VISION, iterations=iterations, lr=lr, optimizer="adam", return_path=True
-    )
+    p0 = recognition_starts(net, starts)
+    B = x.shape[0]
+    pbs, paths, errs = [], [], []
+    for p in p0:
+        rho0 = np.broadcast_to(np.log(p / (1.0 - p)), (B, net.n_pb)).copy()
+        pb, _, path = net.regress_pb(batch, mask=VISION, iterations=iterations, lr=lr,
+                                     optimizer="adam", rho_init=rho0, return_path=True)  # fmt: skip
+        pbs.append(pb)
+        paths.append(path)
+        errs.append(vision_errors(net, x, mask, pb))
+    errs = np.array(errs)
+    kept = errs.argmin(axis=0)  # ties: the earlier start
+    cols = np.arange(B)
+    pb = np.stack(pbs)[kept, cols]
+    path = np.stack(paths)[kept, :, cols].transpose(1, 0, 2)
     d = np.linalg.norm(pb[:, None, :] - net.pb[None], axis=-1)
-    return pb, path, d.argmin(axis=1)
+    out = (pb, path, d.argmin(axis=1))
+    return out + (errs, kept) if return_errors else out
 
 
 def toward_centre(at_step: int, nudge: float = NUDGE):
@@ -1078,7 +1138,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
 
     # recognition of new demonstrations from vision only
     new = play_data(s["n_new"], seed + 10)
-    pb_rec, path, guess = recognise(net, new["x"], new["mask"], s["rec_iter"], lr=0.05)
+    pb_rec, path, guess, rec_err, rec_kept = recognise(
+        net, new["x"], new["mask"], s["rec_iter"], lr=0.05, return_errors=True
+    )
     res.metrics["recognition_accuracy"] = float(np.mean(guess == new["play"]))
     res.metrics["pb_separation"] = pb_separation(net.pb, pb_rec, new["play"])
     done("recognition")
@@ -1134,6 +1196,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         rec_path=path,
         rec_play=new["play"],
         rec_guess=guess,
+        rec_starts=recognition_starts(net),
+        rec_errors=rec_err,
+        rec_kept=rec_kept,
         switch_sensation=ep_sw.sensation,
         switch_prediction=ep_sw.agent["y"],
         switch_pb=ep_sw.agent["pb"],
