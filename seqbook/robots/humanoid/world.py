@@ -57,6 +57,15 @@ class WorldParams:
         ``hand_radius``) and a ball it meets within that width is pushed straight along y.
         0 (default): the hand pushes the ball as the sphere it is, and a push off the ball's
         centre line deflects the ball sideways (see ``HumanoidWorld._ball_contacts``).
+    push_box : bool
+        Whether a hand pushes a free box resting on the table (default False: a hand passes
+        into the box, and only a grasp moves it). With True, a hand whose surface presses
+        into the box (its centre still outside) slides the box over the table along the
+        horizontal part of the contact normal until the surfaces touch, as a hand pushes a
+        box (a hand at a side face pushes it sideways, one on the top does not move it);
+        pressed from both sides the box sits midway between the hands (a squeeze, which the
+        grasp check may turn into a grasp). A box is never pushed while held or in the air.
+        See ``HumanoidWorld._push_box``.
     dt : float
         Duration of one control step [s].
     n_sub : int
@@ -80,6 +89,7 @@ class WorldParams:
     mu_roll: float = 0.03
     rim_restitution: float = 0.3
     palm: float = 0.0
+    push_box: bool = False
     dt: float = 0.1
     n_sub: int = 10
     cross_band: float = 0.01
@@ -313,7 +323,8 @@ class HumanoidWorld:
 
         The step runs in named phases: ``_move`` (the position controller sets the joints;
         the hands' path over the step follows), then ``n_sub`` physics sub-steps, each of
-        ``_grip`` (grasp and release), ``_free_motion`` (fall, and for a ball the hand
+        ``_push_box`` (a box world with ``WorldParams.push_box`` only), ``_grip`` (grasp and
+        release), ``_free_motion`` (fall, and for a ball the hand
         contacts (``_ball_contacts``), rolling friction and the rim) and ``_place`` (held or
         free), then ``_settle_box``, ``_track_head`` and ``_events``.
 
@@ -341,6 +352,8 @@ class HumanoidWorld:
         sub_dt = p.dt / p.n_sub
         for k in range(1, p.n_sub + 1):
             hands = hands_old + (k / p.n_sub) * (hands_new - hands_old)
+            if p.push_box and self.obj == "box":
+                self._push_box(hands)
             held_pos, vel_held = self._grip(hands, sub_dt, onsets)
             pos, vel = self._free_motion(hands, hand_vel, sub_dt, onsets)
             self._place(held_pos, vel_held, pos, vel)
@@ -485,6 +498,35 @@ class HumanoidWorld:
         hands_new = fk_hands(self.q)
         hand_vel = (hands_new - hands_old) / self.p.dt  # (B, 2, 3)
         return hands_old, hands_new, hand_vel
+
+    def _push_box(self, hands: np.ndarray) -> None:
+        """The hands push a free box resting on the table over the table (``WorldParams.push_box``).
+
+        Each hand is a sphere of radius ``r`` (``hand_radius``) whose centre lies outside the
+        box: its contact normal ``n`` points from the box's nearest point to the centre, at a
+        distance ``d < r`` (the penetration is ``r − d``). The box, held down by the table,
+        moves only horizontally: by ``−(r − d) n_xy`` for one pressing hand (so a hand at a ±y
+        face pushes the box along y until the surfaces touch, one at the front face pushes it
+        forward, one on the top, ``n_xy = 0``, does not move it), by the mean of the two
+        hands' moves when both press (squeezed from both sides the box sits midway and the two
+        penetrations are equal: a squeeze, which ``_grip`` may turn into a grasp). A hand whose
+        centre is inside the box passes into it, as without pushing. The move is quasi-static
+        (the box stops with the hand) and happens at the sub-step's hand positions, before
+        the grasp check.
+        """
+        r = self.p.hand_radius
+        h = self.half_extent
+        rest = self.rest_z(self.obj_pos[:, :2])
+        free = ~self.held & (self.obj_pos[:, 2] <= rest + 1e-9)
+        rel = hands - self.obj_pos[:, None, :]  # (B, 2, 3)
+        d = rel - np.clip(rel, -h, h)  # from the box's nearest point to the hand centre
+        dist = np.linalg.norm(d, axis=-1)  # (B, 2); 0 inside the box
+        press = free[:, None] & (dist > 1e-12) & (dist < r)
+        n = d / np.maximum(dist, 1e-12)[..., None]
+        move = np.where(press[..., None], -(r - dist)[..., None] * n, 0.0)  # (B, 2, 3)
+        n_press = press.sum(axis=1)
+        shift = move.sum(axis=1) / np.maximum(n_press, 1)[:, None]
+        self.obj_pos[:, :2] = self.obj_pos[:, :2] + shift[:, :2]  # pushed past the rim it falls
 
     def _grip(self, hands: np.ndarray, sub_dt: float, onsets: dict):
         """Grasp and release at hand positions ``hands`` (B, 2, 3); returns where a held
