@@ -1057,20 +1057,27 @@ def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
 # ---------------------------------------------------------------------------------------------
 # the whole experiment
 # ---------------------------------------------------------------------------------------------
+#: the training of ``book`` and ``paper``: the paper's 50 000 epochs, in stages of our choice
+#: (teacher-forced, then the arms half and last wholly fed back; see the module docstring).
+#: ``book`` trains the same since session 11 (our choice): the paper's epochs fit the book
+#: budget (the whole ``book`` run about 5 CPU-min), and they give the network whose own strokes
+#: regenerate most of play 1 (9 crossings of 11, where 26 000 epochs give 0)
+PAPER_SCHEDULE = [(5000, 0.01), (10000, 0.003), (10000, 0.001), (15000, 0.001, ARM_BETA),
+                  (10000, 1e-4, 1.0, CLIP)]  # fmt: skip
+#: ``book``'s schedule until session 10 (26 000 epochs; measured, replaced by ``PAPER_SCHEDULE``)
+BOOK_SCHEDULE_26K = [(2000, 0.01), (4000, 0.003), (4000, 0.001), (6000, 0.001, ARM_BETA),
+                     (4000, 0.0003, ARM_BETA), (6000, 1e-4, 1.0, CLIP)]  # fmt: skip
+
+
 def _settings(scale: str) -> dict:
     s = config.by_scale(
         dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003, ARM_BETA), (10, 1e-4, 1.0, CLIP)],
              rec_iter=20, dagger=NO_DAGGER,
              T_switch=40, perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
-        dict(n_demo=1, n_new=3, schedule=[(2000, 0.01), (4000, 0.003), (4000, 0.001),
-                                          (6000, 0.001, ARM_BETA), (4000, 0.0003, ARM_BETA),
-                                          (6000, 1e-4, 1.0, CLIP)],
-             dagger=NO_DAGGER,
+        dict(n_demo=1, n_new=3, schedule=PAPER_SCHEDULE, dagger=NO_DAGGER,
              rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
-        dict(n_demo=1, n_new=5, schedule=[(5000, 0.01), (10000, 0.003), (10000, 0.001),
-                                          (15000, 0.001, ARM_BETA), (10000, 1e-4, 1.0, CLIP)],
-             dagger=NO_DAGGER,
+        dict(n_demo=1, n_new=5, schedule=PAPER_SCHEDULE, dagger=NO_DAGGER,
              rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         scale,
@@ -1081,8 +1088,9 @@ def _settings(scale: str) -> dict:
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """All measurements of chapter 08 at ``scale`` (see the module docstring).
 
-    ``quick`` runs every code path with tiny budgets (a minute); ``book`` trains 26 000 Adam
-    epochs; ``paper`` the published 50 000.
+    ``quick`` runs every code path with tiny budgets (a minute); ``book`` and ``paper`` train
+    the published 50 000 Adam epochs (``PAPER_SCHEDULE``; ``paper`` searches and switches
+    longer and recognises more new demonstrations).
     """
     scale = config.check_scale(scale)
     s = _settings(scale)
