@@ -221,7 +221,12 @@ PB_NOISE = 0.0
 #: bound and 3 / 2 / 2 unbound, i.e. the same total on average, traded from the bound sentences
 #: to the unbound ones. With 2e-5 the PBs shrink ten-fold and the bound ones fail (2-8 / 14);
 #: with 1.5e-6 (spread 0.08) 8-9 / 14 bound and 0 / 4 unbound over the same three draws.
-#: Off until a setting keeps the bound ones
+#: A soft wall instead of the pull (measured 2026-12-18, 312 CPU s of training, a probe not in the
+#: library: ``0.01 * sign(ρ) * max(|ρ| - logit(0.9), 0)`` added to ρ's gradient, so the PBs may
+#: spread inside [0.1, 0.9] without being drawn toward 0.5): the spread stays 0.31, the grid
+#: points of the unbound sentences still leave the cube (up to 1.49), and over three scene draws
+#: the learned PBs carry out 9 / 9 / 7 bound and 3 / 4 / 4 unbound, the recognised ones 8 / 10 / 7
+#: and 2 / 1 / 1 — no better than without. Off until a setting keeps the bound ones
 PB_DECAY = 0.0
 
 
