@@ -245,19 +245,51 @@ def test_act_runs_the_network_in_the_world_and_shuffled_contexts_change_the_beha
     assert not np.allclose(ep.sensation, ep2.sensation)
 
 
-def test_a_lift_that_does_not_follow_the_box_tolerates_only_millimetres():
-    # the tutor's lift planned for the box at the centre, replayed open loop on boxes moved
-    # along y: the grasp window of the world (each hand's gap within [-7.5, +6] mm of its face,
-    # the tutor pressing 3 mm in) leaves a few millimetres, so 1 cm asks the hands to follow
+def _replayed_lift(dy, params):
+    """The tutor's lift planned for the box at the centre, replayed open loop on boxes moved by
+    ``dy`` along y in worlds with ``params``; the goal reached per box."""
     from seqbook.loop import tutor_agent
+    from seqbook.robots.humanoid import WorldParams
 
-    agent, world = tutor_agent("lift", 1, config.rng(0), object_xy=[[0.16, 0.0]], object_sigma=0.0)
+    agent, world = tutor_agent("lift", 1, config.rng(0), object_xy=[[0.16, 0.0]], object_sigma=0.0,
+                               world_params=params)  # fmt: skip
     cmds = np.asarray(run(agent, world, E.T_STEPS).commands)
-    dy = np.array([0.0, 0.004, -0.004, 0.01, -0.01])
+    n = len(dy)
     step = iter(range(10**6))
-    replay = FunctionAgent(lambda s: np.repeat(cmds[:, min(next(step), len(cmds[0]) - 1)], 5, 0))
-    ep = run(replay, HumanoidWorld(5, object_xy=np.stack([np.full(5, 0.16), dy], 1)), E.T_STEPS)
-    assert E.goal_reached(ep).tolist() == [0, 0, 0, -1, -1]
+    replay = FunctionAgent(lambda s: np.repeat(cmds[:, min(next(step), len(cmds[0]) - 1)], n, 0))
+    xy = np.stack([np.full(n, 0.16), dy], 1)
+    ep = run(replay, HumanoidWorld(n, object_xy=xy, params=params or WorldParams()), E.T_STEPS)
+    return E.goal_reached(ep).tolist()
+
+
+def test_a_lift_that_does_not_follow_the_box_tolerates_only_millimetres():
+    # the world's default: a hand passes into the box, so the grasp window (each hand's gap
+    # within [-7.5, +6] mm of its face, the tutor pressing 3 mm in) leaves a few millimetres
+    assert _replayed_lift(np.array([0.0, 0.004, -0.004, 0.01, -0.01]), None) == [0, 0, 0, -1, -1]
+
+
+def test_in_the_chapters_world_the_hands_push_the_box_into_the_grasp():
+    # E.WORLD: a closing hand pushes the box until the other touches, so the same replay grasps
+    # and lifts boxes 1-2 cm off; from about 2 cm the push itself carries the box 2 cm or more
+    # sideways, which the judge does not count as a lift (the horizontal limit FORWARD_DISTANCE)
+    assert E.PUSH_BOX and E.WORLD.push_box
+    dy = np.array([0.0, 0.01, -0.01, 0.018, -0.018, 0.03, -0.03])
+    assert _replayed_lift(dy, E.WORLD) == [0, 0, 0, 0, 0, -1, -1]
+
+
+def test_goal_by_position_reports_what_the_world_did(trained):
+    net, data, _ = trained
+    c0 = net.params["c0"][0]
+    out = E.goal_by_position(net, c0, y=(-0.02, 0.0, 0.03))
+    assert out["goal"].shape == out["grasped"].shape == out["carried"].shape == (3,)
+    ep = E.act(net, np.repeat(c0[None], 3, 0), [[0.16, -0.02], [0.16, 0.0], [0.16, 0.03]])
+    assert out["goal"].tolist() == E.goal_reached(ep).tolist()
+    pos = np.asarray(ep.world["obj_pos"])
+    assert np.allclose(out["carried"], pos[:, -1, 1] - pos[:, 0, 1])
+    assert np.allclose(out["raised"], pos[:, -1, 2] - pos[:, 0, 2])
+    assert np.all(out["grasped"] == (ep.count("grasp") > 0))
+    # a box never grasped is moved only by pushing hands: it stays on the table
+    assert np.all(out["raised"][~out["grasped"]] == 0)
 
 
 def test_position_gain_is_zero_for_a_network_blind_to_the_head(trained):

@@ -55,17 +55,49 @@ extrapolation 0 % at 1-5 cm, silhouette 0.10 by goal / 0.01 by position, recogni
 at unseen positions; 600 search steps then, 2400 now), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
 basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
 
-Measured at ``book`` (seed 0, 2026-12-18, ``reproduce tani2008_goals --scale book --json``, one
-process: 107 CPU s, 4 min wall at load 4-5): MSE 0.00094, all goals at the centre, 33 % between
-the trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context 100 % at
-1 cm, 0 % from 2 cm), hands following the box 0.52 mm per mm, silhouette 0.24 by goal / −0.01
-by position, recognition 0.92 (0.83 at unseen positions), τ/2: goals 0 %, grip error 32.6 mm vs
-13.9 mm; 2τ: 21.3 mm, goals 40 %; basins 2 / 5 / 12 % (none 81 %), a branch at step 37,
-capacity 53 / 12 / 0 %: 7 of 13 claims. The τ/2 network ends on the plateau (MSE 0.0073; 2τ
-0.0026); the nominal network run with τ/2 / τ / 2τ (:func:`tau_run`): goals 12 / 33 / 0 %, grip
-error 12.8 / 14.0 / 16.9 mm, hands per mm of box −0.71 / 0.52 / 0.68 — halving τ loses the goals
-without a better following of the box in either reading. Re-run 2026-12-18 with these
-diagnostics: the same metrics, 111 CPU s (``/usr/bin/time``), 5:16 wall at load 6.
+Measured at ``book`` in the world with pushing (:data:`PUSH_BOX`; seed 0, 2026-12-18,
+``reproduce tani2008_goals --scale book --json``, one process: 132 CPU s by ``/usr/bin/time``,
+7 min wall at load 4-6): MSE 0.00100 (> 3 × 0.0003: fails narrowly), 93 % at the centre (one of
+the five lifts is carried 25 mm sideways while it rises), 70 % between the trained positions,
+extrapolation 0 % at 1-5 cm (from the left's own lift context 0 / 20 / 0 / 0 / 0 %), hands
+following the box 0.46 mm per mm, silhouette 0.47 by goal / −0.08 by position (holds),
+recognition **1.00** (1.00 at unseen positions), τ/2: goals 0 %, grip error 29.1 mm vs 9.1 mm;
+2τ: 18.7 mm, goals 69 %; basins 9 / 34 / 11 % (none 46 %), a branch at step 36, capacity
+78 / 40 / 1 %: 7 of 13 claims (map and recognition now hold; the centre's goals and the MSE now
+miss). The nominal network run with τ/2 / τ / 2τ: goals 67 / 62 / 5 %, grip error 8.2 / 9.4 /
+15.4 mm, hands per mm of box −0.45 / 0.46 / 0.68. Over seeds 0 / 1 / 2 (the same run; 132 / 139 / 114 CPU s): claims 7 / 4 / 3,
+recognition 1.00 / 1.00 / 0.69 (without pushing 0.92 / 0.83 / 0.56), the centre 93 / 67 / 67 %
+(without 100 / 0 / 33 %), between the positions 70 / 67 / 67 %, extrapolation 0 everywhere,
+silhouette by goal 0.47 / 0.28 / 0.25 (without 0.24 / 0.19 / 0.17), by position −0.08 / 0.03 /
+−0.06, hands per mm of box 0.46 / 0.31 / 0.20 (without 0.52 / 0.34 / 0.48), grip error 9.1 / 22.0
+/ 10.1 mm (without 14.2 / 22.5 / 13.0), MSE 0.00100 / 0.00117 / 0.00157.
+
+Why extrapolation still fails with pushing (seed 0; :func:`goal_by_position`, arrays
+``sweep_*``): the centre's lift context now grasps the box anywhere from 8 cm right to 8 cm left
+of the centre — the closing hands push it into the grasp — but what follows the grasp depends on
+where the box was: it lifts (and keeps it within 2 cm) only for the box at 0 … +1 cm, carries it
+to the left by 6-16 cm (judged ``move_left``) for the box 2-8 cm to the right, and to the right
+by 6-10 cm (``move_right``) for the box 4-8 cm to the left; in between it lifts the box 2-4 cm
+sideways (no goal). So beyond the trained range the grasp no longer fails; the branch does: the
+box's position, read through the head angles, moves the network across the border between the
+goals' basins, since position and goal share the two learned context values (see
+:data:`LR_C0`). The extrapolation claim asks the centre's lift context to lift 5-9 cm from the
+centre, where it carries the box right.
+
+Measured at ``book`` in the world without pushing (``PUSH_BOX = False``; seed 0, 2026-12-18,
+one process: 107 CPU s, 4 min wall at load 4-5): MSE 0.00094, all goals at the centre, 33 %
+between the trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context
+100 % at 1 cm, 0 % from 2 cm), hands following the box 0.52 mm per mm, silhouette 0.24 by goal /
+−0.01 by position, recognition 0.92 (0.83 at unseen positions; seeds 1 / 2: 0.83 / 0.56), τ/2:
+goals 0 %, grip error 32.6 mm vs 13.9 mm; 2τ: 21.3 mm, goals 40 %; basins 2 / 5 / 12 % (none
+81 %), a branch at step 37, capacity 53 / 12 / 0 %: 7 of 13 claims. The τ/2 network ends on the
+plateau (MSE 0.0073; 2τ 0.0026); the nominal network run with τ/2 / τ / 2τ (:func:`tau_run`):
+goals 12 / 33 / 0 %, grip error 12.8 / 14.0 / 16.9 mm, hands per mm of box −0.71 / 0.52 / 0.68
+— halving τ loses the goals without a better following of the box in either reading. Re-run
+2026-12-18 with these diagnostics: the same metrics, 111 CPU s (``/usr/bin/time``), 5:16 wall at
+load 6. The measurements listed at :data:`LR_C0`, :data:`TRAIN_MIX`,
+:data:`OPEN_VISION_APPROACH`, :data:`REC_ITERATIONS` and :data:`EPOCHS` were made in this world
+without pushing.
 
 Random streams: the weights from ``seed``; the teaching demonstrations from
 ``spawn_seeds(seed + 1, n_goals)``; the test trials' object jitter from ``seed + 2``; the
@@ -174,7 +206,8 @@ LR, MOMENTUM = 4.0, 0.9
 #: epochs, and its 50 000 epochs (≈ 11 ms of CPU each: ≈ 9 min per network) for five networks
 #: do not fit the book's 15 CPU-minutes.
 #:
-#: Measured on 2026-12-18 (seed 0, the book's nominal network unless said; 3 goals × 5 trials):
+#: Measured on 2026-12-18 (seed 0, the book's nominal network unless said; 3 goals × 5 trials;
+#: all in the world without pushing, ``PUSH_BOX = False``, before :data:`PUSH_BOX` was adopted):
 #:
 #: * *The world's tolerance.* The tutor's lift planned for the box at the centre and replayed
 #:   open loop on a box moved along y lifts it for shifts of −6 … +5 mm and fails at +6, +8,
@@ -307,6 +340,21 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 EPOCHS: dict[str, int] = {"quick": 100, "book": 4000, "paper": 50000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
+#: the world's contact rule for the box (our choice, a fidelity question): with True a hand that
+#: presses into the box from outside slides it over the table (``WorldParams.push_box``), as the
+#: paper's robot squeezes a real box between its hands — a hand closing off-centre pushes the
+#: box until the other palm touches, so the grasp centres itself within the hands' reach. With
+#: False (the world's default) a hand passes into the box and only a grasp moves it, so a grasp
+#: more than about 6 mm off the box fails. Measured 2026-12-18 (the tutor's lift, moves left and
+#: right planned for the box at the centre and replayed open loop on boxes moved along y, 2 mm
+#: apart over ±4 cm): without pushing the lift succeeds for −8 … +4 mm, each move on one side
+#: only (the hands sweep through the box and grasp it on the way); with pushing the grasp holds
+#: over the whole ±4 cm and the lift is judged a lift for −20 … +24 mm — beyond that the hand
+#: has pushed the box 2 cm or more before lifting it, which :func:`goal_reached` does not count
+#: as a lift (its horizontal limit ``FORWARD_DISTANCE``); the moves succeed over all ±4 cm
+PUSH_BOX = True
+#: the world's parameters for every run of this chapter (demonstrations and the network)
+WORLD = hum.WorldParams(push_box=PUSH_BOX)
 
 #: the metric keys of :func:`run`
 METRICS: tuple[str, ...] = (
@@ -468,7 +516,9 @@ def teaching_data(
     seeds = config.spawn_seeds(seed, len(goals))
     parts = []
     for g, goal in enumerate(goals):
-        agent, world = tutor_agent(task_of(goal), n, config.rng(seeds[g]), object_xy=xys)
+        agent, world = tutor_agent(
+            task_of(goal), n, config.rng(seeds[g]), object_xy=xys, world_params=WORLD
+        )
         ep = run_loop(agent, world, T, record=("world",))
         parts.append((ep, goal_reached(ep, goals)))
     ep_all = [p[0] for p in parts]
@@ -642,7 +692,7 @@ def act(net, c0, object_xy, T: int = T_STEPS, *, record_states: bool = False, ho
     xy = np.broadcast_to(np.asarray(object_xy, dtype=float), (B, 2))
     agent = humanoid_agent(net, c0=c0, record_states=record_states)
     with config.one_blas_thread():
-        return run_loop(agent, hum.HumanoidWorld(B, object_xy=xy), T, hooks=hooks)
+        return run_loop(agent, hum.HumanoidWorld(B, object_xy=xy, params=WORLD), T, hooks=hooks)
 
 
 def jitter(xy, n: int, rng: np.random.Generator, sigma: float = TRIAL_SIGMA) -> np.ndarray:
@@ -704,6 +754,30 @@ def position_gain(
     t = np.argmin(np.abs(hands_y[:, :, 0] - hands_y[:, :, 1]), axis=1)
     mid = hands_y[np.arange(y.size), t].mean(axis=-1)
     return float(np.polyfit(y, mid, 1)[0]), mid
+
+
+#: box positions [m, y] of :func:`goal_by_position`: the trained range and 4 cm beyond each side
+SWEEP_Y = tuple(np.round(np.arange(-0.08, 0.0801, 0.01), 3))
+
+
+def goal_by_position(net, c0, y=SWEEP_Y, x: float = 0.16) -> dict:
+    """What one initial context ``c0`` (2,) (logits) does with the box at each ``y`` (x fixed),
+    judged in the world: ``goal`` (len(y),) the goal reached (index into ``GOALS`` or -1),
+    ``grasped`` (bool: a grasp happened), ``carried`` [m] (the box's final y minus its start) and
+    ``raised`` [m] (its final height minus its start). (Our diagnostic, not the paper's: with the
+    hands pushing the box into the grasp, :data:`PUSH_BOX`, it shows what follows the grasp.)"""
+    y = np.asarray(y, dtype=float)
+    ep = act(
+        net, np.repeat(np.atleast_2d(c0), y.size, axis=0), np.stack([np.full(y.size, x), y], 1)
+    )
+    pos = np.asarray(ep.world["obj_pos"])
+    return {
+        "y": y,
+        "goal": goal_reached(ep, GOALS),
+        "grasped": ep.count("grasp") > 0,
+        "carried": pos[:, -1, 1] - pos[:, 0, 1],
+        "raised": pos[:, -1, 2] - pos[:, 0, 2],
+    }
 
 
 def test_positions() -> np.ndarray:
@@ -1246,6 +1320,8 @@ def run(
     )
     m["position_gain"], arr["gain_hands_y"] = position_gain(net, goal_c0[0])
     arr["gain_box_y"] = np.asarray(GAIN_Y)
+    # and what the centre's lift context does with the box anywhere from 8 cm right to 8 cm left
+    arr.update({f"sweep_{k}": v for k, v in goal_by_position(net, goal_c0[0]).items()})
     # taught vs generated, object at the centre, one run per goal (for the figures)
     centre_idx = np.flatnonzero(data["position"] == POSITIONS.index("centre"))[::3]
     ep = act(net, goal_c0, data["object_xy"][centre_idx], record_states=True)
