@@ -224,10 +224,12 @@ world. (Without the clip the first epochs at ``beta = 1`` raised the loss; with 
 closed-loop arm error (both plays) fell from 0.016 to 0.0074 in 4 000 epochs, measured on
 the earlier 20 000-epoch network.) ``train_rmse`` is the teacher-forced RMSE of the final
 network (the paper's training error); ``closed_loop_arm_rmse`` (per play) the same error with
-the arms fed back. ``book`` trains 26 000 epochs, ``paper`` the published 50 000 (its last
-stage, 10 000 epochs, with the arms fed back).
+the arms fed back. ``book`` and ``paper`` train the published 50 000 epochs (``PAPER_SCHEDULE``;
+its last stage, 10 000 epochs, with the arms fed back); until session 10 ``book`` trained 26 000
+(``BOOK_SCHEDULE_26K``), and the paragraphs below say which numbers are of which.
 
-Measured on the table of ``MU_ROLL`` (session 9, 2026-12-18; seed 0, ``book``, 191 s of CPU,
+Measured on the table of ``MU_ROLL`` (session 9, 2026-12-18; seed 0, ``book`` of 26 000 epochs
+and a single neutral recognition start, both since replaced; 191 s of CPU,
 8.5 min of wall time at a load average of 4-7): 2 of 6 claims, as before. Teacher-forced RMSE
 0.0051, closed-loop arm RMSE 0.0082 (play 1) and 0.0059 (play 2), PB separation 5.7,
 recognition 6/6, play 2 regenerated (6 grasps, 5 lands), play 1 not (0 crossings). What
@@ -275,25 +277,64 @@ before, now on the flick's on this table): play 2 kept (6 grasps, 5 lands), 0 cr
 before): the tie goes, and no stroke of the network's own takes its place (closed-loop arm
 RMSE 0.014 and 0.016, teacher-forced 0.011). Not adopted.
 
-``book`` with the paper's 50 000 epochs (measured session 10, 2026-12-18, not adopted; seed 0,
-``book``'s settings with ``paper``'s schedule, 310 CPU s, 7.5 min of wall time at a load average
-of about 3): 1 of 6 claims where the 26 000-epoch ``book`` holds 2. The network is the ``paper``
-run's (the same RMSE 0.0064, closed-loop arm RMSE 0.0071 and 0.0081, play 2 regenerated, play 1
-not, ``primed_extra_rolls`` [12, 11, 9, 7], ``seen_ball_generation`` rolls [9, 11]); PB
-separation 5.4, ``watched_roll_nearer_1`` 0.96, no switch, ``window_sweep`` [None, None, None];
-but recognition falls to 5 of 6. Why (measured on that network): the search for the fourth of
-``book``'s new demonstrations (``play_data(3, 10)``, a lift) stays near its start PB (0.5, 0.5),
-at (0.485, 0.457), 0.273 from ξ1 and 0.281 from ξ2, its vision error 0.000521 -> 0.000513
-(the other five fall to 0.00003-0.00016); the same PB after 150, 500 and 1 000 search steps, so
-a larger ``rec_iter`` does not help: it is a flat start, not a short search. ``paper``'s ten new
-demonstrations (``play_data(5, 10)``) hold 10 of 10 at 100-1 000 steps (9 of 10 at 50), but one
-of its lifts stops at (0.514, 0.486) just as near the start and counts as play 2 only by falling
-on that side. A search from several start PBs, measured on that network and not adopted (no
-time to re-run the chapter with it): from (0.5, 0.5), ξ1 and ξ2, keeping per demonstration the
-PB of the lowest vision error (criterion-free), recognises 6 of 6 at ``book``'s 150 steps (the
-stuck lift goes to (0.291, 0.493), error 0.000235 from ξ2's start) and 10 of 10 at ``paper``'s
-500 (the near-start lift to (0.378, 0.545), error 0.000331); from ξ1 alone 5 of 6 and 10 of
-10, from ξ2 alone 4 of 6 and 8 of 10; 125 CPU s for all of it.
+``book`` with the paper's 50 000 epochs, first measured in session 10 (2026-12-18; seed 0, 310
+CPU s, with one neutral recognition start): 1 of 6 claims where the 26 000-epoch ``book`` held
+2. The network is the ``paper`` run's (the same RMSE 0.0064, closed-loop arm RMSE 0.0071 and
+0.0081, play 2 regenerated, play 1 not, ``primed_extra_rolls`` [12, 11, 9, 7],
+``seen_ball_generation`` rolls [9, 11]); PB separation 5.4, ``watched_roll_nearer_1`` 0.96, no
+switch, ``window_sweep`` [None, None, None]; but recognition fell to 5 of 6: the search for the
+fourth of ``book``'s new demonstrations (``play_data(3, 10)``, a lift) stayed near its start PB
+(0.5, 0.5), at (0.485, 0.457), 0.273 from ξ1 and 0.281 from ξ2, its vision error 0.000521 ->
+0.000513 (the other five fall to 0.00003-0.00016), the same after 150, 500 and 1 000 search
+steps: a flat start, not a short search. ``paper``'s ten new demonstrations held 10 of 10, but
+one of its lifts stopped at (0.514, 0.486), as near the start. Hence ``REC_STARTS`` (session
+11): from (0.5, 0.5), ξ1 and ξ2, keeping per demonstration the PB of the lowest vision error,
+the stuck lift goes to (0.291, 0.493), error 0.000235 from ξ2's start, and the near-start lift
+of ``paper`` to (0.378, 0.545), error 0.000331; from ξ1 alone 5 of 6 and 10 of
+10, from ξ2 alone 4 of 6 and 8 of 10 (measured in session 10 on the same network).
+
+``book`` since session 11 (2026-12-18; seed 0; ``PAPER_SCHEDULE`` and ``REC_STARTS``; from the
+command line ``reproduce tani2014_rnnpb --scale book``: 366 CPU s by ``/usr/bin/time``, 17.4 min
+of wall time at a load average of about 6): 2 of 6 claims, as the 26 000-epoch ``book`` held,
+on a network that plays far more of play 1. Teacher-forced RMSE 0.0064 (paper < 0.0003),
+closed-loop arm RMSE 0.0071 and 0.0081, PB separation 7.99 (26 000 epochs: 5.7), recognition 6
+of 6 (kept starts: ξ1 for the three rolls' searches, ξ2, 0.5 and ξ2 for the lifts'), play 2
+regenerated, play 1 not, but only by the criterion's margin: the robot's own strokes carry the
+ball across the centre line 9 times where the demonstration does 11 (26 000 epochs: 0);
+``primed_extra_rolls`` [12, 11, 9, 7] (26 000: [0, 1, 2, 2]), ``seen_ball_generation`` rolls
+[9, 11], grasps [6, 6]; ``watched_roll_nearer_1`` 0.96; no switch, the unperturbed run does not
+keep rolling, ``window_sweep`` [None, None, None].
+
+Why there is still no switch (measured session 11 on that network, ``book``'s switching
+settings: 200 steps, the nudge of 3 cm at step 60, window 30, 50 passes, Adam at 0.05, from
+ξ1 = (0.44, 0.19); ξ2 = (0.26, 0.62)). (1) The switch verdict cannot be reached because the
+PB leaves ξ1 before the nudge: the run with and the run without the nudge are the same up to
+step 60, the PB is nearer ξ2 in 47 % of steps 0-59 and at the nudge ((0.13, 1.00)), the robot
+crosses twice (steps 36, 40), grasps at step 40 and knocks the ball out of reach (it ends at
+y = 12.4 cm, x = 12.4 cm, beyond the left hand), where the nudge moves it from 12.4 to 9.4 cm
+and nothing follows. (2) The drift is the optimiser's: in the first 30 steps the window's
+vision error is about 1e-5 (7-14e-6) and its gradient in ρ about 9e-6, and still the PB moves
+from ξ1 to about (0.37, 0.37) by step 20; Adam normalises each step, so 50 passes at 0.05 move ρ
+up to 2.5 per step whatever the error. (3) The PB does not matter much to the ball the robot
+makes: on a PB held at ξ1 (an observer regressor that does not move) the robot crosses 7 times
+in the first 75 steps, grasps by accident at step 59 with or without the nudge, and loses the
+ball by step 75; in its own run ξ2 predicts the ball better than ξ1 in 70 % of steps 40-59,
+before any nudge, and after the nudge the window errors under ξ1 and ξ2 differ by less than
+10 % with the sign flipping (steps 61-64: 1521e-6 vs 1617e-6, ξ1 lower; 65-69: 2621 vs 2443;
+70-79: 3032 vs 3321), against errors of 1e-3 already before it (nudged at step 45 instead: ξ2
+lower for steps 60-64, then ξ1). Play 2's PB does not explain the nudged ball better than play
+1's, so no regressor can read the nudge as a change of intention. (4) The regressor's settings,
+measured on the same runs (nudged / not nudged): Adam at 0.005 grasps at steps 39 and 44 either
+way; Adam at 0.001 leaves ξ1 after the nudge but also without it (nearer ξ2 in 71 / 76 % of
+steps 60-199, grasps at 55 and 75 in both); plain gradient descent (the paper's rule) at ε = 1
+keeps the PB nearer ξ1 throughout and never grasps (4 / 6 crossings: the unperturbed run would
+keep rolling), at ε = 5 the PB drifts to ξ2 in both runs without a grasp, at 20 and 100 both
+runs grasp. Calibrated on recorded demonstrations instead (the online regressor from ξ1
+watching ``book``'s new demonstrations, share of steps nearer the right PB, rolls / lifts):
+Adam 0.05 0.85 / 0.85, Adam 0.005 1.00 / 0.80, gradient descent at ε = 0.3, 1 and 3 1.00 / 0.00
+(no lift is ever recognised online: ε = 1's "control" is a regressor too weak to move), at 10
+1.00 / 0.08. No setting gives a switch with a holding control, so the regressor is unchanged
+(Adam 0.05); what is missing is a play 1 that the robot sustains in the world for 200 steps.
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
