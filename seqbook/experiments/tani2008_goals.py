@@ -70,7 +70,13 @@ recognition 1.00 / 1.00 / 0.69 (without pushing 0.92 / 0.83 / 0.56), the centre 
 (without 100 / 0 / 33 %), between the positions 70 / 67 / 67 %, extrapolation 0 everywhere,
 silhouette by goal 0.47 / 0.28 / 0.25 (without 0.24 / 0.19 / 0.17), by position −0.08 / 0.03 /
 −0.06, hands per mm of box 0.46 / 0.31 / 0.20 (without 0.52 / 0.34 / 0.48), grip error 9.1 / 22.0
-/ 10.1 mm (without 14.2 / 22.5 / 13.0), MSE 0.00100 / 0.00117 / 0.00157.
+/ 10.1 mm (without 14.2 / 22.5 / 13.0), MSE 0.00100 / 0.00117 / 0.00157. Seed 2's recognition is
+not a search problem (measured on its network, the run's 36 sequences): the search's own vision
+error has converged (0.001237 / 0.001198 / 0.001195 after 300 / 1200 / 4800 iterations; accuracy
+0.78 / 0.69 / 0.75), a search from each of five starts ((0.5, 0.5) and (0.2 or 0.8, 0.2 or 0.8))
+ends with the same error and accuracy to six digits, so keeping the start of lowest error changes
+nothing, while the best-fitting of the 27 learned contexts belongs to the right goal for 94 % of
+the sequences: for a quarter of them the best fit of the vision lies off the right goal's cluster.
 
 Why extrapolation still fails with pushing (seed 0; :func:`goal_by_position`, arrays
 ``sweep_*``): the centre's lift context now grasps the box anywhere from 8 cm right to 8 cm left

@@ -51,6 +51,9 @@ A table in front of the robot (top at ``z = 0.22``, ``x`` in [0.08, 0.40], ``y``
   so a held object is not dropped by jitter);
 * a released object falls under gravity onto the table (or the floor, off the table) and stays
   where it lands; a held object cannot be pushed into the table;
+* a hand passes into a free box (only a grasp moves it), unless ``WorldParams(push_box=True)``:
+  then a hand pressing into a free box resting on the table slides it over the table until the
+  surfaces touch, and pressed from both sides the box sits midway (chapter 05's world);
 * a free ball rolls on the table: the hands push it (an inelastic contact: along the contact
   normal the ball takes at least the hand's speed), rolling friction decelerates it by
   ``mu_roll g``, the table rim reflects it with restitution ``rim_restitution``;
