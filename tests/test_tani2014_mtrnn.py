@@ -391,3 +391,50 @@ def test_every_hint_points_to_a_section_of_the_chapter():
     for ex_id in ids:
         sec = exercises.get(ex_id).section
         assert any(sec in h for h in heads), (ex_id, sec)
+
+
+def test_variance_shares_tell_a_task_code_from_a_position_code():
+    rng = np.random.default_rng(0)
+    task, pos = np.repeat(np.arange(3), 5), np.tile(np.arange(5), 3)
+    by_task = rng.normal(size=(3, 20))[task] + 0.01 * rng.normal(size=(15, 20))
+    sh = E.variance_shares(by_task, task=task, position=pos)
+    assert sh["task"] > 0.99 and sh["position"] < 0.2
+    by_pos = rng.normal(size=(5, 20))[pos] + 0.01 * rng.normal(size=(15, 20))
+    sh = E.variance_shares(by_pos, task=task, position=pos)
+    assert sh["position"] > 0.99 and sh["task"] < 0.2
+    per_run = rng.normal(size=(15, 20))  # neither: each run its own place
+    sh = E.variance_shares(per_run, task=task, position=pos)
+    assert sh["task"] < 0.5 and sh["position"] < 0.5
+
+
+def test_slow_code_shares_read_the_onsets_of_the_named_primitive(quick):
+    net, coding = quick.basic_model, quick.coding
+    data = E.task_data(mt.BASIC_TASKS, seed=0, positions=["0", "4"])
+    sh = E.slow_code_shares(net, coding, data, "release")
+    assert sh["n"] == 6  # tasks 1-3 release, at two positions
+    assert 0.0 <= sh["task"] <= 1.0 and 0.0 <= sh["position"] <= 1.0 and sh["spread"] > 0
+    assert E.slow_code_shares(net, coding, data, "home")["n"] == 10  # every task ends at home
+    assert quick.metrics["slow_code_release_shares"]["n"] == 6
+
+
+def test_training_noise_reaches_the_slow_potentials_only_while_it_is_on():
+    data = E.task_data((4,), seed=0, positions=["0"])
+    coding = E.make_coding(data["sense"], seed=1, lengths=data["lengths"])
+    net = E.make_network(coding, 1, seed=2)
+    X = coding.encode(data["sense"])[:, :-1]
+    clean = net.forward(X, index=[0], mix=E.TRAIN_MIX)
+    with E._SlowNoise(net, 0.5, np.random.default_rng(0)):
+        noisy = net.forward(X, index=[0], mix=E.TRAIN_MIX)
+    g = net.groups()
+    du = np.abs(noisy["u"] - clean["u"])
+    assert du[0, 0, g["slow"]].min() > 0 and du[0, 0, g["slow"]].max() > 0.1
+    assert du[0, 0, g["fast"]].max() == 0 and du[0, 0, g["vision"]].max() == 0  # step 0: slow only
+    assert du[0, 5:, g["fast"]].max() > 0  # ... and through the top-down weights later on
+    again = net.forward(X, index=[0], mix=E.TRAIN_MIX)  # off again: bit for bit the clean pass
+    assert np.array_equal(again["u"], clean["u"]) and "_act" not in vars(net)
+    with E._SlowNoise(net, 0.0, np.random.default_rng(0)):  # s.d. 0: nothing changes
+        assert np.array_equal(net.forward(X, index=[0], mix=E.TRAIN_MIX)["u"], clean["u"])
+    a, b = net.copy(), net.copy()
+    ha = E.train(a, coding, data["sense"], 3, keep_best=False)
+    hb = E.train(b, coding, data["sense"], 3, keep_best=False, slow_noise=0.5)
+    assert ha[0] != hb[0] and not np.array_equal(a.params["W"], b.params["W"])

@@ -65,6 +65,28 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   release first). So the lower network holds the pieces of both novel chains; the higher
   network, whose units move at most 0.039 per step, does not get from one task's slow region
   to another's in the few steps of a transition.
+* *The slow code is per run, not per primitive* (2026-12-18, session 11; ``slow_code_shares``,
+  metric ``slow_code_release_shares``). At the onset of the release, which ends tasks 1-3
+  alike, the basic network's slow activations (the taught runs at ``TRAIN_MIX``) lie 0.37 from
+  their mean (RMS over the 15 runs, norm over the 20 units); the task explains 12 % of their
+  variance, the object's position 38 %, and half differs from run to run. At the onset of the
+  return home (all 25 runs): task 60 %, position 11 %, spread 0.41. Each of the 25
+  demonstrations, with its own intention row, has its own slow trajectory; no primitive owns
+  a region of slow space a new chain could call. Our basic set cannot ask for one: each of
+  UD, LR, FB and the touch occurs in exactly one basic task, so a code by primitive and a code
+  by task are the same thing here (only the reach, release and home are shared).
+* *A basic set that calls each primitive from two contexts* (measured, not adopted). Tani
+  2014 names the primitives and says only that task 5 involves no object (the clap); its
+  chains are drawn in Fig. 9, which we do not have, so one primitive type per basic task (ours)
+  is as consistent with the text as chains of two. Tried: 1 ``G UD×3 FB×2 R``, 2 ``G FB×3 LR×2
+  R``, 3 ``G LR×3 R TL``, 4 ``G UD×2 R TL``, 5 ``CL×3`` (neither UD → LR nor a touch after FB;
+  the tutor does all 25, T 205 instead of 145, basic training 1.4 × the CPU). The 8 × 8 map
+  fitted to these steps cannot hold them: the coded replay's ceiling falls to 9 / 25 (per
+  task 4 / 4 / 0 / 1 / 0; the clap's postures, 9 % of the steps instead of 12 %, decode with a
+  mean worst-joint error of 0.034 against 0.022) and to [4, 1] for the novel tasks; the
+  network reached a best loss of 0.157, 8 / 25 in the world (3 / 4 / 0 / 1 / 0), novel
+  [0, 0] (loss 3.37). With the paper's map sizes the richer set costs the coding more than
+  it could give the hierarchy.
 
 Which weights are "the higher network's" (``HIGHER_TOP_DOWN``): Tani 2014, §III-C, lets only
 the connectivity weights in the higher network change, not those of the lower and I/O
@@ -145,6 +167,13 @@ LR, CLIP = 0.02, 1.0
 #: (seed 0, book, 3000 epochs): the ratio-2 network of the sweep ended on a spike (its loss
 #: 0.165 at epoch 2951, 1.13 at the last), which failed ``sweep_basic_flat`` by itself
 KEEP_BEST = True
+#: s.d. of Gaussian noise added to the slow units' potentials at every step of the *basic*
+#: training (our choice; the paper does not mention training noise): 0, none. The noise is
+#: additive, so the hand-written BPTT stays the exact gradient of the noisy forward pass; a
+#: fresh draw at every step and epoch; the kept-best loss (``KEEP_BEST``) is then the noisy one.
+#: Measured (seed 0, book, 5000 epochs, one network each; the module docstring): see
+#: "Training noise on the slow units" there. Not adopted
+TRAIN_SLOW_NOISE = 0.0
 #: basic-training epochs at `book` scale: the paper's 5000. Measured (seed 0, book data, one
 #: run to 5000 epochs, each checkpoint's parameters acted in the world): with the kept best
 #: parameters (``KEEP_BEST``) 19, 19, 20, 21, 21 and 22 / 25 tasks after 2500, 3000, 3500,
@@ -265,6 +294,7 @@ METRICS: tuple[str, ...] = (
     "novel_task_success",
     "novel_coded_replay_success",
     "novel_prediction_replay_success",
+    "slow_code_release_shares",
     "novel_train_rmse",
     "frozen_max_change",
     "ratio_sweep",
@@ -400,11 +430,44 @@ class _BestParams:
         self.prev = self.net.copy_params()
 
 
+class _SlowNoise:
+    """While active, each step of ``net``'s time loop (the training's forward pass) adds
+    ``sd`` · N(0, 1) to the slow units' potentials before their activation
+    (``TRAIN_SLOW_NOISE``). The engine's loop computes ``u_t`` into its cache and then calls
+    ``_act(u_t, a_t, work)``; the noise is added there, in place, so the cache the backward pass
+    reads holds the noisy potentials. Other calls of ``_act`` (no output buffer) are left alone.
+    """
+
+    def __init__(self, net, sd: float, rng: np.random.Generator):
+        self.net, self.sd, self.rng = net, float(sd), rng
+        self.slow = net.groups()["slow"]
+
+    def __enter__(self):
+        if self.sd <= 0:
+            return self
+        net, orig, slow, sd, rng = self.net, self.net._act, self.slow, self.sd, self.rng
+
+        def act(u, out=None, work=None):
+            if out is not None:
+                u[:, slow] += (sd * rng.standard_normal((u.shape[0], len(slow)))).astype(u.dtype)
+            return orig(u, out, work)
+
+        net._act = act
+        return self
+
+    def __exit__(self, *exc):
+        self.net.__dict__.pop("_act", None)
+        return False
+
+
 def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progress=False,
-          desc="training", keep_best: bool = KEEP_BEST, lr: float = LR) -> np.ndarray:  # fmt: skip
+          desc="training", keep_best: bool = KEEP_BEST, lr: float = LR, slow_noise: float = 0.0,
+          noise_seed: int = 0) -> np.ndarray:  # fmt: skip
     """Train ``net`` on the codes of ``sense`` (KL per softmax group; Adam, clipped); with
     ``keep_best`` (default ``KEEP_BEST``) ``net`` ends with the parameters of the lowest
-    training loss of the run (the final parameters' loss included), see ``KEEP_BEST``.
+    training loss of the run (the final parameters' loss included), see ``KEEP_BEST``. With
+    ``slow_noise`` > 0, noise of that s.d. on the slow potentials at every training step
+    (``TRAIN_SLOW_NOISE``; drawn from ``noise_seed``); the final loss is measured without it.
 
     Under one BLAS thread (:func:`seqbook.config.one_blas_thread`): float32 training amplifies
     the last bit of a product, and a multi-threaded BLAS sums in an order that depends on its
@@ -417,18 +480,20 @@ def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progre
     batch = _batch(coding, sense, index)
     kw = {"mix": TRAIN_MIX}
     best = _BestParams(net) if keep_best else None
+    noisy = _SlowNoise(net, slow_noise, config.rng(noise_seed))
     with config.one_blas_thread():
-        hist = fit(
-            net,
-            batch,
-            Adam(lr, clip=CLIP),
-            epochs,
-            loss_kwargs=kw,
-            trainable=trainable,
-            callback=best,
-            progress=progress,
-            desc=desc,
-        )
+        with noisy:
+            hist = fit(
+                net,
+                batch,
+                Adam(lr, clip=CLIP),
+                epochs,
+                loss_kwargs=kw,
+                trainable=trainable,
+                callback=best,
+                progress=progress,
+                desc=desc,
+            )
         if best is None:
             return hist
         final = float(net.loss(batch, **kw))
@@ -635,6 +700,51 @@ def own_predictions(net, coding, sense, index) -> np.ndarray:
     return np.concatenate([coding.decode(X[:, :1]), coding.decode(y)], axis=1)
 
 
+def variance_shares(X, **labels) -> dict:
+    """Share of the variance of the rows of ``X`` (n, d) explained by each labelling in
+    ``labels`` (name -> (n,) labels): 1 − the residual sum of squares about each label's mean
+    over the total sum of squares about the grand mean (an R² per labelling, computed alone)."""
+    X = np.asarray(X, dtype=float)
+    tot = float(((X - X.mean(0)) ** 2).sum())
+    out = {}
+    for name, lab in labels.items():
+        lab = np.asarray(lab)
+        means = {v: X[lab == v].mean(0) for v in np.unique(lab)}
+        res = float(sum(((X[lab == v] - m) ** 2).sum() for v, m in means.items()))
+        out[name] = 1.0 - res / tot if tot > 0 else float("nan")
+    return out
+
+
+def slow_code_shares(net, coding, data, primitive: str = "release") -> dict:
+    """Is the slow code primitive-, task- or run-coded? The slow activations at the first onset
+    of ``primitive`` (a symbol of ``data["labels"]``, analysis only) in each taught run, the
+    input mixed as in training, and the shares of their variance explained by the task and by
+    the object's position (:func:`variance_shares`); the rest differs from run to run.
+
+    ``release`` ends tasks 1-3 alike: a slow code with one region per primitive would put its
+    onsets together (small shares, little variance), one region per task would give a task
+    share near 1. Returns ``task``, ``position``, ``n`` (runs) and ``spread`` (the onsets' RMS
+    distance from their mean, norm over the slow units)."""
+    lab = np.asarray(data["labels"]).astype(str)[:, :-1]
+    X = coding.encode(data["sense"])
+    B = len(X)
+    with config.one_blas_thread():
+        a = net.forward(X[:, :-1], index=np.arange(B), mix=TRAIN_MIX)["a"]
+    a = a[..., net.groups()["slow"]]
+    rows, states = [], []
+    for b in range(B):
+        on = np.flatnonzero((lab[b, 1:] == primitive) & (lab[b, :-1] != primitive))
+        if on.size:
+            rows.append(b)
+            states.append(a[b, on[0] + 1])
+    if len(rows) < 2:
+        return {"task": float("nan"), "position": float("nan"), "n": len(rows), "spread": 0.0}
+    S, rows = np.array(states), np.array(rows)
+    sh = variance_shares(S, task=data["task"][rows], position=data["position"][rows])
+    spread = float(np.sqrt(((S - S.mean(0)) ** 2).sum(1).mean()))
+    return {**sh, "n": len(rows), "spread": spread}
+
+
 def measured_timescales(ep, net) -> dict:
     """Autocorrelation times (e-folding, steps) of the slow and fast units' activity in ``ep``
     (pooled over the robots, each run about its own mean, lags up to the run's length)."""
@@ -710,7 +820,8 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     B = len(basic["task"])
     net = make_network(coding, B, ratio=ratio, seed=seed + 2)
     hist = train(net, coding, basic["sense"], sz["epochs"], progress=progress,
-                 desc=f"basic, τ ratio {ratio:g}")  # fmt: skip
+                 desc=f"basic, τ ratio {ratio:g}", slow_noise=TRAIN_SLOW_NOISE,
+                 noise_seed=seed + 6)  # fmt: skip
     basic_rmse = decoded_rmse(net, coding, basic["sense"], np.arange(B))
     ep = act(net, coding, basic, np.arange(B))
     jb = judge_episode(ep, basic["task"])
@@ -836,6 +947,9 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         frozen = ~mask[k][: v.shape[0]] if k in mask else np.ones(v.shape, bool)
         change = max(change, float(np.abs(now - v)[frozen].max(initial=0.0)))
     m["frozen_max_change"] = change
+    # where the basic network's slow units call a shared primitive: by task, by position, or
+    # per run (the module docstring)
+    m["slow_code_release_shares"] = slow_code_shares(base_net, coding, basic, "release")
     m["n_epochs"], m["n_novel_epochs"], m["n_fast"] = sz["epochs"], sz["novel_epochs"], N_FAST
     ep = main["episode"]
     g = net.groups()
