@@ -172,6 +172,26 @@ def test_recognition_keeps_the_start_of_lowest_vision_error(two_patterns):
     assert (E.vision_errors(net, x, m, pbm) <= E.vision_errors(net, x, m, pb0) + 1e-15).all()
 
 
+def test_online_regressor_predicts_as_the_network_runs_once_the_window_is_full():
+    # a PB that cannot move (one pass of 1e-12): the regressor's prediction must be the
+    # network's own run with that PB, step for step, also after the window has filled and
+    # starts to slide (until session 11 it restarted the window from the context of the
+    # observation one step older, and drifted by up to 0.05 per unit)
+    # (the discrete RNNPB of this chapter; a leaky one, integrate=True, also carries its io
+    # units' potentials, which the regressor does not record)
+    rng = np.random.default_rng(3)
+    net = nn.RNNPB(4, 12, 6, 2, n_seq=1, rng=rng, weight_scale=3.0)  # a context that matters
+    x = rng.uniform(0.2, 0.8, size=(2, 25, 4))
+    for window in (3, 8):
+        reg = nn.OnlinePBRegressor(net, window=window, passes=1, lr=1e-12, optimizer="sgd",
+                                   pb_init=np.array([0.3, 0.7]))  # fmt: skip
+        st = net.initial_state(0, 2, pb=np.tile([0.3, 0.7], (2, 1)))
+        for t in range(x.shape[1]):
+            _, y_reg = reg.step(x[:, t])
+            y_run, st = net.step(x[:, t], st)
+            assert np.allclose(y_reg, y_run, atol=1e-9), (window, t)
+
+
 def test_online_regression_moves_the_pb_only_when_it_may(two_patterns):
     net, x = two_patterns
 

@@ -380,6 +380,10 @@ class OnlinePBRegressor:
             return pb, y_next
         if x.shape[0] != self.rho.shape[0]:
             raise ValueError(f"x must have {self.rho.shape[0]} rows (streams), got {x.shape[0]}")
+        if len(self.obs) == self.obs.maxlen:
+            # the window is full: appending drops its oldest observation, so drop that
+            # observation's context too (``ctx[k]`` goes with ``obs[k]``)
+            self.ctx.popleft()
         self.obs.append(x)
         seq = np.stack(list(self.obs), axis=1)  # (B, W+1, n_x)
         c0 = self.ctx[0]
