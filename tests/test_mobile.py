@@ -172,3 +172,32 @@ def test_ctrnn_controller_shapes_and_limits():
     assert not np.array_equal(u1, c.u)
     with pytest.raises(ValueError, match="tau must be >= 1"):
         CTRNNController(c.W, c.W_in, c.b, 0.5 * np.ones((7, 5)), c.W_out, c.b_out, 0.2)
+
+
+def test_funnel_narrows_every_junction_approach_and_keeps_the_floor():
+    m = make_maze(arms=(1.2, 0.9, 0.45), neck=0.13)
+    plain = make_maze(arms=(1.2, 0.9, 0.45))
+    assert np.array_equal(m.free, plain.free) and len(m.walls) == len(plain.walls) + 7 * 6
+    bm = BatchMaze(m)
+    # in the trunk's neck (0.15-0.30 m before junction 0 at y = 0.6) a robot on the axis reads
+    # both neck walls at 1.5 cm from its rim; in the plain trunk the walls are 10 cm away
+    pose = np.array([[0.0, 0.38, np.pi / 2]])
+    s_f, s_p = bm.sensors(pose)[0], BatchMaze(plain).sensors(pose)[0]
+    assert s_f[0] > s_p[0] + 0.3 and s_f[5] > s_p[5] + 0.3
+    # a robot 4 cm off the axis fits the plain corridor but not the neck
+    with pytest.raises(ValueError):
+        MazeWorld(m, np.array([[0.04, 0.38, np.pi / 2]]))
+    MazeWorld(plain, np.array([[0.04, 0.38, np.pi / 2]]))
+    # driving straight up the axis from home passes the neck and stops at the end wall
+    out = run_maze(constant([0.2, 0.2]), 60, m.home[None], walls=m)
+    assert out["poses"][-1, 0, 1] == pytest.approx(0.6 + 0.15 - 0.05, abs=2e-3)
+    assert abs(out["poses"][:, 0, 0]).max() < 1e-9
+
+
+def test_funnel_that_does_not_fit_raises():
+    with pytest.raises(ValueError, match="does not fit"):
+        make_maze(neck=0.13, neck_length=0.2)  # the level-2 straight is 0.3 m
+    with pytest.raises(ValueError, match="narrower"):
+        make_maze(neck=0.3)
+    with pytest.raises(ValueError, match="positive"):
+        make_maze(neck=0.13, taper_length=0.0)

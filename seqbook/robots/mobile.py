@@ -324,6 +324,9 @@ def make_maze(
     arms: tuple[float, float, float] = (1.2, 0.6, 0.45),
     goal_depth: float = 0.2,
     home_depth: float = 0.2,
+    neck: float | None = None,
+    neck_length: float = 0.15,
+    taper_length: float = 0.15,
 ) -> Maze:
     """A home corridor and three levels of T-junctions (an H-tree), with 8 goal areas.
 
@@ -344,6 +347,15 @@ def make_maze(
         Length of each goal area at the far end of a level-3 branch (m).
     home_depth : float
         Length of the dead end behind the home pose (m).
+    neck : float, optional
+        With a width (m), every junction is approached through a **funnel**: the corridor
+        narrows linearly over ``taper_length`` to a neck of width ``neck``, which runs
+        ``neck_length`` up to where the junction's side openings begin (short walls close the
+        corners beside the neck's mouth). The funnel walls lie inside the free rectangles
+        (the floor's outline, ``free``, is unchanged; the pockets behind the funnel walls are
+        unreachable). Default ``None``: straight corridors. Requires ``radius·2 < neck <
+        width`` for a robot to pass, and the funnel to fit the straight part of every approach
+        (``trunk − width/2`` for the first junction, ``arms[i] − width`` for the others).
     """
     a1, a2, a3 = (float(a) for a in arms)
     for name, v in (
@@ -395,14 +407,51 @@ def make_maze(
         frontier = nxt
     free = np.asarray(rects, dtype=float)
     goals = {k: goals[k] for k in TURN_STRINGS}
+    walls = walls_from_rectangles(free)
+    if neck is not None:
+        walls = np.concatenate([walls, _funnel_walls(home[:2], np.asarray(junctions, dtype=float),
+                                                     hw, float(neck), float(neck_length),
+                                                     float(taper_length))])  # fmt: skip
     return Maze(
-        walls=walls_from_rectangles(free),
+        walls=walls,
         free=free,
         goals=goals,
         home=home,
         home_area=np.array([-hw, -home_depth - hw, hw, home_depth]),
         junctions=np.asarray(junctions, dtype=float),
     )
+
+
+def _funnel_walls(home, J, hw, neck, neck_length, taper_length) -> np.ndarray:
+    """The funnel walls of :func:`make_maze` before each of the 7 junctions ``J`` (see ``neck``)."""
+    for name, v in (("neck", neck), ("neck_length", neck_length), ("taper_length", taper_length)):
+        if not np.isfinite(v) or v <= 0:
+            raise ValueError(f"make_maze: {name} must be a positive length, got {v}")
+    if neck >= 2 * hw:
+        raise ValueError(f"make_maze: neck must be narrower than the corridor, got {neck}")
+    parent = [None, 0, 0, 1, 1, 2, 2]
+    n = neck / 2
+    out = []
+    for k in range(7):
+        origin = home if k == 0 else J[parent[k]]
+        d = float(np.linalg.norm(J[k] - origin))
+        h = (J[k] - origin) / d  # the approach direction
+        straight = d - hw - (0.0 if k == 0 else hw)  # from home / the last junction's square
+        if neck_length + taper_length > straight + 1e-12:
+            raise ValueError(
+                f"make_maze: the funnel ({neck_length} + {taper_length} m) does not fit the "
+                f"{straight:.3g} m straight approach to junction {k}"
+            )
+        p = _rotate_left(h)
+
+        def pt(along, lat, k=k, h=h, p=p):
+            return J[k] - along * h + lat * p
+
+        a0, a1, a2 = hw, hw + neck_length, hw + neck_length + taper_length
+        for s in (1.0, -1.0):
+            out += [[pt(a0, s * hw), pt(a0, s * n)], [pt(a0, s * n), pt(a1, s * n)],
+                    [pt(a1, s * n), pt(a2, s * hw)]]  # fmt: skip
+    return np.asarray(out, dtype=float)
 
 
 def segment_point_distance(walls: np.ndarray, xy: np.ndarray) -> np.ndarray:
