@@ -51,7 +51,13 @@ end 0.13-0.15 m from the object with the arm just rising); (2) the hits run out 
 trials from the recognised PBs all 6 hits end at step 150 still approaching (0.10-0.45 m from the
 object; the stopping distance is 0.12 m) or with the arm part-way up, while the tutor's hits end
 at step 102-139 (measured once with 200 steps, ``N_STEPS``: no
-better, 10 / 18 from the learned PBs, 5 / 14 + 1 / 4); (3) for the 4 unbound sentences the PB the
+better, 10 / 18 from the learned PBs, 5 / 14 + 1 / 4). Why they run out of time, measured on
+the book network from its learned PBs (one draw, ``seed + 1000``; 13 / 18, four of the five
+failures hits): the approach, not the swing — every hit that reaches its object swings at 2.1-6
+rad/s (``hit_rate`` 2), but "hit centre" drives at 0.02 m/s where its tutor drives at 0.13 (and
+"push centre", to the same object, at 0.14), and "hit blue" drives at the tutor's 0.10 m/s for
+50 steps, stops short and crawls at 0.02; with 250 steps 14 / 18 (two more hits, one hit then
+also points); (3) for the 4 unbound sentences the PB the
 linguistic module finds lies 0.20-0.26 per unit from the behaviour module's learned PB: no
 verb × noun grid forms (noun probe 0.44), so the unbound sentences are not understood (1 / 4, push
 left). Intermediate measurements with the same code: two rounds of corrected rollouts (after
