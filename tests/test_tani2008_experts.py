@@ -237,3 +237,17 @@ def test_gate_replay_runs_the_experts_under_recorded_gates(tutor_runs):
     assert out.commands.shape == (2, 5, 8)
     with pytest.raises(ValueError, match="gate records"):
         run(E.GateReplay(m.lower, g[:1]), hum.HumanoidWorld(2), 2)
+
+
+def test_the_teaching_sessions_use_the_tutors_timing(monkeypatch):
+    """With ``TUTOR_TIMING`` 0 every demonstration of a task keeps the same rhythm (the same
+    primitive labels step by step at all six positions); with the library's 0.1 they differ."""
+
+    def labels(timing):
+        monkeypatch.setattr(E, "TUTOR_TIMING", timing)
+        d = E.teaching_session(None, 7, T=40)
+        return [d["labels"][d["task"] == k] for k in range(len(E.TASKS))]
+
+    for lab in labels(0.0):
+        assert (lab == lab[:1]).all()
+    assert any(not (lab == lab[:1]).all() for lab in labels(0.1))

@@ -41,10 +41,57 @@ home. Metrics (names of the book's issue #15; per-task values are lists in task 
 **Diagnosis** (for the chapter; not part of the claims): :func:`grasp_window_miss` measures
 from the world's record how far the worse hand stayed from the world's grasp window, and
 :func:`one_step_hand_errors` compares the lower level's one-step prediction of the hands with
-"the arms stay put". Where the robot's own runs fail, its strokes are shallower than the taught
-ones (task 1: the hands stop millimetres short of the grasp window; task 2: the lifts stay below
-the cycle's 4 cm), and the experts' one-step prediction of the hands is no better than staying
-put (the chapter's §12 shows the numbers of its run).
+"the arms stay put". With the tutor's timing varied (0.1, before :data:`TUTOR_TIMING`), where
+the robot's own runs failed its strokes were shallower than the taught ones (task 1: the hands
+stopped millimetres short of the grasp window; task 2: the lifts stayed below the cycle's 4 cm),
+and the experts' one-step prediction of the hands was no better than staying put (the
+chapter's §12 shows the numbers of its run).
+
+**The tutor keeps one rhythm** (adopted 2026-12-18, later: :data:`TUTOR_TIMING` = 0; before,
+the tutor library's 0.1). Where the closed-loop error came from, measured on the session-1
+network (book, seed 0, timing 0.1), worse hand against the tutor's, mean over task 1's grasp
+primitive: the one-step prediction (teacher forced) 13.9 mm, the closed-loop training run (the
+arms fed back, posterior gates) 13.1 mm, the best single expert of each step 12.7 mm, the
+experts under those gates replayed in the world 13.1 mm, the robot under the higher level's
+gates 14.6 mm. So neither the drift of the closed loop, nor the world, nor the blend of experts
+at the boundaries explains the miss: the fit itself is off, and in the same way for every
+expert. The cause is the tutor's random rhythm: each segment's duration varies by 10 %, so the
+six demonstrations of a task (one per position) are out of phase by up to 5-8 steps at task 1's
+later primitives and up to 9 at task 3's (a primitive lasts 7-14 steps), and task 1's hands are
+inside the grasp window for only 5-6 steps (steps 18-30 of the six). No input tells the network
+which rhythm a demonstration had, so it learns their mean, and the brief grasp and the lifts'
+peaks are flattened: the mean over the six demonstrations of the worse hand's gap comes no closer
+than 4.7 mm (the window ends at 6). With the rhythm fixed (the demonstrations still differ by the
+object's jitter, σ 5 mm, and the waypoints' noise, 2 mm), the same session-1 training gives a
+closed-loop training error of 4.6 / 7.3 / 13.1 mm (tasks 1-3; 5.3 / 8.9 / 19.2 with 0.1), the
+robot alone [0.67, 0.33, 0.17] instead of [0.17, 0, 0], the experts under replayed gates
+[0.67, 0.5, 0.33] instead of [0.33, 0, 0], the imagery [0.5, 0.83, 0] instead of [0, 0, 0]
+(94 CPU s). The whole book run, 0.1 / 0 (the same code otherwise):
+
+* seed 0: task success after session 3 [0.17, 0, 0.25] / **[0.83, 0, 0.5]**, test positions
+  [0, 0, 0.33] / [1, 0, 0.5]; task 1's worse hand reaches the grasp window in 12 of 12 runs
+  (misses 0-1 mm; before 1-9 mm in 10 of 12); batch [0.67, 0.17, 0] / [0.58, 0.67, 0.17];
+  6 / 7 experts active; the gates' purity 0.672 / 0.699; pantomime / frozen-vision cycles
+  3 / 1 and 4 / 2; ``replayed_gates_success`` [0.33, 0, 0] / [1, 0.5, 0.17],
+  ``imagined_success`` [0, 0, 0] / [0.33, 0, 0]; claims 6 / 3 of 9; 312 / 337 CPU s.
+* seed 1: task success [0, 0, 0] / **[0.75, 0.33, 0.08]**, test positions [1, 0.33, 0.33];
+  batch [0, 0, 0.17] / [0.33, 0.25, 0.5]; purity 0.673 / 0.652; pantomime / frozen 4 / 1;
+  replayed gates [0.83, 0.33, 0.33]; claims 3 / 3 of 9; 294 / 412 CPU s (at load 5-6).
+
+So on both seeds the robot alone now performs task 1 (0.83 and 0.75 of its 12 runs, 1.0 at the
+test positions), and the failures that remain are of a different kind. Task 2 on seed 0: the
+hands lift the box 45-78 mm and count three cycles in 5 of 6 runs, but then lift a fourth time
+and let go in the air (judged a drop): the robot no longer misses the box, it miscounts. Under
+their own replayed gates the experts do task 2 in half the runs, so the higher level's timing of
+the release is now the weaker level. Training the final higher level longer on session 3's data (a probe,
+seed 0, judged at the training positions without jitter) does not settle it: +800 epochs (9
+CPU s) gives task 2 0.5 (drops in 2 of 6 runs), +1600 gives 0 again (all 6 dropped), tasks 1
+and 3 [0.83-1, 0.5] throughout; not adopted. What got worse is the contrast with the batch baseline, which
+learns the same single-rhythm data well (task 2 0.67 on seed 0), so the claims that
+development beats batch on task 2 and that batch fails it no longer hold there; the pantomime
+counts 4 cycles, not 3. We adopt the fixed rhythm for the headline it measures (the robot's own
+success, on both seeds) and not for the claims, which fall on seed 0 from 6 to 3; the numbers
+with the library's 0.1 are kept below.
 
 **The tutor of sessions 2-3 corrects from the state the arms reached** (adopted 2026-12-18,
 :class:`CorrectingTutor`, :data:`TUTOR_CORRECTION` = 1). Our tutor plans every segment from
@@ -54,7 +101,8 @@ plan's targets. As the experts hardly read the posture (their one-step predictio
 after session 1: 11.1 mm, against 7.0 mm for "the arms stay put"), those blended data were the
 mean of two open-loop movements and never showed how to recover from the robot's own drift. Now
 the tutor adds the gap between where its plan had the arms and where they are. Measured at book
-scale (seed 0), the same code with the correction at 0 / 1:
+scale (seed 0; the tutor's timing 0.1, before :data:`TUTOR_TIMING`), the same code with the
+correction at 0 / 1:
 
 * the blended runs that sessions 2 and 3 re-learn succeed [0.5, 0.17, 0.5] / [1, 0.67, 0.5]
   and [1, 0.17, 0.17] / [1, 1, 0.17] (tasks 1, 2, 3);
@@ -73,14 +121,16 @@ scale (seed 0), the same code with the correction at 0 / 1:
 So what replicates is that the corrected teaching runs succeed; the gain in claims on seed 0 does
 not (kept as the faithful reading of the paper's tutoring, not for its claims).
 
-The headline still fails: the robot alone does not perform the tasks. The correction makes the
+With the timing at 0.1 the headline still failed: the robot alone did not perform the tasks.
+The correction makes the
 *teaching data* succeed, not the network precise. Re-learning those successful blended runs
 longer does not help either: 1800 instead of 600 epochs in each of sessions 2 and 3 (from the
 same session-1 network, a probe outside the experiment, evaluated without the experiment's
 jitter) leaves the robot alone at [0.17, 0, 0] after session 3, against [0.17, 0, 0.25] at 600
 (not adopted; it would also cost ≈ 150 CPU s more with the batch baseline's equal epochs).
 
-**Where the robot's own runs fail, level by level** (2026-12-18, seed 0, book epochs):
+**Where the robot's own runs fail, level by level** (2026-12-18, seed 0, book epochs; the
+tutor's timing 0.1):
 
 * *Not the gating.* The experts alone under the gates they themselves chose on the tutor's data
   (:class:`GateReplay`, the higher level bypassed) fail too, far below 0.8: after session 1
@@ -206,6 +256,16 @@ BLEND = 0.5
 #: open-loop plan, whatever the arms did. Our choice, 1 (a full correction of the gap; the paper's
 #: tutor pushes the arms where they went wrong): measured 2026-12-18, see the module notes
 TUTOR_CORRECTION = 1.0
+#: the tutor's timing variation (``timing`` of :func:`seqbook.tasks.tutor.plan_demonstrations`:
+#: the s.d. of each segment's duration as a share of its nominal one; the tutor library's
+#: default is 0.1). Our choice, 0: every demonstration keeps the tutor's nominal rhythm, and the
+#: demonstrations differ in the object's position (σ 5 mm) and the waypoints (2 mm). With one
+#: demonstration per position a random rhythm is not in any input the network reads, so it
+#: learns the timings' mean, and a brief event is flattened (task 1's hands are in the grasp
+#: window for only 5-6 steps, at steps 18-30 of the six demonstrations). Measured 2026-12-18
+#: (book, seed 0, session 1 alone): 0.1 / 0 give the robot alone [0.17, 0, 0] / [0.67, 0.33,
+#: 0.17]; see the module notes
+TUTOR_TIMING = 0.0
 #: share of the own (gated) prediction in the experts' input during training, per dim (ours, as
 #: chapter 05 found necessary): the arm joints closed loop — in the world the arm goes where
 #: the network predicted it — the head angles read from the data
@@ -434,7 +494,7 @@ def teaching_session(model, seed: int, *, positions=TRAIN_POSITIONS, T: int = T_
     seeds = config.spawn_seeds(seed, len(TASKS))
     parts = []
     for k, task in enumerate(TASKS):
-        tutor, world = tutor_agent(task, n, config.rng(seeds[k]), object_xy=xy)
+        tutor, world = tutor_agent(task, n, config.rng(seeds[k]), object_xy=xy, timing=TUTOR_TIMING)
         if model is None:
             agent = tutor
         else:
