@@ -438,3 +438,8 @@ def test_training_noise_reaches_the_slow_potentials_only_while_it_is_on():
     ha = E.train(a, coding, data["sense"], 3, keep_best=False)
     hb = E.train(b, coding, data["sense"], 3, keep_best=False, slow_noise=0.5)
     assert ha[0] != hb[0] and not np.array_equal(a.params["W"], b.params["W"])
+    c, d = net.copy(), net.copy()
+    kw = dict(index=[0], trainable={"W": True}, keep_best=False, ramp=0.5, ramp_steps=1)
+    hc = E.train_novel(c, coding, data["sense"], 2, **kw)
+    hd = E.train_novel(d, coding, data["sense"], 2, slow_noise=0.5, **kw)
+    assert hc[0] != hd[0] and "_act" not in vars(d)

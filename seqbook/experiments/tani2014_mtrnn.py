@@ -87,6 +87,25 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   network reached a best loss of 0.157, 8 / 25 in the world (3 / 4 / 0 / 1 / 0), novel
   [0, 0] (loss 3.37). With the paper's map sizes the richer set costs the coding more than
   it could give the hierarchy.
+* *Training noise on the slow units* (``TRAIN_SLOW_NOISE``; measured, not adopted). Noise of
+  s.d. σ on the slow potentials at every step of the basic training (the novel training and
+  acting without it), σ = 0 / 0.1 / 0.2, one network each (seed 0, book): basic best loss
+  0.091 / 0.126 / 0.150 (measured without noise), 23 / 22 / 20 of 25 in the world; novel
+  loss 1.65 / 1.00 / 1.17, in the world [1, 1] / [1, 0] / [1, 0] of 5. The slow code changes
+  the way the failure above asks for: the slow weights grow (median Σ|w| per slow unit 17.8
+  / 42.5 / 81.2), the slow potentials move faster when they move (99th percentile of |Δu|
+  per step 0.081 / 0.155 / 0.305; of the activations' step 0.039 / 0.096 / 0.24) and sit
+  still in between (median step 0.016 / 0.012 / 0.023), so the distances of the novel
+  transitions shrink in steps — end of task 1's up–down to task 2's first left–right 31-49 /
+  25-34 / 13-16 steps, task 3's release to task 5's touch 45-50 / 23-26 / 10-11 — and the
+  release onsets of tasks 1-3 draw together (spread 0.37 / 0.056 / 0.16). In the world task
+  6 goes straight from three up–downs to left–right at 2 / 2 / 5 of 5 positions; the σ = 0.2
+  network then fails on what follows (a left–right short, no release). Task 7 still misses
+  the touch after the release: a touch follows it at 2 / 0 / 2 positions, but only the
+  σ = 0 network's one is right (the others: the right hand, or three touches). With the
+  noise (σ = 0.2) in the novel training as well (``train_novel``'s ``slow_noise``): novel
+  loss 1.41, [1, 0], up–down to left–right at 1 of 5. The basic tasks, the objective here,
+  get worse with σ, so the option stays at 0.
 
 Which weights are "the higher network's" (``HIGHER_TOP_DOWN``): Tani 2014, §III-C, lets only
 the connectivity weights in the higher network change, not those of the lower and I/O
@@ -505,13 +524,17 @@ def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progre
 
 def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=False,
                 desc="novel training", lr: float = LR, ramp: float | None = None,
-                ramp_steps: int | None = None, keep_best: bool = KEEP_BEST) -> np.ndarray:  # fmt: skip
+                ramp_steps: int | None = None, keep_best: bool = KEEP_BEST,
+                slow_noise: float = 0.0, noise_seed: int = 0) -> np.ndarray:  # fmt: skip
     """The novel-task training (``NOVEL_RAMP``): the share of the network's own prediction in
     its input rises from 0 (the demonstration fed in, teacher forcing) to ``TRAIN_MIX`` in
     ``ramp_steps`` equal steps over the first ``ramp`` of the ``epochs``, then stays at
     ``TRAIN_MIX``; one Adam throughout (its moments carried from step to step). With
     ``keep_best``, ``net`` ends with the parameters of the lowest loss of the final phase (at
     ``TRAIN_MIX``; losses at different mixes do not compare), the final ones included.
+
+    ``slow_noise``: as for :func:`train` (noise on the slow potentials while training; the
+    final loss without it).
 
     Returns the loss history (each entry at its phase's mix; with ``keep_best`` one more entry,
     the loss of the final parameters at ``TRAIN_MIX``).
@@ -529,23 +552,25 @@ def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=F
     phases.append((TRAIN_MIX, int(epochs) - n_ramp * len(phases)))
     opt = Adam(lr, clip=CLIP)
     hists, best = [], None
+    noisy = _SlowNoise(net, slow_noise, config.rng(noise_seed))
     with config.one_blas_thread():
         for i, (mix, n) in enumerate(phases):
             last = i == len(phases) - 1
             best = _BestParams(net) if (keep_best and last) else None
-            hists.append(
-                fit(
-                    net,
-                    batch,
-                    opt,
-                    n,
-                    loss_kwargs={"mix": mix},
-                    trainable=trainable,
-                    callback=best,
-                    progress=progress,
-                    desc=f"{desc}, mix {mix:.2f}",
-                )  # fmt: skip
-            )
+            with noisy:
+                hists.append(
+                    fit(
+                        net,
+                        batch,
+                        opt,
+                        n,
+                        loss_kwargs={"mix": mix},
+                        trainable=trainable,
+                        callback=best,
+                        progress=progress,
+                        desc=f"{desc}, mix {mix:.2f}",
+                    )  # fmt: skip
+                )
         hist = np.concatenate(hists)
         if best is None:
             return hist
