@@ -342,7 +342,22 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: nominal network at 8000 (seed 0, the book's rules otherwise): MSE 0.0008, centre 100 %, between
 #: 50 %, gain 0.63, grip error 12.9 mm, silhouette 0.27 / −0.04, recognition 0.89 (0.78 unseen),
 #: extrapolation 0 — the MSE and map claims would hold and recognition would miss by one of the
-#: 36 sequences; 4000 kept (12 000 and 24 000: see :data:`LR_C0`)
+#: 36 sequences; 4000 kept (12 000 and 24 000: see :data:`LR_C0`). (That was in the world without
+#: pushing.) Measured again in the world with pushing (:data:`PUSH_BOX`; 2026-12-18, the whole
+#: book run with 8000 epochs, seeds 0 / 1 / 2, 264 / 298 / 289 CPU s), against 4000: claims
+#: 9 / 5 / 4 (4000: 7 / 4 / 3), recognition 0.94 / 0.89 / 0.78 (1.00 / 1.00 / 0.69), the centre
+#: 100 / 93 / 67 % (93 / 67 / 67 %), MSE 0.00082 / 0.00081 / 0.00084 (all ≤ 0.0009), silhouette by
+#: goal 0.41 / 0.18 / 0.25, hands per mm of box 0.61 / 0.63 / 0.53 (0.46 / 0.31 / 0.20), grip
+#: error 6.6 / 8.1 / 7.3 mm, between the positions 67 % each, extrapolation 0 for every seed and
+#: distance (the centre's lift context, seed 0, lifts only for the box at −1 … 0 cm and carries it
+#: 5-14 cm sideways from 3 cm off: the same goal switch as at 4000). Our rule, fixed before seeds 1
+#: and 2 were run: adopt 8000 if the mean over the three seeds of the claims held and of the
+#: recognition accuracy are both no worse than at 4000. Claims 6.0 against 4.7, recognition 0.87
+#: against 0.90: not adopted, 4000 kept. (The nominal network run with τ/2 at 8000, seed 0: goals
+#: 19 % against 60 % at τ, grip error 5.2 against 6.7 mm, hands per mm 0.71 against 0.61 — the
+#: paper's trade-off in the run-time reading; seeds 1 / 2: goals 55 / 47 % against 62 / 52 %, grip
+#: error 10.6 / 6.5 against 8.2 / 7.5 mm, hands per mm 0.80 / 0.51 against 0.63 / 0.53: not on
+#: every seed.)
 EPOCHS: dict[str, int] = {"quick": 100, "book": 4000, "paper": 50000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
