@@ -207,17 +207,19 @@ def _check_07_4(result, target):
 def _champion_result():
     """A Result around a champion that reaches 5 goals (run 0 of the earlier 4-run book scale,
     seed 0; its genome stored in tests/data), with small clamp and task-neuron maps computed
-    here."""
+    here. It was evolved in the straight-corridor maze, so its maps are computed there and its
+    Result says so (the checks act in the result's maze)."""
     from pathlib import Path
 
     g = np.load(Path(__file__).parent / "data" / "paine2005_book_champion.npz")["genome"]
     gm = NetworkGenome("bottleneck", n_states=8)
     res = Result()
-    res.metrics.update(n_states=8, n_steps=350)
+    res.metrics.update(n_states=8, n_steps=350, maze="plain")
+    plain = P.maze_of("plain")
     grid_c, grid_t = np.linspace(0.02, 0.98, 7), np.linspace(0.05, 0.95, 8)
     res.arrays.update(champion_genome=g, clamp_grid=grid_c, tn_grid=grid_t,
-                      clamp_map=P.clamp_map(gm, g[None], grid_c, 350),
-                      tn_map=P.tn_map(gm, g[None], grid_t, 350))  # fmt: skip
+                      clamp_map=P.clamp_map(gm, g[None], grid_c, 350, plain),
+                      tn_map=P.tn_map(gm, g[None], grid_t, 350, plain))  # fmt: skip
     return res
 
 
@@ -271,6 +273,13 @@ def test_exercise_checks(result):
         ch07._pair([0.5, 1.5], "x")
     assert check("07.5", "b", quiet=True).ok and not check("07.5", "a", quiet=True).ok
     assert check("07.6", "c", quiet=True).ok and not check("07.6", "d", quiet=True).ok
+    assert (
+        check("07.7", {"LLL", "RRR"}, quiet=True).ok
+        and check("07.7", ["rrr", "lll"], quiet=True).ok
+    )
+    for wrong in ({"LLL"}, {"LLL", "LRL", "RRR"}, set(), "LLL", {"LLX"}):
+        assert not check("07.7", wrong, quiet=True).ok, wrong
+    assert "LRL" in check("07.7", {"LLL", "LRL", "RRR"}, quiet=True).message
     assert get("07.2").section == "The genetic algorithm"
 
 
@@ -356,3 +365,26 @@ def test_junction_arrivals_read_the_pose_before_each_junction():
         P.junction_arrivals(
             m.__class__(**{**m.__dict__, "junctions": m.junctions[:3]}), poses[:, None]
         )
+
+
+def test_the_experiment_runs_in_its_maze_and_the_maze_is_part_of_each_task(result):
+    assert result.metrics["maze"] == P.MAZE == P.settings("quick")["maze"]
+    assert all(t["maze"] == P.MAZE for t in P.run_tasks("quick"))
+    assert P.settings("book")["n_steps"] == P.MAZES[P.MAZE][1]
+    funnel, plain = P.maze_of("funnel"), P.maze_of("plain")
+    assert np.array_equal(funnel.maze.free, P.maze_of("funnel").maze.free)
+    assert len(funnel.walls) == len(P.maze_of("funnel").walls) > len(plain.walls)
+    assert P.maze_of().walls.shape == P.maze_of(P.MAZE).walls.shape
+    # the screens' conditions keep the maze they are given
+    gm = NetworkGenome("standard", n_states=8)
+    nf = P.variant_fitness(gm, "narrow", maze="funnel")
+    assert nf.maze.maze.home_area[2] == pytest.approx(0.1) and len(nf.maze.walls) == len(
+        funnel.walls
+    )
+    # a run's maze changes what it evolves: same seed, plain vs funnel
+    seed = P.run_tasks("quick")[0]["seed"]
+    a = P.evolve_run("bottleneck", seed, 2, 6, maze="plain")
+    b = P.evolve_run("bottleneck", seed, 2, 6, maze="funnel")
+    assert not np.array_equal(a["best_fitness"], b["best_fitness"])
+    with pytest.raises(ValueError, match="maze"):
+        P.maze_of("spiral")

@@ -40,6 +40,14 @@ def _champion():
     ][None]
 
 
+def _maze():
+    """The numpy twin of the maze the chapter's result was evolved in (``"plain"`` for a result
+    from before the maze was recorded)."""
+    from seqbook.experiments.paine2005_evolution import maze_of
+
+    return maze_of(_STATE["result"].metrics.get("maze", "plain"))
+
+
 def _pair(answer, what: str) -> np.ndarray:
     a = np.asarray(answer, dtype=float)
     if a.shape != (2,):
@@ -143,7 +151,7 @@ def _clamp(answer):
     n_steps = _STATE["result"].metrics["n_steps"]
     c = gm.controllers(g, task_a0=gm.decode(g)["task_a0"][:, :1])
     c.clamp("bottleneck", a)
-    first = run_episodes(c, n_steps).first[0]
+    first = run_episodes(c, n_steps, maze=_maze()).first[0]
     if first == "R":
         return True, f"clamped at {np.round(a, 3).tolist()} the robot turned right"
     if first == "L":
@@ -173,7 +181,7 @@ def _tn(answer):
             "book scale"
         )
     got = run_episodes(gm.controllers(g, task_a0=a[None, None]),
-                       _STATE["result"].metrics["n_steps"]).goals[0]  # fmt: skip
+                       _STATE["result"].metrics["n_steps"], maze=_maze()).goals[0]  # fmt: skip
     if got == want:
         return True, f"from {np.round(a, 3).tolist()} the robot reached {want}"
     if got is None:
@@ -229,3 +237,39 @@ def _mc5(answer):
 )
 def _mc6(answer):
     return _mc("07.6", answer)
+
+
+@exercise(
+    "07.7",
+    "A robot without memory and with one constant code per task state enters every junction "
+    "in exactly the same pose: which goals can it reach, over all its task states?",
+    section="A maze that needs a plan",
+    hints=(
+        "with no memory, what the robot does at a junction depends only on what it senses there "
+        "and on its code",
+        "answer with a collection of goal names, e.g. {'LLL', 'LRL'}",
+    ),
+)
+def _memoryless(answer):
+    from seqbook.robots.mobile import TURN_STRINGS
+
+    if isinstance(answer, str) or not hasattr(answer, "__iter__"):
+        raise ValueError(f"expected a collection of goal names such as {{'LLL'}}, got {answer!r}")
+    got = {str(a).upper() for a in answer}
+    bad = got - set(TURN_STRINGS)
+    if bad:
+        raise ValueError(f"not goal names: {sorted(bad)}; goals are {', '.join(TURN_STRINGS)}")
+    right = {"LLL", "RRR"}
+    if got == right:
+        return True, (
+            "right: the same pose and the same code give the same turn at every junction, so "
+            "one code yields LLL or RRR; a maze that holds a reactive robot to these two goals "
+            "asks for a plan"
+        )
+    mixed = sorted(got - right)
+    if mixed:
+        return False, (
+            f"{', '.join(mixed)} would need the robot to turn one way at one junction and the "
+            "other way at the next, from the same pose with the same code"
+        )
+    return False, "different task states carry different codes: can two codes turn differently?"

@@ -41,7 +41,9 @@ rule; the robots of both networks slid along the frictionless walls about half o
 reached 7 of the 8 goals alike, and the replay disagreed exactly where a robot pressed into a
 corner (the twin solves a two-wall contact exactly, pymunk's iterative solver stops short).
 
-Our choices (the papers give none): the GA's operators and sizes (``seqbook.evolve.ga``),
+Our choices (the papers give none): the maze's geometry (:data:`MAZES`, :data:`MAZE`: since
+2026-12-18 a funnel narrows the corridor before every junction, see the last section), the GA's
+operators and sizes (``seqbook.evolve.ga``),
 the gene ranges, motor mapping, episode length and the fitness tie-breaker (the share of a
 route covered before the run ended; ``seqbook.evolve.navigation``); the sizes per scale
 (``settings``). ``book`` has the paper's 20 runs per network, each shorter and smaller than
@@ -61,7 +63,9 @@ fresh noisy episodes: bottleneck 1.0, 4.4, 1.0, 4.2 goals (mean 2.65), standard 
 1.0 (mean 2.7); noise-free, the same runs' champions reach 5, 2, 1, 5 and 6, 7, 5, 2. With 4 runs
 per network this is weak evidence, but it shows no sign of the paper's gap.
 
-**What makes the maze easy for the standard network?** (#16, measured 2026-12-18.) Fidelity
+**What makes the maze easy for the standard network?** (#16, measured 2026-12-18, like the next
+section in the straight-corridor maze, ``MAZES["plain"]``, the experiment's maze until the
+funnel of the last section; ``evolve_run(..., maze="plain")`` repeats any of it.) Fidelity
 first, against §5.1 of the paper: the standard network's 9 neurons, the 2 task neurons among
 them, all read the 8 sensors there as here; every τ is evolved there as here; the fitness is the
 number of distinct goals over the evolved set of task-neuron initial states there as here (with
@@ -156,9 +160,48 @@ do not have), so how its robot met its junctions is not known; what we can measu
 So the standard network's success in our maze is explained: the maze hands every controller a
 cue at each junction — the pose, and the phase of its weave, in which the path delivers it
 there — and the turn sequence can be read off the body rather than unfolded by the task
-neurons. Neither noise nor longer or narrower corridors nor shorter sensors removes that cue;
-a maze or robot that does (the test: it holds a reactive robot with a constant code to 2
-goals, LLL and RRR) was not found in this session. The experiment itself is unchanged.
+neurons. Neither noise nor longer or narrower corridors nor shorter sensors removes that cue.
+A maze that does must hold a reactive robot with a constant code to 2 goals (LLL and RRR).
+
+**A maze that needs a plan: a funnel before every junction.** (#16, 2026-12-18, later; the
+experiment's maze since, ``MAZE = "funnel"``.) The paper's text fixes the topology (home, three
+levels of T-junctions, 8 goals) and the task (§5.1: collision-free manoeuvring below, the
+sequencing of the turns above, learned "without showing explicit cues"), not the geometry: Fig.
+14 is a drawing without sizes, and the robot starts from "the home position" (one pose; nothing
+says that its heading varies, so ours stays fixed, facing the trunk). We read "without explicit
+cues" as: a junction must not tell the robot where on its route it is, and a memoryless robot
+measures exactly that. So every junction is now approached through a **funnel**
+(``make_maze(neck=0.13, neck_length=0.15, taper_length=0.15)``, our choice): the corridor
+narrows over 0.15 m to a neck 0.13 m wide (1.5 cm between the robot and either wall) that runs
+0.15 m up to the junction's side openings; on the second level the funnel fills the whole 0.3 m
+straight between two junctions. The neck sets where across the corridor the robot enters the
+junction, which the straight corridors left to its weave. All other sizes, the 350 steps and
+the rest of the protocol are unchanged. The screen (reactive navigator, constant code, the
+book's sizes, the first 10 bottleneck seeds, noise-free; ``evolve_run("reactive", ...,
+variant="constant_task", maze=...)``):
+
+* straight corridors (``"plain"``): 6, 6, 3, 4, 2, 5, 4, 5, 4, 6 goals, 4.50 ± 0.43 (above);
+* **funnel**: 2, 1, 1, 1, 1, 5, 1, 1, 2, 1 goals, **1.60 ± 0.40** (187 CPU s): 9 of the 10 runs
+  reach LLL and / or RRR only. The exception (5 goals) leaves the necks 0.0-1.0 cm off centre
+  but with headings up to 20° off the axis that differ between junctions: the neck holds a
+  disc's position, not its heading (it can turn on the spot), so a cue is left for a robot that
+  finds it;
+* the funnel with level-2 arms of 0.9 m (0.3 m of straight corridor before each level-2
+  funnel) and 400 steps: 3, 2, 1, 1, 2, 4, 1, 1, 2, 1 goals, 1.80 ± 0.33 (183 CPU s): no better,
+  not adopted.
+
+The two CTRNNs in the funnel maze at book (seed 0, 20 runs each, 553 CPU s, 26 min wall at load
+4-6): bottleneck 0.70 ± 0.21 goals (runs 1, 0, 0, 3, 1, 0, 1, 1, 1, 0, 1, 3, 1, 0, 0, 1, 0, 0, 0,
+0), standard 0.55 ± 0.26 (one run 5, the rest 0-1); ≥ 5 goals 0 / 20 vs 1 / 20. The maze that
+takes the cue away also makes the manoeuvring much harder: with a tenth of the paper's
+evaluations most runs of both networks never bring a robot through the funnels to a goal, fewer
+than the reactive navigator reaches with the same budget (1.60), so the book comparison sits at
+the floor and measures manoeuvring, not planning. ``bottleneck_more_goals`` holds by 0.15 ± 0.33
+goals, which is no evidence either way. Of the champion's analyses (run 3, 3 goals):
+motor τ / upper τ 0.128 and the decoupling 0.954 hold, the replay is exact (1.000); the clamp
+map turns left on 0.06 of the plane (the claim asks 0.1), and the task-neuron map has no first-
+turn split (92 % of its goal-reaching starts make the same first turn, and its cells are no
+purer than that: gain 0).
 """
 
 from __future__ import annotations
@@ -179,7 +222,7 @@ from seqbook.evolve import (
     run_episodes,
 )
 from seqbook.experiments import OURS, Result
-from seqbook.robots.mobile import TURN_STRINGS
+from seqbook.robots.mobile import TURN_STRINGS, make_maze
 from seqbook.robots.mobile_batch import BatchMaze
 
 DESCRIPTION = (
@@ -197,6 +240,31 @@ SUCCESS_GOALS = 5
 TAU_RATIO_MAX = 0.5
 #: Fig. 19 "almost unchanged" (the issue's threshold) and the replay agreement asked for
 DECOUPLED_MIN, REPLAY_MIN = 0.8, 0.9
+#: the mazes (``make_maze``'s keyword arguments) and their episode lengths (steps): ``"plain"``, the
+#: H-tree with straight corridors of the runs until 2026-12-18; ``"funnel"``, the same H-tree with
+#: every junction approached through a funnel (the corridor narrows over 0.15 m to a neck 0.13 m
+#: wide, 1.5 cm beside the robot on either side, which runs 0.15 m up to the junction's side
+#: openings; our choice, see the module docstring)
+MAZES = {
+    "plain": ({}, 350),
+    "funnel": ({"neck": 0.13, "neck_length": 0.15, "taper_length": 0.15}, 350),
+}  # fmt: skip
+#: the experiment's maze (a key of :data:`MAZES`)
+MAZE = "funnel"
+
+
+def maze_of(name: str | None = None, width: float | None = None, robot=None) -> BatchMaze:
+    """The numpy twin of maze ``name`` of :data:`MAZES` (default :data:`MAZE`); ``width`` replaces
+    the corridor width, ``robot`` the ``RobotSpec``."""
+    name = MAZE if name is None else name
+    if name not in MAZES:
+        raise ValueError(f"maze must be one of {tuple(MAZES)}, got {name!r}")
+    kw = dict(MAZES[name][0])
+    if width is not None:
+        kw["width"] = width
+    return BatchMaze(make_maze(**kw), robot=robot)
+
+
 #: coarse cells of the task-neuron plane for the purities
 TN_CELLS = 4
 #: "grossly clustered by the first turn" (§5.2): the first turn's purity gain over chance
@@ -210,6 +278,7 @@ METRICS: tuple[str, ...] = (
     "population",
     "n_states",
     "n_steps",
+    "maze",
     "mean_goals_bottleneck",
     "mean_goals_standard",
     "goals_sem_bottleneck",
@@ -259,7 +328,8 @@ def settings(scale: str) -> dict:
         "generations": config.by_scale(4, 40, 200, scale),
         "population": config.by_scale(10, 40, 80, scale),
         "n_states": 8,
-        "n_steps": config.by_scale(350, 350, 350, scale),
+        "n_steps": MAZES[MAZE][1],
+        "maze": MAZE,
         "clamp_grid": config.by_scale(6, 21, 41, scale),
         "tn_grid": config.by_scale(8, 24, 48, scale),
         "shaping": 0.1,
@@ -268,15 +338,18 @@ def settings(scale: str) -> dict:
 
 def evolve_run(network: str, seed: int, generations: int, population: int, n_states: int = 8,
                n_steps: int = 350, shaping: float = 0.1, mutation_rate: float = 0.2,
-               variant: str = "as_is") -> dict:  # fmt: skip
+               variant: str = "as_is", maze: str = "plain") -> dict:  # fmt: skip
     """One evolutionary run (a task of ``seqbook.parallel.sweep``); ``variant`` one of
-    :data:`VARIANTS` (:func:`variant_fitness`; the experiment's runs are ``"as_is"``).
+    :data:`VARIANTS` (:func:`variant_fitness`; the experiment's runs are ``"as_is"``), ``maze``
+    a key of :data:`MAZES` (the experiment's tasks give :data:`MAZE`; the default ``"plain"``
+    keeps the screens and exercises of earlier sessions as they were measured).
 
     Returns a dict of arrays: ``best_fitness``, ``mean_fitness`` (per generation, with the
     tie-breaker), ``best_goals``, ``mean_goals`` (distinct goals, per generation), the final
     ``best_genome`` and its ``goals``."""
     genome = NetworkGenome(network, n_states=n_states)
-    fit = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping, seed=seed)
+    fit = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping, seed=seed,
+                          maze=maze)  # fmt: skip
     ga = GA(genome.low, genome.high, population=population,
             **{**GA_OPTIONS, "mutation_rate": mutation_rate})  # fmt: skip
     best_goals, mean_goals = [], []
@@ -290,7 +363,8 @@ def evolve_run(network: str, seed: int, generations: int, population: int, n_sta
     out = evolve(fitness, ga, generations, seed=seed)
     goals = int(best_goals[-1])
     if fit.sensor_noise > 0:  # judged again on fresh noise (the last best was selected on its own)
-        test = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping, seed=seed + 1)
+        test = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping, seed=seed + 1,
+                               maze=maze)  # fmt: skip
         test(out.best_genome[None])
         goals = int(test.last[0])
     return {
@@ -313,13 +387,13 @@ NOISY_SD, NOISY_REPEATS = 0.05, 3
 
 
 def variant_fitness(genome: NetworkGenome, variant: str = "as_is", n_steps: int = 350,
-                    shaping: float = 0.1, seed: int = 0) -> Fitness:  # fmt: skip
+                    shaping: float = 0.1, seed: int = 0, maze: str = "plain") -> Fitness:  # fmt: skip
     """The fitness of one condition of the screens: ``"as_is"`` (the experiment's),
     ``"constant_task"`` (task neurons held at their initial activations), ``"narrow"``
     (corridors 0.2 m instead of 0.3), ``"short_range"`` (sensor range 5 cm instead of 15),
     ``"noisy"`` (Gaussian noise of s.d. :data:`NOISY_SD` on every reading; a goal counts when
     one task state reaches it in all :data:`NOISY_REPEATS` noisy repeats, noise drawn from
-    ``seed``); conditions joined by ``"+"`` apply together."""
+    ``seed``); conditions joined by ``"+"`` apply together, in maze ``maze`` (of :data:`MAZES`)."""
     parts = variant.split("+") if isinstance(variant, str) else [variant]
     if not parts or any(p not in VARIANTS for p in parts) or len(set(parts)) < len(parts):
         raise ValueError(
@@ -327,17 +401,12 @@ def variant_fitness(genome: NetworkGenome, variant: str = "as_is", n_steps: int 
         )
     if "as_is" in parts and len(parts) > 1:
         raise ValueError(f"variant 'as_is' cannot be combined, got {variant!r}")
-    from seqbook.robots.mobile import RobotSpec, make_maze
+    from seqbook.robots.mobile import RobotSpec
 
-    maze = None
-    if "narrow" in parts and "short_range" in parts:
-        maze = BatchMaze(make_maze(width=0.2), robot=RobotSpec(sensor_range=0.05))
-    elif "narrow" in parts:
-        maze = BatchMaze(make_maze(width=0.2))
-    elif "short_range" in parts:
-        maze = BatchMaze(robot=RobotSpec(sensor_range=0.05))
+    bm = maze_of(maze, width=0.2 if "narrow" in parts else None,
+                 robot=RobotSpec(sensor_range=0.05) if "short_range" in parts else None)  # fmt: skip
     noisy = "noisy" in parts
-    return Fitness(genome, n_steps=n_steps, shaping=shaping, maze=maze,
+    return Fitness(genome, n_steps=n_steps, shaping=shaping, maze=bm,
                    constant_task="constant_task" in parts,
                    sensor_noise=NOISY_SD if noisy else 0.0,
                    repeats=NOISY_REPEATS if noisy else 1, seed=seed)  # fmt: skip
@@ -355,7 +424,7 @@ def clamp_map(genome: NetworkGenome, g: np.ndarray, grid: np.ndarray, n_steps: i
     a0 = np.broadcast_to(genome.decode(g)["task_a0"][:, :1], (1, n * n, genome.task.size))
     c = genome.controllers(g, task_a0=a0)
     c.clamp("bottleneck", vals)
-    return run_episodes(c, n_steps, maze=maze).first.reshape(n, n)
+    return run_episodes(c, n_steps, maze=maze or maze_of()).first.reshape(n, n)
 
 
 def tn_map(genome: NetworkGenome, g: np.ndarray, grid: np.ndarray, n_steps: int,
@@ -365,7 +434,7 @@ def tn_map(genome: NetworkGenome, g: np.ndarray, grid: np.ndarray, n_steps: int,
     n = grid.size
     t1, t2 = np.meshgrid(grid, grid, indexing="ij")
     a0 = np.stack([t1.ravel(), t2.ravel()], axis=1)[None]
-    goals = run_episodes(genome.controllers(g, task_a0=a0), n_steps, maze=maze).goals
+    goals = run_episodes(genome.controllers(g, task_a0=a0), n_steps, maze=maze or maze_of()).goals
     return np.array([x or "" for x in goals]).reshape(n, n)
 
 
@@ -410,6 +479,7 @@ def decoupling(genome: NetworkGenome, g: np.ndarray, n_steps: int, maze=None,
 
     Returns ``corr`` (Pearson correlation of the upper activations, pooled over the states
     that reach a goal intact; all states if none does), ``intact`` and ``cut`` Episodes."""
+    maze = maze or maze_of()
     c = genome.controllers(g)
     intact = run_episodes(c, n_steps, maze=maze, record_units=True)
     lesioned = genome.controllers(g).lesioned(cut=[tuple(p) for p in cut])
@@ -435,15 +505,17 @@ def tau_ratio(genome: NetworkGenome, g: np.ndarray, other: str = "upper") -> flo
     return float(tau[motor].mean() / tau[rest].mean())
 
 
-def replay(genomes: dict, runs: dict, n_steps: int) -> tuple[float, float, dict]:
+def replay(genomes: dict, runs: dict, n_steps: int, maze: BatchMaze | None = None) -> tuple:
     """Best individuals of every run replayed in pymunk: (per-start agreement, per-individual
-    same-goal-set fraction, goals per network {"twin": (R, K), "pymunk": (R, K)})."""
+    same-goal-set fraction, goals per network {"twin": (R, K), "pymunk": (R, K)}), in ``maze``
+    (default: the experiment's)."""
+    maze = maze or maze_of()
     same, sets, out = [], [], {}
     for net, gm in genomes.items():
         G = np.stack([r["best_genome"] for r in runs[net]])
         R, K = G.shape[0], gm.n_states
-        twin = run_episodes(gm.controllers(G), n_steps).goals
-        pm = pymunk_goals(gm.controllers(G), n_steps)
+        twin = run_episodes(gm.controllers(G), n_steps, maze=maze).goals
+        pm = pymunk_goals(gm.controllers(G), n_steps, maze=maze)
         same += [a == b for a, b in zip(twin, pm)]
         for r in range(R):
             sl = slice(r * K, (r + 1) * K)
@@ -461,7 +533,7 @@ def constant_code_goals(genome: NetworkGenome, G: np.ndarray, n_steps: int,
     at their initial activations for the whole run (:func:`~seqbook.evolve.task_code_controllers`):
     a constant code instead of an unfolding plan. Equal to the free count, the genome's routes
     need no time course of the task neurons."""
-    fit = Fitness(genome, n_steps=n_steps, maze=maze, constant_task=True)
+    fit = Fitness(genome, n_steps=n_steps, maze=maze or maze_of(), constant_task=True)
     fit(np.atleast_2d(G))
     return fit.last
 
@@ -605,7 +677,7 @@ def run_tasks(scale: str = "book", seed: int = 0) -> list[dict]:
     return [
         {"network": net, "seed": seeds[k * n + r], "generations": cfg["generations"],
          "population": cfg["population"], "n_states": cfg["n_states"],
-         "n_steps": cfg["n_steps"], "shaping": cfg["shaping"]}
+         "n_steps": cfg["n_steps"], "shaping": cfg["shaping"], "maze": cfg["maze"]}
         for k, net in enumerate(NETWORKS) for r in range(n)
     ]  # fmt: skip
 
@@ -658,7 +730,8 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     res = Result()
     m = res.metrics
     m.update(scale=scale, n_runs=n, generations=cfg["generations"],
-             population=cfg["population"], n_states=cfg["n_states"], n_steps=cfg["n_steps"])  # fmt: skip
+             population=cfg["population"], n_states=cfg["n_states"], n_steps=cfg["n_steps"],
+             maze=cfg["maze"])  # fmt: skip
     tasks = run_tasks(scale, seed)
     order = execution_order(n)
     t0 = time.perf_counter()
@@ -692,7 +765,7 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     champ = int(np.argmax(goals_b))
     g = runs["bottleneck"][champ]["best_genome"]
     m["champion_run"], m["champion_goals"] = champ, int(goals_b[champ])
-    maze = BatchMaze()
+    maze = maze_of(cfg["maze"])
     steps = cfg["n_steps"]
     grid_c = np.linspace(0.02, 0.98, cfg["clamp_grid"])
     cmap = clamp_map(gb, g, grid_c, steps, maze)
@@ -715,7 +788,7 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     res.arrays["cut_units"] = dec["cut"].units
     res.arrays["cut_poses"] = dec["cut"].poses
     res.arrays["champion_genome"] = g
-    agree, sets, goals_rep = replay(genomes, runs, steps)
+    agree, sets, goals_rep = replay(genomes, runs, steps, maze)
     m["pymunk_replay_agreement"], m["pymunk_replay_same_goal_sets"] = agree, sets
     for net in NETWORKS:
         res.arrays[f"replay_twin_{net}"] = goals_rep[net]["twin"]
@@ -730,6 +803,6 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     return res
 
 
-__all__ = ["run", "settings", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
+__all__ = ["run", "settings", "MAZES", "MAZE", "maze_of", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
            "tau_ratio", "replay", "constant_code_goals", "variant_fitness", "junction_arrivals", "ARRIVAL_BEFORE", "VARIANTS", "NOISY_SD", "NOISY_REPEATS", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip
