@@ -293,48 +293,56 @@ the stuck lift goes to (0.291, 0.493), error 0.000235 from ξ2's start, and the 
 of ``paper`` to (0.378, 0.545), error 0.000331; from ξ1 alone 5 of 6 and 10 of
 10, from ξ2 alone 4 of 6 and 8 of 10 (measured in session 10 on the same network).
 
-``book`` since session 11 (2026-12-18; seed 0; ``PAPER_SCHEDULE`` and ``REC_STARTS``; from the
-command line ``reproduce tani2014_rnnpb --scale book``: 366 CPU s by ``/usr/bin/time``, 17.4 min
-of wall time at a load average of about 6): 2 of 6 claims, as the 26 000-epoch ``book`` held,
-on a network that plays far more of play 1. Teacher-forced RMSE 0.0064 (paper < 0.0003),
-closed-loop arm RMSE 0.0071 and 0.0081, PB separation 7.99 (26 000 epochs: 5.7), recognition 6
-of 6 (kept starts: ξ1 for the three rolls' searches, ξ2, 0.5 and ξ2 for the lifts'), play 2
-regenerated, play 1 not, but only by the criterion's margin: the robot's own strokes carry the
-ball across the centre line 9 times where the demonstration does 11 (26 000 epochs: 0);
-``primed_extra_rolls`` [12, 11, 9, 7] (26 000: [0, 1, 2, 2]), ``seen_ball_generation`` rolls
-[9, 11], grasps [6, 6]; ``watched_roll_nearer_1`` 0.96; no switch, the unperturbed run does not
-keep rolling, ``window_sweep`` [None, None, None].
+``book`` since session 11 (2026-12-18; seed 0; ``PAPER_SCHEDULE``, ``REC_STARTS`` and the fixed
+:class:`~seqbook.nn.OnlinePBRegressor` (below); from the command line ``reproduce tani2014_rnnpb
+--scale book``: 398 CPU s by ``/usr/bin/time``, 18.7 min of wall time at a load average of about
+6; before the regressor's fix 366 CPU s, the same claims): 2 of 6 claims, as the 26 000-epoch
+``book`` held, on a network that plays far more of play 1. Teacher-forced RMSE 0.0064 (paper
+< 0.0003), closed-loop arm RMSE 0.0071 and 0.0081, PB separation 7.99 (26 000 epochs: 5.7),
+recognition 6 of 6 (kept starts: ξ1 for the three rolls' searches, ξ2, 0.5 and ξ2 for the
+lifts'), play 2 regenerated (6 grasps, 5 lands), play 1 not, but only by the criterion's
+margin: the robot's own strokes carry the ball across the centre line 9 times where the
+demonstration does 11 (26 000 epochs: 0); over 200 steps from ξ1 it crosses 12 times and never
+grasps. ``primed_extra_rolls`` [12, 11, 9, 7] (26 000: [0, 1, 2, 2]), ``seen_ball_generation``
+rolls [9, 11], grasps [6, 6]; ``watched_roll_nearer_1`` 1.00 (0.96 before the fix); no switch,
+the unperturbed run does not keep rolling, ``window_sweep`` [None, None, None].
 
 Why there is still no switch (measured session 11 on that network, ``book``'s switching
 settings: 200 steps, the nudge of 3 cm at step 60, window 30, 50 passes, Adam at 0.05, from
-ξ1 = (0.44, 0.19); ξ2 = (0.26, 0.62)). (1) The switch verdict cannot be reached because the
-PB leaves ξ1 before the nudge: the run with and the run without the nudge are the same up to
-step 60, the PB is nearer ξ2 in 47 % of steps 0-59 and at the nudge ((0.13, 1.00)), the robot
-crosses twice (steps 36, 40), grasps at step 40 and knocks the ball out of reach (it ends at
-y = 12.4 cm, x = 12.4 cm, beyond the left hand), where the nudge moves it from 12.4 to 9.4 cm
-and nothing follows. (2) The drift is the optimiser's: in the first 30 steps the window's
-vision error is about 1e-5 (7-14e-6) and its gradient in ρ about 9e-6, and still the PB moves
-from ξ1 to about (0.37, 0.37) by step 20; Adam normalises each step, so 50 passes at 0.05 move ρ
-up to 2.5 per step whatever the error. (3) The PB does not matter much to the ball the robot
-makes: on a PB held at ξ1 (an observer regressor that does not move) the robot crosses 7 times
-in the first 75 steps, grasps by accident at step 59 with or without the nudge, and loses the
-ball by step 75; in its own run ξ2 predicts the ball better than ξ1 in 70 % of steps 40-59,
-before any nudge, and after the nudge the window errors under ξ1 and ξ2 differ by less than
-10 % with the sign flipping (steps 61-64: 1521e-6 vs 1617e-6, ξ1 lower; 65-69: 2621 vs 2443;
-70-79: 3032 vs 3321), against errors of 1e-3 already before it (nudged at step 45 instead: ξ2
-lower for steps 60-64, then ξ1). Play 2's PB does not explain the nudged ball better than play
-1's, so no regressor can read the nudge as a change of intention. (4) The regressor's settings,
-measured on the same runs (nudged / not nudged): Adam at 0.005 grasps at steps 39 and 44 either
-way; Adam at 0.001 leaves ξ1 after the nudge but also without it (nearer ξ2 in 71 / 76 % of
-steps 60-199, grasps at 55 and 75 in both); plain gradient descent (the paper's rule) at ε = 1
-keeps the PB nearer ξ1 throughout and never grasps (4 / 6 crossings: the unperturbed run would
-keep rolling), at ε = 5 the PB drifts to ξ2 in both runs without a grasp, at 20 and 100 both
-runs grasp. Calibrated on recorded demonstrations instead (the online regressor from ξ1
-watching ``book``'s new demonstrations, share of steps nearer the right PB, rolls / lifts):
-Adam 0.05 0.85 / 0.85, Adam 0.005 1.00 / 0.80, gradient descent at ε = 0.3, 1 and 3 1.00 / 0.00
-(no lift is ever recognised online: ε = 1's "control" is a regressor too weak to move), at 10
-1.00 / 0.08. No setting gives a switch with a holding control, so the regressor is unchanged
-(Adam 0.05); what is missing is a play 1 that the robot sustains in the world for 200 steps.
+ξ1 = (0.44, 0.19); ξ2 = (0.26, 0.62)). First a bug, found and fixed on the way: once its window
+was full, :class:`~seqbook.nn.OnlinePBRegressor` restarted the sliding window from the context
+of the observation one step older than the window's first, so even with a PB that could not
+move its prediction drifted from the network's own run (by up to 0.05 per unit); a first
+version of this paragraph, measured with it, is superseded. With the fix: (1) Does the PB move
+at all? Too much, and before the nudge: the runs with and without the nudge are the same up to
+step 60, the PB nearer ξ2 in 40 % of steps 0-59 and at (0.21, 0.57) at step 59, so the verdict's
+"nearer ξ1 at the nudge" fails; the robot acting on it first crosses at step 63-67 (on a fixed
+ξ1: step 36) and grasps at 72-73 in both runs. The drift is the optimiser's: in the first 20
+steps the window's vision error is about 1e-5 and its gradient in ρ about 9e-6, and Adam
+normalises each step, so 50 passes at 0.05 move ρ up to 2.5 per step on that noise. (2) Does the
+vision error rise at the nudge, and does play 2's PB explain the nudged ball? On a PB held at ξ1
+(a regressor that cannot move, so the robot plays as in generation: 12 crossings in 200 steps,
+no grasp, with or without the nudge) the window's vision error under ξ1 doubles after the nudge
+(steps 61-69: 129-133e-6, without the nudge 66e-6), but under ξ2 it is higher still at every
+step after it (61-64: 334e-6 against 129e-6; 65-69: 371 / 133; 70-79: 311 / 141; 80-99: 292 /
+95), and the same for a nudge at step 45 or 75 (ξ2 lower in 0 % of the steps after it; only
+during the first strokes, steps 20-39, in 20 %). The robot absorbs the nudge and rolls on. So a
+regression that descends this error has no reason to go to ξ2: in our world the nudged ball is
+not what play 2 predicts. (3) The regressor's settings (the paper leaves step and optimiser
+open; nudged / not nudged): Adam at 0.005 25 / 12 crossings, grasps at 173 / 131, the PB ends
+nearer ξ1 / ξ2 (the unperturbed run "switches", the nudged one does not); Adam at 0.001 18 / 17
+crossings, no grasp, ending nearer ξ1 (the control holds, no switch); plain gradient descent,
+the paper's rule, at ε = 1 12 / 8 crossings, no grasp, the PB stays at ξ1; at 5 2 / 12, no grasp;
+at 20 grasps at 79 and 98 / none, ending nearer ξ1 in both; at 100 2 / 12 crossings, a grasp at
+78 and the PB nearer ξ2 in 81 % of the steps after the nudge and at the end (the verdict's
+switch) / grasps at 142, 147 and 149 (no control). Calibrated instead on recorded
+demonstrations (the online regressor from ξ1 watching ``book``'s new demonstrations; share of
+steps nearer the right PB, rolls / lifts): Adam 0.05 0.99 / 0.85, 0.005 1.00 / 0.85, 0.001 1.00
+/ 0.74; gradient descent at 0.3-3 1.00 / 0.00 (it never recognises a lift), 10 1.00 / 0.23, 30
+1.00 / 0.58, 100 1.00 / 0.69, 300 0.97 / 0.72, 1 000 0.97 / 0.78. No setting gives a switch
+with a holding control, and none recognises the recorded plays clearly better than Adam at
+0.05, so the regressor is unchanged; gradient descent at 100's switch is not adopted (its
+unperturbed run grasps too, and it recognises lifts less well).
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
