@@ -47,26 +47,26 @@ stopped millimetres short of the grasp window; task 2: the lifts stayed below th
 and the experts' one-step prediction of the hands was no better than staying put (the
 chapter's §12 shows the numbers of its run).
 
-**The tutor keeps one rhythm** (adopted 2026-12-18, later: :data:`TUTOR_TIMING` = 0; before,
-the tutor library's 0.1). Where the closed-loop error came from, measured on the session-1
-network (book, seed 0, timing 0.1), worse hand against the tutor's, mean over task 1's grasp
-primitive: the one-step prediction (teacher forced) 13.9 mm, the closed-loop training run (the
-arms fed back, posterior gates) 13.1 mm, the best single expert of each step 12.7 mm, the
-experts under those gates replayed in the world 13.1 mm, the robot under the higher level's
-gates 14.6 mm. So neither the drift of the closed loop, nor the world, nor the blend of experts
-at the boundaries explains the miss: the fit itself is off, and in the same way for every
-expert. The cause is the tutor's random rhythm: each segment's duration varies by 10 %, so the
-six demonstrations of a task (one per position) are out of phase by up to 5-8 steps at task 1's
-later primitives and up to 9 at task 3's (a primitive lasts 7-14 steps), and task 1's hands are
-inside the grasp window for only 5-6 steps (steps 18-30 of the six). No input tells the network
-which rhythm a demonstration had, so it learns their mean, and the brief grasp and the lifts'
-peaks are flattened: the mean over the six demonstrations of the worse hand's gap comes no closer
-than 4.7 mm (the window ends at 6). With the rhythm fixed (the demonstrations still differ by the
+**The tutor keeps one rhythm** (adopted 2026-12-18, later: :data:`TUTOR_TIMING` = 0; before, the
+tutor library's 0.1). Where the closed-loop error came from, measured on the session-1 network
+(book, seed 0, timing 0.1), worse hand against the tutor's, mean over task 1's grasp primitive:
+the one-step prediction (teacher forced) 13.9 mm, the closed-loop training run (the arms fed
+back, posterior gates) 13.1 mm, the best single expert of each step 12.7 mm, the experts under
+those gates replayed in the world 13.1 mm, the robot under the higher level's gates 14.6 mm. So
+neither the drift of the closed loop, nor the world, nor the blend of experts at the boundaries
+explains the miss: the fit itself is off, and in the same way for every expert. The cause is the
+tutor's random rhythm: each segment's duration varies by 10 %, so the six demonstrations of a
+task (one per position) are out of phase by up to 5-8 steps at task 1's later primitives and up
+to 9 at task 3's (a grasp lasts 8 steps, a lift 10, a touch 15), and task 1's hands are inside
+the grasp window for only 5-6 steps (steps 18-30 of the six). No input tells the network which
+rhythm a demonstration had, so it learns their mean, and the brief grasp and the lifts' peaks
+are flattened: the mean over the six demonstrations of the worse hand's gap comes no closer than
+4.7 mm (the window ends at 6). With the rhythm fixed (the demonstrations still differ by the
 object's jitter, σ 5 mm, and the waypoints' noise, 2 mm), the same session-1 training gives a
 closed-loop training error of 4.6 / 7.3 / 13.1 mm (tasks 1-3; 5.3 / 8.9 / 19.2 with 0.1), the
-robot alone [0.67, 0.33, 0.17] instead of [0.17, 0, 0], the experts under replayed gates
-[0.67, 0.5, 0.33] instead of [0.33, 0, 0], the imagery [0.5, 0.83, 0] instead of [0, 0, 0]
-(94 CPU s). The whole book run, 0.1 / 0 (the same code otherwise):
+robot alone [0.67, 0.33, 0.17] instead of [0.17, 0, 0], the experts under replayed gates [0.67,
+0.5, 0.33] instead of [0.33, 0, 0], the imagery [0.5, 0.83, 0] instead of [0, 0, 0] (94 CPU s).
+The whole book run, 0.1 / 0 (the same code otherwise):
 
 * seed 0: task success after session 3 [0.17, 0, 0.25] / **[0.83, 0, 0.5]**, test positions
   [0, 0, 0.33] / [1, 0, 0.5]; task 1's worse hand reaches the grasp window in 12 of 12 runs
@@ -83,15 +83,24 @@ test positions), and the failures that remain are of a different kind. Task 2 on
 hands lift the box 45-78 mm and count three cycles in 5 of 6 runs, but then lift a fourth time
 and let go in the air (judged a drop): the robot no longer misses the box, it miscounts. Under
 their own replayed gates the experts do task 2 in half the runs, so the higher level's timing of
-the release is now the weaker level. Training the final higher level longer on session 3's data (a probe,
-seed 0, judged at the training positions without jitter) does not settle it: +800 epochs (9
-CPU s) gives task 2 0.5 (drops in 2 of 6 runs), +1600 gives 0 again (all 6 dropped), tasks 1
-and 3 [0.83-1, 0.5] throughout; not adopted. What got worse is the contrast with the batch baseline, which
-learns the same single-rhythm data well (task 2 0.67 on seed 0), so the claims that
-development beats batch on task 2 and that batch fails it no longer hold there; the pantomime
-counts 4 cycles, not 3. We adopt the fixed rhythm for the headline it measures (the robot's own
-success, on both seeds) and not for the claims, which fall on seed 0 from 6 to 3; the numbers
-with the library's 0.1 are kept below.
+the release is now the weaker level. Training the final higher level longer on session 3's data
+(a probe, seed 0, judged at the training positions without jitter) does not settle it: +800
+epochs (9 CPU s) gives task 2 0.5 (drops in 2 of 6 runs), +1600 gives 0 again (all 6 dropped),
+tasks 1 and 3 [0.83-1, 0.5] throughout; not adopted. What got worse is the contrast with the
+batch baseline, which learns the same single-rhythm data well (task 2 0.67 on seed 0), so the
+claims that development beats batch on task 2 and that batch fails it no longer hold there; the
+pantomime counts 4 cycles, not 3. We adopt the fixed rhythm for the headline it measures (the
+robot's own success, on both seeds) and not for the claims, which fall on seed 0 from 6 to 3;
+the numbers with the library's 0.1 are kept below.
+
+*In chapter 05's push world* (#14's ``WorldParams(push_box=True)``, where a hand pressing a free
+box slides it and two pressing hands centre it; measured 2026-12-18 with every world of one
+process switched to it, not adopted here, as this chapter's world stays the default one): book,
+seed 0, timing 0: task success [0.83, 0.33, 0.5], test positions [1, 0.33, 0.83], batch [0.67,
+0.83, 0.17], the gates' purity 0.709, 7 experts active, pantomime / frozen-vision cycles 4 / 2,
+``replayed_gates_success`` [1, 0.67, 0.5], ``imagined_success`` [0.83, 0.5, 0.33]; 4 of the 9
+claims (the 3 above and the gates' purity); 392 CPU s. Task 2 succeeds in 4 of its 12 runs
+instead of 0, still far below 0.8 (one seed; why it gains was not measured).
 
 **The tutor of sessions 2-3 corrects from the state the arms reached** (adopted 2026-12-18,
 :class:`CorrectingTutor`, :data:`TUTOR_CORRECTION` = 1). Our tutor plans every segment from
