@@ -16,9 +16,11 @@ With ``cache_dir`` every finished task's result is written to its own file the m
 arrives, in the :mod:`seqbook.io` format (an ``.npz`` of the result's arrays with a JSON header
 holding the rest; never pickle). This process writes the files, so the workers of a remote
 cluster need no shared folder. A file is named by a hash of the function's name and the task's
-arguments (:func:`task_key`) and records a hash of the function's source: an entry written by an
-edited function is recomputed (functions it calls are not covered; use a fresh folder after
-changing them). Running the same sweep again loads the finished tasks and computes
+arguments (:func:`task_key`) and records a hash of the code of the module that defines the
+function (:func:`source_hash`: its syntax tree without docstrings, so that a changed constant or
+helper of that module counts and a changed comment or docstring does not): an entry written by
+other code is recomputed (other modules the function calls are not covered; use a fresh folder
+after changing them). Running the same sweep again loads the finished tasks and computes
 only the others, so a sweep interrupted by Ctrl-C, a killed worker or a reboot resumes where it
 stopped. A cache file that cannot be read, or that does not belong to its task, is refused with a
 :class:`CorruptCacheWarning` naming the file and what is wrong, moved aside (``*.corrupt``) and
@@ -42,6 +44,7 @@ sweeps its fault seeds and noise levels this way.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import inspect
 import json
@@ -208,8 +211,8 @@ def task_key(fn: Callable, task: dict) -> str:
 
     Equal arguments give equal keys whatever their order in the dict, and ``1`` and ``np.int64(1)``
     are the same argument. The key does not cover the function's code: after changing what a task
-    computes, use a fresh ``cache_dir`` (the source's hash is stored and a mismatch is recomputed,
-    see :func:`sweep`, but functions it calls are not covered).
+    computes, use a fresh ``cache_dir`` (:func:`source_hash` is stored and a mismatch is
+    recomputed, see :func:`sweep`, but other modules the function calls are not covered).
     """
     name = _fn_name(fn)
     canon = _canonical(dict(task), "task")
@@ -217,12 +220,37 @@ def task_key(fn: Callable, task: dict) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]
 
 
-def _source_hash(fn: Callable) -> str | None:
+def _strip_docstrings(tree: ast.AST) -> ast.AST:
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
+def source_hash(fn: Callable) -> str | None:
+    """The code version a cached result of ``fn`` is stored with (16 hex digits), or ``None``
+    when the source cannot be read (e.g. a function typed at the interactive prompt).
+
+    It hashes the syntax tree of the whole module that defines ``fn``, without docstrings: a
+    task's result depends on the module's constants (an experiment's sizes, its world's
+    parameters) and helpers as much as on the function's own lines, so any change to them makes
+    the cached entries stale, while an edited comment, docstring or layout does not (why the
+    module and not only the function: a changed module constant used to leave a cache silently
+    handing back results of the old setting). Code in other modules is not covered.
+    """
     try:
-        src = inspect.getsource(fn)
+        module = inspect.getmodule(fn)
+        src = inspect.getsource(module if module is not None else fn)
     except (OSError, TypeError):
         return None
-    return hashlib.sha256(src.encode("utf-8")).hexdigest()[:16]
+    try:
+        text = ast.dump(_strip_docstrings(ast.parse(src)), include_attributes=False)
+    except SyntaxError:
+        text = src
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
 def _format_kwargs(task: dict, limit: int = 60) -> str:
@@ -357,7 +385,7 @@ def _scan_cache(cache: Path, fn: Callable, tasks: list, *, keys=None, src=None) 
     (``value`` is the result), ``"missing"``, ``"stale"`` (written by another version of
     ``fn``'s source) or ``"corrupt"`` (``value`` is the ``ValueError`` saying why). Reads only."""
     keys = [task_key(fn, t) for t in tasks] if keys is None else keys
-    src = _source_hash(fn) if src is None else src
+    src = source_hash(fn) if src is None else src
     out = []
     for key in keys:
         path = cache / f"{key}.npz"
@@ -557,7 +585,7 @@ def sweep(
         if cache.exists() and not cache.is_dir():
             raise ValueError(f"cache_dir {cache} exists and is not a folder")
         cache.mkdir(parents=True, exist_ok=True)
-        src = _source_hash(fn)
+        src = source_hash(fn)
         keys = [task_key(fn, t) for t in tasks]
         for i, (kind, value) in enumerate(_scan_cache(cache, fn, tasks, keys=keys, src=src)):
             if kind == "corrupt":

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import signal
+import sys
 import time
 import uuid
 import warnings
@@ -369,3 +370,70 @@ def test_cached_reads_finished_tasks_only_and_changes_nothing(reference, tmp_pat
     assert sorted(p.name for p in cache.iterdir()) == before
     with pytest.raises(ValueError, match="not an existing folder"):
         cached(simulate, tasks, tmp_path / "nowhere")
+
+
+# ---------------------------------------------------------------------------------------------
+# the code version a cached entry is stored with
+# ---------------------------------------------------------------------------------------------
+def _module_fn(monkeypatch, tmp_path, name, source):
+    """``name.f`` from a module file with ``source``, imported afresh (and registered, as an
+    imported module is, until the test ends)."""
+    import importlib.util
+    import linecache
+
+    path = tmp_path / f"{name}.py"
+    path.write_text(source)
+    linecache.checkcache(str(path))
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, name, mod)
+    spec.loader.exec_module(mod)
+    return mod.f
+
+
+BASE = '''"""A module."""
+SCALE = 2.0
+
+
+def helper(x):
+    return SCALE * x
+
+
+def f(x):
+    """Doubles."""
+    return helper(x)  # a comment
+'''
+
+
+def test_the_source_hash_covers_the_module_constants_and_helpers_not_its_prose(
+    monkeypatch, tmp_path
+):
+    from seqbook.parallel import source_hash
+
+    h = source_hash(_module_fn(monkeypatch, tmp_path, "m_base", BASE))
+    assert h is not None and len(h) == 16
+    # prose and layout only: the same version
+    prose = BASE.replace('"""Doubles."""', '"""Twice x,\n    as documented."""')
+    prose = prose.replace("# a comment", "# another comment").replace('"""A module."""', "")
+    assert source_hash(_module_fn(monkeypatch, tmp_path, "m_prose", prose)) == h
+    # a module constant or a helper of the same module: another version
+    assert (
+        source_hash(_module_fn(monkeypatch, tmp_path, "m_const", BASE.replace("2.0", "3.00"))) != h
+    )
+    helper = BASE.replace("return SCALE * x", "return SCALE * x + 1")
+    assert source_hash(_module_fn(monkeypatch, tmp_path, "m_helper", helper)) != h
+
+
+def test_a_changed_module_constant_makes_the_cached_entries_stale(monkeypatch, tmp_path):
+    cache = tmp_path / "cache"
+    src = BASE.replace("def f(x):", "def f(x, log):").replace(
+        "    return helper(x)  # a comment",
+        "    open(log, 'a').write('x')\n    return helper(x)",
+    )
+    log = str(tmp_path / "calls")
+    f1 = _module_fn(monkeypatch, tmp_path, "m_cached", src)
+    assert sweep(f1, [dict(x=1.0, log=log)], cache_dir=cache) == [2.0]
+    assert sweep(f1, [dict(x=1.0, log=log)], cache_dir=cache) == [2.0]  # loaded
+    f2 = _module_fn(monkeypatch, tmp_path, "m_cached", src.replace("2.0", "3.00"))
+    assert sweep(f2, [dict(x=1.0, log=log)], cache_dir=cache) == [3.0]  # recomputed
+    assert open(log).read() == "xx"
