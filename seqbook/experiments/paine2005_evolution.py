@@ -202,6 +202,13 @@ motor τ / upper τ 0.128 and the decoupling 0.954 hold, the replay is exact (1.
 map turns left on 0.06 of the plane (the claim asks 0.1), and the task-neuron map has no first-
 turn split (92 % of its goal-reaching starts make the same first turn, and its cells are no
 purer than that: gain 0).
+
+A probe at the paper's sizes in the funnel maze (200 generations × 80, the paper protocol's
+seeds of run 0, one run each, 210-240 CPU s a run, 2026-12-18): bottleneck 2 goals (LLL, RLL;
+with its task neurons held, 1), standard 1 (LLL), reactive navigator with a constant code 2
+(LLL, LRL: a mixed route, so a faint cue is left). Ten times the book's budget does not get
+either CTRNN far through this maze; one run per network is no comparison, and the full
+``paper`` protocol in the funnel maze (≈ 40 × 230 CPU s ≈ 2.6 CPU-h) was not run.
 """
 
 from __future__ import annotations
