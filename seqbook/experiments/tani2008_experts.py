@@ -100,7 +100,13 @@ seed 0, timing 0: task success [0.83, 0.33, 0.5], test positions [1, 0.33, 0.83]
 0.83, 0.17], the gates' purity 0.709, 7 experts active, pantomime / frozen-vision cycles 4 / 2,
 ``replayed_gates_success`` [1, 0.67, 0.5], ``imagined_success`` [0.83, 0.5, 0.33]; 4 of the 9
 claims (the 3 above and the gates' purity); 392 CPU s. Task 2 succeeds in 4 of its 12 runs
-instead of 0, still far below 0.8 (one seed; why it gains was not measured).
+instead of 0, still far below 0.8 (why it gains was not measured). On seed 1 the push world
+gives [0, 0, 0] (default world [0.75, 0.33, 0.08]), test [0, 0, 0], batch [0, 0.17, 0], purity
+0.672, pantomime / frozen 2 / 0, replayed gates [0.17, 0.33, 0]; 4 of 9 claims (batch fails,
+experts active, frozen vision, σ²); 379 CPU s. There the robot grasps the box in task 1 (4 of
+6 runs at the training positions), then lifts it 43-51 mm as in task 2 and lets go in the air;
+in task 2 it lifts once and lets go: a confusion of the tasks' sequences, not a miss of the box.
+So the push world does not help on both seeds.
 
 **The tutor of sessions 2-3 corrects from the state the arms reached** (adopted 2026-12-18,
 :class:`CorrectingTutor`, :data:`TUTOR_CORRECTION` = 1). Our tutor plans every segment from
