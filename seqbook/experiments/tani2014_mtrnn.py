@@ -105,7 +105,14 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   σ = 0 network's one is right (the others: the right hand, or three touches). With the
   noise (σ = 0.2) in the novel training as well (``train_novel``'s ``slow_noise``): novel
   loss 1.41, [1, 0], up–down to left–right at 1 of 5. The basic tasks, the objective here,
-  get worse with σ, so the option stays at 0.
+  get worse with σ, so the option stays at 0. Last, σ = 0.05 through this module
+  (``TRAIN_SLOW_NOISE``, its own noise seed; the runs above used a script's): basic loss
+  0.150, 22 / 25; novel loss 1.26 and **task 6 at 4 / 5** in the world (the claim's 80 %;
+  its predictions replayed 3 / 5), task 7 at 0 / 5 (no touch after the release at any
+  position); slow weights × 1.3, novel jumps 23-34 and 34-37 steps, release spread 0.56.
+  One network per σ: whether the task-6 gain holds over seeds and how it depends on σ is not
+  measured. Not adopted: the basic objective is worse, and picking σ on the novel result
+  would select the claim's outcome.
 
 Which weights are "the higher network's" (``HIGHER_TOP_DOWN``): Tani 2014, §III-C, lets only
 the connectivity weights in the higher network change, not those of the lower and I/O
