@@ -206,9 +206,15 @@ purer than that: gain 0).
 A probe at the paper's sizes in the funnel maze (200 generations × 80, the paper protocol's
 seeds of run 0, one run each, 210-240 CPU s a run, 2026-12-18): bottleneck 2 goals (LLL, RLL;
 with its task neurons held, 1), standard 1 (LLL), reactive navigator with a constant code 2
-(LLL, LRL: a mixed route, so a faint cue is left). Ten times the book's budget does not get
-either CTRNN far through this maze; one run per network is no comparison, and the full
-``paper`` protocol in the funnel maze (≈ 40 × 230 CPU s ≈ 2.6 CPU-h) was not run.
+(LLL, LRL: a mixed route, so a faint cue is left). The seeds of run 1: bottleneck 1 goal, but
+the **standard network 7** (RRL, RLR, LLL, RRR, LRR, LLR, RLL; the same 7 in pymunk; 157-167 CPU
+s a run), and with its task neurons held at their initial activations only 1: it reaches its
+goals through the time course of its task neurons, a plan in the paper's sense (its slowest
+neurons evolved τ ≈ 21-23 steps, its motor neurons 1). So the funnel maze can be solved with a
+plan at the paper's budget, and the fully connected network can evolve one; over these two
+runs each the bottleneck network reaches 2, 1 and the standard 1, 7 goals, which is no
+comparison. The full ``paper`` protocol in the funnel maze (≈ 40 × 200 CPU s ≈ 2.2 CPU-h) was
+not run.
 """
 
 from __future__ import annotations
