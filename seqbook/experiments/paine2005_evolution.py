@@ -211,9 +211,10 @@ the **standard network 7** (RRL, RLR, LLL, RRR, LRR, LLR, RLL; the same 7 in pym
 s a run), and with its task neurons held at their initial activations only 1: it reaches its
 goals through the time course of its task neurons, a plan in the paper's sense (its slowest
 neurons evolved τ ≈ 21-23 steps, its motor neurons 1). So the funnel maze can be solved with a
-plan at the paper's budget, and the fully connected network can evolve one; over these two
-runs each the bottleneck network reaches 2, 1 and the standard 1, 7 goals, which is no
-comparison. The full ``paper`` protocol in the funnel maze (≈ 40 × 200 CPU s ≈ 2.2 CPU-h) was
+plan at the paper's budget, and the fully connected network can evolve one. The seeds of run 2:
+bottleneck 1, standard 1 (162 / 188 CPU s). Over these three runs each the bottleneck network
+reaches 2, 1, 1 goals (mean 1.33) and the standard 1, 7, 1 (3.00): no sign of the paper's gap,
+and too few runs for a comparison. The full ``paper`` protocol in the funnel maze (≈ 40 × 200 CPU s ≈ 2.2 CPU-h) was
 not run.
 """
 
