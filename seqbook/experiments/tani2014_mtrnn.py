@@ -110,7 +110,10 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   0.150, 22 / 25; novel loss 1.26 and **task 6 at 4 / 5** in the world (the claim's 80 %;
   its predictions replayed 3 / 5), task 7 at 0 / 5 (no touch after the release at any
   position); slow weights × 1.3, novel jumps 23-34 and 34-37 steps, release spread 0.56.
-  One network per σ: whether the task-6 gain holds over seeds and how it depends on σ is not
+  A second draw of the novel phase (its c0 and re-drawn higher weights from seed 100, the
+  basic network kept): the σ = 0.05 network 0.98, task 6 at 3 / 5 (predictions 4 / 5; up–down
+  to left–right at 5 / 5), task 7 0 / 5; the σ = 0 network 2.63, [1, 0]. One basic network
+  per σ: whether the task-6 gain holds over basic seeds and how it depends on σ is not
   measured. Not adopted: the basic objective is worse, and picking σ on the novel result
   would select the claim's outcome.
 
