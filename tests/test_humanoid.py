@@ -4,30 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _humanoid_helpers import drive as _drive
+from _humanoid_helpers import grasp_targets as _grasp_targets
+from _humanoid_helpers import ik as _ik
 
 from seqbook.robots import humanoid as H
-
-
-def _grasp_targets(c, gap=-0.003):
-    """Both hands at the box's side faces (surface gap ``gap``), shape (2, 3)."""
-    p = H.WorldParams()
-    d = 0.5 * p.box_size[1] + p.hand_radius + gap
-    c = np.asarray(c, float)
-    return np.stack([c + [0, d, 0], c - [0, d, 0]])
-
-
-def _ik(targets, q0=None):
-    res = H.ik_hands(targets, q0, max_iter=200)
-    assert res.converged.all(), res.error
-    return res.q
-
-
-def _drive(world, q_from, q_to, n):
-    """Linear joint path over n steps; returns the list of event dicts."""
-    out = []
-    for s in np.linspace(0, 1, n + 1)[1:]:
-        out.append(world.step(q_from + s * (q_to - q_from)))
-    return out
 
 
 # --------------------------------------------------------------------------------- kinematics
