@@ -139,3 +139,56 @@ def test_mtrnn_gradients(mix, g):
             tg[..., sl] = rng.uniform(0.1, 0.9, tg[..., sl].shape)
         start += size
     check(m, nn.Batch(b.inputs, tg, b.mask, b.index), rng, mix=mix, eps=1e-5)
+
+
+@pytest.mark.parametrize("mix", [0.0, 0.9])
+def test_potential_hook_perturbs_the_forward_pass_and_bptt_follows_it_exactly(mix):
+    """``potential_hook``: an additive change of the slow potentials at every step of the time
+    loop (the public way to inject training noise); BPTT is then the exact gradient of the
+    perturbed forward pass, the hook is restored after its block, and None changes nothing."""
+    from _nn_helpers import softmax_targets
+
+    rng = np.random.default_rng(50)
+    og = MTRNN_GROUPS[0]
+    m = nn.MTRNN(og, n_fast=4, n_slow=3, tau_io=2, tau_fast=3, tau_slow=7, n_seq=3,
+                 c0_units="slow", weight_scale=2.0, rng=rng)  # fmt: skip
+    b = random_batch(rng, 3, 6, m.n_in, m.n_out, n_seq=3)
+    tg = np.concatenate(
+        [softmax_targets(rng, b.targets[..., :3].shape, [3]),
+         softmax_targets(rng, b.targets[..., 3:].shape, [4])], axis=-1,
+    )  # fmt: skip
+    batch = nn.Batch(b.inputs, tg, b.mask, b.index)
+    slow = m.groups()["slow"]
+    offset = rng.normal(0.0, 0.5, (6, 3, len(slow)))  # a fixed "noise" draw per step
+    seen = []
+
+    def add(t, u):
+        seen.append(t)
+        u[:, slow] += offset[t]
+
+    clean = m.forward(b.inputs, index=b.index, mix=mix)
+    with m.potential_hook_set(add) as same:
+        assert same is m and m.potential_hook is add
+        hooked = m.forward(b.inputs, index=b.index, mix=mix)
+        assert seen == list(range(6))
+        rep = nn.gradcheck(lambda p: m.loss_and_grad(batch, mix=mix), m.params, rng,
+                           n_entries=12, eps=1e-5)  # fmt: skip
+        assert nn.worst(rep) < TOL, nn.format_report(rep)
+        assert "potential_hook" not in vars(m.copy())  # not copied with the model
+    assert m.potential_hook is None and "potential_hook" not in vars(m)
+    du = np.abs(hooked["u"] - clean["u"])
+    np.testing.assert_allclose(du[:, 0][:, slow], np.abs(offset[0]), rtol=1e-9)
+    assert du[:, 0][:, m.groups()["fast"]].max() == 0  # step 0: only the hooked units
+    assert np.array_equal(m.forward(b.inputs, index=b.index, mix=mix)["u"], clean["u"])
+    with m.potential_hook_set(None):
+        assert np.array_equal(m.forward(b.inputs, index=b.index, mix=mix)["u"], clean["u"])
+    with pytest.raises(RuntimeError), m.potential_hook_set(add):
+        raise RuntimeError("restored on the way out")
+    assert m.potential_hook is None
+    with pytest.raises(TypeError):
+        m.potential_hook_set(3)
+    state = m.initial_state(index=[0])  # the step-by-step API does not call the hook
+    seen.clear()
+    with m.potential_hook_set(add):
+        m.step(b.inputs[:1, 0], state)
+    assert seen == []

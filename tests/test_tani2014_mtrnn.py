@@ -417,6 +417,24 @@ def test_slow_code_shares_read_the_onsets_of_the_named_primitive(quick):
     assert quick.metrics["slow_code_release_shares"]["n"] == 6
 
 
+def test_the_experiment_calls_no_private_member_of_another_object():
+    """Only ``self._x``: the training noise goes through the engine's public ``potential_hook``
+    (the module once replaced the engine's private ``_act``)."""
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(E))
+    private = [
+        ast.unparse(n)
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Attribute)
+        and n.attr.startswith("_")
+        and not n.attr.startswith("__")
+        and not (isinstance(n.value, ast.Name) and n.value.id == "self")
+    ]
+    assert private == []
+
+
 def test_training_noise_reaches_the_slow_potentials_only_while_it_is_on():
     data = E.task_data((4,), seed=0, positions=["0"])
     coding = E.make_coding(data["sense"], seed=1, lengths=data["lengths"])
@@ -431,7 +449,7 @@ def test_training_noise_reaches_the_slow_potentials_only_while_it_is_on():
     assert du[0, 0, g["fast"]].max() == 0 and du[0, 0, g["vision"]].max() == 0  # step 0: slow only
     assert du[0, 5:, g["fast"]].max() > 0  # ... and through the top-down weights later on
     again = net.forward(X, index=[0], mix=E.TRAIN_MIX)  # off again: bit for bit the clean pass
-    assert np.array_equal(again["u"], clean["u"]) and "_act" not in vars(net)
+    assert np.array_equal(again["u"], clean["u"]) and "potential_hook" not in vars(net)
     with E._SlowNoise(net, 0.0, np.random.default_rng(0)):  # s.d. 0: nothing changes
         assert np.array_equal(net.forward(X, index=[0], mix=E.TRAIN_MIX)["u"], clean["u"])
     a, b = net.copy(), net.copy()
@@ -442,4 +460,4 @@ def test_training_noise_reaches_the_slow_potentials_only_while_it_is_on():
     kw = dict(index=[0], trainable={"W": True}, keep_best=False, ramp=0.5, ramp_steps=1)
     hc = E.train_novel(c, coding, data["sense"], 2, **kw)
     hd = E.train_novel(d, coding, data["sense"], 2, slow_noise=0.5, **kw)
-    assert hc[0] != hd[0] and "_act" not in vars(d)
+    assert hc[0] != hd[0] and "potential_hook" not in vars(d)

@@ -462,31 +462,29 @@ class _BestParams:
 class _SlowNoise:
     """While active, each step of ``net``'s time loop (the training's forward pass) adds
     ``sd`` · N(0, 1) to the slow units' potentials before their activation
-    (``TRAIN_SLOW_NOISE``). The engine's loop computes ``u_t`` into its cache and then calls
-    ``_act(u_t, a_t, work)``; the noise is added there, in place, so the cache the backward pass
-    reads holds the noisy potentials. Other calls of ``_act`` (no output buffer) are left alone.
+    (``TRAIN_SLOW_NOISE``), through the engine's public ``potential_hook``
+    (:meth:`seqbook.nn.MTRNN.potential_hook_set`): the cache the backward pass reads holds the
+    noisy potentials, so the BPTT gradient is that of the noisy forward pass. The step-by-step
+    API (acting in the world) is left alone; ``sd`` 0 sets no hook.
     """
 
     def __init__(self, net, sd: float, rng: np.random.Generator):
         self.net, self.sd, self.rng = net, float(sd), rng
         self.slow = net.groups()["slow"]
+        self._set = None
+
+    def _add(self, t: int, u: np.ndarray) -> None:
+        u[:, self.slow] += (
+            self.sd * self.rng.standard_normal((u.shape[0], len(self.slow)))
+        ).astype(u.dtype)
 
     def __enter__(self):
-        if self.sd <= 0:
-            return self
-        net, orig, slow, sd, rng = self.net, self.net._act, self.slow, self.sd, self.rng
-
-        def act(u, out=None, work=None):
-            if out is not None:
-                u[:, slow] += (sd * rng.standard_normal((u.shape[0], len(slow)))).astype(u.dtype)
-            return orig(u, out, work)
-
-        net._act = act
+        self._set = self.net.potential_hook_set(self._add if self.sd > 0 else None)
+        self._set.__enter__()
         return self
 
     def __exit__(self, *exc):
-        self.net.__dict__.pop("_act", None)
-        return False
+        return self._set.__exit__(*exc)
 
 
 def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progress=False,

@@ -40,6 +40,21 @@ class LeakyNet(ModelBase):
     ``u0`` (N,) and ``params`` with ``W, W_in, b`` (+ ``W_out, b_out`` for dense, ``c0``).
     """
 
+    #: a callable ``hook(t, u_t)`` or None (default): called at every step ``t`` of the time
+    #: loop behind :meth:`forward`, :meth:`loss` and :meth:`loss_and_grad` (the training's
+    #: forward pass) with the step's potentials ``u_t`` (B, N) after Eq. 3 and before
+    #: ``a_t = f(u_t)``; it may change ``u_t`` in place (e.g. add noise to some units). The
+    #: cache keeps the changed potentials, so for an additive change the backward pass is the
+    #: exact gradient of the perturbed forward pass. Not saved with the model, not copied, not
+    #: used by the step-by-step API (:meth:`initial_state`, :meth:`step`). Set it for a block of
+    #: code with :meth:`potential_hook_set`.
+    potential_hook = None
+
+    def potential_hook_set(self, hook):
+        """Context manager: ``potential_hook`` is ``hook`` inside the block and what it was before
+        after it (also on an exception); ``hook`` None leaves the forward pass untouched."""
+        return _HookSet(self, hook)
+
     # ------------------------------------------------------------------ set-up helpers
     def _setup_engine(self):
         self.inv_tau = (1.0 / self.tau).astype(self.dtype)
@@ -219,6 +234,7 @@ class LeakyNet(ModelBase):
         tmp = np.empty((B, N), dt)
         work = self._softmax_work(B)
         u_prev = u_init
+        hook = self.potential_hook
         for t in range(T):
             Ut = U[t]
             if fb and t > 0:
@@ -230,6 +246,8 @@ class LeakyNet(ModelBase):
             np.matmul(H[t], WhT, out=Ut)  # the bracket /τ: [W, W_in, b]/τ · [a_{t-1}; x~_t; 1]
             np.multiply(u_prev, decay, out=tmp)  # the leak: (1 - 1/τ) u_{t-1}
             Ut += tmp
+            if hook is not None:
+                hook(t, Ut)  # ``potential_hook``: may change u_t in place
             self._act(Ut, A[t], work)  # a_t = f(u_t)
             H[t + 1, :, :N] = A[t]  # ... which is part of the next step's input h_{t+1}
             if dense:
@@ -653,3 +671,27 @@ class LeakyNet(ModelBase):
         return ClosedLoop(
             step=step, n=N, groups=groups, jacobian=jacobian, sample_state=sample_state, names=names
         )
+
+
+class _HookSet:
+    """:meth:`LeakyNet.potential_hook_set`: sets ``potential_hook`` on entry, restores it on exit."""
+
+    def __init__(self, net, hook):
+        if hook is not None and not callable(hook):
+            raise TypeError(f"potential_hook must be callable or None, got {type(hook).__name__}")
+        self.net, self.hook = net, hook
+
+    def __enter__(self):
+        self.saved = self.net.__dict__.get("potential_hook", _UNSET)
+        self.net.potential_hook = self.hook
+        return self.net
+
+    def __exit__(self, *exc):
+        if self.saved is _UNSET:
+            self.net.__dict__.pop("potential_hook", None)
+        else:
+            self.net.potential_hook = self.saved
+        return False
+
+
+_UNSET = object()
