@@ -86,6 +86,15 @@ def autocorrelation(x, max_lag: int | None = None) -> np.ndarray:
     ndarray, shape (max_lag + 1,) for a 1-D ``x``, else (max_lag + 1, n_units)
         ``rho(0) = 1``; NaN for a unit whose activity is constant.
 
+    Notes
+    -----
+    The estimator divides the lag-``k`` sum by the ``T - k`` products it has (unbiased but for
+    the mean), so the short lags that set an e-folding time are not shrunk toward 0. The price
+    is at long lags: from only ``T - k`` products the estimate is noisy and, unlike the
+    ``1/T`` estimator, not bounded by 1 in magnitude — a slow drift over a short sequence gives
+    values below −1 near ``k = T - 1``. Read or plot ``rho`` up to ``T / 2`` at most (the default
+    window of :func:`autocorrelation_time`), better ``T / 4`` (Box & Jenkins' rule of thumb).
+
     Examples
     --------
     A period-4 square wave is uncorrelated at lag 1, anti-correlated at lag 2 and back in
