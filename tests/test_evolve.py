@@ -215,6 +215,45 @@ def test_progress_along_the_corridors():
     assert progress(maze, path)[0] == pytest.approx(0.6 / 2.85)
 
 
+def test_coverage_is_the_union_of_the_runs_along_the_corridors():
+    from seqbook.evolve import coverage
+
+    maze = make_maze()
+    j = maze.junctions
+    t = np.linspace(0, 1, 200)[:, None]
+    trunk = maze.home[:2] + t * (j[0] - maze.home[:2])
+    left = np.concatenate([trunk, j[0] + t * (j[1] - j[0])])
+    right = np.concatenate([trunk, j[0] + t * (j[2] - j[0])])
+    up = np.concatenate([trunk, np.repeat(trunk[-1:], 200, 0)])
+    # individual 0: trunk + left branch, twice; individual 1: left and right; 2: the trunk only
+    poses = np.stack([left, left, left, right, up, up], axis=1)
+    c = coverage(maze, poses, 3, 2)
+    assert c[1] > c[0] > c[2] > 0  # runs that take different branches add up; repeats do not
+    # the same paths in one run each: the union of individual 1 equals the sum of its parts
+    # minus the shared trunk
+    one = coverage(maze, poses, 6, 1)
+    assert c[1] == pytest.approx(one[2] + one[3] - one[4], abs=1e-12)
+    assert coverage(maze, np.repeat(maze.home[None, None, :2], 3, 0), 1, 1)[0] > 0
+    with pytest.raises(ValueError, match="shape"):
+        coverage(maze, poses, 2, 2)
+
+
+def test_fitness_with_the_coverage_tie_break():
+    from seqbook.evolve import coverage
+
+    gm = NetworkGenome("standard", n_states=3)
+    g = gm.low + (gm.high - gm.low) * np.random.default_rng(2).random((4, gm.n_genes))
+    maze = BatchMaze()
+    fit = Fitness(gm, n_steps=80, shaping=0.1, maze=maze, tie_break="coverage")
+    f = fit(g)
+    ep = run_episodes(gm.controllers(g), 80, maze=maze)
+    np.testing.assert_allclose(
+        f, goals_fitness(ep.goals, 4, 3) + 0.1 * coverage(maze.maze, ep.poses, 4, 3)
+    )
+    with pytest.raises(ValueError, match="tie_break"):
+        Fitness(gm, tie_break="depth")
+
+
 def test_goals_fitness_counts_distinct_goals():
     goals = ["LLL", "LLL", None, "RRR", None, None, "LRL", "RLR"]
     np.testing.assert_array_equal(goals_fitness(goals, 2, 4), [2, 2])

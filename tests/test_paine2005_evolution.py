@@ -368,8 +368,13 @@ def test_junction_arrivals_read_the_pose_before_each_junction():
 
 
 def test_the_experiment_runs_in_its_maze_and_the_maze_is_part_of_each_task(result):
-    assert result.metrics["maze"] == P.MAZE == P.settings("quick")["maze"]
-    assert all(t["maze"] == P.MAZE for t in P.run_tasks("quick"))
+    # quick runs in its own maze (its short runs reach no goal in the funnels), book and paper
+    # in the experiment's
+    assert result.metrics["maze"] == P.QUICK_MAZE == P.settings("quick")["maze"]
+    assert all(t["maze"] == P.QUICK_MAZE for t in P.run_tasks("quick"))
+    for scale in ("book", "paper"):
+        assert P.settings(scale)["maze"] == P.MAZE
+        assert all(t["maze"] == P.MAZE for t in P.run_tasks(scale))
     assert P.settings("book")["n_steps"] == P.MAZES[P.MAZE][1]
     funnel, plain = P.maze_of("funnel"), P.maze_of("plain")
     assert np.array_equal(funnel.maze.free, P.maze_of("funnel").maze.free)

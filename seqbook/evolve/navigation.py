@@ -67,6 +67,9 @@ __all__ = [
     "reliable_goals",
     "first_turn",
     "progress",
+    "coverage",
+    "COVERAGE_BIN",
+    "TIE_BREAKS",
     "pymunk_goals",
     "pymunk_episodes",
 ]
@@ -312,6 +315,49 @@ def progress(maze, poses) -> np.ndarray:
     return np.clip(dist.max(axis=(0, 2)) / total, 0.0, 1.0)
 
 
+#: bin length (m) along the corridors for :func:`coverage` (our choice: half a robot diameter)
+COVERAGE_BIN = 0.05
+
+
+def coverage(maze, poses, P: int, K: int, bin_length: float = COVERAGE_BIN) -> np.ndarray:
+    """How much of the maze's corridors the ``K`` runs of each of ``P`` individuals covered
+    **together**: every corridor of :func:`~seqbook.robots.mobile.make_maze`'s H-tree (trunk and
+    the 2 + 4 + 8 branches) is cut along its axis into bins of ``bin_length``; the result is the
+    share of all bins that at least one of an individual's runs entered; shape (P,), in [0, 1].
+
+    Unlike :func:`progress` (the mean over the runs of how far each got), a run that gets further
+    than the others counts in full, and runs that take different branches add up, so the number
+    grows with every new stretch of corridor the individual's task states reach, on the way to
+    new goals. ``poses`` (T + 1, P K, 2 or 3), individual-major (run ``p K + k``)."""
+    f = maze.free
+    if len(f) != 15 or len(maze.junctions) != 7:
+        raise ValueError("the maze is not make_maze's three-level H-tree")
+    p = np.asarray(poses, dtype=float)[..., :2]
+    if p.ndim != 3 or p.shape[1] != P * K:
+        raise ValueError(f"poses must have shape (T + 1, {P * K}, 2 or 3), got {p.shape}")
+    start = np.r_[0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6]
+    origin = np.concatenate([maze.home[None, :2], maze.junctions[start[1:]]])  # (15, 2)
+    axis = 0.5 * (f[:, :2] + f[:, 2:]) - origin
+    axis[0] = (0.0, 1.0)  # the trunk runs north from home
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    corners = np.stack([f[:, [0, 1]], f[:, [0, 3]], f[:, [2, 1]], f[:, [2, 3]]], axis=1)
+    length = np.max(np.einsum("kcd,kd->kc", corners - origin[:, None], axis), axis=1)
+    n_bins = np.maximum(np.ceil(length / bin_length).astype(int), 1)  # (15,)
+    first_bin = np.concatenate([[0], np.cumsum(n_bins)[:-1]])
+    x, y = p[..., 0, None], p[..., 1, None]  # (T + 1, B, 1)
+    inside = (x >= f[:, 0]) & (x <= f[:, 2]) & (y >= f[:, 1]) & (y <= f[:, 3])  # (T + 1, B, 15)
+    along = (x - origin[:, 0]) * axis[:, 0] + (y - origin[:, 1]) * axis[:, 1]
+    b = np.clip((along // bin_length).astype(int), 0, n_bins - 1) + first_bin  # global bin ids
+    t, r, k = np.nonzero(inside)
+    hit = np.zeros((P, int(n_bins.sum())), dtype=bool)
+    hit[r // K, b[t, r, k]] = True
+    return hit.mean(axis=1)
+
+
+#: the tie-breakers :class:`Fitness` knows (see the module docstring)
+TIE_BREAKS = ("progress", "coverage")
+
+
 def first_turn(maze, poses, width=None) -> np.ndarray:
     """``"L"``, ``"R"`` or ``"none"``: which side of the first junction each run entered first
     (more than one corridor width off its axis)."""
@@ -458,8 +504,10 @@ def task_code_controllers(genome: NetworkGenome, genomes) -> CTRNNController:
 class Fitness:
     """The fitness of a population: ``Fitness(genome_map, ...)(genomes) -> (P,)``.
 
-    Distinct goals reached over the genome's task states plus ``shaping × mean progress``
-    (see the module docstring); ``last`` keeps the goal counts of the last call. With
+    Distinct goals reached over the genome's task states plus ``shaping ×`` a tie-breaker in
+    [0, 1] (see the module docstring): ``tie_break="progress"``, the mean :func:`progress` of the
+    runs, or ``"coverage"``, the share of the corridors the runs covered together
+    (:func:`coverage`); ``last`` keeps the goal counts of the last call. With
     ``constant_task`` the task neurons are held at their initial activations
     (:func:`task_code_controllers`; a diagnostic of whether the task needs their dynamics).
 
@@ -473,7 +521,10 @@ class Fitness:
                  maze: BatchMaze | None = None,
                  stop_on_collision: bool = STOP_ON_COLLISION,
                  constant_task: bool = False, sensor_noise: float = 0.0, repeats: int = 1,
-                 seed: int = 0):  # fmt: skip
+                 seed: int = 0, tie_break: str = "progress"):  # fmt: skip
+        if tie_break not in TIE_BREAKS:
+            raise ValueError(f"tie_break must be one of {TIE_BREAKS}, got {tie_break!r}")
+        self.tie_break = tie_break
         if not (np.isfinite(shaping) and 0 <= shaping < 1):
             raise ValueError(f"shaping must be in [0, 1) (less than one goal), got {shaping}")
         if not (np.isfinite(sensor_noise) and sensor_noise >= 0):
@@ -498,7 +549,10 @@ class Fitness:
                           sensor_noise=self.sensor_noise, rng=self.rng)  # fmt: skip
         goals = reliable_goals(ep.goals, P, R, K)
         self.last = goals
-        prog = progress(self.maze.maze, ep.poses).reshape(P, R * K).mean(axis=1)
+        if self.tie_break == "coverage":
+            prog = coverage(self.maze.maze, ep.poses, P, R * K)
+        else:
+            prog = progress(self.maze.maze, ep.poses).reshape(P, R * K).mean(axis=1)
         return goals + self.shaping * prog
 
 

@@ -46,7 +46,9 @@ Our choices (the papers give none): the maze's geometry (:data:`MAZES`, :data:`M
 operators and sizes (``seqbook.evolve.ga``),
 the gene ranges, motor mapping, episode length and the fitness tie-breaker (the share of a
 route covered before the run ended; ``seqbook.evolve.navigation``); the sizes per scale
-(``settings``). ``book`` has the paper's 20 runs per network, each shorter and smaller than
+(``settings``). ``quick`` (2 runs per network × 20 generations × 20 individuals since
+2026-12-18; 4 × 10 before) runs in the straight-corridor maze (:data:`QUICK_MAZE`): in the
+funnel maze its runs reach no goal and the chapter's figures were blank. ``book`` has the paper's 20 runs per network, each shorter and smaller than
 the paper's (40 generations × 40 individuals: a tenth of its evaluations). Until this session
 it had 4 runs per network, whose goal counts spread so widely (bottleneck 5, 2, 1, 5: mean
 3.25 ± 0.95 s.e.; standard 3, 4, 4, 5: 4.00 ± 0.41) that the comparison of the means could not
@@ -265,6 +267,12 @@ MAZES = {
 }  # fmt: skip
 #: the experiment's maze (a key of :data:`MAZES`)
 MAZE = "funnel"
+#: the maze of the ``quick`` scale (our choice, 2026-12-18): its 2 runs per network of 20
+#: generations × 20 individuals reach no goal in the funnel maze (measured: 0, 0 and 0, 0; at
+#: the earlier 4 × 10, 0 everywhere), so every figure of the chapter would be blank; in the
+#: straight corridors they reach 3, 0 and 0, 1 goals (about 11 CPU s), so the figures show a
+#: champion with routes. ``book`` and ``paper`` run in :data:`MAZE`
+QUICK_MAZE = "plain"
 
 
 def maze_of(name: str | None = None, width: float | None = None, robot=None) -> BatchMaze:
@@ -337,13 +345,14 @@ CLAIMS: tuple[str, ...] = (
 def settings(scale: str) -> dict:
     """The sizes that change with the scale."""
     config.check_scale(scale)
+    maze = config.by_scale(QUICK_MAZE, MAZE, MAZE, scale)
     return {
         "n_runs": config.by_scale(2, 20, 20, scale),
-        "generations": config.by_scale(4, 40, 200, scale),
-        "population": config.by_scale(10, 40, 80, scale),
+        "generations": config.by_scale(20, 40, 200, scale),
+        "population": config.by_scale(20, 40, 80, scale),
         "n_states": 8,
-        "n_steps": MAZES[MAZE][1],
-        "maze": MAZE,
+        "n_steps": MAZES[maze][1],
+        "maze": maze,
         "clamp_grid": config.by_scale(6, 21, 41, scale),
         "tn_grid": config.by_scale(8, 24, 48, scale),
         "shaping": 0.1,
@@ -352,7 +361,8 @@ def settings(scale: str) -> dict:
 
 def evolve_run(network: str, seed: int, generations: int, population: int, n_states: int = 8,
                n_steps: int = 350, shaping: float = 0.1, mutation_rate: float = 0.2,
-               variant: str = "as_is", maze: str = "plain") -> dict:  # fmt: skip
+               variant: str = "as_is", maze: str = "plain",
+               tie_break: str = "progress") -> dict:  # fmt: skip
     """One evolutionary run (a task of ``seqbook.parallel.sweep``); ``variant`` one of
     :data:`VARIANTS` (:func:`variant_fitness`; the experiment's runs are ``"as_is"``), ``maze``
     a key of :data:`MAZES` (the experiment's tasks give :data:`MAZE`; the default ``"plain"``
@@ -363,7 +373,7 @@ def evolve_run(network: str, seed: int, generations: int, population: int, n_sta
     ``best_genome`` and its ``goals``."""
     genome = NetworkGenome(network, n_states=n_states)
     fit = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping, seed=seed,
-                          maze=maze)  # fmt: skip
+                          maze=maze, tie_break=tie_break)  # fmt: skip
     ga = GA(genome.low, genome.high, population=population,
             **{**GA_OPTIONS, "mutation_rate": mutation_rate})  # fmt: skip
     best_goals, mean_goals = [], []
@@ -378,7 +388,7 @@ def evolve_run(network: str, seed: int, generations: int, population: int, n_sta
     goals = int(best_goals[-1])
     if fit.sensor_noise > 0:  # judged again on fresh noise (the last best was selected on its own)
         test = variant_fitness(genome, variant, n_steps=n_steps, shaping=shaping, seed=seed + 1,
-                               maze=maze)  # fmt: skip
+                               maze=maze, tie_break=tie_break)  # fmt: skip
         test(out.best_genome[None])
         goals = int(test.last[0])
     return {
@@ -401,7 +411,8 @@ NOISY_SD, NOISY_REPEATS = 0.05, 3
 
 
 def variant_fitness(genome: NetworkGenome, variant: str = "as_is", n_steps: int = 350,
-                    shaping: float = 0.1, seed: int = 0, maze: str = "plain") -> Fitness:  # fmt: skip
+                    shaping: float = 0.1, seed: int = 0, maze: str = "plain",
+                    tie_break: str = "progress") -> Fitness:  # fmt: skip
     """The fitness of one condition of the screens: ``"as_is"`` (the experiment's),
     ``"constant_task"`` (task neurons held at their initial activations), ``"narrow"``
     (corridors 0.2 m instead of 0.3), ``"short_range"`` (sensor range 5 cm instead of 15),
@@ -423,7 +434,8 @@ def variant_fitness(genome: NetworkGenome, variant: str = "as_is", n_steps: int 
     return Fitness(genome, n_steps=n_steps, shaping=shaping, maze=bm,
                    constant_task="constant_task" in parts,
                    sensor_noise=NOISY_SD if noisy else 0.0,
-                   repeats=NOISY_REPEATS if noisy else 1, seed=seed)  # fmt: skip
+                   repeats=NOISY_REPEATS if noisy else 1, seed=seed,
+                   tie_break=tie_break)  # fmt: skip
 
 
 # ------------------------------------------------------------------------------ analyses
@@ -817,6 +829,6 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
     return res
 
 
-__all__ = ["run", "settings", "MAZES", "MAZE", "maze_of", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
+__all__ = ["run", "settings", "MAZES", "MAZE", "QUICK_MAZE", "maze_of", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
            "tau_ratio", "replay", "constant_code_goals", "variant_fitness", "junction_arrivals", "ARRIVAL_BEFORE", "VARIANTS", "NOISY_SD", "NOISY_REPEATS", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
            "goals_fitness"]  # fmt: skip
