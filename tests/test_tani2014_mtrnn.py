@@ -23,6 +23,11 @@ def test_run_returns_the_declared_metrics_and_claims(quick):
     assert [r["ratio"] for r in m["ratio_sweep"]] == [1.0, 14.0]
     assert quick.arrays["gen_slow"].shape[-1] == E.N_SLOW
     assert quick.arrays["gen_fast"].shape[-1] == E.N_FAST
+    # the novel runs' symbols, read from the world, agree with their judged success
+    A = quick.arrays
+    assert len(A["novel_gen_symbols"]) == len(A["novel_task"])
+    for sym, k, ok in zip(A["novel_gen_symbols"], A["novel_task"], A["novel_gen_success"]):
+        assert not ok or sym == " ".join(mt.EXPECTED[int(k)])
 
 
 def test_sweep_tasks_are_the_protocols_and_clock_themselves():
@@ -142,6 +147,34 @@ def test_novel_training_ramps_the_mix_and_keeps_its_best_closed_loop_parameters(
         assert np.array_equal(net.params[k][frozen], v[frozen]), k
     with pytest.raises(ValueError, match="ramp"):
         E.train_novel(net, coding, data["sense"], 4, index=np.arange(B), trainable=mask, ramp=1.0)
+
+
+def test_the_novel_step_size_falls_geometrically_over_the_final_phase_only():
+    """``lr_final`` (``NOVEL_LR_FINAL``): the ramp's phases at ``lr``; over the final phase the
+    step size falls from ``lr`` to ``lr_final``; ``lr_final == lr`` is the constant schedule."""
+    from seqbook.nn import Adam
+
+    opt = Adam(0.02)
+    decay = E._Decay(opt, 0.02, 0.002, 5)
+    rates = [opt.lr]
+    for e in range(5):
+        decay(e, 1.0)
+        rates.append(opt.lr)
+    np.testing.assert_allclose(rates[:5], 0.02 * 0.1 ** (np.arange(5) / 4), rtol=1e-12)
+    data = E.task_data((4,), seed=0, positions=["0"])
+    coding = E.make_coding(data["sense"], seed=1, lengths=data["lengths"])
+    net = E.make_network(coding, 1, seed=2)
+    kw = dict(index=[0], trainable={"W": True}, keep_best=False, ramp=0.5, ramp_steps=1)
+    a, b, c = net.copy(), net.copy(), net.copy()
+    ha = E.train_novel(a, coding, data["sense"], 8, **kw)
+    hb = E.train_novel(b, coding, data["sense"], 8, lr_final=E.LR, **kw)
+    hc = E.train_novel(c, coding, data["sense"], 8, lr_final=E.LR / 100, **kw)
+    if E.NOVEL_LR_FINAL == E.LR:
+        assert np.array_equal(ha, hb) and np.array_equal(a.params["W"], b.params["W"])
+    assert np.array_equal(hb[:5], hc[:5])  # the ramp and the final phase's first update agree
+    assert not np.array_equal(hb[5:], hc[5:])
+    with pytest.raises(ValueError, match="lr_final"):
+        E.train_novel(net, coding, data["sense"], 4, lr_final=0.0, **kw)
 
 
 def test_noise_on_the_slow_units_reaches_the_network():

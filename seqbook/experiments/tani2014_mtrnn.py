@@ -65,6 +65,28 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   release first). So the lower network holds the pieces of both novel chains; the higher
   network, whose units move at most 0.039 per step, does not get from one task's slow region
   to another's in the few steps of a transition.
+* *Where task 7 leaves the tutor, in the world* (2026-12-18, session 12; seed 0, `book`, this
+  module's novel network, loss 1.65, the world read by ``read_symbols`` step by step). The
+  grasp, the three forward–backward cycles and the release are right at all 5 positions
+  (``G FB FB FB R`` each time, every symbol within 6 steps of the tutor's); the first departure
+  is always the transition release → touch: no touch at 2 positions, a re-grasp (``G R``) at
+  one, two right-hand touches at one, the touch at one (the success). The arm stays within
+  0.13 (worst scaled joint) of the tutor through the reach, the cycles and the release and
+  leaves it in the touch (up to 0.58; at 3 positions first beyond 0.1 there, steps 115-127). In the basic set a
+  touch only ever follows the start: task 5's hover begins at home, task 7's at the release
+  posture, 0.59-0.67 away (norm of the 8 scaled arm joints; the 8 × 8 map's prototypes lie
+  0.088 apart, median). The postures of task 7's hover and touch lie up to 0.07-0.10 from
+  every posture of the basic set (median 0.03-0.08; those of its cycles 0.02-0.05, median
+  0.01-0.02), and every step of it is won by a map cell some basic step also wins: its
+  postures are within about one cell of the repertoire, the movement from the release to
+  above the box was never taught. The coded replay of task 7's teaching (the maps' ceiling)
+  succeeds at 4 of 5 positions (the fifth re-grasps the box); its one-step predictions
+  replayed 1 of 5. Teacher-forced, its KL per step is 0.42 in the reach, 0.49 in the cycles,
+  1.17 in the release, 1.91 in the touch, 1.28 going home (at ``TRAIN_MIX``: 0.54, 0.78,
+  1.85, 4.69, 4.88). The paper's text names the novel tasks' pieces as primitives learned
+  before, in new orders; whether its touch was ever taught from a posture like the one after
+  a release (its Fig. 9) we cannot read. Ours was not, and the frozen lower network does it
+  only when its slow units are set to task 5's (below, 4 of 5).
 * *The slow code is per run, not per primitive* (2026-12-18, session 11; ``slow_code_shares``,
   metric ``slow_code_release_shares``). At the onset of the release, which ends tasks 1-3
   alike, the basic network's slow activations (the taught runs at ``TRAIN_MIX``) lie 0.37 from
@@ -267,6 +289,10 @@ HIGHER_TOP_DOWN = True
 #: of the epochs, then stays at ``TRAIN_MIX`` (:func:`train_novel`). Trained at ``TRAIN_MIX``
 #: from the start, the novel loss stays near that of an untrained network (see ``_sizes``)
 NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
+#: Adam's step size at the end of the novel training's final phase (at ``TRAIN_MIX``, after the
+#: ramp): it falls geometrically from ``LR`` at the phase's first epoch to this at its last (our
+#: choice; the paper uses plain gradient descent and states no schedule). ``LR``: constant
+NOVEL_LR_FINAL = LR
 #: re-draw the higher network before the novel training (``randomize_slow``): yes, as in the
 #: paper's Fig. 12 protocol (for the main experiment, Fig. 11, the text says only that the
 #: higher network's weights alone were retrained; one choice for every network here). The
@@ -533,7 +559,8 @@ def train(net, coding, sense, epochs: int, *, index=None, trainable=None, progre
 def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=False,
                 desc="novel training", lr: float = LR, ramp: float | None = None,
                 ramp_steps: int | None = None, keep_best: bool = KEEP_BEST,
-                slow_noise: float = 0.0, noise_seed: int = 0) -> np.ndarray:  # fmt: skip
+                slow_noise: float = 0.0, noise_seed: int = 0,
+                lr_final: float | None = None) -> np.ndarray:  # fmt: skip
     """The novel-task training (``NOVEL_RAMP``): the share of the network's own prediction in
     its input rises from 0 (the demonstration fed in, teacher forcing) to ``TRAIN_MIX`` in
     ``ramp_steps`` equal steps over the first ``ramp`` of the ``epochs``, then stays at
@@ -542,13 +569,17 @@ def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=F
     ``TRAIN_MIX``; losses at different mixes do not compare), the final ones included.
 
     ``slow_noise``: as for :func:`train` (noise on the slow potentials while training; the
-    final loss without it).
+    final loss without it). ``lr_final`` (default ``NOVEL_LR_FINAL``): the step size falls
+    geometrically from ``lr`` to it over the final phase (equal to ``lr``: constant).
 
     Returns the loss history (each entry at its phase's mix; with ``keep_best`` one more entry,
     the loss of the final parameters at ``TRAIN_MIX``).
     """
     ramp = NOVEL_RAMP if ramp is None else float(ramp)
     ramp_steps = NOVEL_RAMP_STEPS if ramp_steps is None else int(ramp_steps)
+    lr_final = NOVEL_LR_FINAL if lr_final is None else float(lr_final)
+    if not lr_final > 0:
+        raise ValueError(f"lr_final must be > 0, got {lr_final!r}")
     if not 0.0 <= ramp < 1.0:
         raise ValueError(f"ramp must be a share of the epochs in [0, 1), got {ramp!r}")
     if ramp_steps < 1:
@@ -565,6 +596,9 @@ def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=F
         for i, (mix, n) in enumerate(phases):
             last = i == len(phases) - 1
             best = _BestParams(net) if (keep_best and last) else None
+            callback = best
+            if last and lr_final != lr and n > 1:
+                callback = _Decay(opt, lr, lr_final, n, best)
             with noisy:
                 hists.append(
                     fit(
@@ -574,7 +608,7 @@ def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=F
                         n,
                         loss_kwargs={"mix": mix},
                         trainable=trainable,
-                        callback=best,
+                        callback=callback,
                         progress=progress,
                         desc=f"{desc}, mix {mix:.2f}",
                     )  # fmt: skip
@@ -587,6 +621,21 @@ def train_novel(net, coding, sense, epochs: int, *, index, trainable, progress=F
         for k, v in best.params.items():
             net.params[k][...] = v
     return np.append(hist, final)
+
+
+class _Decay:
+    """``fit`` callback: after epoch ``e`` of ``n`` the optimiser's step size is
+    ``lr0 · (lr1 / lr0) ** ((e + 1) / (n - 1))`` (``lr0`` at the first update, ``lr1`` at the
+    last), then ``then`` (a callback or None) is called."""
+
+    def __init__(self, opt, lr0: float, lr1: float, n: int, then=None):
+        self.opt, self.lr0, self.ratio, self.n, self.then = opt, float(lr0), lr1 / lr0, int(n), then
+        opt.lr = self.lr0
+
+    def __call__(self, epoch: int, loss: float) -> None:
+        self.opt.lr = self.lr0 * self.ratio ** (min(epoch + 1, self.n - 1) / (self.n - 1))
+        if self.then is not None:
+            self.then(epoch, loss)
 
 
 def training_loss(net, coding, sense, index) -> float:
@@ -1006,6 +1055,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
         novel_gen_fast=main["novel_episode"].agent["units"][..., g["fast"]],
         novel_gen_slow=main["novel_episode"].agent["units"][..., g["slow"]],
         novel_gen_success=main["novel_judged"]["success"],
+        novel_gen_symbols=np.array([" ".join(sy) for sy in main["novel_judged"]["symbols"]]),
         obj_pos=ep.world["obj_pos"],
         joints=ep.world["q"],
     )
