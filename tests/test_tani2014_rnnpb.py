@@ -66,14 +66,34 @@ def test_a_robot_that_does_nothing_matches_no_play():
         assert not E.matches(one, k, {e: v[k : k + 1] for e, v in demo.items()})[0]
 
 
-def test_the_nudge_moves_the_ball_toward_the_centre_and_never_past_it():
+def _perturbed(kind, velocity=(0.0, 0.2)):
     w = hum.HumanoidWorld(2, obj="ball", object_xy=[[0.2, 0.1], [0.2, -0.01]])
+    w.obj_vel[:, :2] = velocity
     env = L.HumanoidEnv(w, sense="ball")
-    hook = E.toward_centre(0, nudge=0.03)
+    hook = E.toward_centre(0, nudge=0.03, kind=kind)
     hook.start(env, None)
     y0 = w.obj_pos[:, 1].copy()
     hook.before_step(0, env, None)
+    return w, y0
+
+
+@pytest.mark.parametrize("kind", ["shift_stop", "shift"])
+def test_the_nudge_moves_the_ball_toward_the_centre_and_never_past_it(kind):
+    w, y0 = _perturbed(kind)
     np.testing.assert_allclose(w.obj_pos[:, 1], [y0[0] - 0.03, 0.0], atol=1e-12)
+    np.testing.assert_allclose(w.obj_pos[:, 0], [0.2, 0.2], atol=1e-12)
+    # "shift" keeps the ball's velocity, "shift_stop" stops it (displace_ball's default)
+    want = [[0.0, 0.2], [0.0, 0.2]] if kind == "shift" else np.zeros((2, 2))
+    np.testing.assert_allclose(w.obj_vel[:, :2], want, atol=1e-12)
+
+
+def test_the_adopted_perturbation_places_the_ball_at_rest_on_the_centre_line():
+    assert E.PERTURBATION == "centre_rest"
+    w, _ = _perturbed(E.PERTURBATION)
+    np.testing.assert_allclose(w.obj_pos[:, :2], [[0.2, 0.0], [0.2, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(w.obj_vel, 0.0, atol=1e-12)
+    with pytest.raises(ValueError, match="kind"):
+        E.toward_centre(0, kind="push")
 
 
 def _fake_episode(pb, grasp_at=None, rolls=0):

@@ -23,8 +23,10 @@ strokes.) Then, all judged in the simulated world:
 3. **the switch** (Fig. 4) — the robot plays play 1 from its PB while an
    :class:`~seqbook.nn.OnlinePBRegressor` updates the PB from the ball's prediction error (50
    passes over a 30-step window at every step) and the robot acts on the regressor's prediction;
-   at step ``PERTURB_AT`` the ball is moved ``NUDGE`` metres toward the centre line. A switch is
-   PB nearer play 2's than play 1's at the end *and* a grasp in the world after the nudge; the
+   at step ``PERTURB_AT`` the ball is moved toward the centre line (``PERTURBATION``: since
+   session 12 placed on it at rest; until then ``NUDGE`` = 3 cm toward it, the ball stopped). A
+   switch is PB nearer play 1's at the perturbation, nearer play 2's at the end *and* a grasp in
+   the world after it; the
    same run without the nudge must keep rolling (``kept_rolling``: no switch, no grasp, at least
    two rolls); ``window_sweep`` repeats the nudge for three window lengths (our addition).
 
@@ -307,6 +309,18 @@ grasps. ``primed_extra_rolls`` [12, 11, 9, 7] (26 000: [0, 1, 2, 2]), ``seen_bal
 rolls [9, 11], grasps [6, 6]; ``watched_roll_nearer_1`` 1.00 (0.96 before the fix); no switch,
 the unperturbed run does not keep rolling, ``window_sweep`` [None, None, None].
 
+Where play 1's missing crossings are (session 12, the same network): in the world none is
+missing; the robot rolls slower. Generated from ξ1 for 260 steps it crosses at steps 36, 50, 63,
+78, 92, 107, 120, 135, 149, 164, 179, ... (16 crossings, no grasp), every stroke sending the ball
+to the other hand; the tutor's demonstration crosses at 35, 46, 59, 70, 82, 94, 106, 118, 130,
+142, 154. The first crossings agree (36 / 35), then a roll takes 14.1 steps on average (13-15
+over the first nine, later up to 17) against the tutor's 11.9 (11-13), so the demonstration's 161 steps hold 9 of the robot's
+crossings and its 10th and 11th come at steps 164 and 179. The robot's strokes reach 1.5-2.2 cm
+per step at their fastest (the tutor's 1.7-3.3), so the ball, pushed at the hand's speed,
+rolls slower. Play 1 is judged over its demonstrated length (the issue's protocol), and the
+open choices that set the ball's speed (``MU_ROLL``, ``PALM``) were fixed by the tutor's world
+in session 9, so nothing is changed for it: adjusting them now would be choosing by the claim.
+
 Why there is still no switch (measured session 11 on that network, ``book``'s switching
 settings: 200 steps, the nudge of 3 cm at step 60, window 30, 50 passes, Adam at 0.05, from
 ξ1 = (0.44, 0.19); ξ2 = (0.26, 0.62)). First a bug, found and fixed on the way: once its window
@@ -343,6 +357,61 @@ steps nearer the right PB, rolls / lifts): Adam 0.05 0.99 / 0.85, 0.005 1.00 / 0
 with a holding control, and none recognises the recorded plays clearly better than Adam at
 0.05, so the regressor is unchanged; gradient descent at 100's switch is not adopted (its
 unperturbed run grasps too, and it recognises lifts less well).
+
+The perturbation, chosen by what play 2's PB explains (session 12, 2026-12-18; the same network
+and settings; scripts under ``lead12/h17``). First a finding: the hook of the earlier sessions
+(3 cm toward the centre) also *stopped* the ball, since ``displace_ball`` sets the velocity it
+is given and zero without one; the paragraph above is of that ``"shift_stop"``. The
+candidates, each at every step 40-80, the robot acting on a PB held at ξ1, the window's vision
+error evaluated under ξ1 and ξ2 (the regression's own criterion: it can only go to ξ2 if ξ2
+explains the window better); share of the 30 steps +10..+39 after the perturbation with ξ2's
+error lower: the ball moved 3 cm with its velocity kept (``"shift"``) at most 0.5 (at 55-56 and
+69-76), 0 at 60; moved and stopped (``"shift_stop"``) 0 at 60, 0.93 at 65, 0.47-0.57 at 53-56,
+0.53-0.67 at 79-80, 0 at most other steps; placed on the centre line at rest (``"centre_rest"``,
+play 2's start) 1.0 at 40 (ξ2 lower from step +2 on; mean error over +0..+29 1273e-6 under ξ1,
+576e-6 under ξ2), 0.93 at 67, 0.53-0.67 at 79-80, 0.43 at 41, 0-0.03 at 42-56 and 70-78. In no case is
+ξ2 lower in the first step after the perturbation: the window still holds the rolls before it;
+ξ2 wins 2-25 steps later, and only where the ball comes to lie still where the ξ1 robot does not
+reach it again (0-1 crossings in the 40 steps after each with a share of 0.5 or more, 2-3 after
+each with none). At
+step 40 the ball is arriving at the left hand (y = -6.5 cm, 12.9 cm/s). Adopted by that
+diagnostic (the largest share): ``PERTURBATION`` = ``"centre_rest"`` at ``PERTURB_AT`` = 40.
+It is a knife-edge (at 41 0.43, at 42 0.03), which says how little of our world play 2's PB
+explains. With the regressor as it stands (Adam at 0.05) the perturbed run does not switch: the
+robot grasps at steps 51 and 88, but the PB, which had drifted before (nearer ξ2 in 20 % of steps
+0-39, at (0.24, 0.46) at step 39), ends at (0.0, 0.0), nearer ξ1; the control is the run of
+before (grasps at 72 and 73).
+
+Why the unperturbed run does not keep rolling (session 12): the robot's closed loop with the
+drifting PB, not its rolls. The same Adam-0.05 regressor as an *observer* of the robot playing
+on a PB held at ξ1 (it rolls 12 times in 200 steps; the regressor watches and does not act) keeps
+the PB nearer ξ1 in 97 % of steps 0-59 and 86 % after, ending at (0.39, 0.32): the regression is
+sound on the robot's own rolls, as on the tutor's (``watched_roll_nearer_1`` 1.00). Acting on
+it, the same regressor moves the PB from the first step ((0.44, 0.19) -> (0.35, 0.34) by step 5,
+the observer's path exactly, since the worlds agree until then): the hands differ from the held
+run's by > 1 mm from step 1, the first stroke is weaker (the ball at 3.9 cm at step 30 where the
+held run's is at 6.0, short of the catching hand), the ball then lies between the hands
+(y -0.8 to 1.7 cm over steps 35-75), which play 2 predicts, and the PB goes to ξ2 (nearer ξ2 in
+40 % of steps 0-59) and the robot grasps at 72. The early steps are where Adam hurts: with 1-20
+transitions in the window the error is about 1e-5, and its normalised steps move the PB anyway.
+Measured, not adopted, with ``"centre_rest"`` at 40 (perturbed / unperturbed run): no regression
+before the window is full (30 steps; the passes skipped) with Adam 0.05: no switch (10
+crossings, no grasp, the PB ends at (0, 0)) / grasp at 104 (PB again (0, 0)); Adam 0.005: grasp
+at 75 but PB nearer ξ1 at the end / grasp at 131; with the 30-step wait: grasp at 197 / grasps
+at 135; Adam 0.001: no switch (26 crossings, PB stays near ξ1) / kept rolling (17 crossings);
+with the wait: *switch* (grasps at 110, PB (0.23, 0.87)) / grasp at 107; plain gradient descent
+ε 1: no switch / kept rolling, with the wait the same; ε 5: *switch* (the PB nearer ξ2 from
+step 65, grasps at 161, 191, 194, after 3 more rolls) / *kept rolling* (12 crossings, PB at ξ1);
+with the wait: switch / grasps at 128; ε 20: grasps at 109 but the PB nearer ξ1 at the end /
+kept rolling, with the wait the same; ε 100: grasps at 101, PB nearer ξ1 / grasps at 142; with
+the wait: no grasp / the PB ends nearer ξ2 (0.02, 0.74). One
+setting of 14, gradient descent at ε 5, gives both; it is not adopted: it was found by the
+switch claim itself, its neighbours (the wait, ε 1 or 20) lose one or the other, the same
+perturbation one or two steps earlier or later (38, 39, 41, 42) gives it no switch (at 39 the PB
+ends nearer ξ2 but the robot never grasps; at 41 and 42 it grasps with the PB nearer ξ1), and
+it does not recognise recorded lifts (the calibration below: rolls 1.00, lifts 0.13, where Adam
+at 0.05 has 0.99 / 0.85). The closed loop is that sensitive: the verdicts flip with any small
+change of the regressor or of the step.
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
@@ -489,8 +558,24 @@ NO_DAGGER = dict(rounds=0, epochs=0, lr=1e-4, beta=1.0, handovers=HANDOVERS)
 #: ``("neutral",)`` is the single neutral start of before. The online switching regressor is
 #: another thing: it starts at play 1's learned PB, where the robot is (Tani 2014, Fig. 4).
 REC_STARTS = ("neutral", "learned")
-PERTURB_AT = 60  # step of the nudge in the switching run
-NUDGE = 0.03  # m toward the centre line (never past it)
+#: the perturbation of the switching run, "toward the centre" (our choice, session 12; the paper
+#: says only "a small unexpected shift of the ball toward the centre"): ``"centre_rest"`` places
+#: the ball on the centre line (y = 0, x kept) at rest, play 2's start. Chosen, with ``PERTURB_AT``,
+#: by what the regression descends, not by the switch: on the book network, the robot acting on
+#: a PB held at ξ1, the window's vision error under ξ2 must fall below that under ξ1 after the
+#: perturbation. Share of steps +10..+39 after it with ξ2 lower (perturbations at steps 40-80):
+#: ``"centre_rest"`` at 40: 1.0 (from step +2 on; +0..29 mean 1273 vs 576e-6), at 67: 0.93, at
+#: 79-80: 0.53-0.67, at 41: 0.43, at 42-56 and 70-78: 0-0.03; ``"shift_stop"`` (3 cm and the
+#: ball stopped, what the hook did until session 12 without saying so: ``displace_ball`` zeroes
+#: the velocity) at 60: 0 (the old setting), at 65: 0.93, at 53-56: 0.47-0.57, at 79-80: 0.53-0.67, at
+#: most other steps 0; ``"shift"`` (3 cm, velocity kept) at most 0.5 (55-56, 69-76), at 60: 0.
+#: In every case ξ2 wins only 2-25 steps after the perturbation, once the ball lies still where
+#: the ξ1 robot does not reach it again (0-1 crossings in the 40 steps after each with a share
+#: of 0.5 or more, 2-3 after each with none); the module docstring has the rest.
+PERTURBATION = "centre_rest"
+PERTURBATIONS = ("centre_rest", "shift_stop", "shift")
+PERTURB_AT = 40  # step of the perturbation in the switching run (session 11 and before: 60)
+NUDGE = 0.03  # m toward the centre line (never past it) of the "shift" perturbations
 RMSE_PAPER = 0.0003
 SEPARATION_MIN = 2.0
 RECOGNITION_MIN = 0.9
@@ -1030,29 +1115,42 @@ def recognise(net, x: np.ndarray, mask: np.ndarray, iterations: int, lr: float, 
     return out + (errs, kept) if return_errors else out
 
 
-def toward_centre(at_step: int, nudge: float = NUDGE):
-    """A hook that moves the ball ``nudge`` m toward the centre line y = 0 at ``at_step``
-    (never past it; Tani 2014, §III-A: a slight unexpected shift of the ball)."""
+def toward_centre(at_step: int, nudge: float = NUDGE, *, kind: str = PERTURBATION):
+    """A hook that moves the ball toward the centre line y = 0 at ``at_step`` (Tani 2014,
+    §III-A: a slight unexpected shift of the ball toward the centre).
+
+    ``kind`` (default ``PERTURBATION``, our choice): ``"centre_rest"`` places it on the centre line
+    (x kept) at rest; ``"shift_stop"`` moves it ``nudge`` m toward the line (never past it) and
+    stops it; ``"shift"`` moves it so and keeps its velocity."""
+    if kind not in PERTURBATIONS:
+        raise ValueError(f"kind must be one of {PERTURBATIONS}, got {kind!r}")
 
     def fn(world):
         y = world.obj_pos[:, 1]
+        if kind == "centre_rest":
+            world.displace_ball(to=np.stack([world.obj_pos[:, 0], np.zeros_like(y)], axis=1))
+            return
         dy = -np.sign(y) * np.minimum(np.abs(y), nudge)
-        world.displace_ball(np.stack([np.zeros_like(dy), dy], axis=1))
+        off = np.stack([np.zeros_like(dy), dy], axis=1)
+        # ``displace_ball`` sets the velocity it is given (zero without one)
+        v = world.obj_vel[:, :2].copy() if kind == "shift" else None
+        world.displace_ball(off, velocity=v)
 
-    return L.perturb(at_step, fn, name="ball toward centre")
+    return L.perturb(at_step, fn, name=f"ball toward centre ({kind})")
 
 
 def switching_run(net, n_steps: int, *, window=30, passes=50, lr=0.1, perturb_at=PERTURB_AT,
-                  nudge=NUDGE, pb_init=None):  # fmt: skip
+                  nudge=NUDGE, kind=PERTURBATION, pb_init=None):  # fmt: skip
     """Play 1 with online PB regression from vision, the robot acting on the prediction.
 
-    ``perturb_at=None`` runs without the nudge; ``pb_init`` (default play 1's learned PB).
+    ``perturb_at=None`` runs without the perturbation (:func:`toward_centre` of ``kind``);
+    ``pb_init`` (default play 1's learned PB).
     Returns ``(episode, verdict)`` with ``verdict = {"switched", "delay", "nearer_2"}``.
     """
     pb0 = net.pb[0] if pb_init is None else np.asarray(pb_init, float)
     reg = nn.OnlinePBRegressor(net, window=window, passes=passes, lr=lr, mask=VISION,
                                optimizer="adam", pb_init=pb0)  # fmt: skip
-    hooks = [] if perturb_at is None else [toward_centre(perturb_at, nudge)]
+    hooks = [] if perturb_at is None else [toward_centre(perturb_at, nudge, kind=kind)]
     ep = L.run(L.humanoid_agent(reg, sense="ball"), ball_world(1), n_steps, hooks=hooks)
     return ep, switch_verdict(ep, net.pb, perturb_at)
 
