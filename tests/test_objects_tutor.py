@@ -299,3 +299,28 @@ def test_take_over_reads_the_phase_from_the_world():
             target,
             kw,
         )
+
+
+def test_drive_ramp_drives_while_turning_in_proportion_to_the_heading_error():
+    """With ``drive_ramp`` a push or a hit already drives during its turn, at a speed that rises
+    as the heading error falls (0 beyond the ramp, the full speed at ``aim_tol``); a point never
+    drives; every act is still done."""
+    base = T.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15)
+    ramp = T.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15, drive_ramp=np.deg2rad(15))
+    assert T.TutorParams.varied(np.random.default_rng(0), base=ramp).drive_ramp == ramp.drive_ramp
+    pose = np.array([0.0, 0.0, np.deg2rad(40.0)])  # start 40° off the centre object
+    for behaviour in BEHAVIOURS:
+        old = run_objects(T.ObjectsTutor(behaviour, "centre", params=base), STEPS, SCENE, pose)
+        new = run_objects(T.ObjectsTutor(behaviour, "centre", params=ramp), STEPS, SCENE, pose)
+        assert T.succeeded(new["events"], behaviour, "centre"), (behaviour, new["events"])
+        v_old = old["commands"][:, :2].mean(axis=1)
+        new_v = new["commands"][:, :2].mean(axis=1)
+        if behaviour == "point":
+            np.testing.assert_array_equal(new["commands"], old["commands"])
+            continue
+        assert v_old[0] == 0.0 and new_v[0] == 0.0  # 40° off: beyond the ramp, turn on the spot
+        onset_old = int(np.argmax(v_old > 0))
+        onset_new = int(np.argmax(new_v > 0))
+        assert onset_new < onset_old  # it starts driving before the turn has ended ...
+        rise = new_v[onset_new:onset_old]
+        assert np.all(np.diff(rise) >= -1e-12) and rise[0] < 0.5 * rise[-1]  # ... gently

@@ -94,6 +94,13 @@ class TutorParams:
         Arm angle [rad] from which the swing starts (π/2: to the left).
     max_turn : float
         Limit of the turn rate [rad/s].
+    drive_ramp : float
+        Heading error [rad] below which a push or a hit already drives while it turns: the
+        forward speed rises linearly from 0 at ``drive_ramp`` to the behaviour's full speed at
+        ``aim_tol``, where the turn ends. 0 (the default, the fixed tutor): turn on the spot,
+        then drive at full speed — a step in the speed at a heading error of ``aim_tol``, too
+        small for a camera to see, so a learner cannot tell from its perception when the step
+        comes. With a ramp the speed is a function of the heading error it sees.
     """
 
     turn_gain: float = 6.0
@@ -104,6 +111,7 @@ class TutorParams:
     hit_margin: float = 0.03
     hit_raise: float = np.pi / 2
     max_turn: float = 3.0
+    drive_ramp: float = 0.0
 
     @classmethod
     def varied(
@@ -123,6 +131,7 @@ class TutorParams:
             aim_tol=d.aim_tol,
             arm_gain=d.arm_gain,
             max_turn=d.max_turn,
+            drive_ramp=d.drive_ramp,
             turn_gain=d.turn_gain * (1.0 + 0.05 * z[0]),
             push_distance=d.push_distance + 0.02 * z[1],
             push_speed=d.push_speed + 0.01 * z[2],
@@ -249,6 +258,11 @@ class ObjectsTutor:
             )
         )
 
+    @staticmethod
+    def _hit_speed(dist, stop):
+        # a hit's approach: slows down near its stopping distance (0 once there)
+        return 0.0 if dist <= stop else float(np.clip(2.0 * (dist - stop), 0.02, 0.15))
+
     def _drive(self, v, omega):
         # (v_l, v_r) for forward speed v and turn rate omega, scaled into the wheel limits
         spec = self.scene.robot
@@ -268,8 +282,14 @@ class ObjectsTutor:
         ph = self.phase
         self.t_phase += 1
         omega = float(np.clip(prm.turn_gain * err, -prm.max_turn, prm.max_turn))
+        stop = sc.arm_length - prm.hit_margin
         if ph == "turn":
-            cmd = (*drive(0.0, omega), arm_to(world, np.pi))
+            v = 0.0
+            if prm.drive_ramp > prm.aim_tol and self.behaviour != "point":
+                ramp = (prm.drive_ramp - abs(err)) / (prm.drive_ramp - prm.aim_tol)
+                full = prm.push_speed if self.behaviour == "push" else self._hit_speed(dist, stop)
+                v = full * float(np.clip(ramp, 0.0, 1.0))
+            cmd = (*drive(v, omega), arm_to(world, np.pi))
             if abs(err) < prm.aim_tol:
                 self.phase, self.t_phase = ("aim" if self.behaviour == "point" else "go"), 0
             return cmd
@@ -289,13 +309,11 @@ class ObjectsTutor:
                 return (*drive(prm.push_speed, omega), arm_to(world, np.pi))
             return (0.0, 0.0, arm_to(world, np.pi))
         # hit
-        stop = sc.arm_length - prm.hit_margin
         if ph == "go":
             if dist <= stop:
                 self.phase, self.t_phase = "raise", 0
                 return (0.0, 0.0, arm_to(world, np.pi))
-            v = float(np.clip(2.0 * (dist - stop), 0.02, 0.15))
-            return (*drive(v, omega), arm_to(world, np.pi))
+            return (*drive(self._hit_speed(dist, stop), omega), arm_to(world, np.pi))
         if ph == "reraise":  # only after take_over: the arm below the raised angle
             if world.arm_angle > prm.hit_raise - 0.05:
                 self.phase = "swing"
