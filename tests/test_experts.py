@@ -111,6 +111,24 @@ def test_higher_gradient_equals_finite_differences():
     assert np.all(hb.weights[..., :3] == 1) and np.all(hb.weights[..., 3:] == 0)
 
 
+def test_higher_batch_lead_shifts_the_target_ahead():
+    h = hierarchy()
+    s = data(B=3, T=8, n=10)
+    now, ahead = h.higher_batch(s, [0, 1, 2]), h.higher_batch(s, [0, 1, 2], lead=2)
+    code = now.targets[..., :3]
+    # step t learns the (coded) windowed error of step t + 2; the last two repeat the last one
+    np.testing.assert_array_equal(ahead.targets[:, :-2, :3], code[:, 2:])
+    np.testing.assert_array_equal(ahead.targets[:, -2:, :3], code[:, -1:].repeat(2, axis=1))
+    assert not np.allclose(ahead.targets, now.targets)
+    # the fed-back input is the previous step's (led) target; vision and task are unchanged
+    np.testing.assert_array_equal(ahead.inputs[:, 1:, :3], ahead.targets[:, :-1, :3])
+    np.testing.assert_array_equal(ahead.inputs[..., 3:], now.inputs[..., 3:])
+    too_far = h.higher_batch(s, [0, 1, 2], lead=50)  # beyond the end: the last step's error
+    np.testing.assert_array_equal(too_far.targets[..., :3], code[:, -1:].repeat(8, axis=1))
+    with pytest.raises(ValueError, match="lead"):
+        h.higher_batch(s, [0, 1, 2], lead=-1)
+
+
 # ----------------------------------------------------------------------------- one batched engine
 def test_each_expert_is_a_ctrnn_and_ignores_the_others():
     m = experts(E=3, H=4)

@@ -97,6 +97,18 @@ def test_analysis_helpers_can_fail():
     assert E.active_experts(np.eye(4)[np.zeros_like(labels)]) == 1
 
 
+def test_gate_overhang_counts_the_steps_a_gate_stays_into_a_segment():
+    labels = np.repeat(np.arange(4), 10)  # segments start at 0, 10, 20, 30
+    on_time = np.eye(4)[labels][None]
+    assert E.gate_overhang(on_time, labels, 2).tolist() == [0]
+    late = np.eye(4)[np.r_[labels[:20], np.full(6, 1), labels[26:]]][None]  # gate 1 until step 25
+    assert E.gate_overhang(np.concatenate([on_time, late]), labels, 2).tolist() == [0, 6]
+    never = np.eye(4)[np.minimum(labels, 1)][None]  # gate 1 from step 10 to the end
+    assert E.gate_overhang(never, labels, 2).tolist() == [20]
+    with pytest.raises(ValueError, match="segment"):
+        E.gate_overhang(on_time, labels, 7)
+
+
 def test_claims_do_not_hold_when_an_ingredient_is_broken(result):
     """Rebuild the claims from metrics with one ingredient broken: that claim fails."""
     from seqbook.experiments import Result

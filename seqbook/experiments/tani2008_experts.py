@@ -36,8 +36,59 @@ home. Metrics (names of the book's issue #15; per-task values are lists in task 
 * ``sigma_sweep``: gate entropy and mean success for three values of σ² (our addition);
 * ``replayed_gates_success``, ``imagined_success``: diagnostics level by level
   (:func:`level_diagnostics`): the experts alone under the gates they chose on session 3's
-  data, and the hierarchy's motor imagery played in the world.
+  data, and the hierarchy's motor imagery played in the world;
+* ``release_gate_overhang``: how many steps the gate of task 2's last put-down stays dominant
+  into the tutor's release (:func:`gate_overhang`), in the posterior gates on session 3's data
+  and in the robot's own runs (``{}`` at quick, whose runs end before the release).
 
+**Why task 2 counted a fourth lift** (measured 2026-12-18, session 12; the book network of seed 0
+with :data:`TUTOR_TIMING` 0 and the trailing target, task 2 at the training positions without
+jitter). The tutor's task 2 is approach (steps 0-15), grasp (16-23), three lifts and put-downs
+(24-83, 10 steps each), release (84-91) and home. In the posterior gates of the final experts on
+session 3's data one expert (13) is dominant through all three cycles (from step 22-26 to
+88-89): a single expert makes the whole oscillation, and "three done" is nothing but the
+switch to the release gate (10), which the higher level times from its slow state. The higher
+level does that faithfully: run as in its training (its own code fed back, the data's vision)
+its dominant gate agrees with the posterior one on 94.5 % of task 2's steps (code MSE 0.0006),
+and in the world, closed loop, it switches at the same steps within one (89-91). So the count
+is neither lost in the world nor wrong in the higher level. What is wrong is the target it
+learned: the lower level's window trails (the mean of the last :data:`WINDOW` = 10 errors), so
+the posterior release gate opens 5-6 steps after the tutor's release has begun (the robot's:
+6-7 steps, :func:`gate_overhang`) and the lift expert was trained with its gate open both
+where the hands rise again (after the first two put-downs) and where they stay down (the
+release's first steps). In the world it starts a fourth rise (the box 18-35 mm up at step 90)
+before the release gate opens, and the hands part with the box in the air: dropped in 6 of 6
+runs. Replaying the robot's own top-down gates with the part from step 84 on advanced by 0, 2,
+4, 6, 8 steps (:class:`GateReplay`) gives task 2 in 0, 4, 5, 5, 5 of 6 runs (position 0 counts
+one cycle in all). Seed 1's network has the same structure (the lift gate from step 27 to
+85-88; open-loop agreement 0.781).
+
+Two changes where the paper leaves the choice open, judged by the robot's success on the
+training positions:
+
+* *A shorter window* (:data:`WINDOW` 5; book run, seed 0, not adopted): the posterior release
+  gate is then only 0-3 steps late, but the higher level skips that short gate and the robot's
+  lift gate overhangs 7-8 steps; the lifts get worse too (0 cycles in all 6 runs). Task success
+  [0.67, 0, 0.17] (window 10: [0.83, 0, 0.5]), test [1, 0, 0], batch [1, 0, 0.5], purity 0.713,
+  pantomime / frozen 1 / 1, 3 of the 9 claims; 324 CPU s.
+* *The higher level's target centred* (:data:`HIGHER_LEAD` = ``WINDOW // 2``, adopted): its
+  target at step t is the windowed error of step t + 5, i.e. the experts' error averaged over a
+  window centred on t. Probe first (only the higher level retrained, fresh, 1600 epochs, on the
+  same network's session-3 data): leads 0 / 3 / 5 / 7 give task 2 0 / 0.17 / 0.5 / 0.5, tasks 1
+  and 3 0.83 and 0.5 throughout, the robot's overhang 5-7 / 4 / 1-2 steps. The whole book run
+  (seed 0; before / after): task success **[0.83, 0, 0.5] / [0.92, 0.5, 0.5]**, test positions
+  [1, 0, 0.5] / [1, 0.67, 1], batch (which gets the same lead) [0.58, 0.67, 0.17] / [0.5, 1,
+  0.5], the release gate's overhang in the robot 1-3 steps (posterior unchanged, 5-6), 7 / 7
+  experts, purity 0.699 / 0.697, pantomime / frozen-vision cycles 4 / 2 and 3 / 1,
+  ``replayed_gates_success`` [1, 0.5, 0.17] / [1, 0.33, 0.5], ``imagined_success`` [0.33, 0,
+  0] / [0.83, 1, 0.5]; the lower level's loss after session 3 6.05e-4 / 5.94e-4, the higher
+  level's 7.2e-4 / 8.4e-4 (a different target); 3 / 4 of the 9 claims (the pantomime and the
+  frozen-vision freeze gained, development beats batch lost: batch now does task 2 in 12 of 12
+  runs); 337 / 331 CPU s. Task 2 now fails only at positions 3-5 (training positions, no
+  jitter): there the robot lifts the box higher than the tutor (73-89 mm against 57) and the
+  third put-down has not reached the table when the release gate opens (8 mm at step 85), so
+  the hands let go above the 10 mm of a drop: a matter of the experts' amplitude, not of the
+  count.
 **Diagnosis** (for the chapter; not part of the claims): :func:`grasp_window_miss` measures
 from the world's record how far the worse hand stayed from the world's grasp window, and
 :func:`one_step_hand_errors` compares the lower level's one-step prediction of the hands with
@@ -48,7 +99,8 @@ and the experts' one-step prediction of the hands was no better than staying put
 chapter's §12 shows the numbers of its run).
 
 **The tutor keeps one rhythm** (adopted 2026-12-18, later: :data:`TUTOR_TIMING` = 0; before, the
-tutor library's 0.1). Where the closed-loop error came from, measured on the session-1 network
+tutor library's 0.1; the numbers of this section and of those below were measured with the
+higher level's trailing target, before :data:`HIGHER_LEAD`). Where the closed-loop error came from, measured on the session-1 network
 (book, seed 0, timing 0.1), worse hand against the tutor's, mean over task 1's grasp primitive:
 the one-step prediction (teacher forced) 13.9 mm, the closed-loop training run (the arms fed
 back, posterior gates) 13.1 mm, the best single expert of each step 12.7 mm, the experts under
@@ -209,7 +261,8 @@ open-loop tutor):
 
 Our choices (the paper is silent; all are module constants): the experts' size
 (:data:`N_HIDDEN`), σ² and the error window (:data:`SIGMA2`, :data:`WINDOW`), the higher
-level's size and its log code of the errors, Adam instead of the paper's momentum rule, the
+level's size, its log code of the errors and the window of its target centred on the step
+(:data:`HIGHER_LEAD`), Adam instead of the paper's momentum rule, the
 epochs per scale, the steps per run (:data:`T_STEPS`), the judging thresholds and the far
 position of the object in the pantomime (:data:`AWAY_XY`).
 
@@ -261,6 +314,15 @@ N_EXPERTS, N_HIDDEN, N_HIGHER = 16, 10, 24
 TAU_LOW, TAU_HIGH = 5.0, 20.0
 #: σ² of Eq. 8 and the window of the error average (ours; the paper hand-tuned σ²)
 SIGMA2, WINDOW = 1e-4, 10
+#: how many steps ahead of the step the higher level's target lies
+#: (:meth:`~seqbook.nn.experts.ExpertHierarchy.higher_batch`'s ``lead``): its target at step t is
+#: the experts' error averaged over a window centred on t (the paper's "time average of the MSE
+#: with a fixed time step window" does not say how the window is placed). Our choice,
+#: ``WINDOW // 2`` (adopted 2026-12-18, session 12; before 0, the trailing window): the trailing
+#: window's gates switch about half a window late, and the higher level learned that lag. In
+#: task 2 the lift gate stayed open 5-6 steps into the tutor's 8-step release, and the robot
+#: lifted a fourth time and let go in the air; see the module notes
+HIGHER_LEAD = WINDOW // 2
 #: σ² values of the sweep (ours)
 SIGMA_SWEEP = (2.5e-5, 1e-4, 4e-4)
 #: share of the network in the blended command of sessions 2-3 (the paper's 50 % gain)
@@ -332,6 +394,7 @@ METRICS: tuple[str, ...] = (
     "blended_success",
     "replayed_gates_success",
     "imagined_success",
+    "release_gate_overhang",
     "train_error",
     "gate_entropy",
     "n_epochs_low",
@@ -408,7 +471,7 @@ def train_levels(
             desc=f"{desc} experts",
             loss_kwargs={"mix": TRAIN_MIX, "feedback_grad": "paper"},
         )
-        hb = model.higher_batch(sense, task)
+        hb = model.higher_batch(sense, task, lead=HIGHER_LEAD)
         h_high = fit(
             model.higher,
             hb,
@@ -696,6 +759,44 @@ def grasp_window_miss(q, obj_pos) -> np.ndarray:
     out = np.maximum(out, np.maximum(np.abs(rel[..., 0]) - he[0] - tol, 0.0))
     out = np.maximum(out, np.maximum(np.abs(rel[..., 2]) - he[2] - tol, 0.0))
     return out.max(axis=-1).min(axis=-1)
+
+
+def gate_overhang(gates: np.ndarray, labels: np.ndarray, segment: int) -> np.ndarray:
+    """Steps the dominant gate of the step before a tutor's segment stays dominant into it.
+
+    For each run: the segment ``segment`` (an index into the task's chain of primitives, the
+    tutor's ``labels``) starts at step ``t0``; the gate dominant at ``t0 - 1`` keeps being the
+    dominant one for this many steps from ``t0`` on (0: the gates switch exactly at the
+    tutor's boundary). The robot's own runs have no labels; with one tutor rhythm
+    (:data:`TUTOR_TIMING` 0) a teaching run's labels are their clock.
+
+    Parameters
+    ----------
+    gates : ndarray (B, T, E)
+    labels : ndarray (B, T) or (T,)
+        The tutor's segment index per step.
+    segment : int
+
+    Returns
+    -------
+    ndarray of int, shape (B,)
+    """
+    win = np.asarray(gates).argmax(-1)
+    lab = np.broadcast_to(np.asarray(labels), win.shape)
+    out = np.zeros(win.shape[0], int)
+    for b in range(win.shape[0]):
+        starts = np.flatnonzero(lab[b] == segment)
+        if starts.size == 0 or starts[0] == 0:
+            raise ValueError(f"run {b}: segment {segment} missing or at step 0")
+        t0 = starts[0]
+        same = win[b, t0:] == win[b, t0 - 1]
+        out[b] = int(np.argmin(same)) if not same.all() else same.size
+    return out
+
+
+#: the segment of task 2 (``lift_3x``) where the hands let go: approach, grasp, 3 × (lift,
+#: put_down), *release*, home (:data:`seqbook.tasks.primitives.TASKS`)
+RELEASE_SEGMENT_TASK2 = 8
 
 
 class GateReplay:
@@ -1024,6 +1125,15 @@ def run(
     post = model.lower.errors(d3["sense"])
     purity = primitive_purity(post["gates"], d3["labels"], d3["task"])
     levels = level_diagnostics(model, d3, T=T)
+    # how long the gate of the last put-down stays open into the tutor's release (task 2)
+    r2, f2 = d3["task"] == 1, final["task"] == 1
+    overhang = {}
+    if (d3["labels"][r2] == RELEASE_SEGMENT_TASK2).any(axis=1).all():  # not in quick's short runs
+        overhang = {
+            "posterior": gate_overhang(post["gates"][r2], d3["labels"][r2], RELEASE_SEGMENT_TASK2),
+            "robot": gate_overhang(gates_gen[f2], d3["labels"][r2][0], RELEASE_SEGMENT_TASK2),
+        }
+        overhang = {k: v.tolist() for k, v in overhang.items()}
 
     # the baseline: a fresh network, session-1 data only, the same total epochs
     base = _model(outs["batch"]["checkpoints"][0])
@@ -1056,6 +1166,7 @@ def run(
         teacher_success=float(teach_data[0]["success"].mean()),
         replayed_gates_success=levels["replayed_gates"],
         imagined_success=levels["imagined"],
+        release_gate_overhang=overhang,
         blended_success=blended_success,
         train_error=float((post["errors"] * post["gates"]).sum(-1).mean()),
         gate_entropy=gate_entropy(post["gates"]),

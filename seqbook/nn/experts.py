@@ -1005,17 +1005,32 @@ class ExpertHierarchy(Checkpointable):
             raise ValueError(f"task index must be integers in [0, {self.n_task}), got {index!r}")
         return np.eye(self.n_task)[idx]
 
-    def higher_batch(self, sense, task, *, windowed=None) -> Batch:
+    def higher_batch(self, sense, task, *, windowed=None, lead: int = 0) -> Batch:
         """The higher level's teaching data from sensations (B, T + 1, n_in) and tasks (B,).
 
         Targets: the coded windowed errors of the trained lower level (teacher forced), with
         loss weight 1 on the code outputs and 0 on the others; inputs: ``[code0 at t = 0, else
         the previous target; vision_t; task]`` — train it with ``mix=higher_mix()`` so that the
         previous code is its own prediction.
+
+        ``lead`` (steps, default 0): the target of step t is the windowed error of step
+        ``t + lead`` (the last step's beyond the end). The lower level's window trails (the
+        mean of the last ``window`` errors), so its gates switch about ``window / 2`` steps
+        after the experts' errors cross; with ``lead = window // 2`` the higher level learns
+        the errors averaged over a window *centred* on the step instead, and opens the next
+        gate where the primitive changes. (The lower level cannot be trained that way: in
+        closed-loop training its gates feed its own next input.)
         """
         s = check_finite_array("sense", sense, ndim=3, shape=(None, None, self.n_in))
+        lead = int(lead)
+        if lead < 0:
+            raise ValueError(f"lead must be >= 0, got {lead}")
         if windowed is None:
             windowed = self.lower.errors(s)["windowed"]
+        windowed = np.asarray(windowed, float)
+        if lead:
+            last = np.repeat(windowed[:, -1:], min(lead, windowed.shape[1]), axis=1)
+            windowed = np.concatenate([windowed[:, lead:], last], axis=1)[:, : windowed.shape[1]]
         code = encode_errors(windowed)  # (B, T, E)
         B, T, _ = code.shape
         tv = self.task_vectors(task) if np.ndim(task) <= 1 else np.asarray(task, float)
