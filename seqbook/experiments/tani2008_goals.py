@@ -55,7 +55,21 @@ extrapolation 0 % at 1-5 cm, silhouette 0.10 by goal / 0.01 by position, recogni
 at unseen positions; 600 search steps then, 2400 now), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
 basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
 
-Measured at ``book`` in the world with pushing (:data:`PUSH_BOX`; seed 0, 2026-12-18,
+Measured at ``book`` (8000 epochs, :data:`EPOCHS`; the world with pushing; seed 0, 2026-12-18,
+``reproduce tani2008_goals --scale book --json``, one process: 229 CPU s by ``/usr/bin/time``,
+13 min wall at load 7): MSE 0.00082, all goals at the centre (15 of 15), 67 % between the
+trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context 20 / 0 / 0 / 0 /
+0 %), hands following the box 0.61 mm per mm, silhouette 0.41 by goal / −0.11 by position,
+recognition 0.94 (0.89 at unseen positions), τ/2: goals 0 %, grip error 25.3 mm vs 6.6 mm (MSE
+0.0073: the plateau); 2τ: 10.6 mm, goals 76 %; basins 6 / 55 / 5 % (none 34 %), uncertainty
+exponent 0.77, a branch at step 35, capacity 73 / 47 / 21 %: **9 of 13 claims** (fail: between
+the positions, both extrapolation claims, τ/2 adapts better). The nominal network run with τ/2 /
+τ / 2τ: goals 19 / 60 / 0 %, grip error 5.2 / 6.7 / 14.2 mm, hands per mm of box 0.71 / 0.61 /
+0.73. Seeds 1 / 2 (the same protocol, 2026-12-18): 5 / 4 claims, centre 93 / 67 %, recognition
+0.89 / 0.78. The paragraphs below, up to the one on the world without pushing, were measured
+with 4000 epochs (the book's setting until then).
+
+Measured at ``book`` with 4000 epochs in the world with pushing (:data:`PUSH_BOX`; seed 0, 2026-12-18,
 ``reproduce tani2008_goals --scale book --json``, one process: 132 CPU s by ``/usr/bin/time``,
 7 min wall at load 4-6): MSE 0.00100 (> 3 × 0.0003: fails narrowly), 93 % at the centre (one of
 the five lifts is carried 25 mm sideways while it rises), 70 % between the trained positions,
@@ -78,7 +92,7 @@ ends with the same error and accuracy to six digits, so keeping the start of low
 nothing, while the best-fitting of the 27 learned contexts belongs to the right goal for 94 % of
 the sequences: for a quarter of them the best fit of the vision lies off the right goal's cluster.
 
-Why extrapolation still fails with pushing (seed 0; :func:`goal_by_position`, arrays
+Why extrapolation still failed with pushing at 4000 epochs (seed 0; :func:`goal_by_position`, arrays
 ``sweep_*``): the centre's lift context now grasps the box anywhere from 8 cm right to 8 cm left
 of the centre — the closing hands push it into the grasp — but what follows the grasp depends on
 where the box was: it lifts (and keeps it within 2 cm) only for the box at 0 … +1 cm, carries it
@@ -89,6 +103,34 @@ box's position, read through the head angles, moves the network across the borde
 goals' basins, since position and goal share the two learned context values (see
 :data:`LR_C0`). The extrapolation claim asks the centre's lift context to lift 5-9 cm from the
 centre, where it carries the box right.
+
+What the network does after the grasp, measured in the world (2026-12-18, later; seed 0, the
+4000-epoch network of the paragraphs above, the centre's lift context, the box moved along y):
+the context does **not** drift to another goal's attractor. With the box 3 or 5 cm off to either
+side, the 20 context units stay nearest those of the centre's lift run (distance 0.01-0.67 over
+the 60 steps, against 0.3-1.8 to the move-right and move-left runs at the centre), and so do the
+arm joints (0.01-0.2, against up to 0.56). The box goes sideways in the *lift itself*: from the
+grasp (steps 22-25) to the end it moves −1.6 mm per mm of its starting offset — 5 cm right of the
+centre, +99 mm to the left while rising 10 mm; 5 cm left, −56 mm while rising 47 mm — and the push
+before the grasp adds at most 18 mm. What the head sees during the carry plays no part: with the
+network reading its own prediction of the head angles once the world reports the box held (or
+from step 1 on), the goal judged at each of 17 box positions from −8 to +8 cm is the same for
+the three goals' contexts (the sideways travel within 4 mm), and the centre's goals stay at 93 %
+(80 % from step 1 on). The arm inputs are the network's own prediction anyway: the position
+controller reaches each target within the step, so reading the joints or its prediction gives
+the same runs to the millimetre. So the box enters the network only through the first sensation
+(``a_Bx(0) = x_0``), as in training (:data:`TRAIN_MIX`), and the network's answer to a context
+paired with a first head angle it was never trained with is a lift whose sideways course runs
+against the offset. Hence the options of weighting vision down during the carry: in the world it
+changes nothing (above); in the loss it is measured at :data:`EPOCHS` (not adopted); the box seen
+relative to the hands after the grasp would make the head angles after the grasp the same for the
+three goals, which is what recognition reads (:func:`recognise`), so we did not try it.
+The same on the adopted 8000-epoch network (seed 0): the carry after the grasp −1.7 mm per mm of
+offset (5 cm right: +86 mm, 5 cm left: −81 mm; the push before the grasp 7.5 / 13.9 mm there),
+the goals at the 17 positions unchanged with the head read from the network's own prediction
+once the box is held (the centre 100 % either way); its context with the box 5 cm left stays
+nearest the centre lift's until step 35 and ends as near the move-right run's (0.53 against
+0.54), the arms nearest the lift's throughout.
 
 Measured at ``book`` in the world without pushing (``PUSH_BOX = False``; seed 0, 2026-12-18,
 one process: 107 CPU s, 4 min wall at load 4-5): MSE 0.00094, all goals at the centre, 33 %
@@ -358,7 +400,37 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: paper's trade-off in the run-time reading; seeds 1 / 2: goals 55 / 47 % against 62 / 52 %, grip
 #: error 10.6 / 6.5 against 8.2 / 7.5 mm, hands per mm 0.80 / 0.51 against 0.63 / 0.53: not on
 #: every seed.)
-EPOCHS: dict[str, int] = {"quick": 100, "book": 4000, "paper": 50000}
+#:
+#: Adopted 2026-12-18 (later; the world with pushing): **book 8000 epochs**, by a rule written
+#: down after two of the three seeds of the new trials below (and before the third, and before
+#: the 8000-epoch networks of the trial above were evaluated by it from their caches): adopt a
+#: training setting if, over seeds 0 / 1 / 2, both the mean success at the *trained* positions (each position's own mean
+#: contexts, 3 goals × 3 positions × 5 trials) and the mean final training MSE are better; the
+#: claims are no part of the rule (the rule above counted them). Success at the trained positions
+#: and MSE, seeds 0 / 1 / 2:
+#:
+#: ============================== ================== ============================
+#: setting                        trained positions  MSE
+#: ============================== ================== ============================
+#: 4000 epochs, η 4, η_c0 200     0.84 / 0.67 / 0.67 0.00100 / 0.00117 / 0.00157
+#: 8000 epochs, η 4, η_c0 200     1.00 / 0.91 / 0.89 0.00082 / 0.00081 / 0.00084
+#: 8000 epochs, η 2, η_c0 100     1.00 / 0.71 / 0.91 0.00097 / 0.00102 / 0.00097
+#: 4000, head loss × 0.25 (carry) 0.87 / 0.67 / 0.69 (a weighted loss)
+#: ============================== ================== ============================
+#:
+#: (The last row: the loss of the head dims weighted 0.25 after the approach, our trial of
+#: "vision weighted down during the carry"; silhouette by goal 0.25 / 0.10 / 0.26, recognition
+#: 0.86 / 0.64 / 0.72. The η 2 row: recognition 0.89 / 0.89 / 0.69, silhouette 0.15 / 0.07 / 0.12;
+#: its search error after 1200 / 2400 / 4800 steps 0.000684 / 0.000676 / 0.000671, accuracy
+#: 0.89 / 0.86 / 0.83.) So 8000 at the rates of 4000: the centre 100 / 93 / 67 %, recognition
+#: 0.94 / 0.89 / 0.78, extrapolation 0 % at 1-5 cm on every seed, as above.
+#:
+#: ``quick`` trains 2500 epochs (our choice, 2026-12-18): with 100 every network stayed on the
+#: plateau where the goals are averaged (it lasts about 900 epochs: MSE 0.0087 at 100, 0.0076 at
+#: 1000) and every figure of the chapter was empty in effect; after 2000 only move-left was
+#: reached (centre 33 %, no lift basin); after 2500 (seed 0) the centre 67 %, basins 5 / 30 / 28 %
+#: (none 38 %), capacity 44 / 17 / 0 %: the run 68 CPU s, the chapter about 1.4 CPU-min
+EPOCHS: dict[str, int] = {"quick": 2500, "book": 8000, "paper": 50000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
 #: the world's contact rule for the box (our choice, a fidelity question): with True a hand that
@@ -1269,11 +1341,11 @@ def run(
 ) -> Result:
     """Experiment 1 of Tani, Nishimoto & Paine (2008) at ``scale``, every behaviour in the world.
 
-    Sizes (quick / book / paper): training 100 / 4000 / 50 000 epochs (the paper: 50 000) for
+    Sizes (quick / book / paper): training 2500 / 8000 / 50 000 epochs (the paper: 50 000) for
     the nominal network, the τ/2 and 2τ networks and the 5- and 7-goal networks; 2 / 5 / 5
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
-    (trained and unseen positions) with 30 / 1200 / 2400 search steps; basin grid 8 × 8 / 41 × 41
-    / 81 × 81; 8 / 48 / 96 contexts along the branch line.
+    (trained and unseen positions) with 30 / 1200 / 2400 search steps; basin grid 12 × 12 /
+    41 × 41 / 81 × 81; 16 / 48 / 96 contexts along the branch line.
 
     The five networks (:data:`NETWORKS`) are trained first, as one
     :func:`seqbook.parallel.sweep` (``jobs`` processes, or a Dask ``scheduler``; ``cache_dir``
@@ -1284,8 +1356,8 @@ def run(
     epochs = EPOCHS[scale]
     n_trials = config.by_scale(2, 5, 5, scale)
     n_rec, rec_iters = config.by_scale((1, 30), (2, REC_ITERATIONS), (3, 2 * REC_ITERATIONS), scale)
-    n_grid = config.by_scale(8, 41, 81, scale)
-    n_line = config.by_scale(8, 48, 96, scale)
+    n_grid = config.by_scale(12, 41, 81, scale)
+    n_line = config.by_scale(16, 48, 96, scale)
     res = Result()
     m, arr = res.metrics, res.arrays
     outs = dict(zip(NETWORKS, sweep(train_network, network_tasks(scale, seed), n_jobs=jobs,
