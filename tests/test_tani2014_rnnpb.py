@@ -536,3 +536,68 @@ def test_a_slowed_stroke_rolls_the_ball_only_on_a_low_friction_table():
     assert low[0] == tut_low and high[0] == tut_high
     assert low[1] >= tut_low - 1
     assert high[1] <= 2
+
+
+def test_window_loss_is_the_loss_the_next_regression_step_descends(monkeypatch):
+    # OnlinePBRegressor.window_loss (used by the perturbation diagnosis): at the current PB it
+    # equals the loss of the first pass of the next step(), while the window fills and once it
+    # is full (the window slides: the context of its new first observation)
+    net = nn.RNNPB(3, 6, 4, 2, n_seq=1, rng=np.random.default_rng(0))
+    x = np.random.default_rng(1).uniform(0.2, 0.8, size=(2, 9, 3))
+    mask = np.r_[1.0, 1.0, 0.0]
+    reg = nn.OnlinePBRegressor(net, window=4, passes=2, lr=0.1, mask=mask, optimizer="adam")
+    assert np.isnan(reg.window_loss(x[:, 0]))
+    seen = []
+    core = net._loss_core
+
+    def spy(*a, **k):
+        out = core(*a, **k)
+        seen.append(float(out[0]))
+        return out
+
+    for t in range(x.shape[1]):
+        predicted = reg.window_loss(x[:, t]) if t else None
+        other = reg.window_loss(x[:, t], pb=[0.9, 0.1]) if t else None
+        seen.clear()
+        monkeypatch.setattr(net, "_loss_core", spy)
+        reg.step(x[:, t])
+        monkeypatch.setattr(net, "_loss_core", core)
+        if t:
+            assert predicted == pytest.approx(seen[0], rel=1e-12, abs=0)
+            assert other != pytest.approx(predicted, rel=1e-6)
+    assert len(reg.obs) == reg.obs.maxlen  # the last steps had a full window
+    with pytest.raises(ValueError, match="pb"):
+        reg.window_loss(x[:, 0], pb=[1.0, 0.5])
+
+
+def test_perturbation_errors_hold_the_pb_and_perturb_the_world_at_the_stated_step(monkeypatch):
+    # the ball 4 cm off the centre line (an untrained network does not move it)
+    def off_centre(B, world=E.WORLD):
+        w = hum.HumanoidWorld(B, obj="ball", object_xy=[[0.16, 0.04]] * B, params=world)
+        return L.HumanoidEnv(w, sense="ball")
+
+    monkeypatch.setattr(E, "ball_world", off_centre)
+    net = nn.RNNPB(E.N_X, 8, 6, E.N_PB, n_seq=2, rng=np.random.default_rng(0))
+    net.params["rho"][:] = [[-1.0, 1.0], [1.0, -1.0]]
+    r = E.perturbation_errors(net, "centre_rest", 6, 12, window=4)
+    r0 = E.perturbation_errors(net, "centre_rest", None, 12, window=4)
+    assert r["errors"].shape == (12, 2) and np.isnan(r["errors"][0]).all()
+    assert np.isfinite(r["errors"][1:]).all() and (r["errors"][1:] > 0).all()
+    # the same run up to the perturbation; then the ball was placed on the centre line
+    np.testing.assert_array_equal(r["ball"][:6], r0["ball"][:6])
+    np.testing.assert_array_equal(r["errors"][:6], r0["errors"][:6])
+    assert abs(r["ball"][6, 1]) < 1e-9 and r0["ball"][6, 1] > 0.03
+    # the observation of step 6 is sensed after the perturbation: its window already differs
+    assert (r["errors"][6:] != r0["errors"][6:]).all()
+    with pytest.raises(ValueError, match="kind"):
+        E.perturbation_errors(net, "kick", 6, 12)
+
+
+def test_play2_explains_counts_the_steps_where_play_2_has_the_lower_error():
+    e = np.ones((20, 2))
+    e[:, 1] = 2.0
+    e[[12, 13, 17], 1] = 0.5  # play 2 lower at three steps
+    assert E.play2_explains(e, 2, lo=10, hi=20) == pytest.approx(3 / 8)  # steps 12..19
+    assert E.play2_explains(e, 0, lo=10, hi=20) == pytest.approx(3 / 10)
+    with pytest.raises(ValueError, match="no steps"):
+        E.play2_explains(e, 30)

@@ -366,21 +366,35 @@ candidates, each at every step 40-80, the robot acting on a PB held at ξ1, the 
 error evaluated under ξ1 and ξ2 (the regression's own criterion: it can only go to ξ2 if ξ2
 explains the window better); share of the 30 steps +10..+39 after the perturbation with ξ2's
 error lower: the ball moved 3 cm with its velocity kept (``"shift"``) at most 0.5 (at 55-56 and
-69-76), 0 at 60; moved and stopped (``"shift_stop"``) 0 at 60, 0.93 at 65, 0.47-0.57 at 53-56,
-0.53-0.67 at 79-80, 0 at most other steps; placed on the centre line at rest (``"centre_rest"``,
-play 2's start) 1.0 at 40 (ξ2 lower from step +2 on; mean error over +0..+29 1273e-6 under ξ1,
-576e-6 under ξ2), 0.93 at 67, 0.53-0.67 at 79-80, 0.43 at 41, 0-0.03 at 42-56 and 70-78. In no case is
-ξ2 lower in the first step after the perturbation: the window still holds the rolls before it;
-ξ2 wins 2-25 steps later, and only where the ball comes to lie still where the ξ1 robot does not
+76; 0.2-0.43 at 69-75), 0 at 60; moved and stopped (``"shift_stop"``) 0 at 60, 0.93 at 65,
+0.5-0.6 at 53-56, 0.6-0.63 at 79-80, 0-0.23 at the other steps; placed on the centre line at
+rest (``"centre_rest"``, play 2's start) 1.0 at 40 and at 67 (ξ2 lower from step +8 and +10 on;
+mean error over +0..+29 1340e-6 under ξ1 against 607e-6 under ξ2 at 40, 1318 / 763 at 67),
+0.6-0.63 at 58 and 79-80, 0.27 at 41, 0.13 at 42, 0-0.03 at 43-56 and 70-78. In no case is ξ2
+lower in the first 8 steps after the perturbation: the window still holds the rolls before it;
+ξ2 wins 8-34 steps later, and only where the ball comes to lie still where the ξ1 robot does not
 reach it again (0-1 crossings in the 40 steps after each with a share of 0.5 or more, 2-3 after
-each with none). At
-step 40 the ball is arriving at the left hand (y = -6.5 cm, 12.9 cm/s). Adopted by that
-diagnostic (the largest share): ``PERTURBATION`` = ``"centre_rest"`` at ``PERTURB_AT`` = 40.
-It is a knife-edge (at 41 0.43, at 42 0.03), which says how little of our world play 2's PB
-explains. With the regressor as it stands (Adam at 0.05) the perturbed run does not switch: the
-robot grasps at steps 51 and 88, but the PB, which had drifted before (nearer ξ2 in 20 % of steps
-0-39, at (0.24, 0.46) at step 39), ends at (0.0, 0.0), nearer ξ1; the control is the run of
-before (grasps at 72 and 73).
+each with none). At step 40 the ball is arriving at the left hand (y = -6.5 cm, 12.9 cm/s).
+Adopted by that diagnostic (the largest share, then the larger margin over +0..+29):
+``PERTURBATION`` = ``"centre_rest"`` at ``PERTURB_AT`` = 40. It is a knife-edge (0.27 at 41,
+0.13 at 42), which says how little of our world play 2's PB explains. (A first pass of this
+scan, and the session-11 diagnosis above, evaluated the full window from the context of the
+observation one step older than its first, the bug fixed in the regressor; corrected, the
+shares moved by up to 0.25 and the choice did not change.) With the regressor as it stands (Adam
+at 0.05) the perturbed run does not switch, on two counts: the PB had drifted before the
+perturbation (nearer ξ2 in 20 % of steps 0-39, at (0.24, 0.46) at step 39, so already nearer ξ2
+at step 40), and though the robot grasps at steps 51 and 88 (crossings at 66 and 89) the PB ends
+at (0.0, 0.0), nearer ξ1; the control is the run of before (crossings at 63, 72, 74, ...,
+grasps at 72 and 73, the PB ending at (1.0, 0.27)).
+
+``book`` since session 12 (2026-12-18; seed 0; ``"centre_rest"`` at 40; from the command line
+``reproduce tani2014_rnnpb --scale book``: 334 CPU s by ``/usr/bin/time``, 18.3 min of wall
+time at a load average of about 7): 2 of 6 claims, every metric as in session 11 but the
+switching runs': RMSE 0.0064, closed-loop arm RMSE 0.0071 and 0.0081, PB separation 7.99,
+recognition 6 of 6, play 1 not regenerated (9 crossings), play 2 regenerated,
+``primed_extra_rolls`` [12, 11, 9, 7], ``seen_ball_generation`` rolls [9, 11], grasps [6, 6],
+``watched_roll_nearer_1`` 1.00; no switch (above), no control, ``window_sweep`` [None, None,
+None].
 
 Why the unperturbed run does not keep rolling (session 12): the robot's closed loop with the
 drifting PB, not its rolls. The same Adam-0.05 regressor as an *observer* of the robot playing
@@ -564,14 +578,15 @@ REC_STARTS = ("neutral", "learned")
 #: by what the regression descends, not by the switch: on the book network, the robot acting on
 #: a PB held at ξ1, the window's vision error under ξ2 must fall below that under ξ1 after the
 #: perturbation. Share of steps +10..+39 after it with ξ2 lower (perturbations at steps 40-80):
-#: ``"centre_rest"`` at 40: 1.0 (from step +2 on; +0..29 mean 1273 vs 576e-6), at 67: 0.93, at
-#: 79-80: 0.53-0.67, at 41: 0.43, at 42-56 and 70-78: 0-0.03; ``"shift_stop"`` (3 cm and the
-#: ball stopped, what the hook did until session 12 without saying so: ``displace_ball`` zeroes
-#: the velocity) at 60: 0 (the old setting), at 65: 0.93, at 53-56: 0.47-0.57, at 79-80: 0.53-0.67, at
-#: most other steps 0; ``"shift"`` (3 cm, velocity kept) at most 0.5 (55-56, 69-76), at 60: 0.
-#: In every case ξ2 wins only 2-25 steps after the perturbation, once the ball lies still where
-#: the ξ1 robot does not reach it again (0-1 crossings in the 40 steps after each with a share
-#: of 0.5 or more, 2-3 after each with none); the module docstring has the rest.
+#: ``"centre_rest"`` at 40 and at 67: 1.0 (first lower at +8 and +10; mean error over +0..+29
+#: 1340 vs 607e-6 and 1318 vs 763e-6, so 40), at 79-80: 0.6-0.63, at 58: 0.6, at 41: 0.27, at
+#: 42: 0.13, at 43-56 and 70-78: 0-0.03; ``"shift_stop"`` (3 cm and the ball stopped, what the
+#: hook did until session 12 without saying so: ``displace_ball`` zeroes the velocity) at 60: 0
+#: (the old setting), at 65: 0.93, at 53-56: 0.5-0.6, at 79-80: 0.6-0.63, at most other steps
+#: 0-0.23; ``"shift"`` (3 cm, velocity kept) at most 0.5 (55-56, 76), at 60: 0. ξ2 wins only
+#: 8-34 steps after a perturbation, once the ball lies still where the ξ1 robot does not reach
+#: it again (0-1 crossings in the 40 steps after each with a share of 0.5 or more, 2-3 after
+#: each with none); the module docstring has the rest.
 PERTURBATION = "centre_rest"
 PERTURBATIONS = ("centre_rest", "shift_stop", "shift")
 PERTURB_AT = 40  # step of the perturbation in the switching run (session 11 and before: 60)
@@ -1137,6 +1152,52 @@ def toward_centre(at_step: int, nudge: float = NUDGE, *, kind: str = PERTURBATIO
         world.displace_ball(off, velocity=v)
 
     return L.perturb(at_step, fn, name=f"ball toward centre ({kind})")
+
+
+def perturbation_errors(net, kind: str, perturb_at, n_steps: int, *, window: int = 30,
+                        world: hum.WorldParams = WORLD) -> dict:  # fmt: skip
+    """The diagnosis that chose ``PERTURBATION``: what the regression would see after a perturbation.
+
+    The robot plays from play 1's learned PB held fixed (an online regressor that cannot move:
+    one plain-gradient pass a step at ε = 1e-12), in the ball world, perturbed at ``perturb_at`` by
+    :func:`toward_centre` of ``kind`` (``None``: not perturbed). At every step the window's
+    vision error (:meth:`~seqbook.nn.OnlinePBRegressor.window_loss`, the loss the regression
+    descends) is evaluated under each learned PB. Returns a dict with ``errors`` (n_steps,
+    n_plays; ``nan`` at step 0), ``cross`` and ``grasp`` (n_steps,) bool and ``ball``
+    (n_steps, 3) [m]. The regression can only move to play 2's PB where its error is the lower.
+    """
+    if kind not in PERTURBATIONS:
+        raise ValueError(f"kind must be one of {PERTURBATIONS}, got {kind!r}")
+    reg = nn.OnlinePBRegressor(net, window=window, passes=1, lr=1e-12, mask=VISION,
+                               optimizer="sgd", pb_init=net.pb[0])  # fmt: skip
+    env = ball_world(1, world)
+    hook = None if perturb_at is None else toward_centre(int(perturb_at), kind=kind)
+    if hook is not None:
+        hook.start(env, None)
+    n_steps = int(n_steps)
+    errors = np.full((n_steps, net.pb.shape[0]), np.nan)
+    cross, grasp = np.zeros(n_steps, bool), np.zeros(n_steps, bool)
+    ball = np.zeros((n_steps, 3))
+    for t in range(n_steps):
+        if hook is not None:
+            hook.before_step(t, env, None)
+        x = env.sense()
+        errors[t] = [reg.window_loss(x, pb=p) for p in net.pb]
+        _, y = reg.step(x)
+        ev = env.step(L.arm_targets(y[:, 3:]))
+        cross[t], grasp[t] = bool(np.asarray(ev["cross"])[0]), bool(np.asarray(ev["grasp"])[0])
+        ball[t] = env.world.obj_pos[0]
+    return {"errors": errors, "cross": cross, "grasp": grasp, "ball": ball}
+
+
+def play2_explains(errors: np.ndarray, perturb_at: int, lo: int = 10, hi: int = 40) -> float:
+    """Share of the steps ``perturb_at + lo`` .. ``perturb_at + hi - 1`` at which the window's
+    vision error under play 2's PB is below that under play 1's (``errors`` of
+    :func:`perturbation_errors`): the criterion ``PERTURBATION`` was chosen by."""
+    e = np.asarray(errors)[int(perturb_at) + lo : int(perturb_at) + hi]
+    if e.shape[0] == 0:
+        raise ValueError("no steps in the range: run perturbation_errors for longer")
+    return float(np.mean(e[:, 1] < e[:, 0]))
 
 
 def switching_run(net, n_steps: int, *, window=30, passes=50, lr=0.1, perturb_at=PERTURB_AT,

@@ -436,6 +436,47 @@ class OnlinePBRegressor:
         y_next, self.state = m.step(x, state, mix=mix)
         return pb, y_next
 
+    def window_loss(self, x: np.ndarray, pb=None) -> float:
+        """The loss the next :meth:`step` with observation ``x`` would descend, at PB ``pb``.
+
+        The (masked) mean squared prediction error over the window that ``x`` (B, n_x) completes,
+        run from the context recorded at the window's first observation, with the PB held at
+        ``pb`` ((n_pb,) or (B, n_pb); default the current PB). Nothing is changed or recorded:
+        comparing two PBs here says which one the regression would move toward. ``nan`` before
+        the first observation (there is no window yet).
+        """
+        m = self.model
+        x = check_finite_array("x", x, ndim=2, shape=(None, m.n_x), dtype=m.dtype)
+        if self.rho is None:
+            return float("nan")
+        B = self.rho.shape[0]
+        if x.shape[0] != B:
+            raise ValueError(f"x must have {B} rows (streams), got {x.shape[0]}")
+        p = expit(self.rho) if pb is None else check_finite_array("pb", pb, dtype=m.dtype)
+        if p.shape[-1] != m.n_pb or p.ndim > 2:
+            raise ValueError(f"pb must have shape ({m.n_pb},) or ({B}, {m.n_pb}), got {p.shape}")
+        if np.any(p <= 0) or np.any(p >= 1):
+            raise ValueError("pb must lie in (0, 1)")
+        p = np.broadcast_to(p, (B, m.n_pb)).astype(m.dtype)
+        full = len(self.obs) == self.obs.maxlen
+        obs = list(self.obs)[1:] if full else list(self.obs)  # as step() will slide it
+        c0 = self.ctx[1] if full else self.ctx[0]  # the context of the window's first observation
+        seq = np.stack(obs + [x], axis=1)
+        X, Tg = m._tb(seq[:, :-1]), m._tb(seq[:, 1:])
+        loss, _, _, _ = m._loss_core(
+            X,
+            Tg,
+            step_w=np.ones(X.shape[:2], m.dtype),
+            dim_w=self._dim_weight(),
+            context0=c0,
+            pb=p,
+            beta=m._prep_mix(self._mix(), "exact"),
+            feedback_grad="exact",
+            need_weights=False,
+            native=True,
+        )
+        return float(loss)
+
     def _dim_weight(self):
         if self.mask is None:
             return None
