@@ -513,6 +513,30 @@ def test_browser_display_maths_of_chapter_03(built, server, chromium):
     assert index.errors() == []
 
 
+#: per row of the first markdown table (chapter 03's notation): the widths of its two cells and
+#: the row's height in ems
+_NOTATION_ROWS = """JSON.stringify(Array.from(document.querySelector('.jp-RenderedMarkdown table')
+  .querySelectorAll('tbody tr')).map(tr => { const td = tr.querySelectorAll('td');
+  const fs = parseFloat(getComputedStyle(tr).fontSize);
+  return [td[0].getBoundingClientRect().width, td[1].getBoundingClientRect().width,
+          tr.getBoundingClientRect().height / fs]; }))"""
+
+
+@needs_chromium
+def test_browser_notation_table_gives_the_words_the_room(built, server, chromium):
+    """A symbol column of short formulas stays narrow and the meanings get the width. With
+    MathJax's automatic line breaks each formula was broken to a container width not known yet
+    in a table cell: the symbol column took most of the page and every meaning was squeezed into
+    a column a word wide, 5-13 lines tall (seen in chapter 08's built page)."""
+    report, _ = built
+    name = next(c["html"] for c in report.chapters if c["stem"].startswith("03"))
+    page = _open_chapter(chromium, f"{server}/{name}")
+    rows = json.loads(page.evaluate(_NOTATION_ROWS))
+    assert len(rows) >= 5, rows
+    assert all(w_meaning > w_symbol for w_symbol, w_meaning, _ in rows), rows
+    assert max(h for *_, h in rows) < 4.0, rows  # no meaning wrapped over many lines
+
+
 @needs_chromium
 def test_browser_blank_canvas_is_detected(chromium):
     """The check of the 3-D scene can fail: a flat page and a background without a robot fail it."""

@@ -127,7 +127,11 @@ MathJax.Hub.Config({
   'HTML-CSS': {availableFonts: [], webFont: 'STIX-Web', imageFont: null, preferredFont: null,
                styles: {'@font-face': {'font-family': 'MathJax_Blank',
                                        src: "local('MathJax_Blank_none')"}},
-               linebreaks: {automatic: true}},
+               // no automatic line breaks: MathJax would break each formula to the width of
+               // its container, which in a table cell is not known yet, and every notation
+               // table came out with its symbol column wide and its text squeezed into a
+               // column a word wide; a long displayed equation scrolls instead (the style below)
+               linebreaks: {automatic: false}},
   TeX: {extensions: ['AMSmath.js', 'AMSsymbols.js']}
 });
 MathJax.Hub.Queue(function () { document.documentElement.setAttribute('data-mathjax', 'done'); });
@@ -138,6 +142,7 @@ MathJax.Hub.Queue(function () { document.documentElement.setAttribute('data-math
    fraktur, double-struck) that this MathJax copy does not ship (it renders with STIX-Web);
    a screen reader needs no font, and no failed font load is left in the console. */
 .MJX_Assistive_MathML, .MJX_Assistive_MathML * { font-family: serif !important; }
+.MathJax_Display { overflow-x: auto; overflow-y: hidden; }
 </style>
 """
 
