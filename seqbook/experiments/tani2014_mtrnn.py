@@ -291,7 +291,15 @@ HIGHER_TOP_DOWN = True
 NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
 #: Adam's step size at the end of the novel training's final phase (at ``TRAIN_MIX``, after the
 #: ramp): it falls geometrically from ``LR`` at the phase's first epoch to this at its last (our
-#: choice; the paper uses plain gradient descent and states no schedule). ``LR``: constant
+#: choice; the paper uses plain gradient descent and states no schedule). ``LR``: constant.
+#: Measured on 2026-12-18 (seed 0, `book`, the basic network of best loss 0.091), because the
+#: final phase at the constant rate wanders (losses 1.4-4.7 at mix 0.9 between epochs 2500 and
+#: 5000 in one run; its best at epoch 4987): falling to 0.002, the novel best loss 1.43 against
+#: 1.65 (decoded RMSE 0.039 against 0.048) on the module's draw of the novel phase, but 4.51
+#: against 2.63 on a second draw (its c0 and re-drawn higher weights from seed 100), and the
+#: ratio-2 network of the sweep's additional RMSE 0.086 against 0.067. The loss does not say
+#: the decay helps: not adopted. (In the world: [0, 0], [0, 0] and [0, 0] against [1, 1],
+#: [1, 0] and [0, 0] of 5; the whole `book` run with it 545 CPU s, the same 6 / 9 claims)
 NOVEL_LR_FINAL = LR
 #: re-draw the higher network before the novel training (``randomize_slow``): yes, as in the
 #: paper's Fig. 12 protocol (for the main experiment, Fig. 11, the text says only that the
