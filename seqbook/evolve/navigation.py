@@ -24,6 +24,10 @@ Our choices (the papers give none of these):
   flat for every robot that crashes before the first turn — almost every random network. One
   bottleneck run, seed 1, 40 generations × 40: 1 goal with the depth tie-breaker, 7 with this
   one.)
+  ``Fitness(tie_break="coverage")`` swaps it for :func:`coverage`, the share of the corridors
+  that the runs of one genome entered together (a screen of session 12, 2026-12-18, not
+  adopted: on the book's first 6 seeds it gave 0.50 and 1.50 goals for the bottleneck and the
+  standard network, against 0.83 and 1.33 with ``progress``; see ``paine2005_evolution``).
 
 Our reading of the task (Tani, Nishimoto & Paine 2008, §5.1-5.2): the lower level must do
 "collision-free maneuvering", and Fig. 17 counts a collision with the walls as an outcome of its

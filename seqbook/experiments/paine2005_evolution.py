@@ -216,8 +216,50 @@ neurons evolved τ ≈ 21-23 steps, its motor neurons 1). So the funnel maze can
 plan at the paper's budget, and the fully connected network can evolve one. The seeds of run 2:
 bottleneck 1, standard 1 (162 / 188 CPU s). Over these three runs each the bottleneck network
 reaches 2, 1, 1 goals (mean 1.33) and the standard 1, 7, 1 (3.00): no sign of the paper's gap,
-and too few runs for a comparison. The full ``paper`` protocol in the funnel maze (≈ 40 × 200 CPU s ≈ 2.2 CPU-h) was
-not run.
+and too few runs for a comparison. The full ``paper`` protocol in the funnel maze (≈ 40 × 200
+CPU s ≈ 2.2 CPU-h) was started from the CLI on 2026-12-18 at 13:48 UTC (session 12; see the
+README for how far it got).
+
+**Where the CTRNNs fail in the funnel maze, and what does not help.** (#16, session 12,
+2026-12-18.) The book run's final best individuals with no goal were replayed in the twin (runs
+1, 2, 5, 9, 13 of the bottleneck network, 23, 25, 26 of the standard one; the seeds reproduce
+the book run's counts exactly). Every one of them passes the trunk's neck. Then three
+bottleneck runs (1, 2, 9) drive all 8 task states straight out of the neck into the first
+junction's end wall (stopped at step 42-43, y = 0.70-0.71 m): the neck ends where the side
+openings begin, 0.25 m of travel before that wall, so the robot must turn 90° within about 12
+steps at full speed, and these never evolved a turn. One (run 13) turns left and hits the far
+wall of the level-1 corridor. The other four (bottleneck 5, standard 23, 25, 26) turn at the
+first junction, run the level-1 corridor, turn into a level-2 branch and crash in its funnel
+(x 2.5-5 cm off the branch's axis, y = 0.24-0.37 m): on the second level the funnel begins
+right at the junction, so a robot enters its taper while still coming out of the turn. The
+screen of session 12 (the book's first 6 seeds of each network, book sizes, goals of the final
+best; the book run on the same seeds: bottleneck 1, 0, 0, 3, 1, 0 = 0.83, standard 1, 5, 1, 0,
+1, 0 = 1.33):
+
+* **80 generations × 20 individuals** (the same evaluations): bottleneck 2, 0, 0, 0, 1, 0 =
+  0.50 ± 0.34, standard 1, 5, 1, 1, 0, 1 = 1.50 ± 0.72;
+* **tie-breaker ``coverage``** (``Fitness(tie_break="coverage")``, :func:`seqbook.evolve.coverage`:
+  the share of the corridors, in 5 cm bins, that at least one of a genome's runs entered, so a
+  single run that gets further, or runs that take different branches, count in full; our choice
+  for the screen): 1, 0, 0, 2, 0, 0 = 0.50 ± 0.34 vs 0, 5, 0, 1, 1, 2 = 1.50 ± 0.76;
+* **mutation s.d. 0.05** of a gene's range (instead of 0.1): 2, 0, 0, 0, 0, 0 = 0.33 ± 0.33 vs
+  0, 6, 0, 0, 1, 0 = 1.17 ± 0.98;
+* **τ range [1, 30] steps** (instead of [1, 100]): 1, 0, 0, 0, 0, 1 = 0.33 ± 0.21 vs 1, 3, 1, 1,
+  1, 0 = 1.17 ± 0.40 (the failing runs do not all lack fast motor neurons: standard run 23 has
+  motor τ 1.7 and 1.4 steps, the 3-goal bottleneck run 3 has 1.8 and 89);
+* **level-2 arms 0.9 m** (0.3 m of straight corridor before each level-2 funnel) and 400 steps,
+  the maze that held the reactive navigator to 1.80 ± 0.33 goals last session: 2, 0, 0, 3, 1, 0
+  = 1.00 ± 0.52 vs 0, 5, 1, 1, 1, 1 = 1.50 ± 0.72 (+0.17 for each network, well inside the
+  runs' spread; the three bottleneck runs that never turn at the first junction do not care);
+* **a wider neck, 0.15 m** (2.5 cm beside the robot), screened first with the reactive
+  navigator and a constant code (the screen's rule: held to ≤ 2 goals): 4, 4, 1, 2 goals on
+  the first 4 seeds (stopped there; 0.13 m: 2, 1, 1, 1): the cue comes back, so a wider neck is
+  ruled out before the CTRNNs are tried.
+
+None raises the goals of both networks beyond the spread of the runs, so nothing was adopted:
+the experiment, its maze and its book result are those of session 11. ``evolve_run`` takes
+``tie_break`` for the screen (default ``"progress"``, the experiment's). The scripts and logs
+are in ``/work/lead12/h16/`` (``screen.py``, ``diag3.py``).
 """
 
 from __future__ import annotations
