@@ -336,6 +336,12 @@ NOVEL_REDRAW = True
 #: demonstration and a task-3 row for every task-7 one, the basic tasks that open the same
 #: way). Only meaningful with the higher network kept (``NOVEL_REDRAW = False``)
 NOVEL_C0 = "random"
+#: s.d. of the two new intention rows' random start (``NOVEL_C0`` ``"random"``; our choice, the
+#: paper does not say): ``C0_STD``, as for the basic rows. Measured on 2026-12-18 (seed 0,
+#: `book`, the basic network of best loss 0.091, the module's draw of the novel phase): s.d. 1
+#: (initial slow potentials nearer the sigmoid's middle) gave the novel best loss 3.86 against
+#: 1.65 at 3 (in the world [0, 0] against [1, 1] of 5): not adopted
+NOVEL_C0_STD = C0_STD
 #: noise on the slow units' potentials in the perturbation test (our choice of size; the paper
 #: says only that the slow units were perturbed slightly). Measured on 2026-12-18 (book seed
 #: 0, the basic network, the 50 runs of the test, the same noise seed): s.d. 0, 0.1, 0.25,
@@ -924,7 +930,7 @@ def basic_and_novel(*, ratio: float, scale: str, seed: int, progress: bool = Fal
     novel = task_data(mt.NOVEL_TASKS, seed=seed + 3, positions=sz["positions"])
     before = {k: v.copy() for k, v in net.params.items()}
     new = net.add_sequences(len(novel["task"]))
-    net.params["c0"][new] = config.rng(seed + 5).normal(0.0, C0_STD, (len(new), N_INTENTION))
+    net.params["c0"][new] = config.rng(seed + 5).normal(0.0, NOVEL_C0_STD, (len(new), N_INTENTION))
     if NOVEL_C0 == "recognised":
         rows = recognised_intentions(net, coding, novel["sense"], np.arange(B))
         net.params["c0"][new] = net.params["c0"][rows]
