@@ -88,7 +88,16 @@ training positions:
   jitter): there the robot lifts the box higher than the tutor (73-89 mm against 57) and the
   third put-down has not reached the table when the release gate opens (8 mm at step 85), so
   the hands let go above the 10 mm of a drop: a matter of the experts' amplitude, not of the
-  count.
+  count. Task 3 fails at positions 0-2 the same way: the touches stop 3-13 mm above the box
+  (8 alternations at positions 3-5, 2 at 0-2).
+* Seed 1, the same comparison (session 11's run / this one): task success [0.75, 0.33, 0.08] /
+  [0.75, 0.33, 0.33], test [1, 0.33, 0.33] / [1, 0.33, 0.33], batch [0.33, 0.25, 0.5] / [0.42,
+  0.58, 0.33], 5 experts active, purity 0.652 / 0.732, pantomime / frozen 4 / 1 and 3 / 0,
+  replayed gates [0.83, 0.33, 0.33] / [0.83, 0.17, 0.33], imagery [0.33, 0.17, 0]; the release
+  gate's overhang 4-6 steps in the posterior and 1-5 in the robot (its lag was 2-5 before, so
+  the lead gains less here); 3 / 5 of the 9 claims (the gates' purity, the pantomime and the
+  frozen-vision freeze gained); 412 / 352 CPU s. Task 2 at the training positions without
+  jitter: positions 0-2 lift the box only 27-38 mm (a cycle needs 40), position 3 drops it.
 **Diagnosis** (for the chapter; not part of the claims): :func:`grasp_window_miss` measures
 from the world's record how far the worse hand stayed from the world's grasp window, and
 :func:`one_step_hand_errors` compares the lower level's one-step prediction of the hands with
