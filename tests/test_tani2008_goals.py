@@ -101,6 +101,10 @@ def test_boundary_line_crosses_the_border_of_two_basins():
     b[:, :4] = 0
     b[:, 5:] = 2  # goals 0 and 2 do not touch: a column of "none" between them
     assert E.boundary_line(b, axis, np.array([0.5, 0.5])) is None
+    # then the nearest cells of the two basins, across the band of failures between them
+    start, end = E.nearest_basins_line(b, axis, np.array([0.5, 0.5]))
+    assert np.allclose(start, [axis[3], 0.5]) and np.allclose(end, [axis[5], 0.5])
+    assert E.nearest_basins_line(np.where(b == 2, -1, b), axis, np.array([0.5, 0.5])) is None
     b[:, 4] = 2
     start, end = E.boundary_line(b, axis, np.array([0.5, 0.5]), reach=1)
     assert start[0] < axis[3] < axis[4] < end[0] and np.isclose(start[1], end[1])

@@ -416,20 +416,28 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: 8000 epochs, η 4, η_c0 200     1.00 / 0.91 / 0.89 0.00082 / 0.00081 / 0.00084
 #: 8000 epochs, η 2, η_c0 100     1.00 / 0.71 / 0.91 0.00097 / 0.00102 / 0.00097
 #: 4000, head loss × 0.25 (carry) 0.87 / 0.67 / 0.69 (a weighted loss)
+#: 8000, open vision (approach)   1.00 / 0.89 / 0.96 0.00098 / 0.00075 / 0.00077
 #: ============================== ================== ============================
 #:
 #: (The last row: the loss of the head dims weighted 0.25 after the approach, our trial of
 #: "vision weighted down during the carry"; silhouette by goal 0.25 / 0.10 / 0.26, recognition
 #: 0.86 / 0.64 / 0.72. The η 2 row: recognition 0.89 / 0.89 / 0.69, silhouette 0.15 / 0.07 / 0.12;
 #: its search error after 1200 / 2400 / 4800 steps 0.000684 / 0.000676 / 0.000671, accuracy
-#: 0.89 / 0.86 / 0.83.) So 8000 at the rates of 4000: the centre 100 / 93 / 67 %, recognition
+#: 0.89 / 0.86 / 0.83. The open-vision row, :data:`OPEN_VISION_APPROACH` with 8000 epochs, judged
+#: by the same rule written down before it was run: its MSE is the closed-loop loss of its
+#: weights, mean 0.00083 against 0.00081 for the 8000-epoch row recomputed the same way
+#: (0.00081 / 0.00080 / 0.00081), so not adopted though it succeeds a little more; by the way:
+#: hands per mm of box 0.62 / 0.81 / 0.91, the centre 100 / 100 / 87 %, recognition 0.67 / 0.72 /
+#: 0.72, extrapolation 0 % at 1-5 cm on every seed.) So 8000 at the rates of 4000: the centre 100 / 93 / 67 %, recognition
 #: 0.94 / 0.89 / 0.78, extrapolation 0 % at 1-5 cm on every seed, as above.
 #:
 #: ``quick`` trains 2500 epochs (our choice, 2026-12-18): with 100 every network stayed on the
 #: plateau where the goals are averaged (it lasts about 900 epochs: MSE 0.0087 at 100, 0.0076 at
 #: 1000) and every figure of the chapter was empty in effect; after 2000 only move-left was
-#: reached (centre 33 %, no lift basin); after 2500 (seed 0) the centre 67 %, basins 5 / 30 / 28 %
-#: (none 38 %), capacity 44 / 17 / 0 %: the run 68 CPU s, the chapter about 1.4 CPU-min
+#: reached (centre 33 %, no lift basin); after 2500 (seed 0) the centre 67 %, basins 5 / 28 / 28 %
+#: (none 38 %, 12 × 12 grid), a branch at step 29 (:func:`nearest_basins_line`: the lift and
+#: move-left basins do not touch there), capacity 44 / 17 / 0 %, 5 of 13 claims: the run 68-80
+#: CPU s, the chapter 82 CPU s (nbconvert, one process, 2026-12-18)
 EPOCHS: dict[str, int] = {"quick": 2500, "book": 8000, "paper": 50000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
@@ -1017,6 +1025,27 @@ def boundary_line(basins: np.ndarray, axis: np.ndarray, near, reach: int = 3):
     return np.clip(p - reach * step, 0.005, 0.995), np.clip(q + reach * step, 0.005, 0.995)
 
 
+def nearest_basins_line(basins: np.ndarray, axis: np.ndarray, near):
+    """When no two goals' basins touch on the grid (:func:`boundary_line` gives None): the two
+    grid cells of different reached goals nearest each other (ties: the pair whose midpoint is
+    nearest ``near``), as ``(start, end)`` activations — a line across the band of failures
+    between two basins. None when fewer than two goals are reached anywhere on the grid."""
+    b = np.asarray(basins)
+    pts = np.stack(np.meshgrid(axis, axis), axis=-1)
+    goals = [g for g in np.unique(b) if g >= 0]
+    best = None
+    for i, g in enumerate(goals):
+        for h in goals[i + 1 :]:
+            p, q = pts[b == g], pts[b == h]
+            d = np.linalg.norm(p[:, None, :] - q[None, :, :], axis=-1)
+            m = np.linalg.norm(0.5 * (p[:, None, :] + q[None, :, :]) - near, axis=-1)
+            k = np.lexsort((m.ravel(), np.round(d.ravel(), 12)))[0]
+            key = (round(float(d.ravel()[k]), 12), float(m.ravel()[k]))
+            if best is None or key < best[0]:
+                best = (key, p[k // len(q)], q[k % len(q)])
+    return None if best is None else (best[1], best[2])
+
+
 # ---------------------------------------------------------------------------------------------
 # basins and the branch point
 # ---------------------------------------------------------------------------------------------
@@ -1476,9 +1505,13 @@ def run(
     alpha, f_k = uncertainty_exponent(basins)
     m["basin_uncertainty_exponent"] = alpha
     # a line across the border of two basins (nearest the lift representative), or, when no two
-    # basins touch on the grid, the line between the two closest goal representatives
+    # basins touch on the grid, between the nearest cells of two basins (across the failures
+    # between them), or, with fewer than two goals on the grid, between the two closest goal
+    # representatives
     ga = expit(goal_c0)
     line = boundary_line(basins, axis, ga[0])
+    if line is None:
+        line = nearest_basins_line(basins, axis, ga[0])
     if line is None:
         pairs = [(i, j) for i in range(G) for j in range(i + 1, G)]
         i, j = min(pairs, key=lambda p: np.linalg.norm(ga[p[0]] - ga[p[1]]))
