@@ -31,7 +31,20 @@ sentences with the same verb and different objects (``synonym_distance_ratio``).
 scale the whole experiment is repeated for the 3 held-out sets, and once with 8 sentences removed
 (``REMOVED_8``).
 
-Measured (seed 0, ``book``, 6000 epochs with three rounds of corrected rollouts, the word targets
+Measured with the tutor's drive ramp (:data:`TUTOR`, session 12, 2026-12-18; seed 0, ``book``,
+``E.run`` through a sweep cache, 340 CPU s, 19.6 min wall at load ≈ 7): RMSE 0.0114
+(linguistic) and 0.0166 (behavioural); recognised by the linguistic module, **11 / 14 bound and
+2 / 4 unbound** sentences are carried out; probes 0.28 (verb) and 0.83 (object), synonym ratio
+0.73. Over four draws of the test scenes (``seed + 1000 … 1003``): from the learned PBs 12, 14,
+13, 14 of 14 bound and 3, 3, 4, 3 of 4 unbound (all hits but one carried out in three draws);
+from the recognised PBs 11, 13, 11, 12 bound and 2, 2, 2, 2 unbound. The same four draws on the
+network trained without the ramp (this session, the same code otherwise): learned 10, 9, 8, 11
+and 3, 4, 4, 4; recognised 9, 9, 8, 11 and 1, 1, 1, 1. The diagnosis that led to the ramp is in
+:data:`TUTOR`'s comment; what still fails: the unbound points and the verb × noun grid of the
+recognised PBs (the verb probe fell from 0.83 to 0.28 while the object probe rose from 0.50 to
+0.83). The paragraphs below were measured before the ramp.
+
+Measured before the drive ramp (seed 0, ``book``, 6000 epochs with three rounds of corrected rollouts, the word targets
 0.1 / 0.9; 419 s of CPU — 412 s user, 7 s system — 777 s wall on a 2-core machine at load ≈ 3.5;
 the training alone 405 CPU s): RMSE 0.0140 (linguistic; ≤ 2 × the paper's 0.0091) and 0.0179
 (behavioural; paper 0.025); the bound PBs agree within 0.0008; every corrected rollout of the 3
@@ -132,7 +145,9 @@ of gradient descent; the binding strength ``K_B``; word targets 0.1 / 0.9 (``WOR
 the corrected rollouts (``CORRECTIONS``, the scale's ``corrections_after``: DAgger-style data in
 which the tutor takes over from the states the module reaches); 150 steps (7.5 s) per
 demonstration and trial (``N_STEPS``); the gentler tutor of
-``TUTOR`` (turn gain 2 /s, at most 1 rad/s) so that a demonstration's turn spans several steps; the
+``TUTOR`` (turn gain 2 /s, at most 1 rad/s) so that a demonstration's turn spans several steps,
+with a drive ramp (a push or hit drives while it turns, faster as it faces its object) so that
+when the robot sets off is something its camera shows; the
 torque dims weighted ``TORQUE_WEIGHT`` in the behavioural loss (they are spiky at contacts) and the
 motor dims ``MOTOR_WEIGHT`` (they move the robot); input noise ``INPUT_NOISE`` on the behavioural
 module's inputs in training (the targets stay clean: a regulariser for acting in closed loop); the
@@ -199,8 +214,17 @@ K_B = 0.5
 #: book run held fixed: recognition 0.069 per unit from the learned PB with 0/1, 0.008 with
 #: 0.1/0.9)
 WORD_LEVELS = (0.1, 0.9)
-#: the tutor whose demonstrations are learned (our choice: turns spread over several steps)
-TUTOR = O.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15)
+#: the tutor whose demonstrations are learned (our choice: turns spread over several steps, and
+#: a push or hit already drives while it turns, its speed rising from 0 at a heading error of 15°
+#: to full at 1°, ``drive_ramp``). Without the ramp the tutor turned on the spot and set off at
+#: full speed the moment the heading error fell below 1°, a step no camera feature can see: the
+#: demonstrations set off 2-10 steps after the start at random, the module learned the average
+#: (predicted wheel speed 0.55 in unit scale where the tutor drives at 0.88), and in closed loop
+#: it never set off and crawled at 0.02 m/s (measured 2026-12-18 on the book network: "hit
+#: centre"; from its learned PBs 2 of 6 hits carried out). With the ramp (15°, set before the
+#: run, not tuned), book seed 0, over four scene draws: from the learned PBs 16.5 of 18 on
+#: average (hits 5-6 of 6; without 13.25, hits 2-4), recognised 13.75 (without 10.25)
+TUTOR = O.TutorParams(turn_gain=2.0, max_turn=1.0, push_speed=0.15, drive_ramp=np.deg2rad(15.0))
 #: loss weight of the two torque dims in the behavioural module (our choice)
 TORQUE_WEIGHT = 0.2
 #: loss weight of the three motor dims (wheel speeds, arm angle), which drive the robot (our choice)
