@@ -28,6 +28,17 @@ def test_run_returns_the_declared_metrics_and_claims(quick):
     assert quick.arrays["rec_path"].shape[1:] == (2, 2)
 
 
+def test_quick_learns_enough_to_show_in_the_figures(quick):
+    """``quick`` is what CI runs and a reader sees first: its network must have learned
+    something (the 70 epochs of before left both PBs at 0.5 and every generated play flat)."""
+    m, a = quick.metrics, quick.arrays
+    assert m["train_rmse"] < 0.02  # untrained-like 70 epochs: 0.066
+    assert np.linalg.norm(a["pb_learned"][0] - a["pb_learned"][1]) > 0.1  # 70 epochs: 0.06
+    # the generated hands move in the world (several cm), and from xi_2 the robot lifts the ball
+    assert np.ptp(a["gen_hands"][:, :, :, 1:], axis=1).max() > 0.03
+    assert np.ptp(a["gen_obj_pos"][1, :, 2]) > 0.01
+
+
 def test_the_network_has_the_papers_sizes():
     net, _ = E.train(E.play_data(1, 0), [(1, 0.01)], seed=0)
     assert (net.n_x, net.n_h, net.n_c, net.n_pb) == (11, 50, 70, 2)

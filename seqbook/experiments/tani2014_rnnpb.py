@@ -487,6 +487,25 @@ play 1 too: 2 of 6 claims, as at ``book``. ``seen_ball_generation`` gives rolls 
 grasps [6, 6] there: at this budget the flick's network also rolls only when it sees the
 demonstration's ball.
 
+``quick`` since session 12 (issue #17; seed 0): ``QUICK_SCHEDULE``, 6 000 epochs of the book
+schedule's stages cut short (2 000 at 0.01, 2 000 at 0.003, 1 000 with the arms half fed back,
+1 000 wholly fed back, clipped), recognition of one new demonstration per play with 60 search
+steps, switching runs of 120 steps with 10 passes (window 30; sweep 10, 30, 60). The whole
+chapter at ``quick`` then takes 65 CPU s (``/usr/bin/time`` of ``jupyter nbconvert --execute``,
+user + system; 94 s with 20 passes and the unbatched :func:`slowed_rolls`, now one batched
+world: the same counts in 3.9 s instead of 10.8). What it shows (not the book's numbers): RMSE
+0.0082, closed-loop arm RMSE 0.013 / 0.011, PB separation 5.3, recognition 2 of 2, play 2
+regenerated in the world (6 grasps, 5 lands), play 1 not: from ξ1 the hands move for about 20
+steps and come to rest without touching the ball (0 crossings; ``primed_extra_rolls`` [0, 0, 0,
+0], though once handed over the network pushes the ball a few cm); the switching runs stall the
+same way (the ball never moves, no grasp, the PB drifts to about (0.44, 0.44), nearer ξ2 from
+step 11), so no switch and no rolling control; ``window_sweep`` [None, None, None];
+``watched_roll_nearer_1`` 0.975. The 70 epochs of before learned nothing (RMSE 0.066, both PBs
+near (0.45, 0.5), separation 0.18, no event in the world, every figure flat). Also measured, not
+adopted: 1 500 epochs in each of four stages, the last at 3e-4 (RMSE 0.0094, play 2 with 5
+grasps and a crossing from ξ2, play 1 hands at rest after step 60 as before). No quick budget
+rolls the ball from ξ1: ``book``'s 26 000 epochs did not either (0 crossings, above).
+
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
 ``seed + 10 + k``, the weights ``seed``. Departures from the paper: Adam instead of the paper's
 gradient descent; the world, the hands and the tutor are simulated.
@@ -700,11 +719,16 @@ def slowed_rolls(factors, *, mu_roll: float = MU_ROLL, seed: int = 0) -> tuple[n
     factors = np.atleast_1d(np.asarray(factors, dtype=float))
     world, plan, d = _tutor_rolls_once(PALM, mu_roll, seed)
     T = int(d.mask[0].sum())
-    out = []
-    for k in factors:
-        r = tutor.run_joint_targets(stretch(d.targets[0, :T], float(k))[None], obj="ball",
-                                    object_xy=plan.object_xy, world_params=world)  # fmt: skip
-        out.append(int(r["events"]["cross"].sum()))
+    # one batched world: each stream padded by holding its last target, its crossings counted
+    # over its own length only (the worlds of a batch do not interact; the same counts as one
+    # replay per factor, in about a third of the time)
+    streams = [stretch(d.targets[0, :T], float(k)) for k in factors]
+    n = np.array([len(x) for x in streams])
+    padded = np.stack([np.pad(x, ((0, n.max() - len(x)), (0, 0)), mode="edge") for x in streams])
+    r = tutor.run_joint_targets(padded, obj="ball", world_params=world,
+                                object_xy=np.repeat(plan.object_xy, len(streams), axis=0))  # fmt: skip
+    cross = np.asarray(r["events"]["cross"], dtype=int)
+    out = [int(cross[i, : n[i]].sum()) for i in range(len(streams))]
     return np.array(out), int(d.events["cross"].sum())
 
 
@@ -1272,6 +1296,15 @@ def kept_rolling(ep, verdict: dict, min_rolls: int = 2) -> bool:
 #: regenerate most of play 1 (9 crossings of 11, where 26 000 epochs give 0)
 PAPER_SCHEDULE = [(5000, 0.01), (10000, 0.003), (10000, 0.001), (15000, 0.001, ARM_BETA),
                   (10000, 1e-4, 1.0, CLIP)]  # fmt: skip
+#: ``quick``'s training (our choice, session 12): the first stages of ``PAPER_SCHEDULE`` cut to
+#: 6 000 epochs (about 35 CPU s), so that the chapter at ``quick`` (at most 1.5 CPU-min; measured
+#: 65 s) shows a network that has learned something. Measured (seed 0): teacher-forced RMSE
+#: 0.0082, closed-loop arm RMSE 0.013 / 0.011, PB separation 5.3, recognition 2/2, play 2
+#: regenerated in the world (6 grasps, 5 lands), play 1 not (the hands move, the ball is never
+#: touched), no switch, the control not rolling. The 70 epochs used before learned nothing (RMSE
+#: 0.066, both learned PBs at (0.45, 0.5), separation 0.18, no event in the world). Not the
+#: book's numbers (module docstring, "``quick`` since session 12").
+QUICK_SCHEDULE = [(2000, 0.01), (2000, 0.003), (1000, 0.001, ARM_BETA), (1000, 1e-4, 1.0, CLIP)]
 #: ``book``'s schedule until session 10 (26 000 epochs; measured, replaced by ``PAPER_SCHEDULE``)
 BOOK_SCHEDULE_26K = [(2000, 0.01), (4000, 0.003), (4000, 0.001), (6000, 0.001, ARM_BETA),
                      (4000, 0.0003, ARM_BETA), (6000, 1e-4, 1.0, CLIP)]  # fmt: skip
@@ -1279,9 +1312,8 @@ BOOK_SCHEDULE_26K = [(2000, 0.01), (4000, 0.003), (4000, 0.001), (6000, 0.001, A
 
 def _settings(scale: str) -> dict:
     s = config.by_scale(
-        dict(n_demo=1, n_new=1, schedule=[(40, 0.01), (20, 0.003, ARM_BETA), (10, 1e-4, 1.0, CLIP)],
-             rec_iter=20, dagger=NO_DAGGER,
-             T_switch=40, perturb_at=20, passes=3, window=10, windows=[5, 10, 15]),
+        dict(n_demo=1, n_new=1, schedule=QUICK_SCHEDULE, rec_iter=60, dagger=NO_DAGGER,
+             T_switch=120, perturb_at=PERTURB_AT, passes=10, window=30, windows=[10, 30, 60]),
         dict(n_demo=1, n_new=3, schedule=PAPER_SCHEDULE, dagger=NO_DAGGER,
              rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
@@ -1296,7 +1328,8 @@ def _settings(scale: str) -> dict:
 def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     """All measurements of chapter 08 at ``scale`` (see the module docstring).
 
-    ``quick`` runs every code path with tiny budgets (a minute); ``book`` and ``paper`` train
+    ``quick`` trains 6 000 epochs (``QUICK_SCHEDULE``) and runs every code path with small budgets
+    (under a CPU-minute); ``book`` and ``paper`` train
     the published 50 000 Adam epochs (``PAPER_SCHEDULE``; ``paper`` searches and switches
     longer and recognises more new demonstrations).
     """
