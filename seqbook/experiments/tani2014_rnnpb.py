@@ -503,7 +503,10 @@ step 11), so no switch and no rolling control; ``window_sweep`` [None, None, Non
 ``watched_roll_nearer_1`` 0.975. The 70 epochs of before learned nothing (RMSE 0.066, both PBs
 near (0.45, 0.5), separation 0.18, no event in the world, every figure flat). Also measured, not
 adopted: 1 500 epochs in each of four stages, the last at 3e-4 (RMSE 0.0094, play 2 with 5
-grasps and a crossing from ξ2, play 1 hands at rest after step 60 as before). No quick budget
+grasps and a crossing from ξ2, play 1 hands at rest after step 60 as before); 2 000 / 2 000 and
+2 000 wholly fed back at 1e-3 (no half stage; 50 CPU s of training: RMSE 0.0089, 5 grasps from
+ξ2, play 1 at rest); 3 000 / 2 000 and 1 000 fed back at 1e-4 (RMSE 0.0073, 2 grasps, play 1 at
+rest). None rolls, and the adopted one keeps play 2 best. No quick budget
 rolls the ball from ξ1: ``book``'s 26 000 epochs did not either (0 crossings, above).
 
 Seeds: the demonstrations of play ``k`` use ``seed + k``, the new demonstrations for recognition
