@@ -87,6 +87,13 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   before, in new orders; whether its touch was ever taught from a posture like the one after
   a release (its Fig. 9) we cannot read. Ours was not, and the frozen lower network does it
   only when its slow units are set to task 5's (below, 4 of 5).
+* *A second seed* (seed 1, `book`, 2026-12-18, session 12; the same code, 620 CPU s): 4 / 9
+  claims. The basic tasks succeed at 17 / 25 in the world (per task 4 / 3 / 3 / 5 / 2; the
+  default world 12 / 25), below the claim's 0.8; the slow / fast timescale ratio 5.62; the
+  novel tasks [0, 0], their training wandering (best loss 8.43 at mix 0.9; median of the
+  last 500 epochs 16.4) and this seed's maps' ceiling for them only 3 / 5 and 2 / 5; the
+  additional error 0.090 at ratio 2 against 0.121 at 14 (no rise); slow noise: count error
+  2.46, 10 % of the runs with a primitive unfinished. Seed 0's 23 / 25 is not the rule.
 * *The slow code is per run, not per primitive* (2026-12-18, session 11; ``slow_code_shares``,
   metric ``slow_code_release_shares``). At the onset of the release, which ends tasks 1-3
   alike, the basic network's slow activations (the taught runs at ``TRAIN_MIX``) lie 0.37 from
