@@ -256,7 +256,12 @@ PB_NOISE = 0.0
 #: spread inside [0.1, 0.9] without being drawn toward 0.5): the spread stays 0.31, the grid
 #: points of the unbound sentences still leave the cube (up to 1.49), and over three scene draws
 #: the learned PBs carry out 9 / 9 / 7 bound and 3 / 4 / 4 unbound, the recognised ones 8 / 10 / 7
-#: and 2 / 1 / 1 — no better than without. Off until a setting keeps the bound ones
+#: and 2 / 1 / 1 — no better than without. Measured again with the tutor's drive ramp (session
+#: 12, 4e-6, 386 CPU s; adopted only if the bound sentences did not lose, a rule set before the
+#: run): seed 0 10 / 14 bound and 3 / 4 unbound recognised, probes 0.67 / 0.61, RMSE 0.0172 /
+#: 0.0183; over four scene draws the learned PBs 8, 8, 8, 9 of 14 bound (without the decay 12-14;
+#: hits 2-3 of 6), the recognised ones 10, 7, 9, 10 bound and 3, 1, 2, 2 unbound (mean 11.0 of 18,
+#: without 13.75). The bound ones lose again. Off until a setting keeps the bound ones
 PB_DECAY = 0.0
 
 
