@@ -66,8 +66,9 @@ exponent 0.77, a branch at step 35, capacity 73 / 47 / 21 %: **9 of 13 claims** 
 the positions, both extrapolation claims, τ/2 adapts better). The nominal network run with τ/2 /
 τ / 2τ: goals 19 / 60 / 0 %, grip error 5.2 / 6.7 / 14.2 mm, hands per mm of box 0.71 / 0.61 /
 0.73. Seeds 1 / 2 (the same protocol, 2026-12-18): 5 / 4 claims, centre 93 / 67 %, recognition
-0.89 / 0.78. The paragraphs below, up to the one on the world without pushing, were measured
-with 4000 epochs (the book's setting until then).
+0.89 / 0.78. The chapter at ``book``: 339 CPU s (5.7 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``,
+10.5 min wall at load 5-7), at ``quick`` 82 CPU s. The paragraphs below, up to the one on the
+world without pushing, were measured with 4000 epochs (the book's setting until then).
 
 Measured at ``book`` with 4000 epochs in the world with pushing (:data:`PUSH_BOX`; seed 0, 2026-12-18,
 ``reproduce tani2008_goals --scale book --json``, one process: 132 CPU s by ``/usr/bin/time``,
