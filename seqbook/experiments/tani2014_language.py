@@ -42,7 +42,12 @@ network trained without the ramp (this session, the same code otherwise): learne
 and 3, 4, 4, 4; recognised 9, 9, 8, 11 and 1, 1, 1, 1. The diagnosis that led to the ramp is in
 :data:`TUTOR`'s comment; what still fails: the unbound points and the verb × noun grid of the
 recognised PBs (the verb probe fell from 0.83 to 0.28 while the object probe rose from 0.50 to
-0.83). The paragraphs below were measured before the ramp.
+0.83). The verb and the object are in the recognised PBs, though not on two components:
+leave-one-out linear probes on the first 2 / 3 / 4 / all 6 principal components give verb 0.28 /
+0.61 / 0.89 / 1.00 and object 0.83 / 0.94 / 1.00 / 1.00 (without the ramp 0.83 / 0.67 / 0.89 /
+1.00 and 0.50 / 0.94 / 0.83 / 1.00); the components' variance shares are 0.30, 0.21, 0.19,
+0.12, 0.11, 0.06, so no plane holds the grid the paper draws (its Fig. 7 is on 2). The
+paragraphs below were measured before the ramp.
 
 Measured before the drive ramp (seed 0, ``book``, 6000 epochs with three rounds of corrected rollouts, the word targets
 0.1 / 0.9; 419 s of CPU — 412 s user, 7 s system — 777 s wall on a 2-core machine at load ≈ 3.5;
