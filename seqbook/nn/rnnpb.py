@@ -380,17 +380,14 @@ class OnlinePBRegressor:
             return pb, y_next
         if x.shape[0] != self.rho.shape[0]:
             raise ValueError(f"x must have {self.rho.shape[0]} rows (streams), got {x.shape[0]}")
+        X, Tg, c0 = self._next_window(x)
         if len(self.obs) == self.obs.maxlen:
             # the window is full: appending drops its oldest observation, so drop that
             # observation's context too (``ctx[k]`` goes with ``obs[k]``)
             self.ctx.popleft()
         self.obs.append(x)
-        seq = np.stack(list(self.obs), axis=1)  # (B, W+1, n_x)
-        c0 = self.ctx[0]
         mix, dim_w = self._mix(), self._dim_weight()
         beta = m._prep_mix(mix, "exact")
-        X = m._tb(seq[:, :-1])
-        Tg = m._tb(seq[:, 1:])
         sw = np.ones(X.shape[:2], m.dtype)
         variables = {"rho": self.rho}
         opt = make_optimizer(self.optimizer, self.lr)
@@ -458,11 +455,7 @@ class OnlinePBRegressor:
         if np.any(p <= 0) or np.any(p >= 1):
             raise ValueError("pb must lie in (0, 1)")
         p = np.broadcast_to(p, (B, m.n_pb)).astype(m.dtype)
-        full = len(self.obs) == self.obs.maxlen
-        obs = list(self.obs)[1:] if full else list(self.obs)  # as step() will slide it
-        c0 = self.ctx[1] if full else self.ctx[0]  # the context of the window's first observation
-        seq = np.stack(obs + [x], axis=1)
-        X, Tg = m._tb(seq[:, :-1]), m._tb(seq[:, 1:])
+        X, Tg, c0 = self._next_window(x)
         loss, _, _, _ = m._loss_core(
             X,
             Tg,
@@ -476,6 +469,16 @@ class OnlinePBRegressor:
             native=True,
         )
         return float(loss)
+
+    def _next_window(self, x):
+        """The window that observation ``x`` completes, without recording it: inputs and targets
+        (T, B, n_x) in the engine's layout, and the context recorded at the window's first
+        observation (a full window slides: its oldest observation and context drop out)."""
+        full = len(self.obs) == self.obs.maxlen
+        obs = list(self.obs)[1:] if full else list(self.obs)
+        seq = np.stack(obs + [x], axis=1)  # (B, W+1, n_x)
+        m = self.model
+        return m._tb(seq[:, :-1]), m._tb(seq[:, 1:]), self.ctx[1] if full else self.ctx[0]
 
     def _dim_weight(self):
         if self.mask is None:
