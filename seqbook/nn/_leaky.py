@@ -18,6 +18,8 @@ one product for the three gradients).
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
 
 from seqbook.nn import activations as act
@@ -53,7 +55,22 @@ class LeakyNet(ModelBase):
     def potential_hook_set(self, hook):
         """Context manager: ``potential_hook`` is ``hook`` inside the block and what it was before
         after it (also on an exception); ``hook`` None leaves the forward pass untouched."""
-        return _HookSet(self, hook)
+        if hook is not None and not callable(hook):
+            raise TypeError(f"potential_hook must be callable or None, got {type(hook).__name__}")
+        return self._hook_block(hook)
+
+    @contextmanager
+    def _hook_block(self, hook):
+        own = "potential_hook" in self.__dict__  # set on this model, not the class default
+        saved = self.__dict__.get("potential_hook")
+        self.potential_hook = hook
+        try:
+            yield self
+        finally:
+            if own:
+                self.potential_hook = saved
+            else:
+                self.__dict__.pop("potential_hook", None)
 
     # ------------------------------------------------------------------ set-up helpers
     def _setup_engine(self):
@@ -671,27 +688,3 @@ class LeakyNet(ModelBase):
         return ClosedLoop(
             step=step, n=N, groups=groups, jacobian=jacobian, sample_state=sample_state, names=names
         )
-
-
-class _HookSet:
-    """:meth:`LeakyNet.potential_hook_set`: sets ``potential_hook`` on entry, restores it on exit."""
-
-    def __init__(self, net, hook):
-        if hook is not None and not callable(hook):
-            raise TypeError(f"potential_hook must be callable or None, got {type(hook).__name__}")
-        self.net, self.hook = net, hook
-
-    def __enter__(self):
-        self.saved = self.net.__dict__.get("potential_hook", _UNSET)
-        self.net.potential_hook = self.hook
-        return self.net
-
-    def __exit__(self, *exc):
-        if self.saved is _UNSET:
-            self.net.__dict__.pop("potential_hook", None)
-        else:
-            self.net.potential_hook = self.saved
-        return False
-
-
-_UNSET = object()
