@@ -230,3 +230,31 @@ def test_word_targets_inside_0_1_let_recognition_return_to_the_learned_pb():
         pb, _ = ling.regress_pb(batch, iterations=500, lr=0.1, optimizer="adam")
         gap[levels] = np.abs(pb - P).mean()
     assert gap[E.WORD_LEVELS] < 0.04 and gap[(0.0, 1.0)] > 0.08, gap  # measured 0.025, 0.127
+
+
+def test_factor_shares_find_each_factor_on_its_own_component():
+    verb, obj = E.labels()
+    word = np.array([lang.parse(s)[1] in ("red", "blue", "green") for s in lang.SENTENCES])
+    pb = np.full((18, 6), 0.5)
+    pb[:, 0] = 0.2 + 0.3 * obj  # the object on a line, the largest spread
+    pb[:, 1] = 0.3 + 0.2 * verb  # the verb on a line
+    pb[:, 2] = 0.5 + 0.05 * word  # the synonym word, small
+    f = E.factor_shares(pb)
+    assert f["object"][0] == pytest.approx(1.0) and f["verb"][1] == pytest.approx(1.0)
+    assert f["word"][2] == pytest.approx(1.0) and np.allclose(f["rest"], 0, atol=1e-9)
+    assert f["level_shape"]["verb"] == pytest.approx(0, abs=1e-9)
+    tot = f["total"]
+    assert sum(tot.values()) == pytest.approx(1.0) and tot["object"] > tot["verb"] > tot["word"]
+    # the verb's three levels at the corners of a triangle need a plane
+    tri = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(0.75)]])
+    pb2 = np.full((18, 6), 0.5)
+    pb2[:, :2] = 0.3 + 0.3 * tri[verb]
+    f2 = E.factor_shares(pb2)
+    assert f2["level_shape"]["verb"] == pytest.approx(1.0)
+    assert f2["verb"][:2] == pytest.approx([1.0, 1.0])
+    assert f2["variance"][:2].sum() == pytest.approx(1.0)
+    # no structure: the factors explain about their degrees of freedom (2, 2, 3 of 17), no more
+    t = E.factor_shares(np.random.default_rng(0).uniform(0, 1, (18, 6)))["total"]
+    assert max(t["verb"], t["object"], t["word"]) < 0.3 < t["rest"]
+    with pytest.raises(ValueError):
+        E.factor_shares(pb[:5])

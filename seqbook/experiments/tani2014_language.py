@@ -132,6 +132,28 @@ with momentum (ε = 30, m = 0.9; spread 0.28, 8-10 / 14 and 0 / 4); a weight dec
 (:data:`PB_DECAY`: the grid moves inside the cube and the unbound sentences rise to 3 / 4, but
 the bound ones become fragile).
 
+Why the verb is not on the first two components (our diagnostic, :func:`factor_shares`; the
+network of the drive ramp, book seed 0, session 13, 2026-12-18). Of the recognised PBs'
+variance the object explains 44 %, the verb 30 %, the word within a synonym pair (colour or
+place) 23 %, the rest 2.5 %. PC 1 and PC 2 (30 and 21 %) are 75 and 65 % object; the verb
+sits on PC 3 and PC 4 (66 and 65 % of theirs), the synonym word on PC 5 and PC 6 (65 and 64 %).
+The behavioural module's learned PBs (18) are the same picture: object 48 %, verb 27 %, word
+16 %, rest 9.5 %; PC 1-2 92 and 85 % object, the verb on PC 3 and PC 5. For the 14 bound
+sentences the two modules' learned PBs are one set (the binding: shares equal to 0.001). Why
+two components cannot hold the grid: each factor's three level means form a near-equilateral
+triangle (second / first singular value 0.76 for the verb, 0.81 for the object; 0 would be a
+line), so each factor takes a plane of its own and verb × object needs four dimensions; the
+paper's Fig. 7 grid has each factor's levels in a row. The object comes first because it is
+the larger factor in both modules, though not because the behaviours differ most by object:
+the demonstrations (loss-weighted perception, 54 × 151 × 26) differ by verb 38 % and by object
+41 % (their interaction 19 %, the synonym word 0.2 %, demonstrations of one sentence 2.5 %).
+What the words bring: the linguistic module trained alone (``k_b = 0``, the same schedule,
+RMSE 0.0166) puts the synonym word first — 44 % of its learned PBs' variance (PC 1 96 % word),
+verb 34 %, object 21 %; recognised, its synonym ratio is 1.03. Binding moves the object into
+the linguistic PBs (21 → 39 %) and the word out of first place (44 → 26 %), but not away: the
+behavioural module's PBs keep 16 % of their variance for a word distinction its behaviours do
+not have (0.2 % of the demonstrations) — that is the synonym ratio of 0.73.
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
@@ -653,6 +675,68 @@ def synonym_distance_ratio(pb: np.ndarray, sentences=lang.SENTENCES) -> float:
     syn = same_verb & (obj[i] == obj[j])
     other = same_verb & (obj[i] != obj[j])
     return float(D[i[syn], j[syn]].mean() / max(D[i[other], j[other]].mean(), 1e-12))
+
+
+FACTORS = ("verb", "object", "word", "rest")
+
+
+def factor_shares(pb: np.ndarray, sentences=lang.SENTENCES) -> dict:
+    """Which factor of the sentences each principal component of the PBs carries (our
+    diagnostic, an analysis of variance per component).
+
+    Each component's variance over the sentences is split, by sequential least squares on the
+    factors' indicator columns, into the share explained by the **verb**, then by the **object**
+    (the three objects, each named by a colour and a place), then by the **word** within the
+    synonym pair (colour or place, given the object), and the **rest** (what the verb and the
+    noun explain only together, and noise). For the balanced 18 sentences the three factors are
+    orthogonal and the order does not matter; for a subset (e.g. the 14 bound ones) it does.
+
+    Returns ``variance`` (k,): each component's share of the PBs' variance; ``verb``,
+    ``object``, ``word``, ``rest`` (k,): the shares of that component's variance; ``total``:
+    the same four shares of the whole variance (all components); and ``level_shape``: for the
+    verb and the object, the ratio of the second to the first singular value of the factor's
+    three level means (0 when the levels lie on a line, which one component can hold; near 1
+    when they form an equilateral triangle, which needs a plane).
+    """
+    pb = np.asarray(pb, dtype=float)
+    vn = [lang.parse(s) for s in lang.check_sentences(list(sentences))]
+    if pb.ndim != 2 or pb.shape[0] != len(vn):
+        raise ValueError(f"pb must have one row per sentence ({len(vn)}), got {pb.shape}")
+    verb, obj = labels(sentences)
+    noun = np.array([lang.NOUNS.index(n) for _, n in vn])
+    X = pb - pb.mean(0)
+    _, s, Vt = np.linalg.svd(X, full_matrices=False)
+    Z = X @ Vt.T
+    var = s**2 / max(float((s**2).sum()), 1e-300)
+
+    def dummies(g):
+        return [(g == k).astype(float) for k in np.unique(g)[1:]]
+
+    def explained(cols):
+        A = np.column_stack([np.ones(len(pb))] + cols)
+        coef, *_ = np.linalg.lstsq(A, Z, rcond=None)
+        return (((A @ coef) - Z.mean(0)) ** 2).sum(0)
+
+    total = (Z**2).sum(0)
+    s_v = explained(dummies(verb))
+    s_vo = explained(dummies(verb) + dummies(obj))
+    s_vn = explained(dummies(verb) + dummies(noun))
+    parts = np.stack([s_v, s_vo - s_v, s_vn - s_vo, total - s_vn])
+    out = {"variance": var}
+    safe = np.where(total > 0, total, 1.0)
+    for name, p in zip(FACTORS, parts, strict=True):
+        out[name] = p / safe
+    out["total"] = dict(
+        zip(FACTORS, (parts.sum(1) / max(total.sum(), 1e-300)).tolist(), strict=True)
+    )
+
+    def shape(g):
+        M = np.array([pb[g == k].mean(0) for k in np.unique(g)])
+        sv = np.linalg.svd(M - M.mean(0), compute_uv=False)
+        return float(sv[1] / sv[0]) if sv[0] > 0 else 0.0
+
+    out["level_shape"] = {"verb": shape(verb), "object": shape(obj)}
+    return out
 
 
 def pb_grid(pb: np.ndarray, seed: int, sentences=lang.SENTENCES) -> dict:
