@@ -261,6 +261,51 @@ def test_rnnpb_online_regression_tracks_the_observed_sequence(trained_rnnpb):
     assert np.array_equal(d.argmin(1), [0, 1, 2]), (hist[:, -1], m.pb)
 
 
+def test_rnnpb_online_dead_band(trained_rnnpb):
+    """The dead band: a stream whose window error at its PB is below it keeps its PB; a stream
+    above it is regressed exactly as without the band; 0 (the default) changes nothing."""
+    m, seqs, _ = trained_rnnpb
+    kw = dict(window=10, passes=5, lr=0.05, optimizer="adam", pb_init=np.array([0.5, 0.5]))
+    plain = nn.OnlinePBRegressor(m, **kw)
+    zero = nn.OnlinePBRegressor(m, dead_band=0.0, **kw)
+    assert np.array_equal(plain.run(seqs), zero.run(seqs)) and zero.last_loss is None
+    # every stream's window error, measured the way the band reads it (a regressor that cannot move)
+    probe = nn.OnlinePBRegressor(
+        m, window=10, passes=1, lr=1e-300, dead_band=1e-300, pb_init=kw["pb_init"]
+    )
+    losses = []
+    for t in range(seqs.shape[1]):
+        probe.step(seqs[:, t])
+        if t:
+            losses.append(probe.last_loss.copy())
+    losses = np.array(losses)  # (T - 1, B)
+    assert np.all(losses > 0)
+    huge = nn.OnlinePBRegressor(m, dead_band=10 * losses.max(), **kw)
+    assert np.allclose(huge.run(seqs), 0.5)  # nothing rises above it: no PB moves
+    # a band between the streams' errors at the first regressed step: only those above it move
+    band = 0.5 * (losses[0].min() + losses[0].max())
+    reg = nn.OnlinePBRegressor(m, dead_band=band, **kw)
+    reg.step(seqs[:, 0])
+    pb1, _ = reg.step(seqs[:, 1])
+    above = reg.last_loss >= band
+    assert above.any() and not above.all()
+    assert np.allclose(pb1[~above], 0.5) and not np.allclose(pb1[above], 0.5)
+    with pytest.raises(ValueError, match="dead_band"):
+        nn.OnlinePBRegressor(m, dead_band=-1.0)
+
+
+def test_rnnpb_online_optimizer_kwargs(trained_rnnpb):
+    m, seqs, _ = trained_rnnpb
+    kw = dict(window=10, passes=5, lr=0.05, optimizer="adam")
+    a = nn.OnlinePBRegressor(m, **kw).run(seqs)
+    b = nn.OnlinePBRegressor(m, optimizer_kwargs={"eps": 1e-8}, **kw).run(seqs)  # Adam's default
+    c = nn.OnlinePBRegressor(m, optimizer_kwargs={"eps": 1e3}, **kw).run(seqs)  # tiny steps
+    assert np.array_equal(a, b)
+    assert np.abs(c - 0.5).max() < 0.1 * np.abs(a - 0.5).max()
+    with pytest.raises(ValueError):
+        nn.OnlinePBRegressor(m, optimizer_kwargs={"eps": -1.0}, **kw)
+
+
 def test_rnnpb_binding_pulls_pb_toward_the_other_module(trained_rnnpb):
     m, seqs, _ = trained_rnnpb
     target = np.array([0.9, 0.1])

@@ -541,6 +541,7 @@ METRICS = (
     "primed_extra_rolls",
     "seen_ball_generation",
     "watched_roll_nearer_1",
+    "dead_band_switch",
 )
 CLAIMS = (
     "train_rmse_small",
@@ -613,6 +614,15 @@ PERTURBATION = "centre_rest"
 PERTURBATIONS = ("centre_rest", "shift_stop", "shift")
 PERTURB_AT = 40  # step of the perturbation in the switching run (session 11 and before: 60)
 NUDGE = 0.03  # m toward the centre line (never past it) of the "shift" perturbations
+#: the dead band of the online regressor, measured and not adopted (session 13; module docstring,
+#: "Session 13"): the level is this percentile of the window's vision error under ξ1 over the
+#: robot's own unperturbed play (:func:`own_play_errors`, the runs in which it rolls). Chosen
+#: against, by a rule written before any switching run: it recognises recorded lifts worse
+#: (0.74 of the steps nearer ξ2 where Adam at 0.05 has 0.85). The default regressor has none.
+DEAD_BAND_PERCENTILE = 95
+#: the robot's own unperturbed plays of the dead band's level: the ball's start jittered as the
+#: tutor's demonstrations jitter it (s.d. 5 mm, clipped at 2.5 s.d.; ``config.rng(seed + 1000)``)
+N_OWN_PLAY = 8
 RMSE_PAPER = 0.0003
 SEPARATION_MIN = 2.0
 RECOGNITION_MIN = 0.9
@@ -1228,35 +1238,81 @@ def play2_explains(errors: np.ndarray, perturb_at: int, lo: int = 10, hi: int = 
 
 
 def switching_run(net, n_steps: int, *, window=30, passes=50, lr=0.1, perturb_at=PERTURB_AT,
-                  nudge=NUDGE, kind=PERTURBATION, pb_init=None):  # fmt: skip
+                  nudge=NUDGE, kind=PERTURBATION, pb_init=None, dead_band=0.0):  # fmt: skip
     """Play 1 with online PB regression from vision, the robot acting on the prediction.
 
     ``perturb_at=None`` runs without the perturbation (:func:`toward_centre` of ``kind``);
-    ``pb_init`` (default play 1's learned PB).
+    ``pb_init`` (default play 1's learned PB); ``dead_band`` (default 0: none) the window error
+    below which the PB is left as it is (:class:`~seqbook.nn.OnlinePBRegressor`;
+    ``DEAD_BAND_MEASURED`` is the level measured on the robot's own play, not adopted).
     Returns ``(episode, verdict)`` with ``verdict = {"switched", "delay", "nearer_2"}``.
     """
     pb0 = net.pb[0] if pb_init is None else np.asarray(pb_init, float)
     reg = nn.OnlinePBRegressor(net, window=window, passes=passes, lr=lr, mask=VISION,
-                               optimizer="adam", pb_init=pb0)  # fmt: skip
+                               optimizer="adam", pb_init=pb0, dead_band=dead_band)  # fmt: skip
     hooks = [] if perturb_at is None else [toward_centre(perturb_at, nudge, kind=kind)]
     ep = L.run(L.humanoid_agent(reg, sense="ball"), ball_world(1), n_steps, hooks=hooks)
     return ep, switch_verdict(ep, net.pb, perturb_at)
 
 
-def watched_regression(net, x: np.ndarray, *, window=30, passes=50, lr=0.05, pb_init=None):
+def watched_regression(net, x: np.ndarray, *, window=30, passes=50, lr=0.05, pb_init=None,
+                       dead_band=0.0):  # fmt: skip
     """The control of the switching runs: the same online regression (from vision, starting at
     play 1's learned PB) *watching* recorded perception ``x`` (B, T, 11), e.g. the tutor
     rolling the ball, instead of the robot's own play. Returns the PB per step, (B, T, 2).
 
     If the PB stays nearer play 1's while the tutor rolls, the regression is sound and a PB
-    that leaves play 1 in the robot's own run is driven by what the robot does."""
+    that leaves play 1 in the robot's own run is driven by what the robot does. ``dead_band``
+    as in :func:`switching_run` (per stream)."""
     x = np.asarray(x, dtype=float)
     if x.ndim != 3 or x.shape[2] != N_X:
         raise ValueError(f"x must have shape (B, T, {N_X}), got {x.shape}")
     pb0 = net.pb[0] if pb_init is None else np.asarray(pb_init, float)
     reg = nn.OnlinePBRegressor(net, window=window, passes=passes, lr=lr, mask=VISION,
-                               optimizer="adam", pb_init=pb0)  # fmt: skip
+                               optimizer="adam", pb_init=pb0, dead_band=dead_band)  # fmt: skip
     return np.stack([reg.step(x[:, t])[0] for t in range(x.shape[1])], axis=1)
+
+
+def own_play_errors(net, n_runs: int = N_OWN_PLAY, n_steps: int = 200, *, seed: int = 0,
+                    window: int = 30, world: hum.WorldParams = WORLD) -> dict:  # fmt: skip
+    """The window's vision error on the robot's own unperturbed play 1 (the dead band's level).
+
+    ``n_runs`` times the robot acts on play 1's learned PB held fixed (no regression) for
+    ``n_steps`` in the ball world, the ball's start jittered as the tutor's demonstrations jitter
+    it (s.d. 5 mm, clipped at 2.5 s.d.; ``config.rng(seed + 1000)``), and at every step the
+    window's vision error under ξ1 is recorded (:meth:`~seqbook.nn.OnlinePBRegressor.window_loss`,
+    the loss the regression descends). Returns a dict with ``errors`` (n_runs, n_steps; ``nan``
+    at step 0), ``rolls`` and ``grasps`` (n_runs,) and ``kept`` (n_runs,) bool: the runs in
+    which the robot plays play 1 (at least 2 crossings, :func:`kept_rolling`'s floor, no grasp).
+    """
+    rng = config.rng(seed + 1000)
+    n_runs, n_steps = int(n_runs), int(n_steps)
+    errors = np.full((n_runs, n_steps), np.nan)
+    rolls, grasps = np.zeros(n_runs, int), np.zeros(n_runs, int)
+    for r in range(n_runs):
+        xy = np.asarray(hum.DEFAULT_OBJECT_XY, float) + np.clip(
+            rng.normal(0.0, 1.0, 2), -2.5, 2.5) * 0.005  # fmt: skip
+        w = hum.HumanoidWorld(1, obj="ball", object_xy=xy[None], params=world)
+        env = L.HumanoidEnv(w, sense="ball")
+        reg = nn.OnlinePBRegressor(net, window=window, passes=1, lr=1e-12, mask=VISION,
+                                   optimizer="sgd", pb_init=net.pb[0])  # fmt: skip
+        for t in range(n_steps):
+            x = env.sense()
+            errors[r, t] = reg.window_loss(x, pb=net.pb[0])
+            _, y = reg.step(x)
+            ev = env.step(L.arm_targets(y[:, 3:]))
+            rolls[r] += int(np.asarray(ev["cross"])[0])
+            grasps[r] += int(np.asarray(ev["grasp"])[0])
+    kept = (rolls >= 2) & (grasps == 0)
+    return {"errors": errors, "rolls": rolls, "grasps": grasps, "kept": kept}
+
+
+def dead_band_level(own: dict, percentile: float = DEAD_BAND_PERCENTILE):
+    """The dead band: ``percentile`` of the window errors of :func:`own_play_errors`' kept runs
+    (``None`` if the robot rolled in none of them)."""
+    e = np.asarray(own["errors"])[np.asarray(own["kept"], bool)]
+    e = e[np.isfinite(e)]
+    return float(np.percentile(e, percentile)) if e.size else None
 
 
 def switch_verdict(ep, pb_learned: np.ndarray, perturb_at) -> dict:
@@ -1339,7 +1395,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     scale = config.check_scale(scale)
     s = _settings(scale)
     epochs = sum(st[0] for st in s["schedule"]) + s["dagger"]["rounds"] * s["dagger"]["epochs"]
-    n_stages = 4 + len(s["windows"])
+    n_stages = 5 + len(s["windows"])
     bar = None
     if progress:
         from tqdm import tqdm  # text on stderr: it shows in a notebook and in its export
@@ -1413,6 +1469,21 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     d_w = np.linalg.norm(pb_w[:, None] - net.pb[None], axis=-1)
     res.metrics["watched_roll_nearer_1"] = float(np.mean(d_w[:, 0] < d_w[:, 1]))
     done("no perturbation")
+    # measured, not adopted (session 13): the same two runs with a dead band at the level of the
+    # robot's own unperturbed play
+    own = own_play_errors(net, n_steps=s["T_switch"], seed=seed)
+    level = dead_band_level(own)
+    db = {"level": level, "switched": None, "delay": None, "kept_rolling": None}
+    pb_db = pb_dbn = np.full((1, s["T_switch"], net.n_pb), np.nan)
+    if level is not None:
+        ep_db, v_db = switching_run(net, s["T_switch"], **dict(kw, dead_band=level))
+        ep_dbn, v_dbn = switching_run(net, s["T_switch"], **dict(kw, perturb_at=None,
+                                                                  dead_band=level))  # fmt: skip
+        db.update(switched=v_db["switched"], delay=v_db["delay"] if v_db["switched"] else None,
+                  kept_rolling=kept_rolling(ep_dbn, v_dbn))  # fmt: skip
+        pb_db, pb_dbn = ep_db.agent["pb"], ep_dbn.agent["pb"]
+    res.metrics["dead_band_switch"] = db
+    done("dead band")
     sweep = []
     for w in s["windows"]:
         if w == s["window"]:
@@ -1465,6 +1536,10 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         noswitch_cross=np.asarray(ep_no.events["cross"]),
         noswitch_grasp=np.asarray(ep_no.events["grasp"]),
         watched_pb=pb_w,
+        own_play_errors=own["errors"],
+        own_play_kept=own["kept"],
+        deadband_pb=pb_db,
+        deadband_noswitch_pb=pb_dbn,
         windows=np.array(s["windows"]),
         replay_shift=shift,
         replay_rolls_sphere=replay[0.0][0].reshape(2, -1),

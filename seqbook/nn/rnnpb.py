@@ -289,6 +289,12 @@ class OnlinePBRegressor:
         Start (default 0.5).
     pb_target, k_b : optional
         Binding toward another PB (as in :meth:`RNNPB.regress_pb`).
+    dead_band : float
+        The PB is left as it is at a step whose window error at the current PB (the masked
+        mean squared error, :meth:`window_loss`) is below ``dead_band``: the PB moves only when
+        the prediction error rises above it (default 0: every step regresses, as before).
+    optimizer_kwargs : dict, optional
+        Passed to the optimiser (e.g. ``{"eps": 1e-4}`` for Adam's ``eps``).
 
     Example
     -------
@@ -315,9 +321,18 @@ class OnlinePBRegressor:
         pb_init=None,
         pb_target=None,
         k_b: float = 0.0,
+        dead_band: float = 0.0,
+        optimizer_kwargs: dict | None = None,
     ):
         if not isinstance(model, RNNPB):
             raise TypeError(f"model must be an RNNPB, got {type(model).__name__}")
+        dead_band = float(dead_band)
+        if not np.isfinite(dead_band) or dead_band < 0:
+            raise ValueError(f"dead_band must be a finite number >= 0, got {dead_band!r}")
+        self.dead_band = dead_band
+        self.optimizer_kwargs = dict(optimizer_kwargs or {})
+        if self.optimizer_kwargs:
+            make_optimizer(optimizer, lr, **self.optimizer_kwargs)  # validate them now
         self.model = model
         self.window = check_int("window", window)
         self.passes = check_int("passes", passes)
@@ -332,6 +347,8 @@ class OnlinePBRegressor:
     def __repr__(self) -> str:
         seen = "no observation yet" if self.state is None else f"B={self.state.B}, t={self.state.t}"
         bind = f", binding k_b={self.k_b:g}" if self.pb_target is not None and self.k_b else ""
+        if self.dead_band:
+            bind += f", dead_band={self.dead_band:g}"
         return (
             f"OnlinePBRegressor(RNNPB n_x={self.model.n_x}, n_pb={self.model.n_pb}; "
             f"window={self.window}, passes={self.passes}, lr={self.lr:g}, "
@@ -344,6 +361,9 @@ class OnlinePBRegressor:
         self.ctx: deque = deque(maxlen=self.window + 1)  # native context aligned with obs
         self.rho = None
         self.state = None
+        #: each stream's window error at the PB before the last step's passes, (B,); only
+        #: computed with a dead band (``None`` otherwise)
+        self.last_loss = None
 
     @property
     def pb(self) -> np.ndarray | None:
@@ -390,9 +410,15 @@ class OnlinePBRegressor:
         beta = m._prep_mix(mix, "exact")
         sw = np.ones(X.shape[:2], m.dtype)
         variables = {"rho": self.rho}
-        opt = make_optimizer(self.optimizer, self.lr)
+        opt = make_optimizer(self.optimizer, self.lr, **self.optimizer_kwargs)
         pull = m._pull(self.pb_target, self.k_b)
-        for _ in range(self.passes):
+        # the dead band: streams whose window error at the current PB is below it keep their PB
+        self.last_loss = None
+        active = None
+        if self.dead_band > 0:
+            self.last_loss = self._stream_losses(X, Tg, c0, expit(self.rho), beta, dim_w)
+            active = (self.last_loss >= self.dead_band)[:, None]
+        for _ in range(self.passes if active is None or active.any() else 0):
             pb = expit(variables["rho"])
             _, _, _, dpb = m._loss_core(
                 X,
@@ -406,9 +432,12 @@ class OnlinePBRegressor:
                 need_weights=False,
                 native=True,
             )
+            if active is not None:
+                dpb = dpb * active
             opt.step(variables, {"rho": dpb * pb * (1.0 - pb)})
             if pull is not None:
-                variables["rho"] += pull(expit(variables["rho"]))
+                d = pull(expit(variables["rho"]))
+                variables["rho"] += d if active is None else d * active
         self.rho = variables["rho"]
         # re-run the window with the new PB and record the context at every observation
         pb = expit(self.rho)
@@ -469,6 +498,14 @@ class OnlinePBRegressor:
             native=True,
         )
         return float(loss)
+
+    def _stream_losses(self, X, Tg, c0, pb, beta, dim_w) -> np.ndarray:
+        """Each stream's (masked) mean squared error over the window (T, B, n_x) at ``pb``, (B,)."""
+        m = self.model
+        cache = m._forward(X, m._state0(X[0], c0), pb, beta)
+        err = (cache["AB"][1:, :, : m.n_x] - Tg) ** 2  # (T, B, n_x)
+        w = np.ones(m.n_x) if dim_w is None else np.asarray(dim_w, float)
+        return (err * w).sum(axis=(0, 2)) / max(float(w.sum()) * err.shape[0], 1e-300)
 
     def _next_window(self, x):
         """The window that observation ``x`` completes, without recording it: inputs and targets
