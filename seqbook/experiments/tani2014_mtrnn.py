@@ -87,6 +87,50 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   before, in new orders; whether its touch was ever taught from a posture like the one after
   a release (its Fig. 9) we cannot read. Ours was not, and the frozen lower network does it
   only when its slow units are set to task 5's (below, 4 of 5).
+* *What the paper's task 7 asks, and what our tutor does* (2026-12-18, session 13). Tani
+  2014, §III-C, describes task 7 as three forward–backward cycles of the object, then a touch
+  of the object with one hand, and at the end the return home; it mentions no return home
+  between the cycles and the touch, and no release (which a one-handed touch of a box held in
+  both hands needs). The text names the basic primitives only by example — reaching, UD, LR,
+  FB, and the clap, the one primitive without the object, in its task 5 (our task 4) — and
+  the touch is not among them; since the novel tasks are said to recombine primitives learned
+  before, a touch must be in one of the basic chains of its Fig. 9, which we do not have, and
+  from which posture it starts there cannot be read. Our tutor's task 7 is ``approach grasp
+  (move_forward move_backward) × 3 release hover touch_left home``: the hover starts where the
+  release left the hands, 1.04-1.15 rad (worst arm joint) from ``HOME`` (scaled norm 0.61-
+  0.67), never from home; task 5's hover starts at ``HOME`` itself. So the tutor follows the
+  paper's wording (no home in between) and is kept; the fast network has never made a touch
+  from the released posture, and that is why task 7 fails where it does (above). A remedy that
+  taught this transition in the basic set would no longer test reuse.
+* *Where task 6 leaves the tutor, in the world* (session 13; seed 0, `book`, this module's
+  novel network, loss 1.65; the first wrong symbol per position). Position 0: after two
+  up–downs (``G UD UD FB LR``; the maps' own replay also counts two there, ``G UD UD LR LR LR
+  R``: the ceiling's miss); 1: after one left–right, the release (``G UD UD UD LR R``); 2:
+  right; 3: a forward–backward where left–right should begin (``G UD UD UD FB LR R``); 4: the
+  release where left–right should begin (``G UD UD UD R``, task 1's own ending). Up–down is
+  right at 4 / 5 positions, and 3 of the 4 failures begin at the junction up–down →
+  left–right or one cycle after it. That junction is in no basic task (the basic set's
+  transitions: reach → UD / LR / FB, UD / LR / FB → release, release → home, CL → home, TL →
+  home), but unlike task 7's touch the movement is not new: where task 6's left–right begins,
+  the arm is 0.036-0.095 (scaled norm) from task 2's at its first left–right (after the
+  grasp), about one cell of the 8 × 8 map (0.088), and 0.04-0.17 from task 1's at its release
+  onset — the place where the basic network goes on with the release. Teacher-forced, the KL
+  per step in task 6 is 0.64 in the reach, 0.58 in the up–downs, 1.01 in the left–rights,
+  1.29 in the release and 1.57 going home (at ``TRAIN_MIX``: 0.78, 1.00, 2.25, 2.92, 3.68). Task
+  6 fails at the choice of the next primitive, the higher network's work; task 7 at a
+  movement the lower network never made.
+* *Four more open choices of the novel phase* (session 13; seed 0, `book`, the basic network
+  of best loss 0.091, the module's draw of the novel phase, 5000 epochs; the rule, set before
+  the runs: a choice is adopted only if its best novel loss at ``TRAIN_MIX`` is below this
+  module's 1.65, then to be confirmed on a second draw; the basic tasks are not touched). The
+  ramp ending at a mix of 0.5 (``NOVEL_RAMP``): 3.69; the re-drawn higher weights at the scale
+  the basic training left them (``NOVEL_REDRAW``): 2.73; noise of s.d. 0.1 on the slow
+  potentials in the novel training only (``TRAIN_SLOW_NOISE``): 2.33; the new intention rows
+  at s.d. 6 (``NOVEL_C0_STD``): 6.14; in the world [0, 0], [1, 0], [1, 0], [0, 0] of 5. None is
+  adopted. With session 12's (a decaying rate 1.43 on this draw but 4.51 on another; s.d. 1
+  3.86) and the earlier ones (rate 0.005: 3.96, 0.05: 2.96; the ramp over 0.8: 4.62; 15 000
+  epochs: 1.41), no setting of the novel schedule we tried brings the loss near the 0.144 the
+  same protocol reaches on known tasks 1 and 2.
 * *A second seed* (seed 1, `book`, 2026-12-18, session 12; the same code, 620 CPU s): 4 / 9
   claims. The basic tasks succeed at 17 / 25 in the world (per task 4 / 3 / 3 / 5 / 2; the
   default world 12 / 25), below the claim's 0.8; the slow / fast timescale ratio 5.62; the
@@ -230,7 +274,9 @@ KEEP_BEST = True
 #: additive, so the hand-written BPTT stays the exact gradient of the noisy forward pass; a
 #: fresh draw at every step and epoch; the kept-best loss (``KEEP_BEST``) is then the noisy one.
 #: Measured (seed 0, book, 5000 epochs, one network each; the module docstring): see
-#: "Training noise on the slow units" there. Not adopted
+#: "Training noise on the slow units" there. Not adopted. In the novel training only (the basic
+#: network without noise; ``train_novel``'s ``slow_noise``, s.d. 0.1; session 13, the module's
+#: draw): novel best loss 2.33 against 1.65, in the world [1, 0]: not adopted either
 TRAIN_SLOW_NOISE = 0.0
 #: basic-training epochs at `book` scale: the paper's 5000. Measured (seed 0, book data, one
 #: run to 5000 epochs, each checkpoint's parameters acted in the world): with the kept best
@@ -294,7 +340,13 @@ HIGHER_TOP_DOWN = True
 #: 5000 epochs): the share of the network's own prediction in the input rises from 0 (teacher
 #: forcing) to ``TRAIN_MIX`` in ``NOVEL_RAMP_STEPS`` equal steps over the first ``NOVEL_RAMP``
 #: of the epochs, then stays at ``TRAIN_MIX`` (:func:`train_novel`). Trained at ``TRAIN_MIX``
-#: from the start, the novel loss stays near that of an untrained network (see ``_sizes``)
+#: from the start, the novel loss stays near that of an untrained network (see ``_sizes``).
+#: The module's run (seed 0, `book`, the basic network of best loss 0.091): the loss at the end
+#: of the ramp's steps 0.82 (mix 0), 0.58 (0.45), 0.68 (0.54), 1.37 (0.72), 2.57 (0.81), then
+#: at 0.9 a median of 4.1 over the first 250 epochs, 2.0-2.4 over the last 750, best 1.65.
+#: Measured on 2026-12-18 (session 13, the same basic network and draw), the ramp ending at a
+#: mix of 0.5 (its last phase and kept best at 0.5, the loss then measured at ``TRAIN_MIX``):
+#: 0.495 at 0.5 but 3.69 at 0.9 against 1.65 (in the world [0, 0] of 5): not adopted
 NOVEL_RAMP, NOVEL_RAMP_STEPS = 0.5, 10
 #: Adam's step size at the end of the novel training's final phase (at ``TRAIN_MIX``, after the
 #: ramp): it falls geometrically from ``LR`` at the phase's first epoch to this at its last (our
@@ -332,7 +384,11 @@ NOVEL_LR_FINAL = LR
 #: positions after 5000 epochs (a cycle short or a touch too many). Measured on 2026-12-18 (the
 #: present maps): only the incoming slow weights re-drawn, the top-down ones kept from the basic
 #: training and trained: 1.80, 2 / 0; kept, at 0.005: 3.25, 0 / 0 (at 0.02: 4.37 above). Why
-#: the re-drawn network still fails: the module docstring (the frozen lower network)
+#: the re-drawn network still fails: the module docstring (the frozen lower network). Measured
+#: on 2026-12-18 (session 13, the module's draw): the re-drawn blocks (slow ← slow, slow ← fast,
+#: slow → fast) rescaled to the s.d. the basic training left in each (0.44, 0.43, 0.81, against
+#: the draw's 1 / sqrt(N) = 0.082; the novel training takes them to 1.5, 2.9 and 1.6): best loss
+#: 2.73 against 1.65, in the world [1, 0]: not adopted
 NOVEL_REDRAW = True
 #: how the new intention rows (c0 of the 2 intention units) of the novel demonstrations start
 #: (our choice; the paper does not say): ``"random"`` — drawn N(0, ``C0_STD``) as for the basic
@@ -347,7 +403,9 @@ NOVEL_C0 = "random"
 #: paper does not say): ``C0_STD``, as for the basic rows. Measured on 2026-12-18 (seed 0,
 #: `book`, the basic network of best loss 0.091, the module's draw of the novel phase): s.d. 1
 #: (initial slow potentials nearer the sigmoid's middle) gave the novel best loss 3.86 against
-#: 1.65 at 3 (in the world [0, 0] against [1, 1] of 5): not adopted
+#: 1.65 at 3 (in the world [0, 0] against [1, 1] of 5): not adopted. Session 13 (the same
+#: draw): s.d. 6, about the spread the basic training leaves in the 25 basic rows (s.d. 5.8),
+#: 6.14 (last 500 epochs' median 19.9; [0, 0]): not adopted
 NOVEL_C0_STD = C0_STD
 #: noise on the slow units' potentials in the perturbation test (our choice of size; the paper
 #: says only that the slow units were perturbed slightly). Measured on 2026-12-18 (book seed
