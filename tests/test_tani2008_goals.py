@@ -70,8 +70,12 @@ def test_quick_run_measures_everything(quick):
     for k in ("goal_success_center", "goal_success_interpolated", "recognition_accuracy",
               "tau_half_goal_success", "tau_double_goal_success"):  # fmt: skip
         assert 0.0 <= m[k] <= 1.0
-    for k in ("position_error", "tau_half_position_error", "tau_double_position_error"):
+    for k in ("position_error", "tau_half_position_error", "tau_double_position_error",
+              "tau_half_equal_loss_position_error", "tau_double_equal_loss_position_error"):  # fmt: skip
         assert 0 < m[k] < 0.2
+    for name in ("half", "double"):  # the equal-loss reference: an epoch of the nominal training
+        assert 0 <= m[f"tau_{name}_equal_loss_epoch"] < m["n_epochs"]
+        assert 0.0 <= m[f"tau_{name}_equal_loss_goal_success"] <= 1.0
     a = quick.arrays
     assert a["rec_path"].shape[1:] == (a["rec_true_goal"].size, 2)
     assert np.allclose(a["rec_path"][0], 0.5)  # the search starts at the neutral (0.5, 0.5)
@@ -79,6 +83,21 @@ def test_quick_run_measures_everything(quick):
     # the rebuilt network is the trained one
     net = E.trained_network(quick)
     assert np.array_equal(net.params["c0"], a["c0"])
+
+
+def test_train_stop_below_is_the_full_training_stopped_at_that_loss(demos):
+    full = E.make_network(27, seed=0)
+    h = E.train(full, demos["sense"], 40)
+    level = float(h[30])
+    part = E.make_network(27, seed=0)
+    hp = E.train(part, demos["sense"], 40, stop_below=level)
+    k = int(np.argmax(h <= level))  # the first epoch at or below the level
+    assert hp.size == k + 1 and hp[-1] <= level
+    np.testing.assert_array_equal(hp, h[: k + 1])
+    again = E.make_network(27, seed=0)
+    E.train(again, demos["sense"], k)  # k updates: the network the stopped training returned
+    for key in part.params:
+        np.testing.assert_array_equal(part.params[key], again.params[key])
 
 
 def test_uncertainty_exponent_of_a_straight_and_of_a_rough_boundary():
@@ -436,6 +455,10 @@ def test_networks_are_one_sweep_whose_result_does_not_depend_on_workers(quick, t
         np.testing.assert_array_equal(quick.arrays[f"net_{k}"], v)
     # and τ/2 really is another network (its own τ), trained on the same data
     assert not np.array_equal(one[0]["history"], one[1]["history"])
+    # at quick the τ networks train TAU_EPOCHS, the nominal one EPOCHS; at book every network EPOCHS
+    assert len(one[0]["history"]) == E.EPOCHS["quick"] == quick.metrics["n_epochs"]
+    assert len(one[1]["history"]) == E.TAU_EPOCHS["quick"] == quick.arrays["tau_half_history"].size
+    assert "book" not in E.TAU_EPOCHS and "paper" not in E.TAU_EPOCHS
     assert quick.arrays["train_cpu_seconds"].shape == (len(E.NETWORKS),)
     # a second sweep over the same cache loads the finished networks instead of training
     again = sweep(E.train_network, tasks, n_jobs=1, cache_dir=tmp_path)

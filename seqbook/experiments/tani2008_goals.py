@@ -28,9 +28,13 @@ Measured (metric names as in the book's issue #14):
    paths in ``arrays``;
 5. the τ trade-off (§3.3): the same network trained with τ/2 and 2τ —
    ``tau_{half,double}_goal_success`` and ``tau_{half,double}_position_error`` against the
-   nominal ``goal_success`` and ``position_error`` (and their final ``tau_*_train_mse``); as our
-   diagnostic, the nominal network's own weights run with τ/2, τ and 2τ (:func:`tau_run`:
-   ``tau_run_goal_success``, ``tau_run_position_error``, ``tau_run_position_gain``);
+   nominal ``goal_success`` and ``position_error`` (and their final ``tau_*_train_mse``), all
+   trained for the same epochs, each τ network with the steps of its own lowest training loss
+   (:data:`STEP`); as our diagnostics, the nominal network at the epoch its loss first fell to
+   each τ network's final loss (``tau_*_equal_loss_epoch``, ``tau_*_equal_loss_goal_success``,
+   ``tau_*_equal_loss_position_error``: the comparison at the same loss) and the nominal
+   network's own weights run with τ/2, τ and 2τ (:func:`tau_run`: ``tau_run_goal_success``,
+   ``tau_run_position_error``, ``tau_run_position_gain``);
 6. the trained network as a dynamical system (what §6.1 and Fig. 20 only sketch): the goal
    reached from every point of a fine grid of initial contexts, all run at once in the world
    (``basin_fractions``, and how rough the basin boundaries are: ``basin_uncertainty_exponent``);
@@ -63,7 +67,14 @@ trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context
 recognition 0.94 (0.89 at unseen positions), τ/2: goals 0 %, grip error 25.3 mm vs 6.6 mm (MSE
 0.0073: the plateau); 2τ: 10.6 mm, goals 76 %; basins 6 / 55 / 5 % (none 34 %), uncertainty
 exponent 0.77, a branch at step 35, capacity 73 / 47 / 21 %: **9 of 13 claims** (fail: between
-the positions, both extrapolation claims, τ/2 adapts better). The nominal network run with τ/2 /
+the positions, both extrapolation claims, τ/2 adapts better). Re-run 2026-12-18 (session 13)
+with the τ/2 network's steps a quarter of the nominal's (:data:`STEP`) and the equal-loss
+reference: 223 CPU s by ``/usr/bin/time`` (10:52 wall at load 5-7), every other metric the same;
+τ/2: MSE 0.00174, goals 58 % vs 60 %, grip error 22.1 mm vs 6.6 mm (hands per mm of box 0.14:
+it follows less); the nominal network at the τ/2 network's final loss (epoch 2772) 62 %,
+24.3 mm; at the 2τ network's (0.00243, epoch 2113) 27 %, 38.7 mm — at the same loss 2τ adapts
+better (10.6 mm) and τ/2 a little better (22.1 against 24.3 mm): still **9 of 13** (τ/2 loses the
+goals holds by 58 against 60 %; τ/2 adapts better fails). The nominal network run with τ/2 /
 τ / 2τ: goals 19 / 60 / 0 %, grip error 5.2 / 6.7 / 14.2 mm, hands per mm of box 0.71 / 0.61 /
 0.73. Seeds 1 / 2 (the same protocol, 2026-12-18): 5 / 4 claims, centre 93 / 67 %, recognition
 0.89 / 0.78. The chapter at ``book``: 339 CPU s (5.7 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``,
@@ -120,9 +131,11 @@ the three goals' contexts (the sideways travel within 4 mm), and the centre's go
 (80 % from step 1 on). The arm inputs are the network's own prediction anyway: the position
 controller reaches each target within the step, so reading the joints or its prediction gives
 the same runs to the millimetre. So the box enters the network only through the first sensation
-(``a_Bx(0) = x_0``), as in training (:data:`TRAIN_MIX`), and the network's answer to a context
-paired with a first head angle it was never trained with is a lift whose sideways course runs
-against the offset. Hence the options of weighting vision down during the carry: in the world it
+(``a_Bx(0) = x_0``), as in training (:data:`TRAIN_MIX`) — a reading of session 12 that holds for
+the carry but not for the reach, which does read the head angles of the approach (measured in
+session 13, the paragraph "Does the reach follow the box?" below) — and the network's answer
+to a context paired with a first head angle it was never trained with is a lift whose sideways
+course runs against the offset. Hence the options of weighting vision down during the carry: in the world it
 changes nothing (above); in the loss it is measured at :data:`EPOCHS` (not adopted); the box seen
 relative to the hands after the grasp would make the head angles after the grasp the same for the
 three goals, which is what recognition reads (:func:`recognise`), so we did not try it.
@@ -132,6 +145,29 @@ the goals at the 17 positions unchanged with the head read from the network's ow
 once the box is held (the centre 100 % either way); its context with the box 5 cm left stays
 nearest the centre lift's until step 35 and ends as near the move-right run's (0.53 against
 0.54), the arms nearest the lift's throughout.
+
+Does the reach follow the box? (2026-12-18, session 13; the adopted 8000-epoch network, seed 0;
+each trained position's own three contexts, the box moved −5 … +5 cm along y around that
+position, 1 cm apart, judged in the world.) Where the hands close — their midpoint along y at the
+first step the world reports the box held (every one of the 99 runs grasps) — moves 0.54-0.75 mm
+per mm of box over the ±5 cm and 0.60-0.79 over ±1 cm: lift 0.64 / 0.75 / 0.67 at the left /
+centre / right position, move right 0.62 / 0.75 / 0.70, move left 0.56 / 0.63 / 0.54 (the tutor 1,
+three memorised reaches 0). So the network reads vision for about two thirds of the offset; the
+hands close 0.4-3.1 cm off the box's centre at ±5 cm, where the pushing hands still grasp.
+The box is in the input at every step of the approach: the head's pan moves 0.031 per cm of box
+(of its [0, 1] range) at every step up to 19, when the first box moves, the tilt by less than
+0.001 per cm, the arm inputs 0.004-0.013 per cm (the network's own reach). The reach uses that
+vision, not only the first sensation: with the network reading its own prediction of the head
+angles from step 1 on (``cut_sense("vision", start=1)``) the centre lift's slope falls from 0.75
+to 0.51; with the first sensation that of the box at the centre and the world's head angles from
+step 1 on it is 0.73. (The carry after the grasp does not read it: above.) The three
+demonstrations of a goal at one position differ by the tutor's jitter (y s.d. 5.1 mm, x 4.7 mm;
+on average 10 mm between the extreme two of a cell), and the learned contexts take up even that:
+within the cells the second context unit moves 5.9 activation units per metre of box y
+(correlation 0.49), as much as between the positions' means (3.6 / 4.3 / 0.3 per metre for lift /
+move right / move left). Since every demonstration has its own context, a larger jitter gives the
+weights no more reason to read the head angles than the 4 cm between the positions do (measured
+before with σ 10-20 mm, :data:`LR_C0`: not adopted); we did not train a jittered variant again.
 
 Measured at ``book`` in the world without pushing (``PUSH_BOX = False``; seed 0, 2026-12-18,
 one process: 107 CPU s, 4 min wall at load 4-5): MSE 0.00094, all goals at the centre, 33 %
@@ -440,6 +476,13 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: move-left basins do not touch there), capacity 44 / 17 / 0 %, 5 of 13 claims: the run 68-80
 #: CPU s, the chapter 82 CPU s (nbconvert, one process, 2026-12-18)
 EPOCHS: dict[str, int] = {"quick": 2500, "book": 8000, "paper": 50000}
+#: epochs of the τ/2 and 2τ networks per scale, where they differ from :data:`EPOCHS` (our
+#: choice, 2026-12-18, session 13): at ``quick`` 1000, to keep the chapter within its 1.5
+#: CPU-minutes (the five trainings were 63 of the run's 68 CPU s, the two τ networks 21 of them;
+#: the chapter at quick 87 CPU s by ``/usr/bin/time`` before, at load 7). So at ``quick`` the τ
+#: comparison is not between networks trained alike and its claims are not the book's; at
+#: ``book`` and ``paper`` every network trains :data:`EPOCHS`
+TAU_EPOCHS: dict[str, int] = {"quick": 1000}
 #: object jitter [m] of the test trials ("small noise", Fig. 5)
 TRIAL_SIGMA = 0.002
 #: the world's contact rule for the box (our choice, a fidelity question): with True a hand that
@@ -479,6 +522,12 @@ METRICS: tuple[str, ...] = (
     "tau_double_position_error",
     "tau_half_train_mse",
     "tau_double_train_mse",
+    "tau_half_equal_loss_epoch",
+    "tau_double_equal_loss_epoch",
+    "tau_half_equal_loss_goal_success",
+    "tau_double_equal_loss_goal_success",
+    "tau_half_equal_loss_position_error",
+    "tau_double_equal_loss_position_error",
     "tau_run_goal_success",
     "tau_run_position_error",
     "tau_run_position_gain",
@@ -692,6 +741,7 @@ def train(
     mix=TRAIN_MIX,
     open_vision: bool = OPEN_VISION_APPROACH,
     warmup: int | None = None,
+    stop_below: float | None = None,
     progress: bool = False,
     desc: str = "training",
 ) -> np.ndarray:
@@ -713,13 +763,17 @@ def train(
     warmup : int, optional
         Epochs during which the initial contexts stay at 0.5 and only the weights learn
         (default ``WARMUP × epochs``).
+    stop_below : float, optional
+        Stop, without updating, at the first epoch whose loss is at most this (the network is
+        then the one of that epoch of the full training: :func:`run`'s equal-loss reference).
     progress : bool
     desc : str
 
     Returns
     -------
     ndarray, shape (epochs,)
-        The loss (MSE per sensory unit per step) before each update.
+        The loss (MSE per sensory unit per step) before each update (with ``stop_below``, up to
+        and including the epoch it stopped at).
     """
     batch = next_step_batch(sense)
     beta = train_mix(sense, mix, open_vision) if open_vision else mix
@@ -737,6 +791,9 @@ def train(
             loss, grads = net.loss_and_grad(batch, mix=beta)
             if not np.isfinite(loss):
                 raise FloatingPointError(f"{desc}: epoch {epoch}: the loss is {loss}")
+            if stop_below is not None and loss <= stop_below:
+                history[epoch] = loss
+                return history[: epoch + 1]
             # Eq. 4 (weights) and Eq. 5 (initial contexts): Δw(n+1) = -η ∂E/∂w + m Δw(n)
             opt_w.step(net.params, grads, weights)
             if epoch >= warmup:
@@ -1175,11 +1232,23 @@ def branch_along_line(
 # ---------------------------------------------------------------------------------------------
 # the whole experiment
 # ---------------------------------------------------------------------------------------------
-def _train_on(goals, epochs: int, *, seed: int, tau: float = TAU, progress: bool, desc: str):
-    """Teaching data for ``goals``, a fresh network trained on it; returns (net, data, history)."""
+def _train_on(
+    goals,
+    epochs: int,
+    *,
+    seed: int,
+    tau: float = TAU,
+    step: float = 1.0,
+    stop_below: float | None = None,
+    progress: bool,
+    desc: str,
+):
+    """Teaching data for ``goals``, a fresh network trained on it with the step sizes ``step ×``
+    (:data:`LR`, :data:`LR_C0`); returns (net, data, history)."""
     data = teaching_data(seed + 1, goals=goals)
     net = make_network(data["sense"].shape[0], tau=tau, seed=seed)
-    hist = train(net, data["sense"], epochs, progress=progress, desc=desc)
+    hist = train(net, data["sense"], epochs, lr=step * LR, lr_c0=step * LR_C0,
+                 stop_below=stop_below, progress=progress, desc=desc)  # fmt: skip
     return net, data, hist
 
 
@@ -1192,6 +1261,26 @@ NETWORKS: dict[str, tuple[int, float]] = {
     "tau_half": (3, 0.5),
     "tau_double": (3, 2.0),
 }
+
+
+#: the factor of both step sizes (:data:`LR`, :data:`LR_C0`) of each network of :data:`NETWORKS`
+#: (1 where not listed). Our choice, 2026-12-18 (session 13), by a rule written down before the
+#: last four of its trials: for each τ network the factor f of {1, 1/2, 1/4, 1/8} with the lowest
+#: final training MSE (seed 0, book, 8000 epochs); no claim nor world metric is part of it. The
+#: steps of :data:`LR` and :data:`LR_C0` were chosen for τ = 10 (against half of them, by the
+#: training loss and the trained positions: :data:`EPOCHS`); with them the τ/2 network's loss
+#: spikes to 0.057 after epoch 1000 (the nominal's to 0.012), falls to 0.0047 by epoch 4389 and
+#: ends back on the plateau at 0.0073, nine times the nominal's 0.00082: compared after the same
+#: epochs, the two were not trained alike, and the comparison said nothing about τ. Final MSE for f = 1 / 1/2 / 1/4 / 1/8: τ/2 0.00727 / 0.00262
+#: / **0.00174** / 0.00609; 2τ **0.00243** / 0.00259 / 0.00330 / 0.00398
+#: (and 0.00236 with f = 2, outside the set). In the world (the seven test positions, 5 trials,
+#: the centre's contexts; seed 0): τ/2 with f = 1 / 1/2 / 1/4 / 1/8 goals 0 / 42 / 60 / 5 %, grip
+#: error 25.1 / 35.2 / 22.6 / 9.9 mm, hands per mm of box 0.02 / 0.17 / 0.14 / 0.44; 2τ with f = 1
+#: / 1/2 / 1/4 / 1/8 / 2: goals 80 / 100 / 53 / 26 / 67 %, grip error 10.5 / 14.4 / 17.7 / 18.7 /
+#: 11.0 mm, hands per mm 0.45 / 0.80 / 1.19 / 1.63 / 0.38; the nominal network 60 %, 6.6 mm, 0.61.
+#: So τ/2 trains with a quarter of the steps and 2τ with the nominal's; neither reaches the
+#: nominal's loss within the epochs (no "same final loss" comparison is possible at book)
+STEP: dict[str, float] = {"tau_half": 0.25}
 
 
 def network_tasks(scale: str, seed: int) -> list[dict]:
@@ -1207,11 +1296,13 @@ def train_network(network: str, scale: str, seed: int) -> dict:
     its weights from ``seed``); ``{"params", "history", "seconds", "cpu_seconds"}``."""
     if network not in NETWORKS:
         raise ValueError(f"network must be one of {list(NETWORKS)}, got {network!r}")
-    epochs = EPOCHS[config.check_scale(scale)]
+    scale = config.check_scale(scale)
     n_goals, factor = NETWORKS[network]
+    epochs = TAU_EPOCHS.get(scale, EPOCHS[scale]) if factor != 1.0 else EPOCHS[scale]
     with config.clocked() as clock:
         net, _, hist = _train_on(CAPACITY_GOALS[n_goals], epochs, seed=seed,
-                                 tau=max(1.0, factor * TAU), progress=False, desc=network)  # fmt: skip
+                                 tau=max(1.0, factor * TAU), step=STEP.get(network, 1.0),
+                                 progress=False, desc=network)  # fmt: skip
     return {"params": {k: v.copy() for k, v in net.params.items()}, "history": hist, **clock}
 
 
@@ -1372,7 +1463,8 @@ def run(
     """Experiment 1 of Tani, Nishimoto & Paine (2008) at ``scale``, every behaviour in the world.
 
     Sizes (quick / book / paper): training 2500 / 8000 / 50 000 epochs (the paper: 50 000) for
-    the nominal network, the τ/2 and 2τ networks and the 5- and 7-goal networks; 2 / 5 / 5
+    the nominal network and the 5- and 7-goal networks, and 1000 / 8000 / 50 000 for the τ/2 and
+    2τ networks (:data:`TAU_EPOCHS`); 2 / 5 / 5
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
     (trained and unseen positions) with 30 / 1200 / 2400 search steps; basin grid 12 × 12 /
     41 × 41 / 81 × 81; 16 / 48 / 96 contexts along the branch line.
@@ -1483,12 +1575,25 @@ def run(
         tau = max(1.0, factor * TAU)
         out_t = outs[f"tau_{name}"]
         net_t, h_t = _network(out_t, len(data["sense"]), tau), out_t["history"]
+        state = rng.bit_generator.state
         ev = evaluate(net_t, goal_contexts(net_t, data["goal"], G, at_centre), xy_test, rng,
                       n_trials)  # fmt: skip
         m[f"tau_{name}_goal_success"] = ev["success"]
         m[f"tau_{name}_position_error"] = ev["position_error"]
         m[f"tau_{name}_train_mse"] = float(h_t[-1])
         arr[f"tau_{name}_history"] = h_t
+        # our diagnostic: the nominal network at the epoch its loss first fell to this network's
+        # final loss (retrained from the same start: the same run up to there), on the same
+        # trials; the whole nominal training if it never did. The claims compare after the same
+        # epochs; this compares at the same loss
+        net_eq, _, h_eq = _train_on(GOALS, epochs, seed=seed, stop_below=float(h_t[-1]),
+                                    progress=False, desc="equal loss")  # fmt: skip
+        rng.bit_generator.state = state
+        ev = evaluate(net_eq, goal_contexts(net_eq, data["goal"], G, at_centre), xy_test, rng,
+                      n_trials)  # fmt: skip
+        m[f"tau_{name}_equal_loss_epoch"] = int(h_eq.size - 1)
+        m[f"tau_{name}_equal_loss_goal_success"] = ev["success"]
+        m[f"tau_{name}_equal_loss_position_error"] = ev["position_error"]
     # our diagnostic (not the paper's protocol, which trains a network per τ): the nominal
     # network's own weights and contexts run with τ/2, τ and 2τ, on the same jittered trials
     # (:data:`TAU_RUN_FACTORS`, :func:`tau_run`)
