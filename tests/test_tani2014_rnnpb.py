@@ -612,3 +612,34 @@ def test_play2_explains_counts_the_steps_where_play_2_has_the_lower_error():
     assert E.play2_explains(e, 0, lo=10, hi=20) == pytest.approx(3 / 10)
     with pytest.raises(ValueError, match="no steps"):
         E.play2_explains(e, 30)
+
+
+def test_dead_band_level_is_a_percentile_of_the_runs_in_which_the_robot_rolled():
+    err = np.full((3, 5), np.nan)
+    err[:, 1:] = [[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0], [100.0, 100.0, 100.0, 100.0]]
+    own = {"errors": err, "kept": np.array([True, True, False])}  # run 2 did not roll
+    assert E.dead_band_level(own, 100) == 8.0
+    assert E.dead_band_level(own, 50) == pytest.approx(4.5)
+    assert E.dead_band_level({"errors": err, "kept": np.zeros(3, bool)}) is None
+
+
+def test_own_play_errors_hold_the_pb_and_record_the_window_error_under_xi1():
+    net = nn.RNNPB(E.N_X, 8, 6, E.N_PB, n_seq=2, rng=np.random.default_rng(0))
+    own = E.own_play_errors(net, 2, 6, window=3)
+    assert own["errors"].shape == (2, 6) and np.isnan(own["errors"][:, 0]).all()
+    assert (own["errors"][:, 1:] > 0).all()
+    # different ball starts: different worlds, so different errors
+    assert not np.array_equal(own["errors"][0, 1:], own["errors"][1, 1:])
+    # an untrained network does not roll: no run is kept
+    assert not own["kept"].any() and own["rolls"].shape == (2,)
+
+
+def test_a_dead_band_above_every_error_keeps_the_pb_at_xi1_and_none_moves_it(quick):
+    net = quick.model
+    ep, v = E.switching_run(net, 12, passes=3, lr=0.05, perturb_at=None, dead_band=1e9)
+    np.testing.assert_allclose(ep.agent["pb"][0], np.broadcast_to(net.pb[0], (12, 2)), atol=1e-12)
+    ep0, _ = E.switching_run(net, 12, passes=3, lr=0.05, perturb_at=None)
+    assert np.abs(ep0.agent["pb"][0] - net.pb[0]).max() > 1e-3
+    db = quick.metrics["dead_band_switch"]
+    assert set(db) == {"level", "switched", "delay", "kept_rolling"}
+    assert quick.arrays["own_play_errors"].shape == (E.N_OWN_PLAY, 120)

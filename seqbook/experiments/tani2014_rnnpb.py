@@ -28,7 +28,9 @@ strokes.) Then, all judged in the simulated world:
    switch is PB nearer play 1's at the perturbation, nearer play 2's at the end *and* a grasp in
    the world after it; the
    same run without the nudge must keep rolling (``kept_rolling``: no switch, no grasp, at least
-   two rolls); ``window_sweep`` repeats the nudge for three window lengths (our addition).
+   two rolls); ``window_sweep`` repeats the nudge for three window lengths (our addition);
+   ``dead_band_switch`` runs both with the regressor's dead band at the level of the robot's own
+   play (session 13: measured, not adopted).
 
 The world's hands (our choice: ``PALM``). With the humanoid's spherical hands, play 1 cannot be
 reproduced by any robot that replays joint angles: a sphere pushes the ball along the line of the
@@ -426,6 +428,68 @@ ends nearer ξ2 but the robot never grasps; at 41 and 42 it grasps with the PB n
 it does not recognise recorded lifts (the calibration below: rolls 1.00, lifts 0.13, where Adam
 at 0.05 has 0.99 / 0.85). The closed loop is that sensitive: the verdicts flip with any small
 change of the regressor or of the step.
+
+**Session 13 (2026-12-18): a regressor that does not move on noise, and play 1's tempo.**
+(The book network of sessions 11-12, seed 0; scripts and logs under ``lead13/h17``.) The rule,
+written down before any calibration or switching run of the session: (1) the level is measured on
+the robot's own unperturbed play (:func:`own_play_errors`: 8 runs on a PB held at ξ1, the ball's
+start jittered as the tutor's is, 200 steps; the runs in which it rolls); (2) the candidates are
+Adam at 0.05 as it stands, Adam at 0.05 with a dead band (``OnlinePBRegressor(dead_band=...)``: no
+update while the window's error is below it) at the 95th and 99th percentile and the maximum of
+that error, and Adam at 0.05 with ``eps`` at the 95th percentile and the maximum of |∂L/∂ρ| (steps
+proportional to the gradient below it); (3) each must recognise recorded plays no worse than Adam
+at 0.05 (the calibration of session 11: the regressor from ξ1 watching ``play_data(3, 10)``, the
+share of steps nearer the right PB at least 0.99 on rolls and 0.85 on lifts), and of those the one
+that drifts least as an observer of the robot playing on a PB held at ξ1 in the control's world is
+chosen; (4) the switch and its control are then run once with it. Measured: the robot rolls in 6
+of the 8 runs (11-12 crossings; with the ball 7.6 or 9.9 mm off toward +y it never rolls); over
+those 6 the window's vision error under ξ1 has its 95th percentile at 99e-6, its 99th at 298e-6,
+its maximum at 313e-6, and |∂L/∂ρ| 1.7e-4 and 4.3e-4. In the control's world it is 7-27e-6 over
+the first 40 steps (the gradient 0.2-25e-6) and at most 75e-6 in 200; after ``"centre_rest"`` at 40
+it is 179e-6 at once and 0.5-2.5e-3 from step 48. Calibration (rolls / lifts) and drift (mean
+distance of the PB from ξ1): Adam 0.05 0.994 / 0.852, 0.141 (nearer ξ1 in 90 % of the steps); dead
+band 95th 1.000 / 0.740, 0; 99th 1.000 / 0.635, 0; maximum 1.000 / 0.635, 0; ``eps`` 1.7e-4 0.969 /
+0.818, 0.131; 4.3e-4 0.938 / 0.767, 0.120. Only Adam at 0.05 passes, so the regressor is unchanged
+and so are the switch and its control (re-run: grasps at 51 and 88 with the PB already nearer ξ2 at
+the perturbation; the control grasps at 72). Why the dead bands fail: they recognise a lift later.
+Watching the three new lifts the 95th-percentile band first leaves ξ1 at steps 61, 1 and 38, Adam at
+0.05 at 1, 1 and 29; but part of Adam's lead is the very drift on noise: on the first lift it is
+nearer ξ2 from step 1, where the window's error is 13e-6, and nearer ξ1 again for 54 later steps.
+Counted only from the step at which the demonstration's ball first moves (20-23), Adam has 0.993 /
+0.895, the band 1.000 / 0.795: still worse on lifts. Measured and not adopted (``dead_band_switch``):
+with the 95th-percentile band the control keeps rolling (12 crossings; in the control's world the
+error never reaches the band, so the PB stays at ξ1 exactly) and the perturbed run at 40 switches by
+the verdict (delay 11, grasps at 88 and 115, the PB ending at (0.0, 0.26): 0.442 from ξ2, 0.446 from
+ξ1), but of the same perturbation at 38, 39, 41 and 42 only 38 switches (at the others the robot
+grasps at 140, 90, 111 with the PB ending nearer ξ1): a knife-edge, like gradient descent at ε 5;
+with the 99th the PB goes nearer ξ2 33 steps after the perturbation and the robot never grasps. A
+dead band buys the control by construction, not the switch. (Session 12's calibration of gradient
+descent watched the six demonstrations as one batch, whose loss divides each stream's gradient by
+6, so its ε were in effect 6 times smaller; Adam's steps are unaffected. This session's candidates
+were judged with the ``eps`` divided by 6 accordingly, which is exactly Adam on one stream.)
+``book`` since session 13 (seed 0; ``reproduce tani2014_rnnpb --scale book``: 327 CPU s by
+``/usr/bin/time``, 14.2 min of wall time at a load average of about 5): 2 of 6 claims, every
+metric as in session 12 (RMSE 0.0064, closed-loop arm RMSE 0.0071 and 0.0081, PB separation 7.99,
+recognition 6 of 6, play 1 not regenerated (9 crossings), play 2 regenerated, no switch, no
+control, ``window_sweep`` [None, None, None]), and ``dead_band_switch`` = level 9.9e-5, switched
+(delay 11), kept rolling: the numbers above.
+Play 1's tempo, traced in the world (from ξ1, 260 steps, against the seed-0 demonstration; first
+nine rolls): the position controller has no lag (the joints sensed at t + 1 equal the predicted
+joints of t to 1e-16 in the closed loop too: the network is fed exactly the joints it reached, so
+nothing compounds); the wait at the catching hand is *shorter* (the ball rests 0 steps on the rolls
+toward -y and 4.8 toward +y; the tutor 5.0 and 6.2); the time goes into rolling: the ball moves
+14.8 and 8.8 steps per roll against 6.6 and 6.0, since the strokes are slower (the ball at most
+1.96 and 2.16 cm per step against 3.06 and 3.10, the pushing hand 1.74 against 2.78), and on the
+rolls toward -y the right hand does not stop the ball: it meets it still rolling 8.2 cm from the
+centre (the tutor's stops at 6.6) and strikes it back at once. A period of 14.2 steps against 11.9
+is the network's slower closed-loop stroke; the open choices that set the ball's speed (``MU_ROLL``,
+``PALM``) stay as the tutor's world fixed them. A longer closed-loop stage, measured and not
+adopted (the rule, before the run: adopted if the period comes within a step of the tutor's with
+play 2 kept and the closed-loop arm error not higher): the book network continued with the arms
+fed back (Adam 1e-4, clipped) for 2 000 to 10 000 epochs, judged in the world every 2 000, rolls
+every 13.8, 13.7, 13.6, 13.4 and 13.6 steps (10, 10, 10, 10 and 9 crossings within play 1's 161
+steps; closed-loop arm RMSE 0.0057-0.0063 and 0.0071-0.0076, before 0.0071 and 0.0081) while from
+ξ2 it grasps 3, 3, 2, 4 and 6 times (6 before): the stroke quickens a little, play 2 pays for it.
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
