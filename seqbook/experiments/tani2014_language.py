@@ -154,6 +154,18 @@ the linguistic PBs (21 → 39 %) and the word out of first place (44 → 26 %), 
 behavioural module's PBs keep 16 % of their variance for a word distinction its behaviours do
 not have (0.2 % of the demonstrations) — that is the synonym ratio of 0.73.
 
+The binding strength (``K_B``; book, seed 0, one training each, session 13, 2026-12-18; the
+numbers in :data:`K_B`'s comment). Even 0.1 binds every pair within 0.005 per unit (2.0:
+0.0002), so across 0.1-2.0 the two modules share their PBs; what the strength changes is who
+gives way. The linguistic module's own error rises twelve-fold with it (RMSE 0.0010, 0.0114,
+0.0137 at 0.1, 0.5, 2.0), the object probe rises (0.78, 0.83, 0.94) and the verb probe falls
+(0.39, 0.28, 0.11): the stronger the pull, the more the shared PBs take the behaviour's shape,
+in which the object is the larger factor. The behaviours carried out move little: from the
+learned PBs 11.75, 13.25, 13.0 of 14 bound (four draws; ± 2 a draw), recognised 13.75, 13.75,
+14.0 of 18 in all. The strength is not what keeps the unbound sentences off their grid points
+(their recognised PBs lie 0.04-0.19, 0.05-0.30 and 0.04-0.30 from their grid
+predictions, RMS per unit).
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
@@ -232,7 +244,17 @@ REC_ITERATIONS = 4000
 LANG_SIZES = dict(n_hidden=50, n_context=4, n_pb=6)  # Tani 2014, §III-B
 BEHAV_SIZES = dict(n_x=26, n_hidden=70, n_context=4, n_pb=6)
 LANG_RMSE_PAPER, BEHAV_RMSE_PAPER = 0.0091, 0.025
-#: binding strength k_b (our choice)
+#: binding strength k_b (our choice). Measured at ``book``, seed 0 (session 13, 2026-12-18; one
+#: training each; the rule, set before the runs: a value replaces 0.5 only if both RMSEs stay
+#: within 10 % of 0.5's and the bound sentences carried out from the *learned* PBs, mean of four
+#: scene draws, rise by more than 1 — or tie and the bound PBs' grid distance falls by 20 %):
+#: k_b 0.1 / 0.5 / 2.0 — RMSE linguistic 0.0010 / 0.0114 / 0.0137, behavioural 0.0167 / 0.0166 /
+#: 0.0166; learned PBs 11.75 / 13.25 / 13.0 of 14 bound (draws 12 10 12 13 / 12 14 13 14 /
+#: 12 14 13 13) and 3.5 / 3.25 / 3.25 of 4 unbound; recognised 12.0 / 11.75 / 12.0 bound and
+#: 1.75 / 2.0 / 2.0 unbound; seed-0 probes (verb, object) 0.39, 0.78 / 0.28, 0.83 / 0.11, 0.94;
+#: synonym ratio 0.63 / 0.73 / 0.74; bound PBs' grid distance (behavioural, RMS per unit) 0.111 /
+#: 0.138 / 0.144; largest bound gap |p_L - p_B| 0.0048 / 0.0019 / 0.0002. 0.1 loses bound
+#: sentences, 2.0 the linguistic RMSE (0.0137 > 1.1 × 0.0114), so 0.5 stays
 K_B = 0.5
 #: target values (off, on) of the linguistic module's word outputs (our choice): inside (0, 1),
 #: so the sigmoid outputs can meet them and the word error has a finite minimum at the learned
