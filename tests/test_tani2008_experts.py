@@ -263,3 +263,58 @@ def test_the_teaching_sessions_use_the_tutors_timing(monkeypatch):
     for lab in labels(0.0):
         assert (lab == lab[:1]).all()
     assert any(not (lab == lab[:1]).all() for lab in labels(0.1))
+
+
+def test_lift_peaks_and_replayed_vision_read_the_world(tutor_runs):
+    """The tutor's lifts peak about 57 mm above the box's rest in every cycle; a robot that sees
+    a replayed vision record sees that record, not the world."""
+    ep = tutor_runs["lift_3x"]
+    z0 = np.asarray(ep.world["obj_pos"])[:, 0, 2]
+    peaks = E.lift_peaks(ep.world["hands"], z0)
+    assert peaks.shape == (2, 3) and (peaks > 0.045).all() and (peaks < 0.07).all(), peaks
+    flat = np.broadcast_to(np.asarray(ep.world["hands"])[:, :1], np.shape(ep.world["hands"]))
+    assert (E.lift_peaks(flat, z0) < 0.045).all()  # hands that stay put never lift
+    with pytest.raises(ValueError, match="before the third cycle"):
+        E.lift_peaks(np.asarray(ep.world["hands"])[:, :40], z0)
+    vis = np.full((2, 10, 2), 0.25)
+    seen = []
+    spy = FunctionAgent(lambda s: (seen.append(s[:, :2].copy()), np.tile(hum.HOME, (len(s), 1)))[1])
+    run(spy, hum.HumanoidWorld(2), 4, hooks=[E.ReplayVision(vis)])
+    assert not np.allclose(seen[0], 0.25)  # step 0: the world's own vision
+    np.testing.assert_array_equal(np.concatenate(seen[1:]), 0.25)
+    with pytest.raises(ValueError, match="vision records"):
+        run(spy, hum.HumanoidWorld(3), 3, hooks=[E.ReplayVision(vis)])
+
+
+def test_lift_amplitudes_separate_the_levels(tutor_runs):
+    ep = tutor_runs["lift_3x"]
+    data = {
+        "sense": ep.sensation,
+        "task": np.ones(2, int),
+        "obj_pos": np.asarray(ep.world["obj_pos"]),
+    }
+    out = E.lift_amplitudes(E.make_model(0), data)
+    keys = {"data", "teacher_forced", "closed_loop", "robot", "robot_data_vision", "robot_box"}
+    assert set(out) == keys and all(v.shape == (2,) for v in out.values())
+    assert (out["data"] > 0.045).all()  # the tutor's lifts
+    assert (out["robot_box"] < 0.01).all()  # an untrained robot lifts nothing
+
+
+def test_sessions_2_3_relearn_with_half_the_vision_fed_back(monkeypatch):
+    """Session 1 (and the batch baseline) train with the data's vision; sessions 2-3 with the
+    head angles half the network's own prediction (``TRAIN_MIX_BLENDED``)."""
+    seen = []
+    real = E.train_levels
+
+    def spy(model, sense, task, el, eh, **kw):
+        seen.append(np.asarray(kw["mix"]).copy())
+        return real(model, sense, task, el, eh, **kw)
+
+    monkeypatch.setattr(E, "train_levels", spy)
+    E.train_model("developmental", "quick", 0)
+    E.train_model("batch", "quick", 0)
+    assert len(seen) == 4
+    for k, want in enumerate([E.TRAIN_MIX, E.TRAIN_MIX_BLENDED, E.TRAIN_MIX_BLENDED, E.TRAIN_MIX]):
+        np.testing.assert_array_equal(seen[k], want)
+    assert not np.array_equal(E.TRAIN_MIX, E.TRAIN_MIX_BLENDED)
+    np.testing.assert_array_equal(E.TRAIN_MIX_BLENDED[:2], 0.5)  # vision half fed back

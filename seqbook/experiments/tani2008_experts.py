@@ -41,6 +41,58 @@ home. Metrics (names of the book's issue #15; per-task values are lists in task 
   into the tutor's release (:func:`gate_overhang`), in the posterior gates on session 3's data
   and in the robot's own runs (``{}`` at quick, whose runs end before the release).
 
+**Why the lifts grew and the touches fell short** (measured 2026-12-18, session 13; book, seed 0,
+the networks after each session of the run with :data:`HIGHER_LEAD` 5, before
+:data:`TRAIN_MIX_BLENDED`; the training positions without jitter; :func:`lift_amplitudes`). Task 2,
+the hands' mean peak height above the box's rest over the three cycles at positions 3-5, in mm,
+after sessions 1 / 2 / 3: the tutor 58 (its command in session 1); the data learned 58 / 61 / 60;
+the lower level's teacher-forced prediction on them 56 / 62 / 63; its closed-loop run as in
+training (arms fed back, the data's gates and vision) 58 / 62 / 63; the experts under those gates
+replayed in the world 58 / 63 / 61; the robot alone 55 / 68 / 72.5 (the box 49 / 69 / 79); the
+robot alone seeing the data's vision instead of the world's (:class:`ReplayVision`) 58 / 63 / 63.
+So the controller adds nothing (gain 1: the next sensed joints are the command), nor do the
+gates (replayed, 61 mm), and the learned movement grows by only 5 mm (the blended data carry half
+of the robot's own overshoot, 60-61 mm: the tutor's correction halves it). The rest, 10 mm of the
+hands and 20 of the box, arises in the world's loop through vision: with the data's vision the
+robot alone does task 2 at all six positions after session 3 (6 / 6 against 3 / 6; task 1 6 / 6
+too). After session 1 there is no such loop (55 against 58), nor in the batch network (session-1
+data, 3200 epochs: 56 / 58; task 2 5 / 6). Why it grows over sessions 2-3: the experts' arm input
+is their own prediction (:data:`TRAIN_MIX`), so in the blended data — where the arms go halfway
+between the network's and the tutor's command — the only input that says where the arms really
+are is the vision of the box they hold; the experts learn to follow the seen box, and in the
+world the box they see is the one they lift. Task 3's touches, positions 0-2, the hands' closest
+distance to the box's surface (negative: pressed in): the tutor -4 mm; after session 1
+teacher-forced +4, closed loop +4, the robot +4; after session 3 the blended data +1 (the tutor
+halves the robot's shortfall), teacher-forced +6, closed loop +6, replayed gates +6, the robot +9
+(the data's vision changes nothing: the box does not move). There the error is in the fit itself
+(7-10 mm short already teacher-forced), which the blended data of sessions 2-3 feed back, plus
+3 mm from the top-down gates; the batch network stops +2 mm (teacher-forced) and +4 (robot) short
+and fails at positions 0-2 too.
+
+*The fix, by probe first* (the same session-1 network, sessions 2-3 re-run with the experts'
+input mix of those sessions changed; the rule written before the run: adopt only if the robot
+alone after session 3 succeeds in more of the 18 training runs than the unchanged code, no task
+loses more than one run, and the lower level's loss is not more than 20 % higher): unchanged 11
+of 18 ([5, 3, 3] per task; the box's peak at positions 3-5 85-89 mm), the arms half fed back 12
+(73-74 mm), the arms teacher-forced 13 (68-75 mm), **the head angles half the network's own
+prediction 15** ([6, 6, 3]; 68-70 mm; loss 5.80e-4 against 5.94e-4): adopted as
+:data:`TRAIN_MIX_BLENDED`, sessions 2-3 only (session 1's data have no blended arms; the batch
+baseline and the σ² sweep, trained on them, keep :data:`TRAIN_MIX`). Task 3 at positions 0-2 is
+not helped by any of them. The whole book run (seed 0; before / after): task success **[0.92, 0.5, 0.5] /
+[1, 0.83, 0.5]**, test positions [1, 0.67, 1] / [1, 1, 1], batch (unchanged code) [0.5, 1, 0.5];
+the hands' lift at positions 3-5 (``lift_amplitude_task2``) 63-66 mm alone, 60-64 with the data's
+vision (the box 66-67 mm, was 79 on average); the one failure of task 2 is now position 0, whose
+lifts stay low (the box 37-46 mm; a cycle needs 40); 7 / 7 experts, purity 0.697 / 0.697,
+pantomime / frozen-vision cycles 3 / 1 and 3 / 1, ``replayed_gates_success`` [1, 0.33, 0.5] /
+[1, 0.67, 0.5], ``imagined_success`` [0.83, 1, 0.5] / [0.33, 0.5, 0.5]; the robot's release gate
+opens at step 82-83, 1-2 steps before the tutor's release (``release_gate_overhang`` "robot" then
+counts that gate's own 11-12 steps; posterior 4-5); the lower level's loss after session 3
+5.94e-4 / 5.80e-4, the higher level's 8.37e-4 / 8.02e-4; 4 / 5 of the 9 claims (the test
+positions gained); 331 / 311 CPU s (14.2 min wall at load 6-7). Still failing: task 3 at
+positions 0-2 (the touches short, above), task 2 at position 0, the gates' purity (0.697 < 0.7)
+and the batch contrast (the batch network never meets blended data, so nothing here changes
+it).
+
 **Why task 2 counted a fourth lift** (measured 2026-12-18, session 12; the book network of seed 0
 with :data:`TUTOR_TIMING` 0 and the trailing target, task 2 at the training positions without
 jitter). The tutor's task 2 is approach (steps 0-15), grasp (16-23), three lifts and put-downs
@@ -356,6 +408,17 @@ TUTOR_TIMING = 0.0
 #: chapter 05 found necessary): the arm joints closed loop — in the world the arm goes where
 #: the network predicted it — the head angles read from the data
 TRAIN_MIX = np.r_[0.0, 0.0, np.ones(8)]
+#: the same in the re-learning of sessions 2-3 (the blended data): the head angles half the
+#: data's, half the network's own prediction. Our choice (adopted 2026-12-18, session 13; before
+#: :data:`TRAIN_MIX`, the data's vision in every session): in the blended data the box the robot
+#: sees is the one the blended arms moved, and with the arms fed back from the network's own
+#: prediction the vision is the only input that tells the experts where the arms really are; they
+#: learn to follow the seen box, and in the world, where the box they see is the one they lift,
+#: that loop lifts higher each session (task 2 at positions 3-5: the hands' peak 55 / 68 / 73 mm
+#: above the box's rest after sessions 1 / 2 / 3, the tutor's 58; with the data's vision replayed
+#: 58 / 63 / 63). Measured from the same session-1 network (book, seed 0): the robot alone after
+#: session 3 succeeds in 15 of the 18 training runs instead of 11; see the module notes
+TRAIN_MIX_BLENDED = np.r_[0.5, 0.5, np.ones(8)]
 #: Adam's step sizes of the lower level in sessions 1, 2, 3 (smaller when re-learning from the
 #: previous weights) and of the higher level (ours)
 LR_LOW, LR_HIGH = (0.01, 0.003, 0.003), 0.01
@@ -404,6 +467,7 @@ METRICS: tuple[str, ...] = (
     "replayed_gates_success",
     "imagined_success",
     "release_gate_overhang",
+    "lift_amplitude_task2",
     "train_error",
     "gate_entropy",
     "n_epochs_low",
@@ -449,6 +513,7 @@ def train_levels(
     epochs_high: int,
     *,
     lr_low: float = LR_LOW[0],
+    mix=TRAIN_MIX,
     progress: bool = False,
     desc: str = "",
 ) -> dict:
@@ -463,6 +528,9 @@ def train_levels(
         Teaching sequences (next-step prediction).
     task : ndarray of int, shape (N,)
     epochs_low, epochs_high : int
+    mix : ndarray (10,)
+        The experts' input mix in training (:data:`TRAIN_MIX`; sessions 2-3:
+        :data:`TRAIN_MIX_BLENDED`).
 
     Returns
     -------
@@ -478,7 +546,7 @@ def train_levels(
             epochs_low,
             progress=progress,
             desc=f"{desc} experts",
-            loss_kwargs={"mix": TRAIN_MIX, "feedback_grad": "paper"},
+            loss_kwargs={"mix": np.asarray(mix, float), "feedback_grad": "paper"},
         )
         hb = model.higher_batch(sense, task, lead=HIGHER_LEAD)
         h_high = fit(
@@ -684,6 +752,98 @@ class FreezeVision(Hook):
         s = s.copy()
         s[:, self.dims] = self.values
         return s
+
+
+class ReplayVision(Hook):
+    """The vision dims of the sensation replaced, step by step, by a record (B, T + 1, 2) from
+    ``start`` on: the robot acts in the world but sees what a teaching run saw (a diagnostic: it
+    opens the loop through vision, in which the box the robot moves is what it sees)."""
+
+    name = "replay_vision"
+
+    def __init__(self, vision, *, start: int = 1, dims=(0, 1)):
+        self.vision = np.asarray(vision, float)
+        self.start_step = int(start)
+        self.dims = np.asarray(dims, int)
+        if self.vision.ndim != 3 or self.vision.shape[-1] != self.dims.size:
+            raise ValueError(
+                f"vision must have shape (B, T, {self.dims.size}), got {self.vision.shape}"
+            )
+
+    def sensation(self, t: int, s: np.ndarray) -> np.ndarray:
+        if t < self.start_step:
+            return s
+        if s.shape[0] != self.vision.shape[0]:
+            raise ValueError(f"{self.vision.shape[0]} vision records for B={s.shape[0]} robots")
+        s = s.copy()
+        s[:, self.dims] = self.vision[:, min(t, self.vision.shape[1] - 1)]
+        return s
+
+
+#: task 2's three lift-and-put-down cycles in the tutor's clock (:data:`TUTOR_TIMING` 0): cycle
+#: ``c`` spans steps ``LIFT_WINDOWS[c]`` (the tutor's lifts start at step 24, 20 steps a cycle,
+#: widened by 2 steps each side for a robot a little out of step)
+LIFT_WINDOWS: tuple[tuple[int, int], ...] = tuple((22 + 20 * c, 44 + 20 * c) for c in range(3))
+
+
+def lift_peaks(hands: np.ndarray, rest_z) -> np.ndarray:
+    """The hands' peak height in each of task 2's cycles (:data:`LIFT_WINDOWS`), their mean
+    height above ``rest_z`` (the object's resting centre) [m], shape (B, 3).
+
+    Parameters
+    ----------
+    hands : ndarray (B, T + 1, 2, 3)
+        Hand positions (``ep.world["hands"]``, or :func:`seqbook.robots.humanoid.fk_hands` of a
+        prediction).
+    rest_z : float or ndarray (B,)
+    """
+    h = np.asarray(hands)[..., 2].mean(-1) - np.asarray(rest_z, float).reshape(-1, 1)
+    if h.shape[1] < LIFT_WINDOWS[-1][1]:
+        raise ValueError(f"runs of {h.shape[1]} steps end before the third cycle")
+    return np.stack([h[:, a:b].max(1) for a, b in LIFT_WINDOWS], 1)
+
+
+def lift_amplitudes(model, data, *, T: int = T_STEPS, mix=TRAIN_MIX_BLENDED) -> dict:
+    """Where task 2's movement size goes wrong, level by level (training positions of
+    ``data``): the hands' mean peak height above the box's resting centre over the three cycles
+    (:func:`lift_peaks`) [m], per run (B,).
+
+    * ``"data"``: the teaching data (what was learned);
+    * ``"teacher_forced"``: the lower level's one-step prediction reading the data;
+    * ``"closed_loop"``: its prediction as in training (the input ``mix``, by default that of
+      sessions 2-3, :data:`TRAIN_MIX_BLENDED`; the data's gates);
+    * ``"robot"``: the robot alone in the world (top-down gates);
+    * ``"robot_data_vision"``: the same, seeing the data's vision (:class:`ReplayVision`);
+    * ``"robot_box"``: how high the robot alone lifted the box (its peak over the cycles).
+    """
+    rows = np.asarray(data["task"]) == 1
+    s = np.asarray(data["sense"])[rows]
+    obj = np.asarray(data["obj_pos"])[rows]
+    z0 = obj[:, 0, 2]
+    low = model.lower
+    tf = low.forward(s[:, :-1], targets=s[:, 1:])
+    cl = low.forward(s[:, :-1], mix=np.asarray(mix, float), gates=tf["gates"])
+
+    def fk(x):
+        return hum.fk_hands(hum.unscale_joints(np.asarray(x))[..., 2:])
+
+    def with_start(y):  # a prediction of steps 1..T, with the data's step 0
+        return np.concatenate([fk(s[:, :1]), fk(y)], 1)
+
+    ep = act(model, 1, obj[:, 0, :2], T=T)
+    epv = act(model, 1, obj[:, 0, :2], T=T, hooks=[ReplayVision(s[:, :, :2])])
+    oz = np.asarray(ep.world["obj_pos"])[:, :, 2]
+    box = np.stack([(oz[:, a:b] - oz[:, :1]).max(1) for a, b in LIFT_WINDOWS], 1)
+    out = {
+        "data": lift_peaks(fk(s), z0),
+        "teacher_forced": lift_peaks(with_start(tf["y"]), z0),
+        "closed_loop": lift_peaks(with_start(cl["y"]), z0),
+        "robot": lift_peaks(ep.world["hands"], z0),
+        "robot_data_vision": lift_peaks(epv.world["hands"], z0),
+    }
+    out = {k: v.mean(1) for k, v in out.items()}
+    out["robot_box"] = box.mean(1)
+    return out
 
 
 def centre_vision() -> np.ndarray:
@@ -1039,7 +1199,8 @@ def train_model(training: str, scale: str, seed: int, *, progress: bool = False)
                 data = teaching_session(None if k == 0 else model, session_seeds[k], T=T)
                 teach.append(data)
                 h = train_levels(model, data["sense"], data["task"], S["low"][k], S["high"][k],
-                                 lr_low=LR_LOW[k], progress=progress, desc=f"session {k + 1}")  # fmt: skip
+                                 lr_low=LR_LOW[k], mix=TRAIN_MIX if k == 0 else TRAIN_MIX_BLENDED,
+                                 progress=progress, desc=f"session {k + 1}")  # fmt: skip
                 keep(model, h)
         else:
             data = teaching_session(None, session_seeds[0], T=T)
@@ -1048,7 +1209,7 @@ def train_model(training: str, scale: str, seed: int, *, progress: bool = False)
             else:
                 s2 = SIGMA_SWEEP[TRAININGS.index(training) - 2]
                 model, epochs, desc = make_model(seed, sigma2=s2), S["sweep"], f"σ²={s2:g}"
-            keep(model, train_levels(model, data["sense"], data["task"], *epochs,
+            keep(model, train_levels(model, data["sense"], data["task"], *epochs, mix=TRAIN_MIX,
                                      progress=progress, desc=desc))  # fmt: skip
     return {"checkpoints": checkpoints, "histories": histories, "teach": teach, **clock}
 
@@ -1143,6 +1304,12 @@ def run(
             "robot": gate_overhang(gates_gen[f2], d3["labels"][r2][0], RELEASE_SEGMENT_TASK2),
         }
         overhang = {k: v.tolist() for k, v in overhang.items()}
+    # task 2's movement size, level by level, in mm (positions 0-5 of session 3's data)
+    amplitude = {}
+    if T >= LIFT_WINDOWS[-1][1]:  # not in quick's short runs
+        amplitude = {
+            k: np.round(1000 * v, 1).tolist() for k, v in lift_amplitudes(model, d3, T=T).items()
+        }
 
     # the baseline: a fresh network, session-1 data only, the same total epochs
     base = _model(outs["batch"]["checkpoints"][0])
@@ -1176,6 +1343,7 @@ def run(
         replayed_gates_success=levels["replayed_gates"],
         imagined_success=levels["imagined"],
         release_gate_overhang=overhang,
+        lift_amplitude_task2=amplitude,
         blended_success=blended_success,
         train_error=float((post["errors"] * post["gates"]).sum(-1).mean()),
         gate_entropy=gate_entropy(post["gates"]),
