@@ -216,9 +216,25 @@ neurons evolved τ ≈ 21-23 steps, its motor neurons 1). So the funnel maze can
 plan at the paper's budget, and the fully connected network can evolve one. The seeds of run 2:
 bottleneck 1, standard 1 (162 / 188 CPU s). Over these three runs each the bottleneck network
 reaches 2, 1, 1 goals (mean 1.33) and the standard 1, 7, 1 (3.00): no sign of the paper's gap,
-and too few runs for a comparison. The full ``paper`` protocol in the funnel maze (≈ 40 × 200
-CPU s ≈ 2.2 CPU-h) was started from the CLI on 2026-12-18 at 13:48 UTC (session 12; see the
-README for how far it got).
+and too few runs for a comparison. The full ``paper`` protocol in the funnel maze (20 runs × 200
+generations × 80 individuals per network, seed 0; ``python -m seqbook reproduce
+paine2005_evolution --scale paper --json --cache DIR``) ran in two sittings on 2026-12-18: 31
+runs from 13:48 to 15:33 UTC (≈ 194 CPU s a run), then the same command resumed the other 9 from
+the cache and ran the analyses (1327 CPU s by ``/usr/bin/time``, 57 min of wall time at a load of
+5-7); about 2.0 CPU-h in all. It holds 4 of 7 claims: the bottleneck network reaches **2.05 ±
+0.37** goals and the standard one **2.75 ± 0.55** (mean ± s.e., 20 runs each; per run [2, 1, 1,
+1, 6, 2, 1, 1, 2, 1, 1, 4, 3, 1, 1, 6, 1, 1, 4, 1] and [1, 7, 1, 2, 2, 1, 2, 1, 2, 1, 2, 1, 7, 7,
+1, 1, 2, 6, 7, 1]), runs with 5 or more goals 2 / 20 vs 5 / 20 (paper 5.1 vs 2.3 and 14 / 20 vs
+6 / 20): in our funnel maze the paper's gap does not reproduce at its own budget; it points the
+other way, within about one standard error of the difference (0.70 ± 0.66). On the champion (run
+4, bottleneck, 6 goals): motor τ / upper τ 0.048 (median over the 2 runs with ≥ 5 goals), the
+task-neuron map split by the first turn (purity 0.96 against a chance of 0.82, gain 0.77) more
+than by the third (gain 0.10), the decoupled upper level correlated 0.991 with the intact one,
+and the pymunk replay exact (1.000) hold; the clamp map has no right-turn region (left 0.07,
+right 0.00, collision 0.93). Both networks' champions use the time course of their task
+neurons: held at their initial activations (``constant_code_goals_*``) the bottleneck champions
+fall from 2.05 to 0.75 goals on average (the same count in 9 of 20 runs) and the standard ones
+from 2.75 to 0.30 (1 of 20).
 
 **Where the CTRNNs fail in the funnel maze, and what does not help.** (#16, session 12,
 2026-12-18.) The book run's final best individuals with no goal were replayed in the twin (runs
