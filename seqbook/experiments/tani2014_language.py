@@ -166,6 +166,15 @@ learned PBs 11.75, 13.25, 13.0 of 14 bound (four draws; ± 2 a draw), recognised
 (their recognised PBs lie 0.04-0.19, 0.05-0.30 and 0.04-0.30 from their grid
 predictions, RMS per unit).
 
+The saturation without the behaviour module's decay (session 13; :data:`PB_DECAY`'s comment):
+with the decay on the linguistic module's ρ only (4e-6), the PBs leave the cube's faces (4 % of
+the values within 0.15 of a face, without 59 %) and the recognised PBs of the unbound sentences
+land on their grid points (0.008-0.044 RMS per unit), yet only 1, 1, 0, 2 of the 4 are carried
+out over four scene draws: the behaviours the module learned without their sentences lie
+0.12-0.28 from those points, and the grid point does not call them up. With the saturation
+removed, the failure is the behavioural module's alone: binding 14 behaviours does not make it
+interpolate the 4 it learned alone.
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
@@ -310,7 +319,18 @@ PB_NOISE = 0.0
 #: run): seed 0 10 / 14 bound and 3 / 4 unbound recognised, probes 0.67 / 0.61, RMSE 0.0172 /
 #: 0.0183; over four scene draws the learned PBs 8, 8, 8, 9 of 14 bound (without the decay 12-14;
 #: hits 2-3 of 6), the recognised ones 10, 7, 9, 10 bound and 3, 1, 2, 2 unbound (mean 11.0 of 18,
-#: without 13.75). The bound ones lose again. Off until a setting keeps the bound ones
+#: without 13.75). The bound ones lose again. Off until a setting keeps the bound ones.
+#: Measured in session 13 (2026-12-18, book seed 0, the rule of :data:`K_B`'s comment, set before
+#: the run) with the decay on the linguistic module's ρ only, ``(4e-6, 0.0)`` (346 CPU s; the
+#: behavioural PBs follow through the binding, its 4 unbound ones are not decayed): the
+#: saturation is gone (4 % of the PB values below 0.15 or above 0.85; without 59 %) and the
+#: recognised unbound PBs land on their grid points (0.008-0.044 RMS per unit; without
+#: 0.05-0.30), but the behavioural module's own unbound PBs stay 0.12-0.28 off them and from the
+#: grid points it carries out 1, 1, 0, 2 of the 4 unbound over four scene draws (without 2, 2, 2,
+#: 2); bound from the learned PBs 11, 12, 14, 14 (without 12, 14, 13, 14), recognised 11, 12, 13,
+#: 13; RMSE 0.0138 / 0.0167 (the linguistic one 21 % above 0.0114), seed-0 probes 0.33 / 0.94,
+#: synonym ratio 0.61. Not adopted (the linguistic RMSE); what it shows: once the words land on
+#: the grid, the behaviour module does not act the grid point out
 PB_DECAY = 0.0
 
 
