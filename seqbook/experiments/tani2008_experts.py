@@ -39,7 +39,11 @@ home. Metrics (names of the book's issue #15; per-task values are lists in task 
   data, and the hierarchy's motor imagery played in the world;
 * ``release_gate_overhang``: how many steps the gate of task 2's last put-down stays dominant
   into the tutor's release (:func:`gate_overhang`), in the posterior gates on session 3's data
-  and in the robot's own runs (``{}`` at quick, whose runs end before the release).
+  and in the robot's own runs (``{}`` at quick, whose runs end before the release);
+* ``lift_amplitude_task2``: task 2's lifts level by level in mm (:func:`lift_amplitudes`: the
+  data, the experts' prediction teacher-forced and as in training, the robot alone, the robot
+  seeing the data's vision, the box), per training position of session 3's data (``{}`` at
+  quick).
 
 **Why the lifts grew and the touches fell short** (measured 2026-12-18, session 13; book, seed 0,
 the networks after each session of the run with :data:`HIGHER_LEAD` 5, before
@@ -91,7 +95,16 @@ counts that gate's own 11-12 steps; posterior 4-5); the lower level's loss after
 positions gained); 331 / 311 CPU s (14.2 min wall at load 6-7). Still failing: task 3 at
 positions 0-2 (the touches short, above), task 2 at position 0, the gates' purity (0.697 < 0.7)
 and the batch contrast (the batch network never meets blended data, so nothing here changes
-it).
+it). Seed 1, the same comparison (before / after): task success [0.75, 0.33, 0.33] / [0.67,
+0.5, 0]: task 2 gains two runs, task 1 loses one, task 3 four; test positions [1, 0.33, 0.33] /
+[1, 0.83, 0.33]; batch [0.42, 0.58, 0.33] (unchanged code); 5 / 6 experts, purity 0.732 / 0.666
+(the claim lost), pantomime / frozen 3 / 0 both, replayed gates [0.83, 0.17, 0.33] both, imagery
+[0.33, 0.17, 0] / [0.17, 0.33, 0]; the lower level's loss 6.13e-4 / 5.42e-4; 5 / 4 of the 9
+claims; 352 / 371 CPU s. There the loop through vision works the other way at positions 0-2: the
+robot alone lifts the hands 41-49 mm (the box 28-43) where it lifts 54-59 with the data's vision
+(positions 3-5: 60-70 / 64-65). Over both seeds the robot alone succeeds in 42 of the 72 training
+runs instead of 40 and in 31 of the 36 test runs instead of 26: adopted for that, with the
+caveat that on seed 1 the gain is in task 2 only.
 
 **Why task 2 counted a fourth lift** (measured 2026-12-18, session 12; the book network of seed 0
 with :data:`TUTOR_TIMING` 0 and the trailing target, task 2 at the training positions without
