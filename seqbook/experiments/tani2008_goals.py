@@ -72,9 +72,11 @@ with the τ/2 network's steps a quarter of the nominal's (:data:`STEP`) and the 
 reference: 223 CPU s by ``/usr/bin/time`` (10:52 wall at load 5-7), every other metric the same;
 τ/2: MSE 0.00174, goals 58 % vs 60 %, grip error 22.1 mm vs 6.6 mm (hands per mm of box 0.14:
 it follows less); the nominal network at the τ/2 network's final loss (epoch 2772) 62 %,
-24.3 mm; at the 2τ network's (0.00243, epoch 2113) 27 %, 38.7 mm — at the same loss 2τ adapts
+24.3 mm; at the 2τ network's (0.00243, epoch 2113) 27 %, 38.6 mm — at the same loss 2τ adapts
 better (10.6 mm) and τ/2 a little better (22.1 against 24.3 mm): still **9 of 13** (τ/2 loses the
-goals holds by 58 against 60 %; τ/2 adapts better fails). The nominal network run with τ/2 /
+goals holds by 58 against 60 %; τ/2 adapts better fails). The chapter at ``book`` then: 293 CPU s
+(4.9 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``, 13:54 wall at load 5-7), at ``quick`` 62 CPU s
+(the τ networks 1000 epochs there, :data:`TAU_EPOCHS`). The nominal network run with τ/2 /
 τ / 2τ: goals 19 / 60 / 0 %, grip error 5.2 / 6.7 / 14.2 mm, hands per mm of box 0.71 / 0.61 /
 0.73. Seeds 1 / 2 (the same protocol, 2026-12-18): 5 / 4 claims, centre 93 / 67 %, recognition
 0.89 / 0.78. The chapter at ``book``: 339 CPU s (5.7 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``,
