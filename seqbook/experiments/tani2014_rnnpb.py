@@ -431,7 +431,8 @@ change of the regressor or of the step.
 
 **Session 13 (2026-12-18): a regressor that does not move on noise, and play 1's tempo.**
 (The book network of sessions 11-12, seed 0; scripts and logs under ``lead13/h17``.) The rule,
-written down before any calibration or switching run of the session: (1) the level is measured on
+written down (``lead13/h17/RULE.md``) after a first look at the error and gradient levels and
+before any calibration or switching run of the session: (1) the level is measured on
 the robot's own unperturbed play (:func:`own_play_errors`: 8 runs on a PB held at ξ1, the ball's
 start jittered as the tutor's is, 200 steps; the runs in which it rolls); (2) the candidates are
 Adam at 0.05 as it stands, Adam at 0.05 with a dead band (``OnlinePBRegressor(dead_band=...)``: no
