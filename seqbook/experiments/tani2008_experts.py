@@ -109,8 +109,9 @@ caveat that on seed 1 the gain is in task 2 only.
 *For task 3, measured after it and not adopted* (the same probe and rule, seed 0, with
 :data:`TRAIN_MIX_BLENDED`, against its 15 of 18, [6, 6, 3] per task): re-learning, in the arm dims
 of sessions 2-3, the tutor's corrected command instead of the joints the arms reached (the head
-angles as sensed) gives 13 of 18, [2, 6, 5]: the touches at positions 0-2 come 2-3 mm nearer the
-box (+1.6 to +3.4 mm) and two more succeed, but task 1 loses four runs; the tutor correcting
+angles as sensed) gives 13 of 18, [2, 6, 5]: the touches at positions 0-2 come 3-4 mm nearer the
+box (+1.6 to +3.4 mm above its surface; the adopted book run's +5.5 to +7.3) and two more
+succeed, but task 1 loses four runs; the tutor correcting
 twice the gap (:data:`TUTOR_CORRECTION` 2) gives 11, [3, 5, 3] (touches +5.5 to +6.4 mm; the
 blended runs of task 3 fail more often, 0.33 and 0.67).
 
