@@ -47,7 +47,7 @@ leave-one-out linear probes on the first 2 / 3 / 4 / all 6 principal components 
 0.61 / 0.89 / 1.00 and object 0.83 / 0.94 / 1.00 / 1.00 (without the ramp 0.83 / 0.67 / 0.89 /
 1.00 and 0.50 / 0.94 / 0.83 / 1.00); the components' variance shares are 0.30, 0.21, 0.19,
 0.12, 0.11, 0.06, so no plane holds the grid the paper draws (its Fig. 7 is on 2). The
-paragraphs below were measured before the ramp.
+paragraphs below were measured before the ramp, except those marked session 13.
 
 Measured before the drive ramp (seed 0, ``book``, 6000 epochs with three rounds of corrected rollouts, the word targets
 0.1 / 0.9; 419 s of CPU — 412 s user, 7 s system — 777 s wall on a 2-core machine at load ≈ 3.5;
@@ -173,7 +173,14 @@ land on their grid points (0.008-0.044 RMS per unit), yet only 1, 1, 0, 2 of the
 out over four scene draws: the behaviours the module learned without their sentences lie
 0.12-0.28 from those points, and the grid point does not call them up. With the saturation
 removed, the failure is the behavioural module's alone: binding 14 behaviours does not make it
-interpolate the 4 it learned alone.
+interpolate the 4 it learned alone. With 1e-6 on both modules the grid forms inside the cube in
+every measure (no PB value near a face; the bound behavioural PBs 0.038 from their grid
+predictions, without 0.138), yet the unbound sentences are carried out 1 of 4 in each of four
+draws and the bound ones lose (11.0 of 14 from the learned PBs, without 13.25): the PBs shrink
+to a spread of 0.12 per unit (0.36 without), and (our reading) behaviours closer together in
+the PB are told apart less well in closed loop. Over the five networks measured this session
+(k_b 0.1, 0.5 — session 12's network — and 2.0, and the two decays) the four-draw mean of the
+unbound sentences carried out after recognition was 1.0-2.0 of 4, whatever the grid distance.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
@@ -330,7 +337,13 @@ PB_NOISE = 0.0
 #: 2); bound from the learned PBs 11, 12, 14, 14 (without 12, 14, 13, 14), recognised 11, 12, 13,
 #: 13; RMSE 0.0138 / 0.0167 (the linguistic one 21 % above 0.0114), seed-0 probes 0.33 / 0.94,
 #: synonym ratio 0.61. Not adopted (the linguistic RMSE); what it shows: once the words land on
-#: the grid, the behaviour module does not act the grid point out
+#: the grid, the behaviour module does not act the grid point out. And with 1e-6 on both (session
+#: 13, 345 CPU s, the same rule): no PB value within 0.15 of a face, spread 0.12 per unit
+#: (without 0.36), every grid distance small (bound behavioural PBs 0.038, without 0.138; the
+#: recognised unbound 0.010-0.036, the learned unbound 0.05-0.13), but from the learned PBs
+#: 12, 9, 10, 13 of 14 bound (mean 11.0, without 13.25), recognised 10, 9, 11, 11 bound and 1, 1,
+#: 1, 1 unbound; RMSE 0.0142 / 0.0172; probes 0.33 / 0.78, synonym ratio 0.68. Not adopted (the
+#: bound sentences lose, and the linguistic RMSE)
 PB_DECAY = 0.0
 
 
