@@ -1281,7 +1281,15 @@ NETWORKS: dict[str, tuple[int, float]] = {
 #: / 1/2 / 1/4 / 1/8 / 2: goals 80 / 100 / 53 / 26 / 67 %, grip error 10.5 / 14.4 / 17.7 / 18.7 /
 #: 11.0 mm, hands per mm 0.45 / 0.80 / 1.19 / 1.63 / 0.38; the nominal network 60 %, 6.6 mm, 0.61.
 #: So τ/2 trains with a quarter of the steps and 2τ with the nominal's; neither reaches the
-#: nominal's loss within the epochs (no "same final loss" comparison is possible at book)
+#: nominal's loss within the epochs (no "same final loss" comparison is possible at book).
+#: Checked afterwards on seeds 1 / 2 (τ/2, f = 1 against 1/4, the same protocol): final MSE
+#: 0.00735 / 0.00097 against 0.0106 / 0.0020 — on both the nominal's steps end lower (seed 1's
+#: f = 1/4 run still spikes: its last 50 epochs span 0.0055-0.0275), so the choice is seed 0's
+#: and does not carry over (the mean over the three seeds, 0.0052 against 0.0048, barely favours
+#: 1/4); kept, as the rule said. Seed 2's τ/2 network with the nominal's steps learns (MSE
+#: 0.00097, the nominal 0.00084) and still follows the box worse: goals 67 %, grip error
+#: 20.4 mm (the nominal 7.3 mm), hands per mm 0.54 — with a loss near the nominal's, τ/2 does
+#: not adapt better here either
 STEP: dict[str, float] = {"tau_half": 0.25}
 
 
