@@ -181,6 +181,13 @@ to a spread of 0.12 per unit (0.36 without), and (our reading) behaviours closer
 the PB are told apart less well in closed loop. Over the five networks measured this session
 (k_b 0.1, 0.5 — session 12's network — and 2.0, and the two decays) the four-draw mean of the
 unbound sentences carried out after recognition was 1.0-2.0 of 4, whatever the grid distance.
+Which ones (the same four draws, recognised PBs): without a decay (k_b 0.1, 0.5, 2.0) the two
+unbound pushes are carried out in 3-4 of 4 draws each and the two unbound points in none; with
+the decay on the linguistic module 2 and 2 of 4 pushes and still no point; with 1e-6 on both the
+other way round: "point green" 3 / 4, "point right" 1 / 4, both pushes 0 / 4. From their own
+learned PBs the module carries out both unbound points 3-4 / 4 in every network, and "push left"
+0-2 / 4. Our reading: without the decay the grid point of a point lies too far from the point behaviours,
+and the decay that brings it near costs the pushes.
 
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
