@@ -101,7 +101,14 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   0.67), never from home; task 5's hover starts at ``HOME`` itself. So the tutor follows the
   paper's wording (no home in between) and is kept; the fast network has never made a touch
   from the released posture, and that is why task 7 fails where it does (above). A remedy that
-  taught this transition in the basic set would no longer test reuse.
+  taught this transition in the basic set would no longer test reuse. A diagnostic, not the
+  paper's task (measured, session 13; the module's draw and a second, seed 100): task 7 taught
+  with a return home between the release and the hover, so that its touch starts from home as
+  task 5's does, the same novel protocol: best loss 12.4 and 6.3 (against 1.65 and 2.63 with
+  our task 7 on the same draws; the training collapses, last 500 epochs' median 16.9 and 11.5),
+  in the world [0, 0] both times, task 6 with it. A touch from the taught start does not make
+  the chain learnable; a return home mid-run is a junction no basic run has either (home
+  always ends one), and the novel training is as fragile as it is slow.
 * *Where task 6 leaves the tutor, in the world* (session 13; seed 0, `book`, this module's
   novel network, loss 1.65; the first wrong symbol per position). Position 0: after two
   up–downs (``G UD UD FB LR``; the maps' own replay also counts two there, ``G UD UD LR LR LR
