@@ -75,8 +75,8 @@ it follows less); the nominal network at the τ/2 network's final loss (epoch 27
 24.3 mm; at the 2τ network's (0.00243, epoch 2113) 27 %, 38.6 mm — at the same loss 2τ adapts
 better (10.6 mm) and τ/2 a little better (22.1 against 24.3 mm): still **9 of 13** (τ/2 loses the
 goals holds by 58 against 60 %; τ/2 adapts better fails). The chapter at ``book`` then: 293 CPU s
-(4.9 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``, 13:54 wall at load 5-7), at ``quick`` 62 CPU s
-(the τ networks 1000 epochs there, :data:`TAU_EPOCHS`). The nominal network run with τ/2 /
+(4.9 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``, 13:54 wall at load 5-7), at ``quick`` 77 CPU s
+(the τ networks 1000 epochs there, :data:`TAU_EPOCHS`; 62 CPU s before the equal-loss reference). The nominal network run with τ/2 /
 τ / 2τ: goals 19 / 60 / 0 %, grip error 5.2 / 6.7 / 14.2 mm, hands per mm of box 0.71 / 0.61 /
 0.73. Seeds 1 / 2 (the same protocol, 2026-12-18): 5 / 4 claims, centre 93 / 67 %, recognition
 0.89 / 0.78. The chapter at ``book``: 339 CPU s (5.7 CPU-min; nbconvert with ``SEQBOOK_JOBS=1``,
@@ -481,7 +481,9 @@ EPOCHS: dict[str, int] = {"quick": 2500, "book": 8000, "paper": 50000}
 #: epochs of the τ/2 and 2τ networks per scale, where they differ from :data:`EPOCHS` (our
 #: choice, 2026-12-18, session 13): at ``quick`` 1000, to keep the chapter within its 1.5
 #: CPU-minutes (the five trainings were 63 of the run's 68 CPU s, the two τ networks 21 of them;
-#: the chapter at quick 87 CPU s by ``/usr/bin/time`` before, at load 7). So at ``quick`` the τ
+#: the chapter at quick 87 CPU s by ``/usr/bin/time`` before, at load 7; after, 62 CPU s, and
+#: 77 CPU s with the equal-loss reference of :func:`run`, both with ``SEQBOOK_JOBS=1`` at load
+#: 5-7). So at ``quick`` the τ
 #: comparison is not between networks trained alike and its claims are not the book's; at
 #: ``book`` and ``paper`` every network trains :data:`EPOCHS`
 TAU_EPOCHS: dict[str, int] = {"quick": 1000}
