@@ -908,9 +908,18 @@ def condition(demos, out: dict, condition: str, s: dict, seed: int) -> dict:
     }
 
 
+#: ``quick``'s training (one demonstration per sentence, 120 steps): 2000 Adam epochs, enough for
+#: the figures to show a learned network (measured 2026-12-18, seed 0: RMSE 0.019 / 0.022, 5 / 14
+#: bound and 1 / 4 unbound sentences carried out after recognition; the whole run 27 CPU s). The
+#: 30 epochs of before learned nothing (RMSE 0.25 / 0.19, 0 / 18, every robot still at its start).
+QUICK_SCHEDULE = [(1500, 0.01), (500, 0.003)]
+#: ``quick``'s PB-regression steps per sentence (book: :data:`REC_ITERATIONS`)
+QUICK_REC_ITERATIONS = 200
+
+
 def _settings(scale: str) -> dict:
     return config.by_scale(
-        dict(n_demo=1, n_steps=120, schedule=[(20, 0.01), (10, 0.003)], rec_iter=30,
+        dict(n_demo=1, n_steps=120, schedule=QUICK_SCHEDULE, rec_iter=QUICK_REC_ITERATIONS,
              corrections_after=(0,), n_corrected=1),
         dict(n_demo=3, n_steps=N_STEPS, schedule=[(3000, 0.01), (2000, 0.003), (500, 0.001),
                                                   (500, 0.001)],
@@ -933,7 +942,7 @@ def run(
 ) -> Result:
     """All measurements of chapter 09 at ``scale`` (see the module docstring).
 
-    ``quick`` runs every code path with tiny budgets; ``book`` trains 6000 epochs from 3
+    ``quick`` trains 2000 epochs on one demonstration per sentence (:data:`QUICK_SCHEDULE`); ``book`` trains 6000 epochs from 3
     demonstrations of each sentence, with rounds of corrected rollouts (3 per sentence) joining
     the data after stages of the schedule (``corrections_after``); ``paper`` trains the
     published 50 000 (two rounds) and adds the three
