@@ -92,7 +92,8 @@ pantomime / frozen-vision cycles 3 / 1 and 3 / 1, ``replayed_gates_success`` [1,
 opens at step 82-83, 1-2 steps before the tutor's release (``release_gate_overhang`` "robot" then
 counts that gate's own 11-12 steps; posterior 4-5); the lower level's loss after session 3
 5.94e-4 / 5.80e-4, the higher level's 8.37e-4 / 8.02e-4; 4 / 5 of the 9 claims (the test
-positions gained); 331 / 311 CPU s (14.2 min wall at load 6-7). Still failing: task 3 at
+positions gained); 331 / 311 CPU s (14.2 min wall at load 6-7; the whole chapter at book
+353 CPU s = 5.9 CPU-min with nbconvert, 7.9 min wall, the same metrics as this run). Still failing: task 3 at
 positions 0-2 (the touches short, above), task 2 at position 0, the gates' purity (0.697 < 0.7)
 and the batch contrast (the batch network never meets blended data, so nothing here changes
 it). Seed 1, the same comparison (before / after): task success [0.75, 0.33, 0.33] / [0.67,
