@@ -275,11 +275,24 @@ def test_rnnpb_online_dead_band(trained_rnnpb):
     )
     losses = []
     for t in range(seqs.shape[1]):
+        pooled = probe.window_loss(seqs[:, t])  # the public measure of the same window and PB
         probe.step(seqs[:, t])
         if t:
             losses.append(probe.last_loss.copy())
+            # the band reads each stream's share of window_loss (equal steps per stream)
+            assert np.isclose(probe.last_loss.mean(), pooled, rtol=1e-5), (t, pooled)
     losses = np.array(losses)  # (T - 1, B)
     assert np.all(losses > 0)
+    # with a mask too: the band reads the masked error, as window_loss does
+    mask = (np.arange(m.n_x) % 2 == 0).astype(float)
+    masked = nn.OnlinePBRegressor(
+        m, window=10, passes=1, lr=1e-300, dead_band=1e-300, mask=mask, pb_init=kw["pb_init"]
+    )
+    for t in range(seqs.shape[1]):
+        pooled = masked.window_loss(seqs[:, t])
+        masked.step(seqs[:, t])
+        if t:
+            assert np.isclose(masked.last_loss.mean(), pooled, rtol=1e-5), (t, pooled)
     huge = nn.OnlinePBRegressor(m, dead_band=10 * losses.max(), **kw)
     assert np.allclose(huge.run(seqs), 0.5)  # nothing rises above it: no PB moves
     # a band between the streams' errors at the first regressed step: only those above it move
