@@ -373,6 +373,28 @@ def test_sensor_noise_changes_the_sensation_only():
         L.sensor_noise(0.1, 0)
 
 
+def test_replace_sense_holds_or_replays_the_sensed_dims_only():
+    clean = L.run(still(), hum.HumanoidWorld(2), 5)
+    held = L.run(still(), hum.HumanoidWorld(2), 5,
+                 hooks=[L.replace_sense([0.3, 0.4], dims=[0, 1], start=1, stop=4)])  # fmt: skip
+    np.testing.assert_array_equal(
+        held.sensation[:, 1:4, :2], np.broadcast_to([0.3, 0.4], (2, 3, 2))
+    )
+    np.testing.assert_array_equal(held.sensation[:, [0, 4]], clean.sensation[:, [0, 4]])
+    np.testing.assert_array_equal(held.sensation[..., 2:], clean.sensation[..., 2:])
+    assert np.array_equal(held.world["q"], clean.world["q"])  # the world runs on unchanged
+    record = np.arange(2 * 3 * 2, dtype=float).reshape(2, 3, 2) / 100
+    played = L.run(still(), hum.HumanoidWorld(2), 5, hooks=[L.replace_sense(record, dims=[0, 1])])
+    np.testing.assert_array_equal(played.sensation[:, :3, :2], record)  # row t at step t
+    np.testing.assert_array_equal(played.sensation[:, 3:5, :2], np.repeat(record[:, -1:], 2, 1))
+    with pytest.raises(ValueError, match="rows of values for B=3"):
+        L.run(still(), hum.HumanoidWorld(3), 2, hooks=[L.replace_sense(record, dims=[0, 1])])
+    with pytest.raises(ValueError, match="values must have shape"):
+        L.replace_sense([0.1, 0.2, 0.3], dims=[0, 1])
+    with pytest.raises(ValueError, match="dims must lie"):
+        L.run(still(), hum.HumanoidWorld(2), 2, hooks=[L.replace_sense([0.1], dims=[99])])
+
+
 # ---------------------------------------------------------------------------------------------
 # the maze: the numpy twin step by step, pymunk, controllers
 # ---------------------------------------------------------------------------------------------

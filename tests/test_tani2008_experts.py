@@ -282,7 +282,7 @@ def test_lift_peaks_and_replayed_vision_read_the_world(tutor_runs):
     run(spy, hum.HumanoidWorld(2), 4, hooks=[E.ReplayVision(vis)])
     assert not np.allclose(seen[0], 0.25)  # step 0: the world's own vision
     np.testing.assert_array_equal(np.concatenate(seen[1:]), 0.25)
-    with pytest.raises(ValueError, match="vision records"):
+    with pytest.raises(ValueError, match="rows of values for B=3"):
         run(spy, hum.HumanoidWorld(3), 3, hooks=[E.ReplayVision(vis)])
 
 

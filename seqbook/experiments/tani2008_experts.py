@@ -363,12 +363,12 @@ import numpy as np
 from seqbook import config
 from seqbook.experiments import OURS, Result
 from seqbook.loop import (
-    Hook,
     arm_targets,
     blend,
     cut_sense,
     displace_object,
     humanoid_agent,
+    replace_sense,
     tutor_agent,
 )
 from seqbook.loop import judge_cycles as jc
@@ -757,50 +757,22 @@ def hand_cycles(ep) -> np.ndarray:
     return hum.count_cycles(hands - z0, HAND_LOW, HAND_HIGH, axis=1)
 
 
-class FreezeVision(Hook):
+def FreezeVision(values, *, start: int = 1, dims=(0, 1)):  # noqa: N802 (a hook, named as one)
     """The vision dims of the sensation held at fixed values from ``start`` on (the paper's
     control: "the inputs were fixed as if the object were constantly positioned in the
-    center")."""
-
-    name = "freeze_vision"
-
-    def __init__(self, values, *, start: int = 1, dims=(0, 1)):
-        self.values = np.asarray(values, float)
-        self.start_step = int(start)
-        self.dims = np.asarray(dims, int)
-
-    def sensation(self, t: int, s: np.ndarray) -> np.ndarray:
-        if t < self.start_step:
-            return s
-        s = s.copy()
-        s[:, self.dims] = self.values
-        return s
+    center"); :func:`seqbook.loop.replace_sense`."""
+    return replace_sense(values, dims=dims, start=start)
 
 
-class ReplayVision(Hook):
+def ReplayVision(vision, *, start: int = 1, dims=(0, 1)):  # noqa: N802 (a hook, named as one)
     """The vision dims of the sensation replaced, step by step, by a record (B, T + 1, 2) from
     ``start`` on: the robot acts in the world but sees what a teaching run saw (a diagnostic: it
-    opens the loop through vision, in which the box the robot moves is what it sees)."""
-
-    name = "replay_vision"
-
-    def __init__(self, vision, *, start: int = 1, dims=(0, 1)):
-        self.vision = np.asarray(vision, float)
-        self.start_step = int(start)
-        self.dims = np.asarray(dims, int)
-        if self.vision.ndim != 3 or self.vision.shape[-1] != self.dims.size:
-            raise ValueError(
-                f"vision must have shape (B, T, {self.dims.size}), got {self.vision.shape}"
-            )
-
-    def sensation(self, t: int, s: np.ndarray) -> np.ndarray:
-        if t < self.start_step:
-            return s
-        if s.shape[0] != self.vision.shape[0]:
-            raise ValueError(f"{self.vision.shape[0]} vision records for B={s.shape[0]} robots")
-        s = s.copy()
-        s[:, self.dims] = self.vision[:, min(t, self.vision.shape[1] - 1)]
-        return s
+    opens the loop through vision, in which the box the robot moves is what it sees);
+    :func:`seqbook.loop.replace_sense`."""
+    vision = np.asarray(vision, float)
+    if vision.ndim != 3:
+        raise ValueError(f"vision must be a record (B, T, {len(dims)}), got {vision.shape}")
+    return replace_sense(vision, dims=dims, start=start)
 
 
 #: task 2's three lift-and-put-down cycles in the tutor's clock (:data:`TUTOR_TIMING` 0): cycle

@@ -14,7 +14,7 @@ This package sits above :mod:`seqbook.nn`, :mod:`seqbook.robots` and :mod:`seqbo
   and :func:`blend` / :func:`switch` of two agents;
 * hooks (:mod:`seqbook.loop.hooks`): :func:`perturb`, :func:`displace_object`,
   :func:`displace_ball`, :func:`set_pose`, :func:`clamp`, :func:`noise`, :func:`lesion`,
-  :func:`cut_sense`, :func:`sensor_noise`;
+  :func:`cut_sense`, :func:`sensor_noise`, :func:`replace_sense`;
 * judging (:mod:`seqbook.loop.judge`): :func:`lifted`, :func:`moved`, :func:`kept_hold` read
   the world's record of an episode (never the network's prediction);
 * worlds (:mod:`seqbook.loop.worlds`): :class:`HumanoidEnv`, :class:`ObjectsEnv`,
@@ -55,6 +55,7 @@ from seqbook.loop.hooks import (
     lesion,
     noise,
     perturb,
+    replace_sense,
     sensor_noise,
     set_pose,
 )
@@ -95,6 +96,7 @@ __all__ = [
     "noise",
     "perturb",
     "run",
+    "replace_sense",
     "sensor_noise",
     "set_pose",
     "switch",

@@ -30,6 +30,8 @@ The hooks here:
 :func:`cut_sense`          feed the model its own prediction on some input dims (mix = 1):
                            imagery, pantomime (Tani, Nishimoto & Paine 2008, §5)
 :func:`sensor_noise`       add Gaussian noise to the sensation
+:func:`replace_sense`      the agent senses given values on some dims: held fixed, or a record
+                           replayed step by step (e.g. a teaching run's vision)
 ========================  ==================================================================
 
 The unit hooks work on :class:`~seqbook.loop.ModelAgent` (through the model's ``unit_groups``,
@@ -576,3 +578,45 @@ def sensor_noise(
     The world is not changed; the agent senses the noisy values (and the episode records them).
     """
     return _SensorNoise(std, rng, dims=dims, start=start, stop=stop)
+
+
+class _ReplaceSense(Hook):
+    name = "replace_sense"
+
+    def __init__(self, values, *, dims, start, stop):
+        self.values = check_finite_array("values", values)
+        self.dims = np.asarray(dims, dtype=int).reshape(-1)
+        if self.values.ndim > 3 or self.values.shape[-1:] != (self.dims.size,):
+            raise ValueError(
+                f"values must have shape ({self.dims.size},), (B, {self.dims.size}) or a record "
+                f"(B, T, {self.dims.size}), got {self.values.shape}"
+            )
+        self.start_, self.stop = _window(start, stop)
+
+    def start(self, env, agent) -> None:
+        if self.dims.min() < 0 or self.dims.max() >= env.n_sense:
+            raise ValueError(f"replace_sense: dims must lie in [0, {env.n_sense})")
+        if self.values.ndim >= 2 and self.values.shape[0] != env.B:
+            raise ValueError(f"{self.values.shape[0]} rows of values for B={env.B} robots")
+
+    def sensation(self, t: int, s: np.ndarray) -> np.ndarray:
+        if not _in(t, self.start_, self.stop):
+            return s
+        v = self.values
+        if v.ndim == 3:  # a record: step t's row (its last one after it ends)
+            v = v[:, min(t, v.shape[1] - 1)]
+        s = s.copy()
+        s[:, self.dims] = v
+        return s
+
+
+def replace_sense(values, *, dims, start: int = 0, stop: int | None = None) -> Hook:
+    """The agent senses ``values`` on the sensation ``dims`` on steps in [start, stop), while the
+    world runs on unchanged (only what the agent reads is replaced; the episode records it).
+
+    ``values`` of shape (n,) or (B, n) hold the dims fixed (e.g. vision "as if the object were
+    constantly in the centre", Tani, Nishimoto & Paine 2008, §5); a record (B, T, n) is replayed
+    step by step, its row ``t`` at step ``t`` and its last row after it ends (e.g. what a teaching
+    run saw, to open a loop through the senses).
+    """
+    return _ReplaceSense(values, dims=dims, start=start, stop=stop)
