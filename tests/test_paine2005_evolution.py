@@ -393,3 +393,30 @@ def test_the_experiment_runs_in_its_maze_and_the_maze_is_part_of_each_task(resul
     assert not np.array_equal(a["best_fitness"], b["best_fitness"])
     with pytest.raises(ValueError, match="maze"):
         P.maze_of("spiral")
+
+
+def test_task_state_spread_is_zero_when_the_code_cannot_reach_the_wheels():
+    # standard network: the motor neurons read only the two task neurons; the robot drives
+    # forward, steered left or right by its code. With those weights cut, every code drives
+    # the same path (spread exactly 0); with them, the codes part
+    gm = NetworkGenome("standard", n_states=4)
+    lay = gm.layout
+    d = np.zeros(gm.n_genes)
+    W = np.zeros((9, 9))
+    W[0, 7], W[1, 8] = 4.0, 4.0  # task neuron 7 drives the left wheel, 8 the right
+    d[gm.slices["b"]] = 0.0
+    d[gm.slices["log_tau"]] = np.log(50.0)  # slow: the code is held for the whole run
+    d[gm.slices["task_a0"]] = np.array([0.2, 0.8, 0.8, 0.2, 0.5, 0.5, 0.9, 0.9])
+    d[gm.slices["b"]][:2] = -2.0
+    d[gm.slices["W"]] = W[lay.mask]
+    maze = P.maze_of("plain")
+    coded = P.task_state_spread(gm, d, step=15, maze=maze)
+    cut = d.copy()
+    cut[gm.slices["W"]] = 0.0
+    blind = P.task_state_spread(gm, cut, step=15, maze=maze)
+    assert coded.shape == blind.shape == (1,)
+    assert blind[0] == 0.0 and coded[0] > 0.01
+    both = P.task_state_spread(gm, np.stack([d, cut]), step=15, maze=maze)
+    assert np.allclose(both, [coded[0], 0.0])
+    with pytest.raises(ValueError, match="step"):
+        P.task_state_spread(gm, d, step=0)

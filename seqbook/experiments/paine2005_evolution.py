@@ -276,6 +276,52 @@ None raises the goals of both networks beyond the spread of the runs, so nothing
 the experiment, its maze and its book result are those of session 11. ``evolve_run`` takes
 ``tie_break`` for the screen (default ``"progress"``, the experiment's). The scripts and logs
 are in ``/work/lead12/h16/`` (``screen.py``, ``diag3.py``).
+
+**Why the standard network wins at the paper's budget.** (#16, session 14, 2026-12-18; read from
+the 40 cached runs of the ``paper`` protocol above, no new evolution.) Per network, over its 20
+runs (final best individuals, replayed in the twin):
+
+* final goals: bottleneck runs end at 1 / 2 / 3 / 4 / 6 goals 12 / 3 / 1 / 2 / 2 times, the
+  standard runs at 1 / 2 / 6 / 7 goals 9 / 6 / 1 / 4 times;
+* the first goal comes at generation 26 (median; 5-66) for the bottleneck network and 24.5
+  (3-63) for the standard one; runs with a second goal by generation 50 / 100 / 199: 2 / 2 / 8
+  against 3 / 7 / 11;
+* every one-goal champion (12 of 12 bottleneck, 9 of 9 standard) drives all 8 task states along
+  one route, ``LLL`` or ``RRR`` (6 + 6 and 5 + 4);
+* the path spread over the 8 task states at step 60 (:func:`task_state_spread`, the larger
+  s.d. of the robot's x and y; median): 0.02 cm in the bottleneck one-goal champions and 11.5 cm
+  in the others, 0.07 and 2.1 cm in the standard ones;
+* in a random first generation (200 genomes drawn as the GA draws them, the funnel maze) the
+  task state moves the path by more than 1 cm by step 20 (by step 40) in 0.14 (0.26) of the
+  bottleneck genomes and 0.56 (0.62) of the standard ones;
+* median τ of the ≥ 4-goal champions (steps): bottleneck motor 1.1, lower 3.6, BN 13, upper
+  9.0, task 14; standard motor 1.0, hidden 9.1, task 4.6.
+
+In the bottleneck champions the two BNs are saturated (activation below 0.05 or above
+0.95) during at least 75 % of the run's steps in 9 of the 12 one-goal runs and in 1 of the 8
+others; their weights are not unusually large (mean ``|w|`` lower → BN 2.7 in the one-goal runs,
+3.1 in the others, upper → BN 2.6 and 2.8; a uniform draw in [−5, 5] has 2.5): a BN sums about
+ten such inputs, so it saturates unless evolution balances them. The task-neuron initial states
+do differ across each genome's set (6-8 distinct of 8, spanning 0.6-0.9 of the activation range
+in every run), and the one-goal champions do not crash at the first junction: they turn, follow
+the wall, and reach one goal. The mechanism, in one paragraph: both networks find their first goal
+within about 25 generations by a **reactive route** — every task state on the same path to
+within a millimetre, ``LLL`` or ``RRR``, the goal a wall-follower reaches without a code.
+Leaving that plateau needs a mutation through which the task state changes the path. The
+standard network's task neurons drive the motor neurons directly, and in more than half of its
+random genomes the code moves the path by a centimetre within 20 steps; the bottleneck network's
+code reaches the wheels only through two neurons that about ten inputs drive into saturation, and
+it does so in 14 % of random genomes and in none of its one-goal champions (spread ≤ 0.5 cm
+at step 60). So the bottleneck runs stay on the
+one-route plateau longer (2 against 7 runs with a second goal by generation 100) and more often to
+the end (12 against 9 runs). The interference that the paper's explanation expects in the fully
+connected network does not stop it here: its 7-goal champions evolve motor neurons of τ = 1.0 step
+beside hidden neurons of τ ≈ 9 steps, in one network. In our world the bottleneck's cost — a
+narrow, saturating channel between the code and the body — is paid at the start of evolution,
+and its benefit, shielding slow dynamics from the fast ones, is not needed. (The difference of
+the means, 0.70 ± 0.66 goals, is still within about one standard error: the mechanism explains
+why the bottleneck network is not *ahead*, not that it is reliably behind.) The scripts and logs
+are in ``/work/lead14/h16/`` (``analyse.py``, ``divergence.py``, ``summary.py``).
 """
 
 from __future__ import annotations
@@ -622,6 +668,30 @@ def constant_code_goals(genome: NetworkGenome, G: np.ndarray, n_steps: int,
     return fit.last
 
 
+#: the step at which :func:`task_state_spread` reads the paths by default: 20 steps (2 s, 0.4 m
+#: at full speed) is inside the trunk, before any sensor sees the first junction (our choice)
+SPREAD_STEP = 20
+
+
+def task_state_spread(genome: NetworkGenome, G: np.ndarray, step: int = SPREAD_STEP,
+                      maze: BatchMaze | None = None) -> np.ndarray:  # fmt: skip
+    """How far the task-neuron initial state moves the robot's path: for each genome of ``G``
+    (R, n_genes), its ``K`` task states are run from home and the result is the larger of the
+    standard deviations (over the ``K`` runs) of the robot's x and y at step ``step``, in metres;
+    shape (R,). A run that ended by a collision is read where it stopped.
+
+    0 means that the code never reaches the wheels by then: every task state drives the same
+    path, and the genome can only ever reach the goals of that one path. Run on a random first
+    generation, it measures how much variation in the code's effect the GA starts from."""
+    G = np.atleast_2d(np.asarray(G, dtype=float))
+    if not (isinstance(step, (int, np.integer)) and step >= 1):
+        raise ValueError(f"step must be a positive int, got {step!r}")
+    K = genome.n_states
+    ep = run_episodes(genome.controllers(G), int(step), maze=maze or maze_of())
+    xy = ep.poses[int(step), :, :2].reshape(G.shape[0], K, 2)
+    return xy.std(axis=1).max(axis=-1)
+
+
 #: where a junction's approach is read (m before the junction's centre, along the approach):
 #: the side openings start 0.15 m before it and the front sensors see the end wall from about
 #: 0.05 m (our choice: just before any sensor can see the junction)
@@ -889,4 +959,4 @@ def run(scale="book", seed=0, progress=True, *, jobs=1, scheduler=None, cache_di
 
 __all__ = ["run", "settings", "MAZES", "MAZE", "QUICK_MAZE", "maze_of", "evolve_run", "run_tasks", "execution_order", "finished_runs", "sem", "clamp_map", "tn_map", "tn_purities", "purity_gain", "decoupling",
            "tau_ratio", "replay", "constant_code_goals", "variant_fitness", "junction_arrivals", "ARRIVAL_BEFORE", "VARIANTS", "NOISY_SD", "NOISY_REPEATS", "METRICS", "CLAIMS", "DESCRIPTION", "TURN_STRINGS",
-           "goals_fitness"]  # fmt: skip
+           "goals_fitness", "task_state_spread", "SPREAD_STEP"]  # fmt: skip
