@@ -258,3 +258,69 @@ def test_factor_shares_find_each_factor_on_its_own_component():
     assert max(t["verb"], t["object"], t["word"]) < 0.3 < t["rest"]
     with pytest.raises(ValueError):
         E.factor_shares(pb[:5])
+
+
+def _additive_pb(seed=0):
+    """PBs that are exactly a verb vector plus a noun vector (a perfect verb × noun grid)."""
+    g = np.random.default_rng(seed)
+    V, N = g.uniform(0.1, 0.4, (3, 6)), g.uniform(0.1, 0.4, (6, 6))
+    return np.array([V[lang.VERBS.index(v)] + N[lang.NOUNS.index(n)]
+                     for v, n in map(lang.parse, lang.SENTENCES)])  # fmt: skip
+
+
+def test_the_grid_point_of_an_additive_grid_is_the_pb_itself():
+    pb = _additive_pb()
+    bound = np.array([s not in lang.HELDOUT_SETS[0] for s in lang.SENTENCES])
+    for i in range(18):
+        assert np.allclose(E.grid_point(pb, i), pb[i])
+    for i in np.flatnonzero(~bound):  # from the bound rows alone, too
+        assert np.allclose(E.grid_point(pb, i, use=bound), pb[i])
+    off = pb.copy()
+    off[lang.SENTENCES.index("hit right")] += 0.1  # one row off the grid
+    i = lang.SENTENCES.index("point right")
+    assert not np.allclose(E.grid_point(off, i, use=bound), pb[i])
+    with pytest.raises(ValueError, match="no complete"):
+        E.grid_point(pb, i, use=np.zeros(18, bool))
+
+
+def test_the_unbound_chain_walks_each_segment_and_counts_each_point(monkeypatch):
+    _, beh = E.modules(14)
+    beh.params["rho"][:] = np.random.default_rng(2).normal(0.0, 1.5, (18, 6))
+    unb = lang.HELDOUT_SETS[0]
+    rec = np.random.default_rng(3).uniform(0.2, 0.8, (18, 6))
+    calls = []
+
+    def fake_act(beh, pb, tasks, n_steps, rng, band):  # "success" where PB unit 0 exceeds 0.5
+        calls.append((pb.copy(), list(tasks)))
+        return None, pb[:, 0] > 0.5
+
+    monkeypatch.setattr(E, "_act", fake_act)
+    r = E.unbound_chain(beh, rec, unb, seeds=[0, 1], n_points=3)
+    order = [s for s in lang.SENTENCES if s in unb]
+    assert r["sentences"] == order and len(calls) == 2 and r["draws"] == 2
+    rows = [lang.SENTENCES.index(s) for s in order]
+    assert np.allclose(r["a"], beh.pb[rows]) and np.allclose(r["c"], rec[rows])
+    assert np.all((r["b"] >= 0) & (r["b"] <= 1))
+    pbs, tasks = calls[0]
+    assert pbs.shape == (3 * 4 * 3, 6) and tasks[0] == lang.parse(order[0])
+    for seg, (p0, p1) in {"a-c": ("a", "c"), "b-c": ("b", "c"), "a-b": ("a", "b")}.items():
+        for j in range(4):
+            for k, t in enumerate(r["t"]):
+                p = r[p0][j] + t * (r[p1][j] - r[p0][j])
+                assert r["success"][seg][j, k] == 2 * int(p[0] > 0.5)
+    d = np.linalg.norm(r["a"] - r["c"], axis=1) / r["spacing"]
+    assert np.allclose(r["d_ac"], d) and r["spacing"] > 0
+
+
+def test_the_unbound_behaviours_join_at_their_stage():
+    demos = E.demonstrations(1, 0, n_steps=12)
+    unb = lang.HELDOUT_SETS[0]
+    rows = [lang.SENTENCES.index(s) for s in unb]
+    _, late, *_ = E.train(demos, unb, [(4, 0.01), (1, 0.01)], unbound_from=1)
+    _, early, *_ = E.train(demos, unb, [(4, 0.01), (1, 0.01)], unbound_from=0)
+    rho_late, rho_early = np.abs(late.params["rho"]), np.abs(early.params["rho"])
+    # joined for the last epoch only: at most one Adam step (lr 0.01) away from the centre
+    assert rho_late[rows].max() <= 0.0101 < np.delete(rho_late, rows, 0).max()
+    assert rho_early[rows].max() > 0.02
+    with pytest.raises(ValueError, match="unbound_from"):
+        E.train(demos, unb, [(1, 0.01)], unbound_from=1)

@@ -189,6 +189,32 @@ learned PBs the module carries out both unbound points 3-4 / 4 in every network,
 0-2 / 4. Our reading: without the decay the grid point of a point lies too far from the point behaviours,
 and the decay that brings it near costs the pushes.
 
+Where the chain words → PB → behaviour breaks, per unbound sentence (our diagnostic,
+:func:`unbound_chain`; session 12's network, book seed 0; session 14, 2026-12-18; four scene
+draws, ``seed + 1000 … 1003``, 22 CPU s). Three PBs per unbound sentence: (a) the behavioural
+module's own learned PB, (b) its grid point from the 14 bound behavioural PBs (clipped into the
+cube; unclipped, the points' grid points reach 1.07 and 1.62), (c) the PB the linguistic module
+recognises. Distances in units of the bound behavioural PBs' mean nearest-neighbour spacing
+(0.784, Euclidean); successes of 4 draws at 5 points along each segment (t = 0, ¼, ½, ¾, 1)::
+
+    sentence      a-b   a-c   b-c   a -> c      b -> c      a -> b
+    point right   0.87  0.79  0.21  4 1 0 0 0   0 0 0 0 0   4 4 0 0 0
+    point green   1.25  1.28  0.47  4 1 0 0 0   0 0 0 0 0   3 0 0 0 0
+    push left     0.54  0.54  0.13  3 4 4 3 4   4 4 3 4 4   3 4 4 3 3
+    push red      0.47  0.56  0.14  4 4 4 4 4   4 4 4 4 4   3 4 4 4 4
+
+The words do their part: each recognised PB lies near its grid point (0.13-0.47 spacings).
+For the pushes the whole region pushes the right object: (a), (b), (c) and the segments between
+them. For the points it breaks in the behavioural module: from its own learned PB it points at
+green in 4 / 4 draws (both synonyms, whose learned PBs coincide: 0.07 spacings apart), a quarter
+of the way toward (c) in 1 / 4, and from there on, and everywhere on (b) → (c), it does nothing
+(no act; once it pointed at blue). The pocket of PB space that calls up "point at the right
+object" is small (under a quarter of 0.8-1.3 spacings) and lies 0.9-1.25 spacings from where the
+bound behaviours put its grid point, and the grid point calls up no behaviour: for pointing at
+the right object the behavioural PB space has no grid. (The grid points of two synonyms, from
+different bound rectangles, are themselves 0.99 and 0.88 spacings apart, as far as
+neighbouring sentences: even the bound behavioural PBs are only a rough grid.)
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
@@ -354,6 +380,14 @@ PB_NOISE = 0.0
 PB_DECAY = 0.0
 
 
+#: the stage of the schedule from which the unbound behaviours are learned (a binding schedule
+#: the paper leaves open; our choice: 0, from the start). With ``s`` > 0 their demonstrations and
+#: corrected rollouts are left out of the behavioural module's data in stages ``0 … s − 1``: their
+#: PBs stay at the centre 0.5 (the zero gradient moves no Adam step) and they shape no weight
+#: until the 14 bound pairs have shaped the PB space; then they join from the centre
+UNBOUND_FROM = 0
+
+
 def motor_mix(beta: float = MOTOR_MIX) -> np.ndarray:
     """Per-input mix (26,) of the behavioural module's training: ``beta`` on dims 23-25."""
     m = np.zeros(BEHAV_SIZES["n_x"])
@@ -457,6 +491,7 @@ def train(
     input_noise: float = INPUT_NOISE,
     corrections_after=(),
     n_corrected: int = CORRECTIONS["n"],
+    unbound_from: int | None = None,
     progress=False,
 ):
     """Train both modules with the sentences of ``unbound`` left unbound.
@@ -477,6 +512,9 @@ def train(
         After each of these stages (indices into ``schedule``) a round of
         :func:`corrected_rollouts` (``n_corrected`` per sentence, rng ``seed + 2000 + stage``)
         joins the behavioural module's data (:data:`CORRECTIONS`).
+    unbound_from : int, optional
+        The stage from which the unbound behaviours are learned (default :data:`UNBOUND_FROM`;
+        before it their sequences are left out of the behavioural module's data).
     progress : bool or tqdm bar
         A bar is advanced by the epochs.
 
@@ -508,10 +546,15 @@ def train(
     after = {int(i) for i in corrections_after}
     if after and not all(0 <= i < len(schedule) for i in after):
         raise ValueError(f"corrections_after must index the {len(schedule)} stages, got {after}")
+    join = UNBOUND_FROM if unbound_from is None else int(unbound_from)
+    if not 0 <= join < len(schedule):
+        raise ValueError(f"unbound_from must index the {len(schedule)} stages, got {join}")
+    unbound_rows = [lang.SENTENCES.index(x) for x in lang.check_sentences(list(unbound))]
     for i, (epochs, lr) in enumerate(schedule):
         opt_l.lr = opt_b.lr = lr
+        stage_b = batch_b if i >= join else _without(batch_b, unbound_rows)
         hist.append(
-            nn.fit_bound(ling, beh, batch_l, batch_b, opt_l, opt_b, epochs, pairs=pairs,
+            nn.fit_bound(ling, beh, batch_l, stage_b, opt_l, opt_b, epochs, pairs=pairs,
                          k_b=k_b, input_noise=(0.0, input_noise), pb_noise=(0.0, PB_NOISE),
                          pb_decay=PB_DECAY,
                          rng=g,
@@ -597,6 +640,13 @@ def corrected_batch(rollouts: dict) -> nn.Batch:
     w = behaviour_weights(T, B)
     w *= (np.arange(T)[None] >= rollouts["takeover"][:, None])[..., None]
     return nn.Batch(x[:, :-1], x[:, 1:], index=rollouts["task"], weights=w)
+
+
+def _without(batch: nn.Batch, rows) -> nn.Batch:
+    """``batch`` without the sequences whose PB row is in ``rows``."""
+    k = ~np.isin(batch.index, rows)
+    w = None if batch.weights is None else batch.weights[k]
+    return nn.Batch(batch.inputs[k], batch.targets[k], batch.mask[k], batch.index[k], w)
 
 
 def _join(a: nn.Batch, b: nn.Batch) -> nn.Batch:
@@ -705,7 +755,11 @@ def act(
 
     Returns ``(episode, success (n,) bool)``; success as judged by the world's events.
     """
-    tasks = sentence_tasks(sentences)
+    return _act(beh, pb, sentence_tasks(sentences), n_steps, rng, arm_deadband)
+
+
+def _act(beh, pb, tasks, n_steps, rng, arm_deadband):
+    """:func:`act` on ``(behaviour, target)`` tasks, which may repeat."""
     pb = np.atleast_2d(pb)
     if pb.shape[0] != len(tasks):
         raise ValueError(f"pb must have one row per sentence ({len(tasks)}), got {pb.shape[0]}")
@@ -799,6 +853,109 @@ def factor_shares(pb: np.ndarray, sentences=lang.SENTENCES) -> dict:
 
     out["level_shape"] = {"verb": shape(verb), "object": shape(obj)}
     return out
+
+
+def grid_point(pb: np.ndarray, i: int, use=None, sentences=lang.SENTENCES) -> np.ndarray:
+    """The PB a verb × noun grid predicts for sentence ``i`` from the other rows of ``pb``: the
+    mean of ``pb(v n') + pb(v' n) − pb(v' n')`` over the other verbs ``v'`` and nouns ``n'``
+    whose three sentences are all in ``use`` (a boolean mask over ``sentences``; default every
+    row but ``i``). Not clipped: a grid point may lie outside the unit cube."""
+    sentences = list(sentences)
+    pb = np.asarray(pb, dtype=float)
+    if pb.ndim != 2 or pb.shape[0] != len(sentences):
+        raise ValueError(f"pb must have one row per sentence ({len(sentences)}), got {pb.shape}")
+    use = np.ones(len(sentences), bool) if use is None else np.asarray(use, bool).copy()
+    use[i] = False
+    row = {s: k for k, s in enumerate(sentences)}
+    v, n = lang.parse(sentences[i])
+    preds = []
+    for v2 in lang.VERBS:
+        for n2 in lang.NOUNS:
+            if v2 == v or n2 == n:
+                continue
+            ks = [row.get(f"{v} {n2}"), row.get(f"{v2} {n}"), row.get(f"{v2} {n2}")]
+            if None in ks or not all(use[k] for k in ks):
+                continue
+            preds.append(pb[ks[0]] + pb[ks[1]] - pb[ks[2]])
+    if not preds:
+        raise ValueError(f"no complete verb × noun rectangle for {sentences[i]!r} in use")
+    return np.mean(preds, axis=0)
+
+
+#: points along each segment of :func:`unbound_chain` (our choice: both ends and 3 between)
+CHAIN_POINTS = 5
+
+
+def unbound_chain(
+    beh: nn.RNNPB,
+    pb_recognised: np.ndarray,
+    unbound,
+    seeds,
+    n_steps: int = N_STEPS,
+    arm_deadband: float = 0.0,
+    n_points: int = CHAIN_POINTS,
+) -> dict:
+    """Where the chain words → PB → behaviour breaks for each unbound sentence (our diagnostic).
+
+    Three PBs per unbound sentence: (a) the behavioural module's own *learned* PB (it learned
+    that behaviour, unbound), (b) its grid point :func:`grid_point` from the behavioural
+    module's *bound* PBs alone (clipped into the unit cube, where a PB can be), and (c) the PB
+    the linguistic module recognises (``pb_recognised``, one row per sentence of
+    ``SENTENCES``). Distances are Euclidean, in units of the bound behavioural PBs' mean
+    nearest-neighbour spacing. Along the segments (a) → (c), (b) → (c) and (a) → (b),
+    ``n_points`` evenly spaced PBs (both ends included) drive the behavioural module in fresh
+    scenes, one batched trial per point, for each rng seed in ``seeds`` (one scene draw each).
+
+    Returns ``sentences`` (the unbound ones), ``a``, ``b``, ``b_raw`` (unclipped), ``c``
+    (k, 6); ``spacing``; ``d_ab``, ``d_ac``, ``d_bc`` (k,) in spacing units; ``t``
+    (n_points,); ``success`` {segment: (k, n_points) int, successes over the draws};
+    ``draws``.
+    """
+    S = list(lang.SENTENCES)
+    unbound = [s for s in S if s in set(unbound)]
+    if not unbound:
+        raise ValueError("unbound must name sentences of SENTENCES")
+    seeds = list(seeds)
+    is_b = np.array([s not in unbound for s in S])
+    P = beh.pb
+    ii = [S.index(s) for s in unbound]
+    a = P[ii]
+    b_raw = np.array([grid_point(P, i, use=is_b) for i in ii])
+    b = np.clip(b_raw, 0.0, 1.0)
+    c = np.asarray(pb_recognised, dtype=float)[ii]
+    Pb = P[is_b]
+    D = np.linalg.norm(Pb[:, None] - Pb[None], axis=-1)
+    np.fill_diagonal(D, np.inf)
+    spacing = float(D.min(1).mean())
+    t = np.linspace(0.0, 1.0, int(n_points))
+    segs = {"a-c": (a, c), "b-c": (b, c), "a-b": (a, b)}
+    pbs = np.concatenate([p0[:, None] + t[None, :, None] * (p1 - p0)[:, None]
+                          for p0, p1 in segs.values()])  # fmt: skip
+    k = len(unbound)
+    rows = pbs.reshape(-1, P.shape[1])
+    tasks = [lang.parse(unbound[j % k]) for j in range(len(segs) * k) for _ in t]
+    ok = np.zeros(rows.shape[0], int)
+    for sd in seeds:
+        ok += _act(beh, rows, tasks, n_steps, config.rng(sd), arm_deadband)[1]
+    ok = ok.reshape(len(segs), k, t.size)
+
+    def dist(x, y):
+        return np.linalg.norm(x - y, axis=1) / spacing
+
+    return {
+        "sentences": unbound,
+        "a": a,
+        "b": b,
+        "b_raw": b_raw,
+        "c": c,
+        "spacing": spacing,
+        "d_ab": dist(a, b),
+        "d_ac": dist(a, c),
+        "d_bc": dist(b, c),
+        "t": t,
+        "success": dict(zip(segs, ok, strict=True)),
+        "draws": len(seeds),
+    }
 
 
 def pb_grid(pb: np.ndarray, seed: int, sentences=lang.SENTENCES) -> dict:
