@@ -384,7 +384,18 @@ PB_DECAY = 0.0
 #: the paper leaves open; our choice: 0, from the start). With ``s`` > 0 their demonstrations and
 #: corrected rollouts are left out of the behavioural module's data in stages ``0 … s − 1``: their
 #: PBs stay at the centre 0.5 (the zero gradient moves no Adam step) and they shape no weight
-#: until the 14 bound pairs have shaped the PB space; then they join from the centre
+#: until the 14 bound pairs have shaped the PB space; then they join from the centre. Measured
+#: once with 1 (session 14, 2026-12-18, book seed 0, 293 CPU s of training; the rule, set before
+#: the run in /work/lead14/h18/RULE.md: adopted only if the bound sentences from the learned PBs
+#: do not lose beyond 1 of 14 over four scene draws, both RMSEs stay within 10 % and the mean
+#: distance of the unbound behaviours' learned PBs from their grid points, :func:`unbound_chain`'s
+#: ``d_ab``, falls by 20 %): learned bound 11, 14, 14, 14 (13.25, as from the start), RMSE 0.0014
+#: / 0.0173, but ``d_ab`` 0.76, 1.07, 0.79, 1.13 (mean 0.94; from the start 0.78) — the unbound
+#: behaviours, joining a map the bound ones had shaped, settle no nearer their grid points. Not
+#: adopted. Unbound carried out from their learned PBs 2, 1, 2, 2 of 4 (from the start 3, 3, 4,
+#: 3), after recognition 0, 0, 0, 0; the recognised bound 9, 13, 14, 13; seed-0 probes 0.83 /
+#: 0.33, synonym ratio 0.86. Learning the behaviours late lets the words shape the shared PBs:
+#: the linguistic RMSE falls eight-fold (0.0114 → 0.0014) and the verb takes PC 1-2
 UNBOUND_FROM = 0
 
 
