@@ -391,6 +391,51 @@ def test_the_closed_loop_arm_error_is_the_open_loop_one_when_the_arms_do_not_fee
     np.testing.assert_allclose(E.closed_loop_arm_rmse(net, data), per_play, rtol=1e-12)
 
 
+def test_stroke_weights_grow_with_the_demonstrations_joint_change_on_the_arm_dims_only(demo_data):
+    data = demo_data
+    w = E.stroke_weights(data, 4.0)
+    assert w.shape == data["x"][:, 1:].shape
+    np.testing.assert_array_equal(w[..., :3], 1.0)  # the ball dims are never weighted
+    dq = np.linalg.norm(np.diff(data["x"][..., 3:], axis=1), axis=-1) * data["mask"][:, 1:]
+    b, t = np.unravel_index(np.argmax(dq), dq.shape)
+    np.testing.assert_allclose(w[b, t, 3:], 5.0)  # the largest joint change: 1 + gain
+    still = dq == 0  # a still arm (and the padding) counts 1
+    assert still.any() and np.all(w[still][:, 3:] == 1.0)
+    np.testing.assert_array_equal(E.stroke_weights(data, 0.0), 1.0)
+    with pytest.raises(ValueError, match="gain"):
+        E.stroke_weights(data, -1.0)
+
+
+def test_the_finishing_stage_trains_in_place_and_nothing_without_epochs(demo_data):
+    data = demo_data
+    net = nn.RNNPB(11, 6, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    before = {k: v.copy() for k, v in net.params.items()}
+    assert E.finish(net, data, None).shape == (0,)
+    assert E.finish(net, data, dict(epochs=0)).shape == (0,)
+    assert all(np.array_equal(before[k], net.params[k]) for k in before)
+    for st in (dict(epochs=3, weights="stroke", gain=4.0), dict(epochs=3, beta=0.0, weights="arms",
+                                                                gain=4.0), dict(epochs=3)):  # fmt: skip
+        hist = E.finish(net, data, st)
+        assert hist.shape == (3,) and np.all(np.isfinite(hist))
+    assert any(not np.array_equal(before[k], net.params[k]) for k in before)
+    # the weighted loss of the stroke stage is the batch's weighted MSE: a uniform gain 0 is the plain one
+    b = E.batch_of(data)
+    bw = nn.Batch(b.inputs, b.targets, b.mask, index=b.index, weights=E.stroke_weights(data, 0.0))
+    np.testing.assert_allclose(net.loss_and_grad(bw)[0], net.loss_and_grad(b)[0], rtol=1e-12)
+    # only play 1's PB: the weights and play 2's PB stay bit for bit
+    before = {k: v.copy() for k, v in net.params.items()}
+    E.finish(net, data, dict(epochs=3, lr=1e-2, pb_rows=[0], play_weight=[1.0, 2.0]))
+    assert not np.array_equal(before["rho"][0], net.params["rho"][0])
+    np.testing.assert_array_equal(before["rho"][1], net.params["rho"][1])
+    assert all(np.array_equal(before[k], net.params[k]) for k in before if k != "rho")
+    with pytest.raises(ValueError, match="play_weight"):
+        E.finish(net, data, dict(epochs=1, play_weight=[1.0]))
+    with pytest.raises(ValueError, match="weights"):
+        E.finish(net, data, dict(epochs=1, weights="ball"))
+    with pytest.raises(ValueError, match="unknown"):
+        E.finish(net, data, dict(epochs=1, rate=1e-3))
+
+
 def test_primed_rolls_hands_over_from_the_tutor_and_its_control_holds_still(demo_data):
     net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
     T = int(demo_data["lengths"][0])

@@ -492,6 +492,64 @@ every 13.8, 13.7, 13.6, 13.4 and 13.6 steps (10, 10, 10, 10 and 9 crossings with
 steps; closed-loop arm RMSE 0.0057-0.0063 and 0.0071-0.0076, before 0.0071 and 0.0081) while from
 ξ2 it grasps 3, 3, 2, 4 and 6 times (6 before): the stroke quickens a little, play 2 pays for it.
 
+**Session 14 (2026-12-18): why the strokes are slow, and remedies that did not keep play 2.**
+(The same book network; scripts, logs and the rule under ``lead14/h17``.) *Where the speed is
+lost* (:func:`stroke_steps`, the metric ``stroke_peak_ratio``): each of the tutor's flicks moves
+the pushing hand 1.0, 2.9 and 1.0 cm in three steps. At the 13 flick peaks of play 1 (the
+hands' y by forward kinematics) the network's teacher-forced one-step prediction, from the
+tutor's true state, already steps only 0.66 of the tutor's step on average (0.18-0.95; 1.4-2.0
+cm on the strokes of one hand, 2.1-2.7 on the other's), while over the five steps around a peak
+it moves the hand 0.91 as far: the stroke is learned smeared over its neighbouring steps, late
+at its onset (0.4-1.0 cm where the tutor moves 1.0) and long at its end (1.0-1.8 where the tutor
+moves 1.0, 0.2-1.1 where it has nearly stopped, 0.1-0.3). This is the one-step predictor's
+regression toward its neighbours' steps, not an effect of the closed loop: with the arms fed back (the
+demonstration's ball seen) the peaks are 0.61 of the tutor's, about the teacher-forced ones
+(1.2-1.5 and 2.1-2.6 cm), and in the world from ξ1 the largest hand step is 2.2 cm (the tutor's
+3.3). Of the whole stroke steps (the tutor's hand > 1 cm) the prediction along the true step is
+0.91 (median 0.94), and the teacher-forced joint error is 0.0057 there against 0.0040 elsewhere.
+*The world*: a contact gives the ball the hand's step speed (an inelastic push,
+``HumanoidWorld._ball_contacts``); the tutor's commands played 1, 1.5, 2, 3 and 4 times slower
+(:func:`slowed_rolls`) give the ball at most 0.93, 0.94, 0.93, 0.94 and 0.90 times the hand's
+fastest speed (0.33, 0.22, 0.17, 0.11, 0.08 m/s) and 11, 11, 11, 11 and 2 crossings: there is a
+threshold, but between 3 and 4 times slower (a ball at 0.1 m/s rolls 10 cm on ``MU_ROLL``), far
+below the network's strokes (1.2-2.6 cm per step, 0.12-0.26 m/s). So the slower strokes cost
+tempo only, never a crossing. *Remedies, by a rule written before their runs*
+(``lead14/h17/RULE.md``; each a finishing stage (:func:`finish`) after ``PAPER_SCHEDULE`` with a
+fresh Adam, clipped, both plays together, judged once at its end; adopted if play 1 crosses
+within one of the tutor's 11 with no grasp, play 2 grasps 6 times and lands at least 5 with no
+crossing, and the teacher-forced and each closed-loop arm RMSE are at most 1.2 times the book
+network's (0.0064; 0.0071, 0.0081)). Measured (play 1 crossings; play 2 grasps / lands /
+crossings; teacher-forced RMSE; closed-loop arm RMSE; roll period over 260 steps, the tutor's
+11.9, the book network's 14.2):
+
+* K1, arms fed back, Adam 3e-5, 10 000 epochs: 10; 2 / 2 / 1; 0.0064; 0.0055, 0.0073; 13.4;
+* K2, arms fed back, 1e-4, 6 000 epochs, the stroke-weighted loss (:func:`stroke_weights`, the
+  arm dims of step t weighted 1 + 4 |Δq_t| / max |Δq|): 10; 5 / 5 / 2; 0.0060; 0.0062, 0.0076;
+  13.6;
+* K3, the same teacher-forced: 11; 1 / 1 / 1; 0.0025; 0.065, 0.086; 12.6 (the tutor's tempo
+  and the lowest teacher-forced error of any network of this chapter, but the closed loop with
+  the demonstration's ball diverges and play 2 is lost);
+* K4, arms fed back, 1e-4, 6 000 epochs, the arm dims weighted 4: 9; 4 / 4 / 1; 0.0056; 0.0061,
+  0.0075; 14.1;
+* K5 and K6 (written after K1 and K2), only play 1's PB trained (Adam 1e-3, 3 000 epochs,
+  fed back; plain and stroke-weighted): 9; 6 / 5 / 0 (play 2 untouched by construction); 14.2:
+  the PB alone does not change the stroke;
+* K7, K2 with play 2's sequence weighted 2: 9; 5 / 5 / 1; 0.0059; 0.0063, 0.0075; 13.9;
+* K8 and K9 (written after K1-K6): K3 then 4 000 fed-back epochs (1e-4): 9; 3 / 3 / 0; 0.0049;
+  0.0107, 0.0091; 14.7; K2 at 3e-5: 9; 5 / 4 / 0; 0.0061; 0.0059, 0.0075; 14.2.
+
+None passes (play 1 regenerated in K1-K3 and lost play 2 each time), so nothing is adopted
+(``FINISH`` is empty; the switch and its control were not re-run, as the rule said). *Why play 2
+is lost so easily* (a diagnosis, measured after the rule's verdict, not a new rule): the book
+network's plays are themselves marginal in the world. From ξ1 and ξ2 with the ball's start
+jittered as the tutor's demonstrations jitter it (s.d. 5 mm, clipped at 2.5 s.d.,
+``config.rng(1000)``; 8 starts and the default), the book network crosses 9, 9, 0, 9, 9, 0, 9, 9,
+8 times (play 1 matched at no start) and grasps 6, 6, 5, 0, 6, 6, 0, 0, 3 times, with a crossing
+at five starts (play 2 matched at 4 of 9, the default start among them). The candidates are
+no steadier (play 1 matched at 1-2 of 9, play 2 at none). So "play 2 kept" at the default start
+is a knife-edge that any change of the weights may move, and the claim
+``generation_reproduces_plays`` (one start, as the issue's protocol) should be read with that.
+
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
 
@@ -607,6 +665,7 @@ METRICS = (
     "seen_ball_generation",
     "watched_roll_nearer_1",
     "dead_band_switch",
+    "stroke_peak_ratio",
 )
 CLAIMS = (
     "train_rmse_small",
@@ -688,6 +747,13 @@ DEAD_BAND_PERCENTILE = 95
 #: the robot's own unperturbed plays of the dead band's level: the ball's start jittered as the
 #: tutor's demonstrations jitter it (s.d. 5 mm, clipped at 2.5 s.d.; ``config.rng(seed + 1000)``)
 N_OWN_PLAY = 8
+#: the keys of a finishing stage (:func:`finish`) and their defaults
+FINISH_DEFAULTS = dict(
+    epochs=0, lr=1e-4, beta=1.0, clip=CLIP, weights=None, gain=0.0, pb_rows=None, play_weight=None
+)
+#: the smallest step [m] of the tutor's pushing hand that :func:`stroke_steps` counts as a flick's
+#: peak (the flick's middle step is 2.9-3.3 cm; its neighbours about 1 cm)
+STROKE_PEAK = 0.025
 RMSE_PAPER = 0.0003
 SEPARATION_MIN = 2.0
 RECOGNITION_MIN = 0.9
@@ -867,6 +933,75 @@ def train(data: dict, schedule, seed: int = 0, progress=False):
     return net, np.concatenate(hist)
 
 
+def stroke_weights(data: dict, gain: float) -> np.ndarray:
+    """Loss weights of the next-step batch that favour the strokes, shape (B, T - 1, 11).
+
+    The 8 arm dims of target step t count ``1 + gain * |dq_t| / max |dq|``, with ``dq_t`` the
+    demonstration's scaled joint change from t to t + 1 (its norm over the 8 joints; the max over
+    all steps of all demonstrations); the 3 ball dims count 1. With ``gain`` 0 every entry is 1.
+    (Our choice; see the module docstring, "Session 14".)"""
+    if not (np.isfinite(gain) and gain >= 0.0):
+        raise ValueError(f"gain must be a finite number >= 0, got {gain!r}")
+    x, m = data["x"], data["mask"]
+    dq = np.linalg.norm(np.diff(x[..., 3:], axis=1), axis=-1) * m[:, 1:]  # (B, T - 1)
+    top = dq.max()
+    rel = dq / top if top > 0 else dq
+    w = np.ones(x[:, 1:].shape)
+    w[..., 3:] += gain * rel[..., None]
+    return w
+
+
+def finish(net, data: dict, stage: dict | None, progress=False) -> np.ndarray:
+    """A finishing stage after the training schedule: ``stage["epochs"]`` epochs of a fresh Adam
+    (``lr``, gradient clip ``clip``) over both plays, the arms a share ``beta`` fed back
+    (:func:`arm_mix`), with loss weights ``weights``: ``None`` (the plain MSE), ``"stroke"``
+    (:func:`stroke_weights` with ``gain``) or ``"arms"`` (the arm dims ``gain``, the ball dims 1),
+    each play's sequences further weighted by ``play_weight`` (one number per play; default 1);
+    ``pb_rows`` (default ``None``, everything trained): train only the PB ``ρ`` of these rows,
+    the weights and the other PBs frozen. ``None`` or 0 epochs: nothing (an empty history). Trains ``net`` in place; returns the loss
+    per epoch. (Our choice; see the module docstring, "Session 14".)"""
+    if stage is None or int(stage["epochs"]) == 0:
+        return np.zeros(0)
+    st = dict(FINISH_DEFAULTS, **stage)
+    unknown = set(st) - set(FINISH_DEFAULTS)
+    if unknown:
+        raise ValueError(f"unknown keys of the finishing stage: {sorted(unknown)}")
+    b = batch_of(data)
+    if st["weights"] == "stroke":
+        b = nn.Batch(b.inputs, b.targets, b.mask, index=b.index,
+                     weights=stroke_weights(data, st["gain"]))  # fmt: skip
+    elif st["weights"] == "arms":
+        w = np.r_[np.ones(3), np.full(8, float(st["gain"]))] * np.ones(b.targets.shape)
+        b = nn.Batch(b.inputs, b.targets, b.mask, index=b.index, weights=w)
+    elif st["weights"] is not None:
+        raise ValueError(f"weights must be None, 'stroke' or 'arms', got {st['weights']!r}")
+    if st["play_weight"] is not None:
+        pw = np.asarray(st["play_weight"], dtype=float)
+        if pw.shape != (len(PLAYS),) or not np.all(np.isfinite(pw) & (pw >= 0)):
+            raise ValueError(
+                f"play_weight must be {len(PLAYS)} numbers >= 0, got {st['play_weight']!r}"
+            )
+        w = np.ones(b.targets.shape) if b.weights is None else np.asarray(b.weights, dtype=float)
+        w = w * pw[data["play"]][:, None, None]
+        b = nn.Batch(b.inputs, b.targets, b.mask, index=b.index, weights=w)
+    trainable = None
+    if st["pb_rows"] is not None:
+        rows = np.zeros(net.params["rho"].shape, dtype=bool)
+        rows[list(st["pb_rows"])] = True
+        trainable = {"rho": rows}
+    opt = nn.Adam(float(st["lr"]), clip=st["clip"])
+    kw = {"mix": arm_mix(st["beta"])} if st["beta"] > 0 else None
+    bar = progress if hasattr(progress, "update") else None
+    cb = None
+    if bar is not None:
+
+        def cb(epoch, loss, bar=bar):
+            bar.update(1)
+
+    return nn.fit(net, b, opt, int(st["epochs"]), loss_kwargs=kw, callback=cb,
+                  progress=progress is True, trainable=trainable)  # fmt: skip
+
+
 def open_loop_rmse(net, data: dict) -> float:
     """RMSE of the next-step prediction over the 11 outputs with the demonstrations as input
     (the training error the paper reports)."""
@@ -936,6 +1071,43 @@ def primed_rolls(net, n_primed, n_steps: int, *, seed: int = 0, world: hum.World
     return {"net": total[:S], "hold": total[S:], "tutor": int(d.events["cross"].sum()),
             "hands": hands, "ball": ball, "n_primed": n_primed,
             "tutor_hands": d.hands[0, :, :, 1], "tutor_ball": d.obj_pos[0, :, 1]}  # fmt: skip
+
+
+def hands_of(s_arm) -> np.ndarray:
+    """The hands' centres [m], shape (..., 2, 3), of scaled arm joints (..., 8) (the perception's
+    dims 3-10; forward kinematics, the head plays no part)."""
+    s_arm = np.asarray(s_arm, dtype=float)
+    full = np.concatenate([np.zeros(s_arm.shape[:-1] + (2,)), s_arm], axis=-1)
+    return hum.fk_hands(hum.unscale_joints(full)[..., 2:])
+
+
+def stroke_steps(net, data: dict, min_step: float = STROKE_PEAK) -> dict:
+    """The diagnosis of the slow strokes (session 14): the pushing hand's step at the peaks of
+    the tutor's flicks in play 1's first demonstration, as the tutor made it, as the network
+    predicts it one step ahead (teacher forced: ``fk(y_t) - fk(x_t)``, projected on the tutor's
+    direction) and as the network makes it with its arms fed back (the demonstration's ball
+    seen; its own step from its previous output). The pushing hand of step t is the hand whose y
+    moves most in the tutor's step t -> t + 1; a peak is a step of at least ``min_step`` [m] not
+    smaller than its neighbours. Returns ``t`` (the peaks' steps) and ``tutor``,
+    ``teacher_forced``, ``closed_loop`` (the hand's y step there [m], each (n_peaks,))."""
+    b = int(np.flatnonzero(data["play"] == 0)[0])
+    n = int(data["lengths"][b])
+    x = data["x"][b, :n]
+    idx = int(data["play"][b])
+    H = hands_of(x[:, 3:])[:, :, 1]  # (n, 2) the hands' y
+    dH = np.diff(H, axis=0)
+    push = np.argmax(np.abs(dH), axis=1)
+    r = np.arange(n - 1)
+    true = dH[r, push]
+    tf = hands_of(net.forward(x[None], index=idx)["y"][0, :, 3:])[:, :, 1]
+    v_tf = (tf[:-1] - H[:-1])[r, push] * np.sign(true)
+    cl = hands_of(net.forward(x[None], index=idx, mix=arm_mix(1.0))["y"][0, :, 3:])[:, :, 1]
+    prev = np.concatenate([H[:1], cl[:-2]])  # the closed loop's input at t is its output of t - 1
+    v_cl = np.abs((cl[:-1] - prev)[r, push])
+    v = np.abs(true)
+    pk = np.array([t for t in range(1, n - 2) if v[t] >= min_step and v[t] >= v[t - 1]
+                   and v[t] >= v[t + 1]], dtype=int)  # fmt: skip
+    return {"t": pk, "tutor": v[pk], "teacher_forced": v_tf[pk], "closed_loop": v_cl[pk]}
 
 
 def seen_ball_generation(net, *, seed: int = 0, world: hum.WorldParams = WORLD, plays=None,
@@ -1429,6 +1601,10 @@ PAPER_SCHEDULE = [(5000, 0.01), (10000, 0.003), (10000, 0.001), (15000, 0.001, A
 #: 0.066, both learned PBs at (0.45, 0.5), separation 0.18, no event in the world). Not the
 #: book's numbers (module docstring, "``quick`` since session 12").
 QUICK_SCHEDULE = [(2000, 0.01), (2000, 0.003), (1000, 0.001, ARM_BETA), (1000, 1e-4, 1.0, CLIP)]
+#: the finishing stages after ``PAPER_SCHEDULE`` at ``book`` and ``paper`` (:func:`finish`; session
+#: 14, our choice): none. The candidates measured for play 1's slow strokes, by the rule written
+#: before their runs, are in the module docstring ("Session 14"); none kept play 2.
+FINISH = ()
 #: ``book``'s schedule until session 10 (26 000 epochs; measured, replaced by ``PAPER_SCHEDULE``)
 BOOK_SCHEDULE_26K = [(2000, 0.01), (4000, 0.003), (4000, 0.001), (6000, 0.001, ARM_BETA),
                      (4000, 0.0003, ARM_BETA), (6000, 1e-4, 1.0, CLIP)]  # fmt: skip
@@ -1436,12 +1612,12 @@ BOOK_SCHEDULE_26K = [(2000, 0.01), (4000, 0.003), (4000, 0.001), (6000, 0.001, A
 
 def _settings(scale: str) -> dict:
     s = config.by_scale(
-        dict(n_demo=1, n_new=1, schedule=QUICK_SCHEDULE, rec_iter=60, dagger=NO_DAGGER,
+        dict(n_demo=1, n_new=1, schedule=QUICK_SCHEDULE, finish=(), rec_iter=60, dagger=NO_DAGGER,
              T_switch=120, perturb_at=PERTURB_AT, passes=10, window=30, windows=[10, 30, 60]),
-        dict(n_demo=1, n_new=3, schedule=PAPER_SCHEDULE, dagger=NO_DAGGER,
+        dict(n_demo=1, n_new=3, schedule=PAPER_SCHEDULE, finish=FINISH, dagger=NO_DAGGER,
              rec_iter=150, T_switch=200, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
-        dict(n_demo=1, n_new=5, schedule=PAPER_SCHEDULE, dagger=NO_DAGGER,
+        dict(n_demo=1, n_new=5, schedule=PAPER_SCHEDULE, finish=FINISH, dagger=NO_DAGGER,
              rec_iter=500, T_switch=260, perturb_at=PERTURB_AT, passes=50, window=30,
              windows=[10, 30, 60]),
         scale,
@@ -1460,6 +1636,7 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     scale = config.check_scale(scale)
     s = _settings(scale)
     epochs = sum(st[0] for st in s["schedule"]) + s["dagger"]["rounds"] * s["dagger"]["epochs"]
+    epochs += sum(int(st["epochs"]) for st in s["finish"])
     n_stages = 5 + len(s["windows"])
     bar = None
     if progress:
@@ -1488,8 +1665,17 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
     hist_dg, agg = dagger(net, data, dg["rounds"], dg["epochs"], dg["lr"], beta=dg["beta"],
                           handovers=dg["handovers"], seed=seed, progress=bar)  # fmt: skip
     hist = np.concatenate([hist, hist_dg])
+    if bar is not None and s["finish"]:
+        bar.set_postfix_str("finishing")
+    hist = np.concatenate([hist] + [finish(net, data, st, progress=bar if bar is not None else False)
+                                    for st in s["finish"]])  # fmt: skip
     res.metrics["train_rmse"] = open_loop_rmse(net, data)
     res.metrics["closed_loop_arm_rmse"] = closed_loop_arm_rmse(net, data)
+    # the diagnosis of the slow strokes: the pushing hand's step at the tutor's flick peaks
+    strokes = stroke_steps(net, data)
+    res.metrics["stroke_peak_ratio"] = {
+        k: float(np.mean(strokes[k] / strokes["tutor"])) for k in ("teacher_forced", "closed_loop")
+    }
 
     # generation from each learned PB, judged in the world over its play's demonstrated length
     T = data["x"].shape[1]
@@ -1566,6 +1752,10 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         train_beta=np.concatenate(
             [np.full(st[0], st[2] if len(st) >= 3 else 0.0) for st in s["schedule"]]
             + [np.full(dg["rounds"] * dg["epochs"], dg["beta"])]
+            + [
+                np.full(int(st["epochs"]), dict(FINISH_DEFAULTS, **st)["beta"])
+                for st in s["finish"]
+            ]
         ),
         n_dagger_epochs=np.array(dg["rounds"] * dg["epochs"]),
         dagger_handover=agg["handover"],
@@ -1619,6 +1809,10 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True) -> Result:
         primed_tutor_hands_y=primed["tutor_hands"],
         primed_tutor_ball_y=primed["tutor_ball"],
         perturb_at=np.array(s["perturb_at"]),
+        stroke_t=strokes["t"],
+        stroke_tutor=strokes["tutor"],
+        stroke_teacher_forced=strokes["teacher_forced"],
+        stroke_closed_loop=strokes["closed_loop"],
     )
     res.model = net  # the trained network, for the chapter's own explorations
     _add_claims(res)
