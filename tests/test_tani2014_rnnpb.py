@@ -436,6 +436,24 @@ def test_the_finishing_stage_trains_in_place_and_nothing_without_epochs(demo_dat
         E.finish(net, data, dict(epochs=1, rate=1e-3))
 
 
+def test_jittered_generation_starts_with_runs_generation_and_jitters_the_others(demo_data):
+    data = demo_data
+    net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
+    r = E.jittered_generation(net, data, 3)
+    assert r["xy"].shape == (4, 2) and r["matched"].shape == (2, 4)
+    np.testing.assert_array_equal(r["xy"][0], hum.DEFAULT_OBJECT_XY)
+    off = np.abs(r["xy"][1:] - r["xy"][0])
+    assert np.all(off <= 0.0125 + 1e-12) and np.all(off.max(axis=1) > 0)
+    # the default start is run()'s generation, event for event
+    gen_len = [int(np.rint(data["lengths"][data["play"] == k].mean())) for k in (0, 1)]
+    c = E.play_events(E.generate(net, net.pb, data["x"].shape[1]), gen_len)
+    for k in (0, 1):
+        for e in ("rolls", "grasps", "lands"):
+            assert r["counts"][k][e][0] == c[e][k]
+    # a random network plays neither play
+    assert not r["matched"].any()
+
+
 def test_primed_rolls_hands_over_from_the_tutor_and_its_control_holds_still(demo_data):
     net = nn.RNNPB(11, 4, 4, 2, n_seq=2, rng=np.random.default_rng(0))
     T = int(demo_data["lengths"][0])

@@ -542,8 +542,8 @@ None passes (play 1 regenerated in K1-K3 and lost play 2 each time), so nothing 
 (``FINISH`` is empty; the switch and its control were not re-run, as the rule said). *Why play 2
 is lost so easily* (a diagnosis, measured after the rule's verdict, not a new rule): the book
 network's plays are themselves marginal in the world. From ξ1 and ξ2 with the ball's start
-jittered as the tutor's demonstrations jitter it (s.d. 5 mm, clipped at 2.5 s.d.,
-``config.rng(1000)``; 8 starts and the default), the book network crosses 9, 9, 0, 9, 9, 0, 9, 9,
+jittered as the tutor's demonstrations jitter it (:func:`jittered_generation`: s.d. 5 mm, clipped
+at 2.5 s.d., ``config.rng(1000)``; 8 starts and the default), the book network crosses 9, 9, 0, 9, 9, 0, 9, 9,
 8 times (play 1 matched at no start) and grasps 6, 6, 5, 0, 6, 6, 0, 0, 3 times, with a crossing
 at five starts (play 2 matched at 4 of 9, the default start among them). The candidates are
 no steadier (play 1 matched at 1-2 of 9, play 2 at none). So "play 2 kept" at the default start
@@ -1542,6 +1542,36 @@ def own_play_errors(net, n_runs: int = N_OWN_PLAY, n_steps: int = 200, *, seed: 
             grasps[r] += int(np.asarray(ev["grasp"])[0])
     kept = (rolls >= 2) & (grasps == 0)
     return {"errors": errors, "rolls": rolls, "grasps": grasps, "kept": kept}
+
+
+def jittered_generation(net, data: dict, n_starts: int = N_OWN_PLAY, *, seed: int = 0,
+                        world: hum.WorldParams = WORLD) -> dict:  # fmt: skip
+    """How marginal is generation? (session 14; a diagnosis, no claim.) The closed loop from each
+    learned PB, as in ``run``'s generation, from the default ball start and from ``n_starts``
+    starts jittered as the tutor's demonstrations jitter it (s.d. 5 mm, clipped at 2.5 s.d.;
+    ``config.rng(seed + 1000)``, the draws of :func:`own_play_errors`), each play over its
+    demonstrated length and judged by :func:`matches`. Returns ``xy`` (S, 2) the starts (the
+    default first), ``counts`` (per play a dict of (S,) event counts) and ``matched`` (2, S)."""
+    rng = config.rng(seed + 1000)
+    xy = [np.asarray(hum.DEFAULT_OBJECT_XY, float)]
+    for _ in range(int(n_starts)):
+        xy.append(np.asarray(hum.DEFAULT_OBJECT_XY, float) + np.clip(
+            rng.normal(0.0, 1.0, 2), -2.5, 2.5) * 0.005)  # fmt: skip
+    xy = np.array(xy)
+    S, K = len(xy), len(PLAYS)
+    gen_len = [int(np.rint(data["lengths"][data["play"] == k].mean())) for k in range(K)]
+    pb = np.repeat(net.pb[:K], S, axis=0)  # play k's rows k S .. (k + 1) S - 1
+    w = hum.HumanoidWorld(K * S, obj="ball", object_xy=np.tile(xy, (K, 1)), params=world)
+    ep = L.run(L.humanoid_agent(net, sense="ball", pb=pb), L.HumanoidEnv(w, sense="ball"),
+               data["x"].shape[1])  # fmt: skip
+    c = play_events(ep, np.repeat(gen_len, S))
+    counts, matched = [], []
+    for k in range(K):
+        ck = {e: v[k * S : (k + 1) * S] for e, v in c.items()}
+        demo = {e: v[data["play"] == k] for e, v in data["events"].items()}
+        counts.append(ck)
+        matched.append(matches(ck, k, demo))
+    return {"xy": xy, "counts": counts, "matched": np.array(matched)}
 
 
 def dead_band_level(own: dict, percentile: float = DEAD_BAND_PERCENTILE):
