@@ -549,6 +549,13 @@ at five starts (play 2 matched at 4 of 9, the default start among them). The can
 no steadier (play 1 matched at 1-2 of 9, play 2 at none). So "play 2 kept" at the default start
 is a knife-edge that any change of the weights may move, and the claim
 ``generation_reproduces_plays`` (one start, as the issue's protocol) should be read with that.
+``book`` since session 14 (seed 0; ``reproduce tani2014_rnnpb --scale book``: 368 CPU s by
+``/usr/bin/time``, 19.2 min of wall time at a load average of about 6): 2 of 6 claims, every
+metric as in session 13 (the same network: RMSE 0.0064, closed-loop arm RMSE 0.0071 and 0.0081,
+PB separation 7.99, recognition 6 of 6, play 1 not regenerated (9 crossings), play 2
+regenerated, no switch, no control, ``window_sweep`` [None, None, None], ``dead_band_switch``
+switched with delay 11 and kept rolling), and ``stroke_peak_ratio`` 0.66 (teacher forced) and
+0.61 (arms fed back).
 
 The measurements below this paragraph, down to the ``paper`` run, were made on the default
 table (friction 0.03), where a stroke 1.25-1.5 times slower than the tutor's already fails.
