@@ -539,7 +539,12 @@ crossings; teacher-forced RMSE; closed-loop arm RMSE; roll period over 260 steps
   0.0107, 0.0091; 14.7; K2 at 3e-5: 9; 5 / 4 / 0; 0.0061; 0.0059, 0.0075; 14.2.
 
 None passes (play 1 regenerated in K1-K3 and lost play 2 each time), so nothing is adopted
-(``FINISH`` is empty; the switch and its control were not re-run, as the rule said). *Why play 2
+(``FINISH`` is empty; the switch and its control were not re-run, as the rule said). The
+candidates' ``stroke_peak_ratio`` (teacher forced / fed back; measured after the verdict) backs
+the diagnosis: the book network 0.66 / 0.61, K1 0.68 / 0.67, K2 0.69 / 0.64, K4 0.66 / 0.64, K7
+0.64 / 0.64, K9 0.68 / 0.66, K5 and K6 as the book network; only K3, trained teacher-forced on
+the stroke weights, sharpens the learned stroke (0.87) and only it rolls at the tutor's tempo,
+while its fed-back peaks collapse (0.15; K8 0.64 / 0.49). *Why play 2
 is lost so easily* (a diagnosis, measured after the rule's verdict, not a new rule): the book
 network's plays are themselves marginal in the world. From ξ1 and ξ2 with the ball's start
 jittered as the tutor's demonstrations jitter it (:func:`jittered_generation`: s.d. 5 mm, clipped
