@@ -215,6 +215,29 @@ the right object the behavioural PB space has no grid. (The grid points of two s
 different bound rectangles, are themselves 0.99 and 0.88 spacings apart, as far as
 neighbouring sentences: even the bound behavioural PBs are only a rough grid.)
 
+Two trainings against that break (session 14, 2026-12-18, book seed 0, one training each; the
+rule, set before the runs in ``/work/lead14/h18/RULE.md``, counts no claim: a setting is adopted
+only if the bound sentences carried out from the learned PBs over four scene draws do not lose
+beyond 1 of 14, both RMSEs stay within 10 % and the mean distance (a)-(b) falls by 20 %)::
+
+    setting                        RMSE L / B        learned bound  (a)-(b), 4 unbound      mean
+    unbound from the start (kept)  0.0114 / 0.0166   12 14 13 14    0.87 1.25 0.54 0.47    0.78
+    UNBOUND_FROM = 1               0.0014 / 0.0173   11 14 14 14    0.76 1.07 0.79 1.13    0.94
+    PB_DECAY = (0, 1e-6)           0.0142 / 0.0172   11 12 10 12    1.18 1.50 0.57 0.59    0.96
+
+Neither is adopted. Learned late (:data:`UNBOUND_FROM`), the unbound behaviours settle no nearer
+their grid points in a PB space the bound pairs have already shaped, and the grid points of the
+points still call up nothing (0 of 4 along (b) → (c)); recognised, 9, 13, 14, 13 bound and 0 of
+4 unbound are carried out. With the decay on the behavioural module's ρ only (the untested cell
+of session 13's two decays) nothing saturates, the PBs shrink to a spacing of 0.228 (spread 0.12
+per unit) and the points' pocket widens instead of moving: along (a) → (c) "point right"
+succeeds 4 4 3 4 1 of 4, along (b) → (c) 2 2 2 2 1 ("point green" 4 0 3 4 3 and 1 0 2 3 2) — the
+grid point now calls up the point about half the time — while "push left" fails from its own
+learned PB's neighbourhood (2 0 0 0 0); recognised 11, 11, 11, 11 bound and 1, 3, 2, 2 unbound
+(kept: 11, 13, 11, 12 and 2, 2, 2, 2), seed-0 probes 0.22 / 0.78, synonym ratio 0.69. So the
+distance (a)-(b) and the success at the grid point need not move together: a smoother PB space
+can reach a far pocket.
+
 Why the weights and not a wider ``RNNPB``: the linguistic module needs 10 inputs and 9 outputs.
 Weighting the start unit's output 0 gives exactly the paper's loss with the existing engine (whose
 bit-identical and gradient tests stay as they are); the start unit's predicted value is never read.
@@ -376,7 +399,12 @@ PB_NOISE = 0.0
 #: recognised unbound 0.010-0.036, the learned unbound 0.05-0.13), but from the learned PBs
 #: 12, 9, 10, 13 of 14 bound (mean 11.0, without 13.25), recognised 10, 9, 11, 11 bound and 1, 1,
 #: 1, 1 unbound; RMSE 0.0142 / 0.0172; probes 0.33 / 0.78, synonym ratio 0.68. Not adopted (the
-#: bound sentences lose, and the linguistic RMSE)
+#: bound sentences lose, and the linguistic RMSE). And with 1e-6 on the behavioural module only,
+#: ``(0.0, 1e-6)`` (session 14, 324 CPU s of training; the rule of :data:`UNBOUND_FROM`'s comment,
+#: set before the run): no PB value near a face, spread 0.12; learned bound 11, 12, 10, 12 (mean
+#: 11.25), learned unbound 3, 4, 4, 3, recognised 11, 11, 11, 11 bound and 1, 3, 2, 2 unbound;
+#: RMSE 0.0142 / 0.0172; the unbound learned PBs 1.18, 1.50, 0.57, 0.59 spacings from their grid
+#: points (mean 0.96; without 0.78). Not adopted (bound, linguistic RMSE, distance)
 PB_DECAY = 0.0
 
 
