@@ -73,6 +73,21 @@ def test_touch_with_one_hand():
     np.testing.assert_allclose(f["obj_pos"][:, :2], d.object_xy, atol=1e-12)  # not moved
 
 
+def test_a_touch_can_rest_on_the_object():
+    """``dwell`` (default 0: the segments of before) holds the touching hand on the box."""
+    assert [g.duration for g in tutor.primitive("touch_left").segments] == [0.8, 0.7]
+    rest = tutor.primitive("touch_left", dwell=0.2)
+    assert [g.duration for g in rest.segments] == [0.8, 0.2, 0.7]
+    d0 = _run(["hover", "touch_right", "home"], timing=0.0)
+    d1 = _run(["hover", ("touch_right", {"dwell": 0.3}), "home"], timing=0.0)
+    assert d1.sense.shape[1] == d0.sense.shape[1] + 3
+    assert (d1.final["n_touch_right"] == 1).all() and (d1.final["n_touch_left"] == 0).all()
+    steps0, steps1 = d0.events["touch_right"].sum(1), d1.events["touch_right"].sum(1)
+    assert (steps1 > steps0).all() and steps1.mean() >= steps0.mean() + 2  # longer in contact
+    with pytest.raises(ValueError, match="dwell"):
+        tutor.primitive("touch_left", dwell=-0.1)
+
+
 def test_eight_alternating_touches():
     d = _run("alternate_touch_8x")
     n = H.count_alternations(

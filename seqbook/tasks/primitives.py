@@ -367,13 +367,27 @@ _register("home", "back to ``HOME`` over the table edge (in joint space)")(
     _one(_home, 1.6, joint_end=hum.HOME)
 )
 _register("hover", "both hands above the object, ready to touch")(_one(_hover, 1.4))
+
+
+def _hold(ctx: Context):
+    """Both hands stay where the last segment's command had them."""
+    return None, ctx.cmd.copy()
+
+
 for _name, _hand in (("touch_left", 0), ("touch_right", 1)):
 
     def _build_touch(prm, seg, _hand=_hand):
         down, up = _touch(_hand)
-        return (seg(down, 0.8), seg(up, 0.7))
+        if not prm["dwell"] >= 0:
+            raise ValueError(f"dwell must be >= 0 s, got {prm['dwell']}")
+        hold = (seg(_hold, prm["dwell"]),) if prm["dwell"] > 0 else ()
+        return (seg(down, 0.8), *hold, seg(up, 0.7))
 
-    _register(_name, f"the {_name[6:]} hand taps the object's top, then hovers again")(_build_touch)
+    _register(
+        _name,
+        f"the {_name[6:]} hand taps the object's top (resting ``dwell`` s on it), then hovers again",
+        dwell=0.0,
+    )(_build_touch)
 _register("clap_ready", "hands in front of the chest, 5 cm apart")(_one(_clap_pose(0.05), 1.4))
 
 
