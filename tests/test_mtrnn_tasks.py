@@ -81,6 +81,47 @@ def test_a_dropped_object_breaks_the_sequence():
     assert not mt.judge(1, **rec)["success"].any()
 
 
+@pytest.mark.parametrize("name", ["single", "chained"])
+def test_no_basic_set_teaches_a_novel_transition(name):
+    try:
+        mt.use_basic_set(name)
+        basic = set().union(*(mt.transitions(k) for k in mt.BASIC_TASKS))
+        assert ("UD", "LR") in mt.transitions(6) and ("R", "TL") in mt.transitions(7)
+        assert ("UD", "LR") not in basic and ("R", "TL") not in basic
+        for k in mt.BASIC_TASKS:  # in the tutor's chain too: no hover right after a release
+            names = [p if isinstance(p, str) else p[0] for p in mt.TASKS[k]]
+            assert ("release", "hover") not in set(zip(names[:-1], names[1:])), (name, k)
+    finally:
+        mt.use_basic_set("single")
+
+
+def test_the_chained_set_changes_between_different_primitives():
+    """Four of its five basic tasks change between two different primitives (the clap task, the
+    paper's one without the object, repeats one), none three times; the tutor performs them all
+    and the judge reads them."""
+    moves = {"UD", "LR", "FB", "CL", "TL"}
+    kinds = {k: {s for s, _ in mt._counts(w) if s in moves} for k, (_, w) in mt.CHAINED_SET.items()}
+    assert [k for k in mt.BASIC_TASKS if len(kinds[k]) == 2] == [1, 2, 3, 5] and kinds[4] == {"CL"}
+    for k, (_, want) in mt.CHAINED_SET.items():
+        assert max(n for s, n in mt._counts(want) if s in moves) <= 2 or k == 4
+    try:
+        mt.use_basic_set("chained")
+        assert mt.EXPECTED[1] == ("G", "UD", "UD", "FB", "FB", "R")
+        assert mt.EXPECTED[6] == ("G", "UD", "UD", "UD", "LR", "LR", "LR", "R")
+        rng = np.random.default_rng(0)
+        for k in mt.BASIC_TASKS:
+            d = mt.demonstrations(k, rng, positions=["0"])
+            assert _judge(k, d)["success"].all(), (k, _judge(k, d)["symbols"])
+            others = [o for o in mt.BASIC_TASKS if o != k]
+            assert not any(_judge(o, d)["success"].any() for o in others), k
+    finally:
+        mt.use_basic_set("single")
+    assert mt.EXPECTED[1] == ("G", "UD", "UD", "UD", "R") and mt.EXPECTED[5] == ("TL", "TL")
+    assert mt.TASKS[1] == mt.SINGLE_PRIMITIVE_SET[1][0]
+    with pytest.raises(ValueError, match="name must be one of"):
+        mt.use_basic_set("paper")
+
+
 def test_symbols_map_the_tutor_labels():
     assert mt.primitive_symbols(("approach", "lift", "put_down", "clap", "home")) == (
         "reach", "UD", "UD", "CL", "home",

@@ -437,6 +437,8 @@ METRICS: tuple[str, ...] = (
     "novel_prediction_replay_success",
     "slow_code_release_shares",
     "novel_train_rmse",
+    "basic_train_loss",
+    "novel_train_loss",
     "frozen_max_change",
     "ratio_sweep",
     "perturbed_slow_count_error",
@@ -1098,6 +1100,8 @@ def run(scale: str = "book", seed: int = 0, progress: bool = True, *, jobs: int 
     m["tau_slow_measured"], m["tau_fast_measured"] = ts["slow"], ts["fast"]
     m["novel_task_success"] = main["novel_success"]
     m["novel_train_rmse"] = main["additional_rmse"]
+    # the kept-best whole-batch KL at TRAIN_MIX of the basic and of the novel training
+    m["basic_train_loss"], m["novel_train_loss"] = main["basic_loss"], main["additional_loss"]
     # the novel tasks' two controls (no closed loop): the taught joints through the maps, and
     # the network's own one-step predictions on the taught runs, each replayed in the world
     nv = main["novel"]

@@ -32,6 +32,20 @@ task    primitives                                  symbols read from the world
 7       reach, grasp, FB × 3, release, touch, home  ``G FB FB FB R TL``        (novel)
 ======  ==========================================  =========================================
 
+What the paper fixes about the basic chains, and what it leaves to us (Tani 2014, §III-C, in
+our words): each of its five basic tasks makes a different sequence of behaviour primitives
+— reaching, up–down, left–right, forward–backward, each a stated number of times — from home
+and back to home; one primitive, the clap, does not involve the object, and the task made of
+it (its task 5, our 4) is the one taught without moving the object; the novel tasks are new
+combinations of primitives learned before. Which primitives each basic task chains, in which
+order and how many times, is drawn in its Fig. 9, which we do not have. An alternative set,
+``CHAINED_SET`` (session 14; measured, not adopted, see
+:mod:`seqbook.experiments.tani2014_mtrnn`), chains two *different* primitives, two cycles
+each, in four of the five tasks — ``G UD UD FB FB R``, ``G LR LR UD UD R``, ``G FB FB LR LR R``,
+``CL CL CL`` and ``TL TL CL CL`` — with neither novel transition; :func:`use_basic_set` switches
+``TASKS`` and ``EXPECTED`` between it and the default (``SINGLE_PRIMITIVE_SET``), and
+:func:`transitions` lists a task's junctions.
+
 Every task also ends at home (all arm joints within ``HOME_TOL`` rad of ``HOME``). The object
 stands at the 5 positions of layout ``tani2014_mtrnn`` (2 cm apart). Primitive labels of the
 tutor are kept for analysis only (:func:`primitive_symbols` maps them to the symbols).
@@ -68,10 +82,14 @@ __all__ = [
     "NOVEL_TASKS",
     "SYMBOLS",
     "TASKS",
+    "CHAINED_SET",
+    "SINGLE_PRIMITIVE_SET",
     "demonstrations",
     "judge",
     "primitive_symbols",
     "read_symbols",
+    "transitions",
+    "use_basic_set",
 ]
 
 LAYOUT = "tani2014_mtrnn"
@@ -116,6 +134,22 @@ EXPECTED: dict[int, tuple] = {
     5: ("TL", "TL"),
     6: ("G", "UD", "UD", "UD", "LR", "LR", "LR", "R"),
     7: ("G", "FB", "FB", "FB", "R", "TL"),
+}
+#: The default basic set (tasks 1-5 above): task -> (chain, expected symbols).
+SINGLE_PRIMITIVE_SET: dict[int, tuple] = {k: (list(TASKS[k]), EXPECTED[k]) for k in BASIC_TASKS}
+#: An alternative basic set (our choice, session 14; measured, not adopted): four tasks each
+#: change between two different primitives (UD → FB, LR → UD, FB → LR, TL → CL), two cycles
+#: each; the clap task stays the paper's one without the object. No UD → LR, no touch after a
+#: release, no count of three (both novel tasks count three).
+CHAINED_SET: dict[int, tuple] = {
+    1: (_REACH + _UD * 2 + _FB * 2 + _END, ("G", "UD", "UD", "FB", "FB", "R")),
+    2: (_REACH + _LR * 2 + _UD * 2 + _END, ("G", "LR", "LR", "UD", "UD", "R")),
+    3: (_REACH + _FB * 2 + _LR * 2 + _END, ("G", "FB", "FB", "LR", "LR", "R")),
+    4: (["clap_ready", "clap", "clap", "clap", "home"], ("CL", "CL", "CL")),
+    5: (
+        ["hover", "touch_left", "touch_left", "clap_ready", "clap", "clap", "home"],
+        ("TL", "TL", "CL", "CL"),
+    ),
 }
 SYMBOLS = ("G", "UD", "LR", "FB", "R", "CL", "TL", "TR")
 
@@ -170,6 +204,25 @@ def demonstrations(task, rng: np.random.Generator, *, positions=None, repeats: i
     _, xy = object_positions(LAYOUT, positions)
     xy = np.repeat(xy, int(repeats), axis=0)
     return demos(TASKS[task], len(xy), rng, object_xy=xy, **kw)
+
+
+def use_basic_set(name: str) -> None:
+    """Set the basic tasks 1-5 of ``TASKS`` and ``EXPECTED`` in place to ``"single"`` (the
+    default, ``SINGLE_PRIMITIVE_SET``) or ``"chained"`` (``CHAINED_SET``), for diagnostics that
+    compare the two; the novel tasks stay. Modules that read ``TASKS`` at call time (the tutor's
+    :func:`demonstrations`, :func:`judge`) follow it."""
+    sets = {"single": SINGLE_PRIMITIVE_SET, "chained": CHAINED_SET}
+    if name not in sets:
+        raise ValueError(f"name must be one of {sorted(sets)}, got {name!r}")
+    for k, (chain, want) in sets[name].items():
+        TASKS[k], EXPECTED[k] = list(chain), tuple(want)
+
+
+def transitions(task) -> set:
+    """The changes from one symbol to a different one in ``EXPECTED[task]``, with ``"home"`` at
+    both ends: ``transitions(4) == {("home", "CL"), ("CL", "home")}``."""
+    s = ("home", *EXPECTED[_check_task(task)], "home")
+    return {(a, b) for a, b in zip(s[:-1], s[1:]) if a != b}
 
 
 def primitive_symbols(label_names) -> tuple:
