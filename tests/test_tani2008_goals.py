@@ -77,6 +77,12 @@ def test_quick_run_measures_everything(quick):
         assert 0 <= m[f"tau_{name}_equal_loss_epoch"] < m["n_epochs"]
         assert 0.0 <= m[f"tau_{name}_equal_loss_goal_success"] <= 1.0
     a = quick.arrays
+    # where the position tests failed (phase 0 is "ok") agrees with their success
+    assert a["between_phase"].shape == (3, len(E.INTERPOLATED_XY), 2)
+    assert np.isclose(np.mean(a["between_phase"] == 0), m["goal_success_interpolated"])
+    assert np.allclose((a["extrapolation_phase"] == 0).mean(axis=1), m["extrapolation_success"])
+    assert a["carry_travel"].shape == a["carry_box_y"].shape == (len(E.CARRY_Y),)
+    assert np.isfinite(m["carry_slope"]) or np.isnan(a["carry_travel"]).sum() >= len(E.CARRY_Y) - 1
     assert a["rec_path"].shape[1:] == (a["rec_true_goal"].size, 2)
     assert np.allclose(a["rec_path"][0], 0.5)  # the search starts at the neutral (0.5, 0.5)
     assert a["basins"].shape == (a["basin_axis"].size,) * 2
@@ -268,21 +274,50 @@ def test_act_runs_the_network_in_the_world_and_shuffled_contexts_change_the_beha
     assert not np.allclose(ep.sensation, ep2.sensation)
 
 
-def _replayed_lift(dy, params):
-    """The tutor's lift planned for the box at the centre, replayed open loop on boxes moved by
-    ``dy`` along y in worlds with ``params``; the goal reached per box."""
+def _replayed(task, dy, params):
+    """The tutor's ``task`` planned for the box at the centre, replayed open loop on boxes moved
+    by ``dy`` along y in worlds with ``params``; the episode."""
     from seqbook.loop import tutor_agent
     from seqbook.robots.humanoid import WorldParams
 
-    agent, world = tutor_agent("lift", 1, config.rng(0), object_xy=[[0.16, 0.0]], object_sigma=0.0,
+    agent, world = tutor_agent(task, 1, config.rng(0), object_xy=[[0.16, 0.0]], object_sigma=0.0,
                                world_params=params)  # fmt: skip
     cmds = np.asarray(run(agent, world, E.T_STEPS).commands)
     n = len(dy)
     step = iter(range(10**6))
     replay = FunctionAgent(lambda s: np.repeat(cmds[:, min(next(step), len(cmds[0]) - 1)], n, 0))
     xy = np.stack([np.full(n, 0.16), dy], 1)
-    ep = run(replay, HumanoidWorld(n, object_xy=xy, params=params or WorldParams()), E.T_STEPS)
-    return E.goal_reached(ep).tolist()
+    return run(replay, HumanoidWorld(n, object_xy=xy, params=params or WorldParams()), E.T_STEPS)
+
+
+def _replayed_lift(dy, params):
+    """The tutor's lift for the centre replayed on boxes moved by ``dy``: the goal reached per box."""
+    return E.goal_reached(_replayed("lift", dy, params)).tolist()
+
+
+def test_trial_phase_names_where_a_replayed_behaviour_fails():
+    phases = lambda ep, want: [E.PHASES[i] for i in E.trial_phase(ep, want)]  # noqa: E731
+    dy = np.array([0.0, 0.03, -0.03])
+    # pushing world: grasped and lifted everywhere, but 3 cm off the push carried the box >= 2 cm
+    ep = _replayed("lift", dy, E.WORLD)
+    assert phases(ep, [0, 0, 0]) == ["ok", "lift: sideways", "lift: sideways"]
+    # the tutor's carry does not depend on where the box stood (nor does the judge's phase)
+    travel = E.carry_travel(ep)
+    assert np.all(np.isfinite(travel)) and np.ptp(travel) < 1e-9 and abs(travel[0]) < 0.01
+    # the default world: 3 cm off, the hands never grasp (and no carry is reported)
+    ep = _replayed("lift", dy, None)
+    assert phases(ep, [0, 0, 0]) == ["ok", "no grasp", "no grasp"]
+    assert np.isfinite(E.carry_travel(ep)[0]) and np.all(np.isnan(E.carry_travel(ep)[1:]))
+    # grasped, then let go: dropped
+    ep = _replayed(["approach", "grasp", "release", "home"], dy[:1], E.WORLD)
+    assert phases(ep, [0]) == ["dropped"]
+    # a move to the right judged against each goal
+    ep = _replayed("move_right", dy[:1], E.WORLD)
+    right, left = E.GOALS.index("move_right"), E.GOALS.index("move_left")
+    assert phases(ep, [right]) == ["ok"] and phases(ep, [left]) == ["move: wrong way"]
+    assert E.carry_travel(ep)[0] < -E.MOVE_DISTANCE
+    with pytest.raises(ValueError):
+        E.trial_phase(ep, [0], goals=("touch_release",))
 
 
 def test_a_lift_that_does_not_follow_the_box_tolerates_only_millimetres():

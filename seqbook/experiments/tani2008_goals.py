@@ -19,7 +19,9 @@ Measured (metric names as in the book's issue #14):
 2. goals from the learned initial contexts: ``goal_success_center`` (object at the centre),
    ``goal_success_interpolated`` (object between the trained positions),
    ``extrapolation_success`` (lift with the object 1-5 cm beyond the trained left position,
-   5 trials each; the paper's Fig. 5);
+   5 trials each; the paper's Fig. 5); as our diagnostics where each of those trials failed
+   (:func:`trial_phase`), how much the hands follow the box (``position_gain``) and how the
+   carry after the grasp depends on the box's start (``carry_slope``);
 3. the initial-context map (Fig. 6): ``c0_goal_silhouette`` vs ``c0_position_silhouette``;
 4. recognition (Fig. 7): the 2 initial-context values searched from (0.5, 0.5) with the weights
    frozen, so that the sequence the network *generates* from them (closed loop) fits the
@@ -59,7 +61,31 @@ extrapolation 0 % at 1-5 cm, silhouette 0.10 by goal / 0.01 by position, recogni
 at unseen positions; 600 search steps then, 2400 now), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
 basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
 
-Measured at ``book`` (8000 epochs, :data:`EPOCHS`; the world with pushing; seed 0, 2026-12-18,
+Measured at ``book`` (16 000 epochs, :data:`EPOCHS`, adopted in session 14; the world with
+pushing; seed 0, 2026-12-18, ``reproduce tani2008_goals --scale book --json``, one process: 530
+CPU s by ``/usr/bin/time``, 28 min wall at load 7): MSE 0.00061, all goals at the centre (15 of
+15), 80 % between the trained positions (the lifts 4 of 5 at +2 cm, 0 of 5 at −2 cm), extrapolation
+0 % at 1-5 cm (from the left's own lift context 100 / 40 / 0 / 0 / 0 %), hands following the box
+0.61 mm per mm, the carry after the grasp −1.40 mm per mm of the box's start (``carry_slope``;
+−1.95 at 8000), silhouette 0.26 by goal / −0.07 by position, recognition 0.86 (0.72 at unseen
+positions), τ/2 (MSE 0.00072): goals 70 % vs 62 %, grip error 7.7 mm vs 5.2 mm; 2τ (MSE 0.00221):
+5.7 mm, goals 71 %; the nominal network at the τ/2 network's final loss (epoch 10 981) 62 %,
+6.5 mm, at the 2τ network's (epoch 2336) 33 %, 35.4 mm; the nominal network run with τ/2 / τ /
+2τ: goals 32 / 63 / 6 %, grip error 5.4 / 5.4 / 13.6 mm, hands per mm 0.72 / 0.61 / 0.76; basins
+11 / 40 / 3 % (none 47 %), uncertainty exponent 0.76, a branch at step 32, capacity 67 / 51 / 19 %:
+**7 of 13 claims** (hold: MSE, centre, map, 2τ loses adaptation, basins, branch, capacity; fail:
+between the positions, both extrapolation claims, recognition, τ/2 loses goals, τ/2 adapts
+better). The longer training, adopted by its rule for the carry (:data:`EPOCHS`), costs
+recognition (0.94 → 0.86) and the map's compactness (0.41 → 0.26), and the τ/2 network, now
+trained nearly to the nominal's loss, reaches *more* goals and grips worse: the opposite of the
+paper on both counts. Where the trials fail at 16 000 epochs (the run's trials, :func:`trial_phase`):
+the six failing lifts between the positions all grasp and hold, one ends 20.2 mm from its start
+at +2 cm, five 39-45 mm at −2 cm (the lift context now carries the box about 14 mm to the left
+with the box at the centre, and 1.4 mm per mm against its offset); beyond the trained left
+position the lifts grasp and hold up to 4 cm and travel 64-98 mm to the right (judged
+*move_right*), at 5 cm the hands do not grasp.
+
+Measured at ``book`` with 8000 epochs (the book's setting until session 14; the world with pushing; seed 0, 2026-12-18,
 ``reproduce tani2008_goals --scale book --json``, one process: 229 CPU s by ``/usr/bin/time``,
 13 min wall at load 7): MSE 0.00082, all goals at the centre (15 of 15), 67 % between the
 trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context 20 / 0 / 0 / 0 /
@@ -170,6 +196,52 @@ within the cells the second context unit moves 5.9 activation units per metre of
 move right / move left). Since every demonstration has its own context, a larger jitter gives the
 weights no more reason to read the head angles than the 4 cm between the positions do (measured
 before with σ 10-20 mm, :data:`LR_C0`: not adopted); we did not train a jittered variant again.
+
+Where the position tests fail, trial by trial (2026-12-18, session 14; the adopted 8000-epoch
+network, seed 0, the run's own jittered trials; :func:`trial_phase`, arrays ``between_phase`` and
+``extrapolation_phase``). Between the trained positions 20 of the 30 trials succeed: all 20 moves
+and none of the 10 lifts. Each of those lifts grasps (step 20-22), holds the box to the end (no
+drop) and raises it 49-59 mm (30 needed), but the box ends 35-45 mm from where it stood, where a
+lift allows 20 mm (``FORWARD_DISTANCE``): the carry after the grasp takes it 37-40 mm right from
++2 cm and 35-44 mm left from −2 cm, *against* its offset; the push before the grasp adds at most
+5.5 mm. At 1-4 cm beyond the trained left position (20 trials) the same: every grasp holds, the
+carry takes the box 81-101 mm to the right (the whole travel 94-134 mm, judged *move_right*), and
+from 3 cm on it rises only 25-29 mm as well; at 5 cm (5 trials) the hands never grasp and push
+the box 41-46 mm forward — the paper's failure ("the hands cannot approach the exact positions
+required to grasp"), here at 5 cm instead of 3-4 (at 4 cm the hands' midpoint at the grasp is
+already 29-34 mm short of the box's start, and the pushing hands still centre it). The
+misalignment the reach leaves (−8 mm at +2 cm, −13 mm at the trained left position, −17 mm 1 cm
+beyond) drops nothing: the closing hands push the box between them, and every grasp of these
+trials holds it within 3.1 mm of their midpoint. What fails is the carry's course: with the
+centre's lift context it travels −1.95 mm per mm of the box's start over ±2 cm (metric
+``carry_slope``, :func:`carry_slope`; the tutor's lift 0 — replayed open loop it carries the box
+3.9 mm whatever its start), so a lift stays within 20 mm only for the box within about ±1 cm of
+where its context was learned. Every context does it, the moves too: the carry slope over ±2 cm
+about each trained position with that position's own contexts is −1.74 / −1.95 / −1.25 for the
+lift (left / centre / right), −0.84 / −1.36 / −0.73 for move right, −0.58 / −0.73 / −1.03 for move
+left — which the moves' 10-16 cm carries absorb (a move needs 5 cm). With the centre's contexts at
+the trained left / right positions (the τ test's trials) the lifts grasp, hold and travel 78-82 /
+63-77 mm (judged move right / move left), and two of five moves right at the right position stop
+at −49.97 and −49.54 mm, just short of the 5 cm. The left position's own lift context 1 cm
+beyond it: 1 of 5 (19.5 mm sideways), the other four 20.5-21.8 mm. So in the pushing world the
+position tests fail in the carry, by a sideways course against the offset; not at the grasp, not
+by a drop, and not by the world's grasp tolerance.
+
+What the paper compares for τ (§3.3, read again in session 14): networks whose τ the
+experimenters set below half and above twice the value of the experiment, with the behaviour
+judged as before — below half the goals are not reached (the goal held in the context dynamics
+is lost during the approach, whose course differs with the object's position) while the
+adaptation to the object's position improves much; above twice the goals are kept and that
+adaptation is gone. It gives no numbers, no measure of the adaptation and no training loss, and it
+does not say whether those networks were trained with their τ or the trained network was run with
+it. We read it as networks trained with their τ: in §2 τ is a setting of the network chosen by
+the experimenters before learning, and what a network "adapts to" with a larger or smaller τ is
+said of the sensory flow it learns. So the claims compare the τ/2 and 2τ networks *trained* like
+the nominal one (``tau_*``), and the nominal network *run* with τ/2 and 2τ (:func:`tau_run`,
+``tau_run_*``) is our diagnostic of the other reading, never a claim. Two differences remain:
+the paper's "below half" and "above twice" are strict, and our factors are exactly ½ and 2; and
+our measure of the adaptation is the grip error (how near the hands come to the tutor's grasp
+points), the paper's is not stated.
 
 Measured at ``book`` in the world without pushing (``PUSH_BOX = False``; seed 0, 2026-12-18,
 one process: 107 CPU s, 4 min wall at load 4-5): MSE 0.00094, all goals at the centre, 33 %
@@ -477,7 +549,30 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: (none 38 %, 12 × 12 grid), a branch at step 29 (:func:`nearest_basins_line`: the lift and
 #: move-left basins do not touch there), capacity 44 / 17 / 0 %, 5 of 13 claims: the run 68-80
 #: CPU s, the chapter 82 CPU s (nbconvert, one process, 2026-12-18)
-EPOCHS: dict[str, int] = {"quick": 2500, "book": 8000, "paper": 50000}
+#:
+#: Adopted 2026-12-18 (session 14): **book 16 000 epochs**, by a rule written down before the trials
+#: (``lead14/h14/RULE.md``; not a claim count): after the diagnosis that the position tests fail in
+#: the carry (the module docstring, "Where the position tests fail"), adopt a setting of the
+#: nominal network (seed 0) if its success at the trained positions (each position's own contexts,
+#: 3 goals × 5 trials) is not lower, its final MSE at most 1.2 × and the carry slope of the centre's
+#: lift context (:func:`carry_slope`) at least 10 % smaller in size. Measured (trained positions,
+#: MSE, carry slope; reported only: hands per mm of box, centre, between, extrapolation):
+#:
+#: ================================ ================== ========= ===== ============================
+#: setting                          trained positions  MSE       carry reported only
+#: ================================ ================== ========= ===== ============================
+#: 8000 epochs, tutor jitter 5 mm   1.00 / 1.00 / 1.00 0.000816  −1.95 0.61, 100 %, 67 %, 0 × 5
+#: 16 000 epochs, jitter 5 mm       1.00 / 1.00 / 1.00 0.000614  −1.40 0.61, 100 %, 80 %, 0 × 5
+#: 8000 epochs, jitter 15 mm        0.67 / 1.00 / 0.67 0.000943  −0.77 0.15, 93 %, 67 %, 0 × 5
+#: 16 000 epochs, jitter 15 mm      0.67 / 1.00 / 0.67 0.000658  −0.75 0.25, 100 %, 70 %, 0 × 5
+#: ================================ ================== ========= ===== ============================
+#:
+#: (The jitter is the tutor's ``object_sigma`` across the demonstrations: a larger one flattens
+#: the carry but the hands follow the box far less and the left / right positions' own contexts
+#: fail a third of their trials.) Every network of :data:`NETWORKS` trains the adopted epochs, so
+#: that the τ comparison stays one after equal epochs; :data:`STEP` was chosen at 8000 and kept.
+#: (The 8000-epoch networks cost 30 CPU s each, the 5- and 7-goal ones 43 and 56.)
+EPOCHS: dict[str, int] = {"quick": 2500, "book": 16000, "paper": 50000}
 #: epochs of the τ/2 and 2τ networks per scale, where they differ from :data:`EPOCHS` (our
 #: choice, 2026-12-18, session 13): at ``quick`` 1000, to keep the chapter within its 1.5
 #: CPU-minutes (the five trainings were 63 of the run's 68 CPU s, the two τ networks 21 of them;
@@ -514,6 +609,7 @@ METRICS: tuple[str, ...] = (
     "extrapolation_success",
     "extrapolation_success_left_context",
     "position_gain",
+    "carry_slope",
     "c0_goal_silhouette",
     "c0_position_silhouette",
     "recognition_accuracy",
@@ -941,6 +1037,109 @@ def goal_by_position(net, c0, y=SWEEP_Y, x: float = 0.16) -> dict:
         "carried": pos[:, -1, 1] - pos[:, 0, 1],
         "raised": pos[:, -1, 2] - pos[:, 0, 2],
     }
+
+
+#: the phases of a trial :func:`trial_phase` tells apart, in the order it checks them (our
+#: diagnostic of where a trial fails in the world, 2026-12-18, session 14)
+PHASES: tuple[str, ...] = (
+    "ok",
+    "no grasp",
+    "dropped",
+    "lift: sideways",
+    "lift: sideways, not raised",
+    "lift: not raised",
+    "move: too short",
+    "move: wrong way",
+)
+
+
+def trial_phase(ep, want, goals=GOALS) -> np.ndarray:
+    """Where each trial of an episode failed, judged from the simulated object (index into
+    :data:`PHASES`): ``ok`` (the intended goal ``want`` was reached), else the first that applies
+    of ``no grasp`` (the world never reported a grasp), ``dropped`` (released or dropped after the
+    grasp: not :func:`seqbook.loop.judge.kept_hold`), and then the criterion of
+    :func:`goal_reached` that failed — for a lift ``sideways`` (≥ ``FORWARD_DISTANCE`` off its
+    start horizontally) and / or ``not raised`` (< ``LIFT_HEIGHT``), for a sideways move ``too
+    short`` (< ``MOVE_DISTANCE`` in its direction) or ``wrong way``. Only the goals of
+    :data:`GOALS`.
+
+    Parameters
+    ----------
+    ep : seqbook.loop.Episode
+    want : array_like of int, shape (B,)
+        The intended goal of each trial (index into ``goals``).
+    goals : sequence of str
+
+    Returns
+    -------
+    ndarray of int, shape (B,)
+    """
+    want = np.broadcast_to(np.asarray(want, dtype=int), (ep.B,))
+    names = [goals[w] for w in want]
+    if any(n not in GOALS for n in names):
+        raise ValueError(f"trial_phase judges only {GOALS}, got {sorted(set(names) - set(GOALS))}")
+    pos = np.asarray(ep.world["obj_pos"])
+    d = pos[:, -1] - pos[:, 0]
+    ok = goal_reached(ep, goals) == want
+    grasped = ep.count("grasp") > 0
+    kept = judge.kept_hold(ep)
+    side = np.hypot(d[:, 0], d[:, 1]) >= FORWARD_DISTANCE
+    low = d[:, 2] < LIFT_HEIGHT
+    sign = np.array([{"lift": 0.0, "move_right": -1.0, "move_left": 1.0}[n] for n in names])
+    out = np.empty(ep.B, dtype=int)
+    for b in range(ep.B):
+        if ok[b]:
+            ph = "ok"
+        elif not grasped[b]:
+            ph = "no grasp"
+        elif not kept[b]:
+            ph = "dropped"
+        elif names[b] == "lift":
+            ph = {(True, False): "lift: sideways", (True, True): "lift: sideways, not raised"}.get(
+                (bool(side[b]), bool(low[b])), "lift: not raised"
+            )
+        else:
+            ph = "move: too short" if sign[b] * d[b, 1] > 0 else "move: wrong way"
+        out[b] = PHASES.index(ph)
+    return out
+
+
+def carry_travel(ep) -> np.ndarray:
+    """The box's travel along y [m] from the step the world first reports it grasped to the end
+    (NaN where it was never grasped), shape (B,): what the carry alone did, without the push
+    before the grasp."""
+    pos = np.asarray(ep.world["obj_pos"])[:, :, 1]
+    g = np.asarray(ep.events["grasp"], bool)
+    t = g.argmax(axis=1) + 1  # the event of step t: the state after it, world record t + 1
+    out = pos[:, -1] - pos[np.arange(ep.B), np.minimum(t, pos.shape[1] - 1)]
+    return np.where(g.any(axis=1), out, np.nan)
+
+
+#: box positions [m, y] of :func:`carry_slope`'s fit: ±2 cm about the centre, 5 mm apart
+CARRY_Y = tuple(np.round(np.arange(-0.02, 0.02001, 0.005), 4))
+
+
+def carry_slope(net, c0, y=CARRY_Y, x: float = 0.16) -> tuple[float, np.ndarray]:
+    """How the carry after the grasp depends on where the box stood: one initial context ``c0``
+    (2,) (logits) acting with the box at each ``y`` (x fixed), and the least-squares slope of
+    :func:`carry_travel` against the box's y. The tutor's lift carries nothing sideways (slope
+    0); a slope of −1 would take the box back to one place whatever its start. (Our diagnostic,
+    not the paper's, 2026-12-18, session 14.)
+
+    Returns
+    -------
+    slope : float
+        NaN when fewer than two boxes were grasped.
+    travel : ndarray, shape (len(y),)
+    """
+    y = np.asarray(y, dtype=float)
+    ep = act(
+        net, np.repeat(np.atleast_2d(c0), y.size, axis=0), np.stack([np.full(y.size, x), y], 1)
+    )
+    travel = carry_travel(ep)
+    keep = np.isfinite(travel)
+    slope = float(np.polyfit(y[keep], travel[keep], 1)[0]) if keep.sum() >= 2 else float("nan")
+    return slope, travel
 
 
 def test_positions() -> np.ndarray:
@@ -1474,8 +1673,8 @@ def run(
 ) -> Result:
     """Experiment 1 of Tani, Nishimoto & Paine (2008) at ``scale``, every behaviour in the world.
 
-    Sizes (quick / book / paper): training 2500 / 8000 / 50 000 epochs (the paper: 50 000) for
-    the nominal network and the 5- and 7-goal networks, and 1000 / 8000 / 50 000 for the τ/2 and
+    Sizes (quick / book / paper): training 2500 / 16 000 / 50 000 epochs (the paper: 50 000) for
+    the nominal network and the 5- and 7-goal networks, and 1000 / 16 000 / 50 000 for the τ/2 and
     2τ networks (:data:`TAU_EPOCHS`); 2 / 5 / 5
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
     (trained and unseen positions) with 30 / 1200 / 2400 search steps; basin grid 12 × 12 /
@@ -1537,7 +1736,19 @@ def run(
     inter = evaluate(net, goal_c0, INTERPOLATED_XY, rng, n_trials)
     m["goal_success_interpolated"] = inter["success"]
     _, ext_xy = object_positions("tani2008_exp1", EXTRAPOLATED)
-    m["extrapolation_success"] = lift_success(net, goal_c0[0], jitter(ext_xy, 5, rng), 5)
+    ext_trials = jitter(ext_xy, 5, rng)
+    ep_ext = act(net, np.repeat(goal_c0[:1], len(ext_trials), axis=0), ext_trials)
+    ext_ok = goal_reached(ep_ext, GOALS) == GOALS.index("lift")
+    m["extrapolation_success"] = [float(e) for e in ext_ok.reshape(-1, 5).mean(axis=1)]
+    # our diagnostic: where each trial of the two position tests failed in the world
+    # (:func:`trial_phase`), and how the carry after the grasp depends on the box's start
+    want_inter = np.repeat(np.arange(G), len(INTERPOLATED_XY) * n_trials)
+    arr["between_phase"] = trial_phase(inter["episode"], want_inter).reshape(inter["reached"].shape)
+    arr["between_carry"] = carry_travel(inter["episode"]).reshape(inter["reached"].shape)
+    arr["extrapolation_phase"] = trial_phase(ep_ext, np.zeros(ep_ext.B, int)).reshape(-1, 5)
+    arr["extrapolation_carry"] = carry_travel(ep_ext).reshape(-1, 5)
+    m["carry_slope"], arr["carry_travel"] = carry_slope(net, goal_c0[0])
+    arr["carry_box_y"] = np.asarray(CARRY_Y)
     # our diagnostics of the same test (not the paper's): the left position's own lift context
     # (the mean of the three learned at the trained left position) over the same distances, and
     # how much the hands follow the box with the centre's lift context (the tutor: 1)
