@@ -167,6 +167,39 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   network reached a best loss of 0.157, 8 / 25 in the world (3 / 4 / 0 / 1 / 0), novel
   [0, 0] (loss 3.37). With the paper's map sizes the richer set costs the coding more than
   it could give the hierarchy.
+* *Basic tasks that chain different primitives* (session 14, 2026-12-18; measured, not
+  adopted). What Tani 2014, §III-C, fixes (our paraphrase): each basic task makes a different
+  sequence of behaviour primitives (reaching, UD, LR, FB, each a stated number of times) from
+  home back to home; the clap involves no object, and its task is the one without the object;
+  the novel tasks recombine learned primitives. Which primitives a basic task chains, their
+  order and counts are in its Fig. 9, not in the text. Our default set repeats one cyclic
+  primitive per task, so the fast network never changes from one primitive to another except
+  to and from the grasp, release and home. The alternative ``mt.CHAINED_SET`` (``G UD UD FB FB
+  R``, ``G LR LR UD UD R``, ``G FB FB LR LR R``, ``CL CL CL``, ``TL TL CL CL``; no UD → LR, no touch
+  after a release, no count of three; T 172 instead of 148). Screened without a network (the
+  coded replay's ceiling, basic 25 + novel 5 + 5): with the maps at 300 epochs 21 + 3 + 2 (the
+  failures mostly a touch read in the reach), at 1000 epochs 24 + 5 + 4 (today's set: 25 + 4 + 4
+  at 300, 24 + 4 + 3 at 1000; at 300, ``CL CL TL TL`` for task 4: 15 + 4 + 1, the claps never
+  read; every task chaining two, ``G LR LR FB FB R`` for task 4: 16 + 3 + 3; task 5 ``TL TL CL``:
+  21 + 4 + 3), so the run used 1000. The rule, written before the run (adopt only if the
+  basic tasks reach >= 0.8 in the world and the novel best loss is below today's 1.65 at the same
+  novel settings; never by a claim count), on seed 0, `book` (650 CPU s): basic best loss 0.161,
+  22 / 25 in the world (per task 4 / 5 / 4 / 5 / 4; default world 0.52), train RMSE 0.0118,
+  timescale ratio 6.11 — but the novel best loss 4.40 (against 1.65), novel [0, 0] in the world
+  and [0, 0] with the network's own predictions replayed (the maps' ceiling [5, 4]): not
+  adopted. Claims 5 / 9 (the additional error at ratio 2 only 1.12 × that at 14, 0.117 against
+  0.104; ratio 2 did 11 / 25 basic runs; slow noise count error 3.32, 8 % unfinished). In the world
+  task 6 went ``G UD UD UD UD UD UD UD``, ``G``, nothing, ``G FB LR``, ``G FB FB FB R`` and task 7
+  ``G FB FB UD UD UD``, ``G``, ``G``, ``G FB``, ``G FB FB R``: the higher network, re-drawn, no longer
+  even counts to three (no basic task does). At the release onset the slow code is a little
+  more by task (task share 29 %, position 25 %, spread 0.26; today's set 12 %, 38 %, 0.37).
+  The control the rule asked for (today's set with the maps at 1000 epochs, the same seeds,
+  286 CPU s): basic best loss 0.075, 24 / 25 in the world, but novel best loss 4.55 and [0, 0].
+  So at equal maps the chained set's novel loss (4.40) is no better than today's set's (4.55);
+  the jump from 1.65 comes with the maps' longer training, not with the chains: the novel
+  phase's loss moves by a factor near 3 with a choice of the coding that leaves the basic
+  tasks as good (24 / 25). Chains of primitives in the basic set did not, on this seed, make the
+  primitives easier to recombine for a re-drawn higher network.
 * *Training noise on the slow units* (``TRAIN_SLOW_NOISE``; measured, not adopted). Noise of
   s.d. σ on the slow potentials at every step of the basic training (the novel training and
   acting without it), σ = 0 / 0.1 / 0.2, one network each (seed 0, book): basic best loss
@@ -251,7 +284,9 @@ MAP_DEMONSTRATED_ONLY = True
 #: 21-24. Task 6 failed at position 0 in every map whose runs we read (a touch read in the reach).
 #: Trained on these maps the basic network (seed 0, 5000 epochs) reached 23 / 25 in the world
 #: (best loss 0.091; the sparser code's KL is not comparable with the 0.074 before, where it
-#: reached 21 / 25)
+#: reached 21 / 25). 1000 epochs (session 14, seed 0, book; a control of the chained basic set,
+#: module docstring): ceiling 24 + 4 + 3, the basic network 24 / 25 (best loss 0.075), but the
+#: novel best loss 4.55 against 1.65 at 300, no novel run: 300 stays
 SOM_EPOCHS, SOM_WIDTH = 300, (4.0, 0.1)
 #: unit counts: slow 20 (2 of them intention units), fast 30 (the text; Fig. 10 shows 60)
 N_SLOW, N_FAST, N_INTENTION = 20, 30, 2
