@@ -30,6 +30,8 @@ def test_quick_run_declares_its_metrics_and_claims(result):
     assert 0.0 < M["primitive_gate_purity"] <= 1.0
     # quick runs are too short for tasks 2 and 3; task 1 fits (the full runs: tutor_runs below)
     assert M["teacher_success"] >= 1 / 3 - 1e-9
+    # and quick trains long enough that the robot itself does task 1 in the world
+    assert M["task_success_train"][0] > 0 and M["session_success"][-1][0] > 0
     A = result.arrays
     assert A["final_gates"].shape[-1] == E.N_EXPERTS
     np.testing.assert_allclose(A["final_gates"].sum(-1), 1.0)
@@ -311,6 +313,8 @@ def test_sessions_2_3_relearn_with_half_the_vision_fed_back(monkeypatch):
         return real(model, sense, task, el, eh, **kw)
 
     monkeypatch.setattr(E, "train_levels", spy)
+    tiny = {**E.SCALES["quick"], "low": (2, 1, 1), "high": (2, 1, 1)}  # only the mixes matter
+    monkeypatch.setitem(E.SCALES, "quick", tiny)
     E.train_model("developmental", "quick", 0)
     E.train_model("batch", "quick", 0)
     assert len(seen) == 4

@@ -116,6 +116,56 @@ succeed, but task 1 loses four runs; the tutor correcting
 twice the gap (:data:`TUTOR_CORRECTION` 2) gives 11, [3, 5, 3] (touches +5.5 to +6.4 mm; the
 blended runs of task 3 fail more often, 0.33 and 0.67).
 
+**Task 3's touch depth as a fitting problem** (measured 2026-12-18, session 14; book, seed 0; the
+lower level's prediction reading task 3's data, the 6 runs × 8 touches; a touch's *bottom* is the
+touching hand's lowest step in the data and its neighbours, 14 % of the steps). The session-1
+network on session-1 data: the touching hand's gap to the box's top at the bottoms is -3.6 mm in
+the data (the tutor presses in), +3.5 teacher-forced, +3.9 closed loop as in training; yet the
+worse hand's error is no larger there than elsewhere (10.2 against 13.8 mm; height 7.6 against
+8.3), the data's hand acceleration is not higher (5.1 against 5.9 mm/step²), the best single
+expert is hardly better than the gated output (9.8 against 10.2 mm), and no gate switches there
+(0.014 switches per step against 0.048 elsewhere): one expert holds all of task 3 per row of
+positions (expert 12 at the near positions 0-2, 6 at 3-5, dominant on 56-71 % of the steps). So
+the bottom is neither a short, under-weighted segment nor shared by two experts: it is the fit's
+general precision (a change of 0.01 in one scaled joint moves the hand 2-6 mm at a touch's
+bottom; the joints there are mid-range, 0.17-0.75, so the logistic readout is not saturated),
+with the prediction lying above the data's minimum. After session 3
+(on its data) the far row fits (-1.2 to +0.2 mm teacher-forced, expert 6 open at 0.94-1.0) and
+the near row does not (+4.4 to +5.8 mm, expert 12 open at only 0.68-0.76; the blended data
+themselves touch only -0.6 to +1.4 mm there). In the world the robot's right hand touches at
+positions 0-2 (-0.3 to +4.7 mm) but its left hand, after a first touch, stops 7-12 mm above the
+box (the world's touch tolerance is 5 mm): one left onset, 2 alternations of the 8.
+
+Four choices where the paper is silent, probed with the rule written before the runs
+(``lead14/h15/RULE.md``: the robot alone after session 3 at the 18 training runs must beat the
+unchanged code, no task losing more than one run, the lower level's loss at most 20 % higher):
+unchanged 15 of 18 ([6, 6, 3] per task, loss 5.80e-4); session 1's Adam rate decaying (cosine)
+from 0.01 to 0.001, 11 ([3, 3, 5], 6.05e-4); 3000 session-1 epochs instead of 2000, 14 ([6, 5, 3],
+5.50e-4; the near touches +2.8 to +4.2 mm but still 1-3 alternations); the tutor resting the hand
+0.2 s on the box at each touch (``touch_left``/``touch_right`` ``dwell``), 13 ([6, 6, 1], 6.35e-4;
+task 3 then takes 166 of the 170 steps and the robot is not home at the end), and the same with
+180 steps per run, 9 ([1, 6, 2], 6.08e-4). None adopted. Each of them retrains session 1, and
+which row of positions task 3 fails in changes with it (with the 180-step dwell the near row
+succeeds after session 1 and the far row fails, after session 3 the reverse; with the dwell at 170
+steps the near row's touches reach the box after session 1, -1.2 to +1.9 mm), so at 18 runs these
+comparisons mostly measure where session 1's training lands. A smaller error window
+(:data:`WINDOW` 5, session 12) and a smaller σ² (2.5e-5, above) had been measured before and were
+not repeated.
+
+*Seed 1's failures in the world* (its book run with :data:`TRAIN_MIX_BLENDED`, 12 runs per task,
+the episodes of ``task_success_train`` replayed): task 1 (0.67) fails at positions 0 and 5, where
+the worse hand stops 0.3-2.9 mm outside the grasp window and nothing is grasped; task 2 (0.5)
+fails at positions 0-2, where the box is grasped but lifted only 24-39 mm per cycle (a cycle
+needs 40), so no cycle counts (positions 3-5: 3 cycles, the box 56-81 mm up); task 3 (0) fails
+everywhere: at positions 0-2 the touches stop 8.4-12.5 mm above the box (0-1 alternations), at
+3-5 they come within 1.8-6.5 mm and the alternation breaks after 2-6 of the 8.
+
+*Quick* (2026-12-18, session 14): 800 + 200 + 200 epochs for the experts and 300 + 100 + 100 for
+the higher level (before 6 + 2 + 2 and 10 + 4 + 4), runs of 60 steps as before, so that the robot
+does task 1, the only task that fits in 60 steps: seed 0 task success [0.83, 0, 0], test
+positions [0.67, 0, 0], batch [0.67, 0, 0]; 38 CPU s for :func:`run`, the whole chapter 57 CPU s
+(nbconvert; before 16).
+
 **Why task 2 counted a fourth lift** (measured 2026-12-18, session 12; the book network of seed 0
 with :data:`TUTOR_TIMING` 0 and the trailing target, task 2 at the training positions without
 jitter). The tutor's task 2 is approach (steps 0-15), grasp (16-23), three lifts and put-downs
@@ -454,10 +504,19 @@ BEAT_MARGIN = 0.25
 #: hand-height thresholds [m] above the object's resting centre of one up-down cycle
 HAND_LOW, HAND_HIGH = 0.02, 0.04
 
-#: epochs per session (lower level, higher level) and of each σ²-sweep network, per scale
-#: (quick runs every code path on shortened runs of ``T`` steps, in which no task can finish)
+#: epochs per session (lower level, higher level) and of each σ²-sweep network, per scale.
+#: quick runs every code path on shortened runs of ``T`` = 60 steps, in which only task 1 (48 of
+#: the tutor's steps) can finish; it trains long enough for the robot to do task 1 (our choice,
+#: 2026-12-18, session 14; before (6, 2, 2) and (10, 4, 4) epochs, with which no task succeeded
+#: and the chapter's success figures were empty at quick)
 SCALES = {
-    "quick": {"low": (6, 2, 2), "high": (10, 4, 4), "sweep": (4, 4), "test_trials": 1, "T": 60},
+    "quick": {
+        "low": (800, 200, 200),
+        "high": (300, 100, 100),
+        "sweep": (4, 4),
+        "test_trials": 1,
+        "T": 60,
+    },
     "book": {
         "low": (2000, 600, 600),
         "high": (800, 400, 400),
