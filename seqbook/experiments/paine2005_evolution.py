@@ -322,6 +322,30 @@ and its benefit, shielding slow dynamics from the fast ones, is not needed. (The
 the means, 0.70 ± 0.66 goals, is still within about one standard error: the mechanism explains
 why the bottleneck network is not *ahead*, not that it is reliably behind.) The scripts and logs
 are in ``/work/lead14/h16/`` (``analyse.py``, ``divergence.py``, ``summary.py``).
+
+A screen at the paper's sizes (session 14; the rule, written before the runs, in
+``/work/lead14/h16/RULE.md``: a change applied to both networks is adopted only if it raises the
+standard network's mean by ≥ 1 goal without lowering the bottleneck's by more than 0.25, or both
+by ≥ 0.5, **and** the reactive navigator with a constant code under the same change stays at
+≤ 2 goals on average over 4 seeds; never judged by the gap). Runs on the paper protocol's seeds
+(200 generations × 80, funnel maze; 180-200 CPU s a run, 11-14 min of wall time at a load of
+5-8):
+
+* **tie-breaker ``coverage``** (the mechanism above: the mean-progress tie-breaker rewards keeping
+  every task state on one safe route, coverage rewards states that take different corridors):
+  bottleneck 3, 4 goals on the seeds of runs 0, 1 (with ``progress``: 2, 1), standard 5, 7
+  (1, 7) — both higher; but the reactive navigator with a constant code, under the same
+  tie-breaker on the bottleneck seeds of runs 0 and 1, reaches **6 and 6 goals** (with
+  ``progress``, run 0's seed: 2). A memoryless robot can only tell its junctions apart by the
+  pose it arrives in, so a search that spreads the task states
+  over the corridors finds that cue in the funnel maze too (the neck fixes the position, not the
+  heading, session 11): the maze holds a reactive robot to ≤ 2 goals only under the
+  experiment's search, and the CTRNNs' gain under coverage cannot be credited to a plan. It
+  fails the maze condition and is **not adopted**; the deadline stopped the screen after 2 runs
+  per network;
+* a weight range of [−10, 10] (chosen from the random-genome test above: the task state moves
+  the path in 0.26 of random bottleneck genomes with it, 0.14 with ±5; standard 0.60 and 0.56)
+  was not run for lack of time.
 """
 
 from __future__ import annotations
