@@ -35,7 +35,9 @@ Measured with the tutor's drive ramp (:data:`TUTOR`, session 12, 2026-12-18; see
 ``E.run`` through a sweep cache, 340 CPU s, 19.6 min wall at load ≈ 7): RMSE 0.0114
 (linguistic) and 0.0166 (behavioural); recognised by the linguistic module, **11 / 14 bound and
 2 / 4 unbound** sentences are carried out; probes 0.28 (verb) and 0.83 (object), synonym ratio
-0.73. Over four draws of the test scenes (``seed + 1000 … 1003``): from the learned PBs 12, 14,
+0.73 (re-measured in session 14, 2026-12-18, by the chapter's book run from scratch: the same
+numbers to the last digit, and the same table of :func:`unbound_chain`; the whole chapter 375
+CPU s, 18.2 min wall at load ≈ 6). Over four draws of the test scenes (``seed + 1000 … 1003``): from the learned PBs 12, 14,
 13, 14 of 14 bound and 3, 3, 4, 3 of 4 unbound (all hits but one carried out in three draws);
 from the recognised PBs 11, 13, 11, 12 bound and 2, 2, 2, 2 unbound. The same four draws on the
 network trained without the ramp (this session, the same code otherwise): learned 10, 9, 8, 11
