@@ -76,14 +76,21 @@ positions), τ/2 (MSE 0.00072): goals 70 % vs 62 %, grip error 7.7 mm vs 5.2 mm;
 **7 of 13 claims** (hold: MSE, centre, map, 2τ loses adaptation, basins, branch, capacity; fail:
 between the positions, both extrapolation claims, recognition, τ/2 loses goals, τ/2 adapts
 better). The longer training, adopted by its rule for the carry (:data:`EPOCHS`), costs
-recognition (0.94 → 0.86) and the map's compactness (0.41 → 0.26), and the τ/2 network, now
+recognition (0.94 → 0.86; not for want of search: by a rule written before the check, the search's
+own vision error after 1200 steps is 0.56 % above its value after 4800 — 0.0004300 against
+0.0004277 — so :data:`REC_ITERATIONS` stays, and the accuracy is 0.86 after 300, 1200, 2400 and
+4800 steps) and the map's compactness (0.41 → 0.26), and the τ/2 network, now
 trained nearly to the nominal's loss, reaches *more* goals and grips worse: the opposite of the
 paper on both counts. Where the trials fail at 16 000 epochs (the run's trials, :func:`trial_phase`):
 the six failing lifts between the positions all grasp and hold, one ends 20.2 mm from its start
 at +2 cm, five 39-45 mm at −2 cm (the lift context now carries the box about 14 mm to the left
 with the box at the centre, and 1.4 mm per mm against its offset); beyond the trained left
 position the lifts grasp and hold up to 4 cm and travel 64-98 mm to the right (judged
-*move_right*), at 5 cm the hands do not grasp.
+*move_right*), at 5 cm the hands do not grasp. The chapter at ``book`` (session 14): 76 CPU s by
+``/usr/bin/time`` with the five trainings read from the CLI run's cache (nbconvert,
+``SEQBOOK_JOBS=1``, 3:46 wall), plus their recorded 456 CPU s (7 goals 137, 5 goals 101, nominal
+73, τ/2 67, 2τ 79): about 532 CPU s, 8.9 CPU-min (not timed end to end without the cache); at
+``quick`` 80 CPU s (1.34 CPU-min; nbconvert, ``SEQBOOK_JOBS=1``, 3:07 wall at load 6-7).
 
 Measured at ``book`` with 8000 epochs (the book's setting until session 14; the world with pushing; seed 0, 2026-12-18,
 ``reproduce tani2008_goals --scale book --json``, one process: 229 CPU s by ``/usr/bin/time``,
