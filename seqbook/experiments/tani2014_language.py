@@ -212,8 +212,13 @@ green in 4 / 4 draws (both synonyms, whose learned PBs coincide: 0.07 spacings a
 of the way toward (c) in 1 / 4, and from there on, and everywhere on (b) → (c), it does nothing
 (no act; once it pointed at blue). The pocket of PB space that calls up "point at the right
 object" is small (under a quarter of 0.8-1.3 spacings) and lies 0.9-1.25 spacings from where the
-bound behaviours put its grid point, and the grid point calls up no behaviour: for pointing at
-the right object the behavioural PB space has no grid. (The grid points of two synonyms, from
+bound behaviours put its grid point, and the grid point calls up no act the world counts: for
+pointing at the right object the behavioural PB space has no grid. What the robot does there
+(two draws, traced): from the grid point and from the recognised PB of "point right" it turns to green (heading error −4° and −5° at the
+end, from −30° to −40°) and stays, but its arm stops 0.3-0.7 rad short of straight ahead
+(from its learned PB 0.0 rad), so its ray misses the object — half of the behaviour; for
+"point green" it turns past the object (+30° from the grid point, +51-55° from the recognised
+PB) and the arm stays back (2.2-3.1 rad). (The grid points of two synonyms, from
 different bound rectangles, are themselves 0.99 and 0.88 spacings apart, as far as
 neighbouring sentences: even the bound behavioural PBs are only a rough grid.)
 
