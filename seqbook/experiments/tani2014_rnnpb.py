@@ -554,6 +554,27 @@ at five starts (play 2 matched at 4 of 9, the default start among them). The can
 no steadier (play 1 matched at 1-2 of 9, play 2 at none). So "play 2 kept" at the default start
 is a knife-edge that any change of the weights may move, and the claim
 ``generation_reproduces_plays`` (one start, as the issue's protocol) should be read with that.
+*One PB per demonstration, three demonstrations per play* (session 14, measured, not adopted; the
+question and what would count as "more robust" written before the run in ``lead14/h17b/RULE.md``,
+the script ``lead14/h17b/perdemo.py``). The standard RNNPB scheme instead of one demonstration per
+play: ``play_data(3, 0)`` (other draws of the tutor than the book's: 11 crossings, or 6 grasps and 6
+lands, in each), six PBs (``n_seq`` 6, each sequence its own), trained as :func:`train` over
+``PAPER_SCHEDULE`` (seed 0; 437 CPU s, 20.4 min of wall time at a load average of 5-7).
+Teacher-forced RMSE 0.0076 (per demonstration 0.0092, 0.0062, 0.0063 in play 1; 0.0085, 0.0088,
+0.0060 in play 2), arms fed back 0.0106, 0.0118, 0.0105 and 0.0129, 0.0112, 0.0113 (the book
+network: 0.0064; 0.0071 and 0.0081). From each learned PB at the nine starts of
+:func:`jittered_generation`: play 2's three PBs match at 9, 9 and 9 of 9 (6 grasps at every start,
+5-6 lands, no crossing; the book network 4 of 9), so play 2 becomes robust to the ball start; play
+1's match at none (crossings 3, 4, 0, 2, 2, 0, 2, 2, 3 / 2, 2, 0, 3, 2, 0, 2, 2, 3 / 0, 2, 0, 3, 0,
+0, 0, 0, 4, no grasp; the book network crosses 8-9 times at 7 of the 9), and from the ball starts of
+its own three demonstrations 0-2 times: play 1 is lost, not made robust. The PBs: play 1's lie close
+together ((0.26, 0.06), (0.31, 0.01), (0.18, 0.14), 0.08-0.19 apart), play 2's spread wide ((0.66,
+0.49), (0.31, 0.84), (0.81, 0.29), 0.25-0.74 apart), 0.58-0.84 from play 1's; so the plays do not
+cluster apart by the rule's test (the largest distance within a play, 0.74, is above the smallest
+between plays, 0.58), though each PB's nearest other PB is one of its own play's. Read so (not
+measured further): the extra demonstrations steady the grasp, which tolerates the PBs' spread,
+and cost the roll, whose fed-back arm error rose by about half. The default stays one
+demonstration per play.
 ``book`` since session 14 (seed 0; ``reproduce tani2014_rnnpb --scale book``: 368 CPU s by
 ``/usr/bin/time``, 19.2 min of wall time at a load average of about 6): 2 of 6 claims, every
 metric as in session 13 (the same network: RMSE 0.0064, closed-loop arm RMSE 0.0071 and 0.0081,
