@@ -178,6 +178,16 @@ def test_registered_and_the_exercise_checks_judge():
     assert check("06.5", None, quiet=True).status == "not attempted"
 
 
+def test_touch_gaps_are_the_worlds_touches(tutor_runs):
+    ep = tutor_runs["alternate_touch_8x"]
+    q = np.concatenate([ep.world["head"], ep.world["q"]], -1)
+    gap = E.touch_gaps(q, ep.world["obj_pos"])
+    assert gap.shape == q.shape[:2] + (2,) and gap.min() < 0  # the tutor presses in
+    tol = hum.HumanoidWorld(1).p.touch_tol
+    for k, name in enumerate(("touch_left", "touch_right")):
+        np.testing.assert_array_equal(gap[:, 1:, k] <= tol, np.asarray(ep.events[name]))
+
+
 def test_grasp_window_miss_reads_the_world(tutor_runs):
     ep = tutor_runs["touch_both"]
     q = np.concatenate([ep.world["head"], ep.world["q"]], -1)

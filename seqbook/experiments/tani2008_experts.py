@@ -132,7 +132,8 @@ bottom; the joints there are mid-range, 0.17-0.75, so the logistic readout is no
 with the prediction lying above the data's minimum. After session 3
 (on its data) the far row fits (-1.2 to +0.2 mm teacher-forced, expert 6 open at 0.94-1.0) and
 the near row does not (+4.4 to +5.8 mm, expert 12 open at only 0.68-0.76; the blended data
-themselves touch only -0.6 to +1.4 mm there). In the world the robot's right hand touches at
+themselves touch only -0.6 to +1.4 mm there). In the world (:func:`touch_gaps`; the chapter's
+figure of task 3's touches) the robot's right hand touches at
 positions 0-2 (-0.3 to +4.7 mm) but its left hand, after a first touch, stops 7-12 mm above the
 box (the world's touch tolerance is 5 mm): one left onset, 2 alternations of the 8.
 
@@ -163,8 +164,8 @@ everywhere: at positions 0-2 the touches stop 8.4-12.5 mm above the box (0-1 alt
 *Quick* (2026-12-18, session 14): 800 + 200 + 200 epochs for the experts and 300 + 100 + 100 for
 the higher level (before 6 + 2 + 2 and 10 + 4 + 4), runs of 60 steps as before, so that the robot
 does task 1, the only task that fits in 60 steps: seed 0 task success [0.83, 0, 0], test
-positions [0.67, 0, 0], batch [0.67, 0, 0]; 38 CPU s for :func:`run`, the whole chapter 57 CPU s
-(nbconvert; before 16).
+positions [0.67, 0, 0], batch [0.67, 0, 0]; 38 CPU s for :func:`run`, the whole chapter 51-57 CPU s
+(nbconvert, two runs; before 16).
 
 **Why task 2 counted a fourth lift** (measured 2026-12-18, session 12; the book network of seed 0
 with :data:`TUTOR_TIMING` 0 and the trailing target, task 2 at the training positions without
@@ -958,6 +959,23 @@ def hand_face_gaps(q, obj_pos):
     hands = hum.fk_hands(np.asarray(q)[..., 2:])  # (B, T + 1, 2, 3)
     rel = hands - np.asarray(obj_pos)[:, :, None, :]
     return hum._SIDE * rel[..., 1] - (w.half_extent[1] + w.p.hand_radius), rel
+
+
+def touch_gaps(q, obj_pos) -> np.ndarray:
+    """Each hand's surface distance to the box [m], as the world's touch test measures it
+    (the hand sphere's distance to the box, minus its radius; 0 or less: in contact), shape
+    (B, T + 1, 2). The world counts a touch when it is at most ``touch_tol`` (5 mm).
+
+    Parameters
+    ----------
+    q : ndarray (B, T + 1, 10)
+        Head and arm joints of the run.
+    obj_pos : ndarray (B, T + 1, 3)
+    """
+    w = hum.HumanoidWorld(1)
+    rel = hum.fk_hands(np.asarray(q)[..., 2:]) - np.asarray(obj_pos)[:, :, None, :]
+    outside = np.maximum(np.abs(rel) - w.half_extent, 0.0)
+    return np.linalg.norm(outside, axis=-1) - w.p.hand_radius
 
 
 def grasp_window_miss(q, obj_pos) -> np.ndarray:
