@@ -578,6 +578,12 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: the carry but the hands follow the box far less and the left / right positions' own contexts
 #: fail a third of their trials.) Every network of :data:`NETWORKS` trains the adopted epochs, so
 #: that the τ comparison stays one after equal epochs; :data:`STEP` was chosen at 8000 and kept.
+#: Checked afterwards on seeds 1 / 2 (the same measures, 8000 → 16 000 epochs; not part of the
+#: rule, which was seed 0's): trained positions 0.96 → 0.89 / 0.87 → 0.87, MSE 0.00081 → 0.00068 /
+#: 0.00084 → 0.00061, carry slope −3.24 → −2.68 / −2.27 → −2.16 (17 % / 5 % smaller), hands per mm
+#: 0.63 → 0.85 / 0.53 → 0.82; reported only: centre 93 → 100 / 67 → 67 %, between 67 → 50 / 67 →
+#: 33 %, extrapolation 0 everywhere. On neither seed would the rule have adopted it (seed 1 loses
+#: trained-position trials, seed 2's carry gains 5 %): the adoption is seed 0's, kept as the rule said.
 #: (The 8000-epoch networks cost 30 CPU s each, the 5- and 7-goal ones 43 and 56.)
 EPOCHS: dict[str, int] = {"quick": 2500, "book": 16000, "paper": 50000}
 #: epochs of the τ/2 and 2τ networks per scale, where they differ from :data:`EPOCHS` (our
