@@ -340,7 +340,15 @@ by ≥ 0.5, **and** the reactive navigator with a constant code under the same c
   pose it arrives in, so a search that spreads the task states
   over the corridors finds that cue in the funnel maze too (the neck fixes the position, not the
   heading, session 11): the maze holds a reactive robot to ≤ 2 goals only under the
-  experiment's search, and the CTRNNs' gain under coverage cannot be credited to a plan. It
+  experiment's search, and the CTRNNs' gain under coverage cannot be credited to a plan. The
+  cue, measured on that 6-goal robot (run 0's seed, evolved again; every junction entry read at
+  the end of its neck, 0.16 m before the junction's centre): it leaves every neck within 1.2 cm
+  of the centre line but with headings from −25° to +18°, and its turns follow the heading's
+  sign — at the first junction its codes arrive at +14°, +1°, +12°, −1° (turn left) and −11°,
+  −24°, −6°, −9° (turn right), and at the left level-1 junction alike (−8° and −25°: right,
+  +2° and −1°: left; at the right one −3° and −4° part, with the lateral offset 1.2 vs 0.2 cm).
+  A constant code sets the heading through the first neck, each turn sets the next:
+  the robot's body carries the route, as in the straight corridors. It
   fails the maze condition and is **not adopted**; the deadline stopped the screen after 2 runs
   per network;
 * a weight range of [−10, 10] (chosen from the random-genome test above: the task state moves
