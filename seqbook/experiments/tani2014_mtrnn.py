@@ -198,8 +198,12 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   So at equal maps the chained set's novel loss (4.40) is no better than today's set's (4.55);
   the jump from 1.65 comes with the maps' longer training, not with the chains: the novel
   phase's loss moves by a factor near 3 with a choice of the coding that leaves the basic
-  tasks as good (24 / 25). Chains of primitives in the basic set did not, on this seed, make the
-  primitives easier to recombine for a re-drawn higher network.
+  tasks as good (24 / 25). And the chained set at today's exact settings (maps at 300 epochs,
+  seed 0, book, 290 CPU s): basic best loss 0.166, 17 / 25 in the world (the maps' ceiling
+  21), novel best loss 1.72 against 1.65, [0, 0]: neither criterion holds. At equal maps, then,
+  chained against single primitives: 1.72 against 1.65 (300 epochs), 4.40 against 4.55 (1000).
+  Chains of primitives in the basic set did not, on this seed, make the primitives easier to
+  recombine for a re-drawn higher network.
 * *Training noise on the slow units* (``TRAIN_SLOW_NOISE``; measured, not adopted). Noise of
   s.d. σ on the slow potentials at every step of the basic training (the novel training and
   acting without it), σ = 0 / 0.1 / 0.2, one network each (seed 0, book): basic best loss
