@@ -573,7 +573,17 @@ together ((0.26, 0.06), (0.31, 0.01), (0.18, 0.14), 0.08-0.19 apart), play 2's s
 cluster apart by the rule's test (the largest distance within a play, 0.74, is above the smallest
 between plays, 0.58), though each PB's nearest other PB is one of its own play's. Read so (not
 measured further): the extra demonstrations steady the grasp, which tolerates the PBs' spread,
-and cost the roll, whose fed-back arm error rose by about half. The default stays one
+and cost the roll, whose fed-back arm error rose by about half. With *two* demonstrations per
+play (written into the rule after the three were seen; ``play_data(2, 0)``, four PBs, 356 CPU s,
+11.4 min of wall time) both plays gain, by the rule's "more robust" (the mean over a play's PBs at
+least the book network's count + 2) but not outright (every PB at 8 of 9 or more): play 1's two PBs
+match at 3 and 3 of 9 (crossings 10, 0, 0, 3, 10, 10, 3, 1, 3 / 10, 0, 10, 0, 10, 1, 1, 0, 0; one
+grasp once), play 2's at 8 and 7 (both fail at the same start, 2 and 0 grasps there); teacher-forced
+RMSE 0.0083, arms fed back 0.0058, 0.0057 and 0.0073, 0.0057, below the book network's; the PBs
+cluster apart ((0.01, 0.28), (0.30, 0.02) and (0.83, 0.63), (0.71, 0.85): 0.39 and 0.24 within a
+play, 0.81-0.93 between). Play 1 thus rolls all-or-nothing (10 crossings or 0-3) by the start, as
+the book network does (9 or 0), at fewer starts than it (3 against 7). One seed and one training
+each: the difference between two and three demonstrations is not explained. The default stays one
 demonstration per play.
 ``book`` since session 14 (seed 0; ``reproduce tani2014_rnnpb --scale book``: 368 CPU s by
 ``/usr/bin/time``, 19.2 min of wall time at a load average of about 6): 2 of 6 claims, every
