@@ -61,8 +61,8 @@ extrapolation 0 % at 1-5 cm, silhouette 0.10 by goal / 0.01 by position, recogni
 at unseen positions; 600 search steps then, 2400 now), τ/2: goals 0 %, grip error 30.2 mm vs 12.6 mm; 2τ: 6.0 mm, goals 67 %;
 basins 0.3 / 6 / 3 % (none 90 %), a branch at step 27, capacity 56 / 41 / 43 %: 7 of 13 claims.
 
-Measured at ``book`` (16 000 epochs, :data:`EPOCHS`, adopted in session 14; the world with
-pushing; seed 0, 2026-12-18, ``reproduce tani2008_goals --scale book --json``, one process: 530
+Measured at ``book`` with 16 000 epochs (session 14; adopted by a seed-0 rule, then reverted
+because the same rule fails on seeds 1 and 2, :data:`EPOCHS`; the world with pushing; seed 0, 2026-12-18, ``reproduce tani2008_goals --scale book --json``, one process: 530
 CPU s by ``/usr/bin/time``, 28 min wall at load 7): MSE 0.00061, all goals at the centre (15 of
 15), 80 % between the trained positions (the lifts 4 of 5 at +2 cm, 0 of 5 at −2 cm), extrapolation
 0 % at 1-5 cm (from the left's own lift context 100 / 40 / 0 / 0 / 0 %), hands following the box
@@ -75,7 +75,7 @@ positions), τ/2 (MSE 0.00072): goals 70 % vs 62 %, grip error 7.7 mm vs 5.2 mm;
 11 / 40 / 3 % (none 47 %), uncertainty exponent 0.76, a branch at step 32, capacity 67 / 51 / 19 %:
 **7 of 13 claims** (hold: MSE, centre, map, 2τ loses adaptation, basins, branch, capacity; fail:
 between the positions, both extrapolation claims, recognition, τ/2 loses goals, τ/2 adapts
-better). The longer training, adopted by its rule for the carry (:data:`EPOCHS`), costs
+better). The longer training, which its rule for the carry adopted on seed 0 alone (:data:`EPOCHS`), costs
 recognition (0.94 → 0.86; not for want of search: by a rule written before the check, the search's
 own vision error after 1200 steps is 0.56 % above its value after 4800 — 0.0004300 against
 0.0004277 — so :data:`REC_ITERATIONS` stays, and the accuracy is 0.86 after 300, 1200, 2400 and
@@ -92,7 +92,7 @@ position the lifts grasp and hold up to 4 cm and travel 64-98 mm to the right (j
 73, τ/2 67, 2τ 79): about 532 CPU s, 8.9 CPU-min (not timed end to end without the cache); at
 ``quick`` 80 CPU s (1.34 CPU-min; nbconvert, ``SEQBOOK_JOBS=1``, 3:07 wall at load 6-7).
 
-Measured at ``book`` with 8000 epochs (the book's setting until session 14; the world with pushing; seed 0, 2026-12-18,
+Measured at ``book`` with 8000 epochs (:data:`EPOCHS`, the book's setting; the world with pushing; seed 0, 2026-12-18,
 ``reproduce tani2008_goals --scale book --json``, one process: 229 CPU s by ``/usr/bin/time``,
 13 min wall at load 7): MSE 0.00082, all goals at the centre (15 of 15), 67 % between the
 trained positions, extrapolation 0 % at 1-5 cm (from the left's own lift context 20 / 0 / 0 / 0 /
@@ -557,7 +557,7 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: move-left basins do not touch there), capacity 44 / 17 / 0 %, 5 of 13 claims: the run 68-80
 #: CPU s, the chapter 82 CPU s (nbconvert, one process, 2026-12-18)
 #:
-#: Adopted 2026-12-18 (session 14): **book 16 000 epochs**, by a rule written down before the trials
+#: Measured 2026-12-18 (session 14), **not adopted**: book 16 000 epochs, by a rule written down before the trials
 #: (``lead14/h14/RULE.md``; not a claim count): after the diagnosis that the position tests fail in
 #: the carry (the module docstring, "Where the position tests fail"), adopt a setting of the
 #: nominal network (seed 0) if its success at the trained positions (each position's own contexts,
@@ -583,9 +583,13 @@ REC_ITERATIONS, REC_LR = 1200, 8.0
 #: 0.00084 → 0.00061, carry slope −3.24 → −2.68 / −2.27 → −2.16 (17 % / 5 % smaller), hands per mm
 #: 0.63 → 0.85 / 0.53 → 0.82; reported only: centre 93 → 100 / 67 → 67 %, between 67 → 50 / 67 →
 #: 33 %, extrapolation 0 everywhere. On neither seed would the rule have adopted it (seed 1 loses
-#: trained-position trials, seed 2's carry gains 5 %): the adoption is seed 0's, kept as the rule said.
+#: trained-position trials, seed 2's carry gains 5 %). The helper adopted it on seed 0 as its rule
+#: said; the lead reverted it the same day: the book's epochs were chosen over seeds 0 / 1 / 2
+#: (below), so a change of them has to pass its rule on the same three seeds, and this one passes on
+#: one. (Its claims, read only after the rule: 7 of 13 at 16 000 against 9 of 13 at 8000 on seed 0 -
+#: recognition 0.94 -> 0.86. The revert is by the three-seed test, which it fails either way.)
 #: (The 8000-epoch networks cost 30 CPU s each, the 5- and 7-goal ones 43 and 56.)
-EPOCHS: dict[str, int] = {"quick": 2500, "book": 16000, "paper": 50000}
+EPOCHS: dict[str, int] = {"quick": 2500, "book": 8000, "paper": 50000}
 #: epochs of the τ/2 and 2τ networks per scale, where they differ from :data:`EPOCHS` (our
 #: choice, 2026-12-18, session 13): at ``quick`` 1000, to keep the chapter within its 1.5
 #: CPU-minutes (the five trainings were 63 of the run's 68 CPU s, the two τ networks 21 of them;
@@ -1686,8 +1690,8 @@ def run(
 ) -> Result:
     """Experiment 1 of Tani, Nishimoto & Paine (2008) at ``scale``, every behaviour in the world.
 
-    Sizes (quick / book / paper): training 2500 / 16 000 / 50 000 epochs (the paper: 50 000) for
-    the nominal network and the 5- and 7-goal networks, and 1000 / 16 000 / 50 000 for the τ/2 and
+    Sizes (quick / book / paper): training 2500 / 8000 / 50 000 epochs (the paper: 50 000) for
+    the nominal network and the 5- and 7-goal networks, and 1000 / 8000 / 50 000 for the τ/2 and
     2τ networks (:data:`TAU_EPOCHS`); 2 / 5 / 5
     trials per test position; recognition of 1 / 2 / 3 new demonstrations per goal and position
     (trained and unseen positions) with 30 / 1200 / 2400 search steps; basin grid 12 × 12 /
