@@ -203,7 +203,11 @@ predictions on the taught runs, replayed the same way (``novel_prediction_replay
   21), novel best loss 1.72 against 1.65, [0, 0]: neither criterion holds. At equal maps, then,
   chained against single primitives: 1.72 against 1.65 (300 epochs), 4.40 against 4.55 (1000).
   Chains of primitives in the basic set did not, on this seed, make the primitives easier to
-  recombine for a re-drawn higher network.
+  recombine for a re-drawn higher network. A second seed goes the other way (seed 1, the
+  chained set at 300 map epochs, after the decision, not part of the rule): basic best loss
+  0.153, 21 / 25 in the world, novel best loss 1.57, task 6 at 2 / 5 and task 7 at 0 / 5; today's
+  set on seed 1 (session 12): 17 / 25 and 8.43, [0, 0]. Two seeds that disagree cannot decide
+  between the sets; a comparison over several seeds at equal maps is what is missing.
 * *Training noise on the slow units* (``TRAIN_SLOW_NOISE``; measured, not adopted). Noise of
   s.d. σ on the slow potentials at every step of the basic training (the novel training and
   acting without it), σ = 0 / 0.1 / 0.2, one network each (seed 0, book): basic best loss
